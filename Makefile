@@ -1,0 +1,29 @@
+# Two entry points for a fresh machine (nothing installed by hand):
+#   make demo   set up .venv, run the main job
+#   make test   set up .venv, run the tests
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
+OUT ?= out
+
+.PHONY: setup test demo figures clean
+setup: $(VENV)/.installed
+
+$(VENV)/.installed: requirements.txt requirements-test.txt setup.py
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet -r requirements-test.txt
+	$(PY) -m pip install --quiet --no-deps -e .
+	touch $@
+
+test: setup
+	$(PY) -m pytest -q test
+
+demo: setup
+	$(VENV)/bin/p15035 figures --out $(OUT)/figures
+	$(VENV)/bin/p15035 simulate --law dsmc --estimator true --out $(OUT)/dsmc --json
+
+figures: setup
+	$(VENV)/bin/p15035 figures --out $(OUT)/figures
+
+clean:
+	rm -rf $(OUT) build install log *.egg-info

@@ -1,0 +1,1 @@
+"""Message adapters: the one place that knows ROS and MAVLink types, units and frames."""

@@ -1,0 +1,176 @@
+"""One lateral controller step: estimator -> law -> mixer, as run at 5 Hz.
+
+This is the single implementation shared by the offline simulator, the ROS
+controller node and the MAVLink loop, so that they agree sample for sample.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Callable
+
+import numpy as np
+
+from .dsmc import DSMC, DisturbanceEstimatingDSMC, GaoReachingLaw
+from .estimators import ESTIMATORS, make_estimator
+from .mixer import ElevonCommand, ElevonMixer
+from .mrsmc import MRSMC, design_reference_model
+from .plant import LateralModel, get_model
+from .surface import SurfaceDesignError, lq_surface, place_surface
+
+DEFAULT_SLIDING_POLES = (0.5, 0.5, 0.5)
+# One reference pole cancels the roll zero at 0.9044, so the roll reference is a
+# clean third-order response (time constant about 0.45 s) instead of overshooting.
+DEFAULT_REFERENCE_POLES = (0.9044, 0.6, 0.6, 0.6)
+
+
+@dataclass(frozen=True)
+class AutopilotConfig:
+    """Everything that defines a lateral controller.
+
+    Parameters
+    ----------
+    law : str
+        ``dsmc``, ``mrsmc``, ``dsmc-de`` (or a law registered in :data:`LAWS`).
+    model : str
+        Design model name, ``printed`` (default) or ``factored``.
+    q, eps, tau_s : float
+        Gao reaching law (17): rate [1/s], switching gain, sample period [s].
+    sliding_poles : tuple of float
+        Poles of the ideal sliding mode (n-1 of them).
+    surface : str
+        ``place`` (pole placement) or ``lq`` (LQ-optimal with identity weight).
+    reference_poles : tuple of float
+        MR-SMC reference-model poles (n of them).
+    phi_r : float
+        MR-SMC linear reaching-law pole, 0 < phi_r < 1.
+    de_filter_pole : float
+        dsmc-de disturbance-estimate low-pass pole, 0 <= a < 1.
+    estimator : str
+        ``kalman``, ``reconstruct`` or ``true`` (simulation only).
+    process_var_deg2, measurement_var_deg2, disturbance_var_deg2 : float
+        Kalman filter noise variances.
+    elevon_limit_deg : float
+        Per-surface deflection limit [deg] (inf for none).
+    trim_deg : float
+        Elevon average held for pitch trim [deg].
+    """
+
+    law: str = 'dsmc'
+    model: str = 'printed'
+    q: float = 0.4
+    eps: float = 0.3
+    tau_s: float = 0.2
+    sliding_poles: tuple = DEFAULT_SLIDING_POLES
+    surface: str = 'place'
+    reference_poles: tuple = DEFAULT_REFERENCE_POLES
+    phi_r: float = 0.5
+    de_filter_pole: float = 0.0
+    estimator: str = 'kalman'
+    process_var_deg2: float = 1e-2
+    measurement_var_deg2: float = 4e-2
+    disturbance_var_deg2: float = 1e-3
+    elevon_limit_deg: float = math.inf
+    trim_deg: float = 0.0
+
+    def with_changes(self, **changes) -> 'AutopilotConfig':
+        """A copy with some fields changed (not yet validated)."""
+        return replace(self, **changes)
+
+
+def design_surface(config: AutopilotConfig, model: LateralModel) -> np.ndarray:
+    """Switching vector of the configured surface design."""
+    if config.surface == 'place':
+        return place_surface(model.A, model.b, config.sliding_poles)
+    if config.surface == 'lq':
+        return lq_surface(model.A, model.b)
+    raise SurfaceDesignError(f"unknown surface design {config.surface!r}; choose 'place' or 'lq'")
+
+
+def _dsmc(config: AutopilotConfig, model: LateralModel):
+    reaching = GaoReachingLaw(config.q, config.eps, config.tau_s)
+    return DSMC(model.A, model.b, model.C, design_surface(config, model), reaching)
+
+
+def _dsmc_de(config: AutopilotConfig, model: LateralModel):
+    reaching = GaoReachingLaw(config.q, config.eps, config.tau_s)
+    return DisturbanceEstimatingDSMC(model.A, model.b, model.C, design_surface(config, model),
+                                     reaching, filter_pole=config.de_filter_pole)
+
+
+def _mrsmc(config: AutopilotConfig, model: LateralModel):
+    reference = design_reference_model(model.A, model.b, model.C, config.reference_poles)
+    return MRSMC(model.A, model.b, design_surface(config, model), reference, config.phi_r)
+
+
+LAWS: dict[str, Callable[[AutopilotConfig, LateralModel], object]] = {
+    'dsmc': _dsmc,
+    'mrsmc': _mrsmc,
+    'dsmc-de': _dsmc_de,
+}
+"""Law factories by name; each returns an object with reset/command/applied/sigma."""
+
+
+def build_law(config: AutopilotConfig, model: LateralModel):
+    """The configured law on the design model (raises ValueError with the reason)."""
+    try:
+        factory = LAWS[config.law]
+    except KeyError:
+        raise ValueError(f'unknown law {config.law!r}; choose one of {sorted(LAWS)}') from None
+    return factory(config, model)
+
+
+@dataclass(frozen=True)
+class StepResult:
+    """What one controller step produced."""
+
+    command: ElevonCommand
+    sigma: float
+    x_hat: np.ndarray
+    reference_outputs: np.ndarray
+
+
+class LateralAutopilot:
+    """Estimator, law and mixer of one lateral controller.
+
+    Construction validates the whole configuration: an invalid one raises
+    ValueError naming the condition that failed, before anything is replaced.
+    """
+
+    def __init__(self, config: AutopilotConfig):
+        if config.estimator not in ESTIMATORS:
+            raise ValueError(f'unknown estimator {config.estimator!r}; '
+                             f'choose one of {list(ESTIMATORS)}')
+        self.config = config
+        self.model = get_model(config.model)
+        if not math.isclose(config.tau_s, self.model.tau_s):
+            raise ValueError(f'tau_s = {config.tau_s} must equal the model sample period '
+                             f'{self.model.tau_s} s')
+        self.law = build_law(config, self.model)
+        self.estimator = make_estimator(
+            config.estimator, self.model, process_var_deg2=config.process_var_deg2,
+            measurement_var_deg2=config.measurement_var_deg2,
+            disturbance_var_deg2=config.disturbance_var_deg2)
+        self.mixer = ElevonMixer(config.elevon_limit_deg, config.trim_deg)
+
+    def reset(self) -> None:
+        """Forget estimator and law history (after a failsafe, say)."""
+        self.estimator.reset()
+        self.law.reset()
+
+    def step(self, y_deg: np.ndarray, roll_ref_deg: float = 0.0, *,
+             x_true: np.ndarray | None = None) -> StepResult:
+        """One sample: measured [phi, psi] [deg] and roll reference [deg] in, elevons out.
+
+        The applied (post-limit) dD is fed back to the estimator and the law.
+        """
+        x_hat = self.estimator.update(y_deg, x_true=x_true)
+        demanded = float(self.law.command(x_hat, roll_ref_deg))
+        if not math.isfinite(demanded):
+            raise FloatingPointError('law produced a non-finite command')
+        command = self.mixer.mix(demanded)
+        self.law.applied(x_hat, command.dD_deg)
+        self.estimator.predict(command.dD_deg)
+        return StepResult(command, float(self.law.sigma), x_hat,
+                          np.array(self.law.reference_outputs, dtype=float))

@@ -1,0 +1,163 @@
+"""The ``p15035`` command: offline simulation and the paper's figures.
+
+Bad arguments print a usage line and exit 2 (argparse), never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+from .autopilot import DEFAULT_SLIDING_POLES, LAWS, AutopilotConfig
+from .estimators import ESTIMATORS
+from .plant import MODELS
+from .references import parse_reference
+from .simulation import DEFAULT_STEPS, DEFAULT_X0, PlantOptions, simulate, summary
+
+DEFAULT_MRSMC_REFERENCE = 'square:10:20'
+
+
+def _floats(count: int | None):
+    def parse(text: str) -> tuple[float, ...]:
+        try:
+            values = tuple(float(v) for v in text.split(','))
+        except ValueError:
+            raise argparse.ArgumentTypeError(f'{text!r} is not a comma-separated list of numbers')
+        if count is not None and len(values) != count:
+            raise argparse.ArgumentTypeError(f'need {count} comma-separated numbers, got {len(values)}')
+        if not all(math.isfinite(v) for v in values):
+            raise argparse.ArgumentTypeError('values must be finite')
+        return values
+    return parse
+
+
+def _reference(text: str):
+    try:
+        return parse_reference(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc))
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'{text!r} is not an integer')
+    if value < 1:
+        raise argparse.ArgumentTypeError('must be >= 1')
+    return value
+
+
+def _finite(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'{text!r} is not a number')
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError('must be finite')
+    return value
+
+
+def add_controller_arguments(p: argparse.ArgumentParser) -> None:
+    """Options that define the controller and the simulated plant."""
+    p.add_argument('--law', choices=sorted(LAWS), default='dsmc', help='control law')
+    p.add_argument('--estimator', choices=ESTIMATORS, default='kalman',
+                   help='state estimate the law runs on (true = full state)')
+    p.add_argument('--model', choices=sorted(MODELS), default='printed',
+                   help='design and plant model')
+    p.add_argument('--poles', type=_floats(3), default=DEFAULT_SLIDING_POLES,
+                   metavar='P1,P2,P3', help='sliding poles (default 0.5,0.5,0.5)')
+    p.add_argument('--surface', choices=('place', 'lq'), default='place',
+                   help='sliding-surface design (pole placement or LQ-optimal)')
+    p.add_argument('--q', type=_finite, default=0.4, help='reaching rate q [1/s]')
+    p.add_argument('--eps', type=_finite, default=0.3, help='switching gain eps')
+    p.add_argument('--phi-r', type=_finite, default=0.5, help='MR-SMC reaching pole')
+    p.add_argument('--limit-deg', type=_finite, default=math.inf,
+                   help='per-elevon deflection limit [deg] (default none)')
+    p.add_argument('--disturbance', type=_finite, default=0.0, metavar='DEG',
+                   help='constant matched disturbance on dD [deg]')
+    p.add_argument('--noise', type=_finite, default=0.0, metavar='DEG',
+                   help='output noise standard deviation on phi and psi [deg]')
+    p.add_argument('--seed', type=int, default=0, help='noise seed')
+
+
+def config_from_args(args: argparse.Namespace) -> AutopilotConfig:
+    """AutopilotConfig from parsed controller options."""
+    return AutopilotConfig(law=args.law, model=args.model, q=args.q, eps=args.eps,
+                           sliding_poles=tuple(args.poles), surface=args.surface,
+                           phi_r=args.phi_r, estimator=args.estimator,
+                           elevon_limit_deg=args.limit_deg)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog='p15035', description='P15035 lateral autopilot: DSMC and MR-SMC, offline.')
+    sub = parser.add_subparsers(dest='command', required=True)
+
+    sim = sub.add_parser('simulate', help='run the closed loop offline')
+    add_controller_arguments(sim)
+    sim.add_argument('--steps', type=_positive_int, default=DEFAULT_STEPS,
+                     help=f'samples at 5 Hz (default {DEFAULT_STEPS})')
+    sim.add_argument('--x0', type=_floats(4), default=None, metavar='V1,V2,V3,V4',
+                     help=f'initial state (default {",".join(map(str, DEFAULT_X0))} for '
+                          'regulation, zeros for mrsmc)')
+    sim.add_argument('--reference', type=_reference, default=None,
+                     metavar='SHAPE:AMPLITUDE_DEG:PERIOD_S',
+                     help=f'roll reference (default none; {DEFAULT_MRSMC_REFERENCE} for mrsmc)')
+    sim.add_argument('--out', type=Path, default=None, metavar='DIR',
+                     help='write DIR/trajectory.csv')
+    sim.add_argument('--json', action='store_true', help='print the summary as JSON')
+
+    fig = sub.add_parser('figures', help="reproduce the paper's Fig. 3-7")
+    fig.add_argument('--out', type=Path, required=True, metavar='DIR')
+    return parser
+
+
+def run_simulate(args: argparse.Namespace) -> int:
+    config = config_from_args(args)
+    tracking = args.law == 'mrsmc'
+    reference = args.reference or parse_reference(
+        DEFAULT_MRSMC_REFERENCE if tracking else 'none')
+    x0 = args.x0 if args.x0 is not None else (None if tracking else DEFAULT_X0)
+    plant = PlantOptions(model=args.model, disturbance_deg=args.disturbance,
+                         noise_deg=args.noise, seed=args.seed)
+    result = simulate(config, steps=args.steps, x0=x0, reference=reference, plant=plant)
+    report = summary(result)
+    report['reference'] = f'{reference.shape}:{reference.amplitude_deg:g}:{reference.period_s:g}'
+    report['disturbance_deg'] = args.disturbance
+    report['noise_deg'] = args.noise
+    if args.out is not None:
+        report['trajectory_csv'] = str(result.write_csv(args.out / 'trajectory.csv'))
+    if args.json:
+        json.dump(report, sys.stdout, indent=2)
+        sys.stdout.write('\n')
+    else:
+        for key, value in report.items():
+            print(f'{key:28s} {value}')
+    return 0
+
+
+def run_figures(args: argparse.Namespace) -> int:
+    from .figures import paper_figures
+    for path in paper_figures(args.out):
+        print(path)
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        if args.command == 'simulate':
+            return run_simulate(args)
+        return run_figures(args)
+    except ValueError as exc:
+        # A design the core refuses (poles outside the unit circle, 1 - q*tau <= 0, ...).
+        parser.error(str(exc))
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,153 @@
+"""Model-reference sliding-mode control (paper Section IV).
+
+Reference model (20):   w(k+1) = G w(k) + H r(k)
+Matching (21):          A - G = b dAG,  H = b dH            (Theorem 1)
+Switching function (31): sigma = S (x - w)
+Linear reaching law (34): sigma(k+1) = phi_r sigma(k),  0 < phi_r < 1
+Control (35):           u = (S b)^-1 (S (G - A) w + S H r) + (S b)^-1 (phi_r sigma - S A e)
+
+With b = e1 a matched G differs from A only in its first row: the reference poles are
+free, its zeros are the plant's. The reference model is built here as G = A - b k^T,
+k placing the chosen reference poles, and H = b dH with unit DC gain from r to roll.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .surface import SurfaceDesignError, _ackermann, check_controllable, check_poles
+
+
+class MatchingError(ValueError):
+    """The reference model (G, H) violates the matching conditions (21)."""
+
+
+@dataclass(frozen=True, eq=False)
+class ReferenceModel:
+    """w(k+1) = G w(k) + H r(k); reference outputs C w [deg]."""
+
+    G: np.ndarray
+    H: np.ndarray
+    C: np.ndarray
+
+    def step(self, w: np.ndarray, r: float) -> np.ndarray:
+        """Next reference state."""
+        return self.G @ w + self.H * r
+
+    def dc_gains(self) -> np.ndarray:
+        """Steady [phi_ref/r, psi_ref/r]."""
+        return self.C @ np.linalg.solve(np.eye(self.G.shape[0]) - self.G, self.H)
+
+
+def design_reference_model(A: np.ndarray, b: np.ndarray, C: np.ndarray,
+                           poles) -> ReferenceModel:
+    """Matched reference model with the given poles and unit DC gain r -> roll.
+
+    Parameters
+    ----------
+    A, b, C : ndarray
+        Plant model.
+    poles : sequence of n complex
+        Reference-model poles, strictly inside the unit circle.
+    """
+    A = np.asarray(A, dtype=float)
+    b = np.asarray(b, dtype=float).reshape(-1)
+    check_controllable(A, b)
+    try:
+        p = check_poles(poles, A.shape[0], what='reference')
+    except SurfaceDesignError as exc:
+        raise MatchingError(str(exc)) from None
+    k = _ackermann(A, b, p)
+    G = A - np.outer(b, k)
+    dc = float(C[0] @ np.linalg.solve(np.eye(A.shape[0]) - G, b))
+    if abs(dc) < 1e-12:
+        raise MatchingError('reference model has zero DC gain to roll (a zero at z = 1)')
+    return ReferenceModel(G, b / dc, np.asarray(C, dtype=float))
+
+
+def matching_gains(A: np.ndarray, b: np.ndarray, G: np.ndarray,
+                   H: np.ndarray, *, tol: float = 1e-9) -> tuple[np.ndarray, float]:
+    """(dAG, dH) of Theorem 1, or MatchingError naming the condition that fails."""
+    b = np.asarray(b, dtype=float).reshape(-1)
+    H = np.asarray(H, dtype=float).reshape(-1)
+    proj = b / (b @ b)
+    dAG = proj @ (A - G)
+    residual = (A - G) - np.outer(b, dAG)
+    if np.max(np.abs(residual)) > tol * max(1.0, np.max(np.abs(A))):
+        raise MatchingError(f'matching condition A - G = b*dAG fails: residual '
+                            f'{np.max(np.abs(residual)):.3g} outside span(b)')
+    dH = float(proj @ H)
+    if np.max(np.abs(H - b * dH)) > tol * max(1.0, np.max(np.abs(H))):
+        raise MatchingError(f'matching condition H = b*dH fails: residual '
+                            f'{np.max(np.abs(H - b * dH)):.3g} outside span(b)')
+    G_eig = np.abs(np.linalg.eigvals(G))
+    if np.any(G_eig >= 1.0):
+        raise MatchingError(f'reference model is unstable: |eig(G)| max {G_eig.max():.4g} >= 1')
+    return dAG, dH
+
+
+@dataclass
+class MRSMC:
+    """State-based model-reference DSMC, control (35).
+
+    The reference state w starts at the first state the law sees after
+    :meth:`reset`, so tracking starts with zero error (x0 = w0, as Theorem 1 assumes).
+
+    Parameters
+    ----------
+    A, b : ndarray
+        Design model.
+    S : ndarray
+        Switching vector (designed like the DSMC surface).
+    reference : ReferenceModel
+    phi_r : float
+        Linear reaching-law pole, 0 < phi_r < 1.
+    """
+
+    A: np.ndarray
+    b: np.ndarray
+    S: np.ndarray
+    reference: ReferenceModel
+    phi_r: float = 0.5
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.phi_r) and 0.0 < self.phi_r < 1.0):
+            raise ValueError(f'0 < phi_r < 1 failed (phi_r = {self.phi_r})')
+        matching_gains(self.A, self.b, self.reference.G, self.reference.H)
+        self.Sb = float(self.S @ self.b)
+        if abs(self.Sb) < 1e-12:
+            raise ValueError('S b = 0: the control law (35) is undefined')
+        rm = self.reference
+        self._ff_w = self.S @ (rm.G - self.A) / self.Sb
+        self._ff_r = float(self.S @ rm.H) / self.Sb
+        self._fb_e = self.S @ self.A / self.Sb
+        self.reset()
+
+    def reset(self) -> None:
+        """Restart the reference model from the next state seen."""
+        self.w: np.ndarray | None = None
+        self.sigma = 0.0
+        self.reference_outputs = np.zeros(2)
+
+    @property
+    def reference_state(self) -> np.ndarray | None:
+        """Current reference state w(k)."""
+        return self.w
+
+    def command(self, x: np.ndarray, roll_ref_deg: float = 0.0) -> float:
+        """Control (35) at this step; advances w to w(k+1)."""
+        if self.w is None:
+            self.w = np.array(x, dtype=float)
+        w = self.w
+        e = x - w
+        self.sigma = float(self.S @ e)
+        self.reference_outputs = self.reference.C @ w
+        u = (self._ff_w @ w + self._ff_r * roll_ref_deg
+             + (self.phi_r * self.sigma) / self.Sb - self._fb_e @ e)
+        self.w = self.reference.step(w, roll_ref_deg)
+        return float(u)
+
+    def applied(self, x: np.ndarray, u_applied: float) -> None:
+        """Nothing to remember: the reference model runs open loop."""

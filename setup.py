@@ -1,0 +1,37 @@
+"""ament_python package p15035_autopilot (also installable with pip)."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'p15035_autopilot'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test', 'test.*', 'bench']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', glob('config/*.yaml')),
+        ('share/' + package_name + '/config/scenarios', glob('config/scenarios/*.yaml')),
+        ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
+    ],
+    install_requires=['setuptools', 'numpy', 'scipy', 'matplotlib', 'PyYAML'],
+    zip_safe=True,
+    maintainer='p15035_autopilot maintainers',
+    maintainer_email='maintainers@p15035-autopilot.org',
+    description='Discrete sliding-mode lateral autopilot for the P15035 flying wing',
+    license='Apache-2.0',
+    extras_require={'test': ['pytest']},
+    entry_points={
+        'console_scripts': [
+            'p15035 = p15035_autopilot.cli:main',
+            'controller = p15035_autopilot.nodes.controller:main',
+            'plant_sim = p15035_autopilot.nodes.plant_sim:main',
+            'reference = p15035_autopilot.nodes.reference:main',
+            'mavlink_bridge = p15035_autopilot.nodes.mavlink_bridge:main',
+            'sim_vehicle = p15035_autopilot.nodes.sim_vehicle:main',
+        ],
+    },
+)
