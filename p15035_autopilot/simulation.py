@@ -14,12 +14,15 @@ from pathlib import Path
 import numpy as np
 
 from .autopilot import AutopilotConfig, LateralAutopilot
+from .dsmc import GaoReachingLaw
 from .plant import PlantSimulator, get_model, perturbed
 from .references import Reference
 
 DEFAULT_STEPS = 400
 DEFAULT_X0 = (10.0, 0.0, 0.0, 0.0)
 """Default initial state for regulation runs: a unit pulse in the internal signal v."""
+
+GAO_LAWS = ('dsmc', 'dsmc-de')
 
 CSV_COLUMNS = ('k', 't', 'phi', 'psi', 'phi_ref', 'psi_ref', 'roll_command', 's',
                'dD', 'dL', 'dR')
@@ -165,10 +168,8 @@ def summary(result: SimulationResult) -> dict:
     s = result.s
     k_reach = reaching_step(s)
     tail = s[-max(2, result.steps // 4):]
-    gao = None
-    if cfg.law in ('dsmc', 'dsmc-de', 'mrsmc'):
-        from .dsmc import GaoReachingLaw
-        gao = GaoReachingLaw(cfg.q, cfg.eps, cfg.tau_s)
+    # Gao's band facts belong to the laws that use the reaching law (17).
+    gao = GaoReachingLaw(cfg.q, cfg.eps, cfg.tau_s) if cfg.law in GAO_LAWS else None
     tracking = None
     if cfg.law == 'mrsmc':
         tracking = float(np.max(np.abs(result.phi - result.phi_ref)))
