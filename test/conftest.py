@@ -1,0 +1,21 @@
+"""Shared fixtures for the core tests."""
+
+import numpy as np
+import pytest
+
+from p15035_autopilot.plant import factored_model, printed_model
+
+
+@pytest.fixture
+def printed():
+    return printed_model()
+
+
+@pytest.fixture
+def factored():
+    return factored_model()
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(12345)
