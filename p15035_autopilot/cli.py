@@ -82,6 +82,10 @@ def add_controller_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument('--noise', type=_finite, default=0.0, metavar='DEG',
                    help='output noise standard deviation on phi and psi [deg]')
     p.add_argument('--seed', type=int, default=0, help='noise seed')
+    p.add_argument('--gain-scale', type=_finite, default=1.0,
+                   help='plant mismatch: elevon effectiveness multiplier')
+    p.add_argument('--pole-scale', type=_finite, default=1.0,
+                   help='plant mismatch: continuous-equivalent pole multiplier')
 
 
 def config_from_args(args: argparse.Namespace) -> AutopilotConfig:
@@ -123,7 +127,8 @@ def run_simulate(args: argparse.Namespace) -> int:
         DEFAULT_MRSMC_REFERENCE if tracking else 'none')
     x0 = args.x0 if args.x0 is not None else (None if tracking else DEFAULT_X0)
     plant = PlantOptions(model=args.model, disturbance_deg=args.disturbance,
-                         noise_deg=args.noise, seed=args.seed)
+                         noise_deg=args.noise, seed=args.seed, gain_scale=args.gain_scale,
+                         pole_scale=args.pole_scale)
     result = simulate(config, steps=args.steps, x0=x0, reference=reference, plant=plant)
     report = summary(result)
     report['reference'] = f'{reference.shape}:{reference.amplitude_deg:g}:{reference.period_s:g}'
