@@ -14,6 +14,8 @@ import numpy as np
 
 from .dsmc import DSMC, DisturbanceEstimatingDSMC, GaoReachingLaw
 from .estimators import ESTIMATORS, make_estimator
+from . import lqr as _lqr
+from . import pid as _pid
 from .mixer import ElevonCommand, ElevonMixer
 from .mrsmc import MRSMC, design_reference_model
 from .plant import LateralModel, get_model
@@ -55,6 +57,13 @@ class AutopilotConfig:
         Per-surface deflection limit [deg] (inf for none).
     trim_deg : float
         Elevon average held for pitch trim [deg].
+    pid_time_constant_s, pid_kp, pid_ki, pid_kd, pid_ff : float
+        ``pid`` law (see :mod:`p15035_autopilot.pid`): angle-loop time constant [s], rate
+        P [deg/(deg/s)], I [deg/deg], D [deg/(deg/s^2)] and feed-forward [deg/(deg/s)].
+    pid_integrator_limit_deg, pid_max_rate_deg_s : float
+        ``pid`` integrator clamp [deg of dD] and rate-demand limit [deg/s].
+    lqr_q_roll, lqr_q_int, lqr_q_state, lqr_r_input : float
+        ``lqr`` law weights (see :mod:`p15035_autopilot.lqr`).
     """
 
     law: str = 'dsmc'
@@ -73,6 +82,17 @@ class AutopilotConfig:
     disturbance_var_deg2: float = 1e-3
     elevon_limit_deg: float = math.inf
     trim_deg: float = 0.0
+    pid_time_constant_s: float = _pid.PID_TIME_CONSTANT_S
+    pid_kp: float = _pid.PID_KP
+    pid_ki: float = _pid.PID_KI
+    pid_kd: float = _pid.PID_KD
+    pid_ff: float = _pid.PID_FF
+    pid_integrator_limit_deg: float = _pid.PID_INTEGRATOR_LIMIT_DEG
+    pid_max_rate_deg_s: float = _pid.PID_MAX_RATE_DEG_S
+    lqr_q_roll: float = _lqr.LQR_Q_ROLL
+    lqr_q_int: float = _lqr.LQR_Q_INTEGRAL
+    lqr_q_state: float = _lqr.LQR_Q_STATE
+    lqr_r_input: float = _lqr.LQR_R_INPUT
 
     def with_changes(self, **changes) -> 'AutopilotConfig':
         """A copy with some fields changed (not yet validated)."""
@@ -104,10 +124,26 @@ def _mrsmc(config: AutopilotConfig, model: LateralModel):
     return MRSMC(model.A, model.b, design_surface(config, model), reference, config.phi_r)
 
 
+def _pid_law(config: AutopilotConfig, model: LateralModel):
+    return _pid.PIDRoll(model.A, model.b, model.C, config.tau_s,
+                        time_constant_s=config.pid_time_constant_s, kp=config.pid_kp,
+                        ki=config.pid_ki, kd=config.pid_kd, ff=config.pid_ff,
+                        integrator_limit_deg=config.pid_integrator_limit_deg,
+                        max_rate_deg_s=config.pid_max_rate_deg_s)
+
+
+def _lqr_law(config: AutopilotConfig, model: LateralModel):
+    return _lqr.LQRIntegral(model.A, model.b, model.C, config.tau_s, q_roll=config.lqr_q_roll,
+                            q_int=config.lqr_q_int, q_state=config.lqr_q_state,
+                            r_input=config.lqr_r_input)
+
+
 LAWS: dict[str, Callable[[AutopilotConfig, LateralModel], object]] = {
     'dsmc': _dsmc,
     'mrsmc': _mrsmc,
     'dsmc-de': _dsmc_de,
+    'pid': _pid_law,
+    'lqr': _lqr_law,
 }
 """Law factories by name; each returns an object with reset/command/applied/sigma."""
 

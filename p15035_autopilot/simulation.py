@@ -23,6 +23,8 @@ DEFAULT_X0 = (10.0, 0.0, 0.0, 0.0)
 """Default initial state for regulation runs: a unit pulse in the internal signal v."""
 
 GAO_LAWS = ('dsmc', 'dsmc-de')
+SLIDING_LAWS = ('dsmc', 'dsmc-de', 'mrsmc')
+"""Laws whose sigma is a sliding variable (for pid and lqr it is the roll error)."""
 
 CSV_COLUMNS = ('k', 't', 'phi', 'psi', 'phi_ref', 'psi_ref', 'roll_command', 's',
                'dD', 'dL', 'dR')
@@ -46,6 +48,13 @@ class PlantOptions:
         Output-noise standard deviation on phi and psi [deg].
     seed : int
         Noise seed.
+    delay_steps : int
+        Extra samples of transport delay between the mixer and the plant (0: a command
+        computed from y(k) acts as u(k)); the controller does not know about it.
+    rate_limit_deg_s : float
+        Rate limit of the elevon difference dD the plant receives [deg/s] (inf: none).
+        The surfaces move antisymmetrically about trim, so a per-surface rate limit R
+        is a dD rate limit 2R. Applied after the delay; unknown to the controller.
     """
 
     model: str = 'printed'
@@ -56,6 +65,12 @@ class PlantOptions:
     disturbance_period_s: float = 10.0
     noise_deg: float = 0.0
     seed: int = 0
+    delay_steps: int = 0
+    rate_limit_deg_s: float = math.inf
+
+    def actuator(self, tau_s: float) -> 'Actuator':
+        """The delay and rate limit between the mixer and the plant."""
+        return Actuator(self.delay_steps, self.rate_limit_deg_s, tau_s)
 
     def build(self, x0, tau_s: float) -> PlantSimulator:
         """The plant simulator these options describe."""
@@ -70,6 +85,36 @@ class PlantOptions:
             disturbance = self.disturbance_deg
         return PlantSimulator(model, x0=x0, disturbance_deg=disturbance,
                               noise_deg=self.noise_deg, seed=self.seed)
+
+
+class Actuator:
+    """Transport delay of ``delay_steps`` samples, then a dD rate limit [deg/s].
+
+    Starts at dD = 0 (a delayed command is 0 until the first one arrives).
+    """
+
+    def __init__(self, delay_steps: int = 0, rate_limit_deg_s: float = math.inf,
+                 tau_s: float = 0.2):
+        if int(delay_steps) != delay_steps or delay_steps < 0:
+            raise ValueError(f'delay_steps >= 0 (integer) failed (delay_steps = {delay_steps})')
+        if not rate_limit_deg_s > 0:
+            raise ValueError(f'rate_limit_deg_s > 0 failed (rate_limit_deg_s = '
+                             f'{rate_limit_deg_s})')
+        self.delay_steps = int(delay_steps)
+        self.max_step_deg = rate_limit_deg_s * tau_s
+        self.queue = [0.0] * self.delay_steps
+        self.output_deg = 0.0
+
+    def apply(self, dD_deg: float) -> float:
+        """dD reaching the plant this sample for the mixer output dD_deg."""
+        if self.delay_steps:
+            self.queue.append(dD_deg)
+            dD_deg = self.queue.pop(0)
+        if math.isfinite(self.max_step_deg):
+            step = min(max(dD_deg - self.output_deg, -self.max_step_deg), self.max_step_deg)
+            dD_deg = self.output_deg + step
+        self.output_deg = dD_deg
+        return dD_deg
 
 
 @dataclass(frozen=True, eq=False)
@@ -134,6 +179,7 @@ def simulate(config: AutopilotConfig, *, steps: int = DEFAULT_STEPS, x0=None,
     plant_options = plant or PlantOptions(model=config.model)
     autopilot = LateralAutopilot(config)
     sim = plant_options.build(x0, config.tau_s)
+    actuator = plant_options.actuator(config.tau_s)
     n = sim.model.n
     rec = {name: np.zeros(steps) for name in (
         'phi', 'psi', 'phi_ref', 'psi_ref', 'roll_command', 's', 'dD', 'dL', 'dR',
@@ -151,7 +197,7 @@ def simulate(config: AutopilotConfig, *, steps: int = DEFAULT_STEPS, x0=None,
                         ('dR', cmd.right_deg), ('dD_demanded', cmd.demanded_dD_deg)):
             rec[name][k] = v
         xs[k], xhs[k] = sim.x, out.x_hat
-        sim.advance(cmd.dD_deg)
+        sim.advance(actuator.apply(cmd.dD_deg))
     return SimulationResult(config.law, config, t, x=xs, x_hat=xhs, **rec)
 
 
@@ -168,6 +214,7 @@ def summary(result: SimulationResult) -> dict:
     s = result.s
     k_reach = reaching_step(s)
     tail = s[-max(2, result.steps // 4):]
+    sliding = cfg.law in SLIDING_LAWS
     # Gao's band facts belong to the laws that use the reaching law (17).
     gao = GaoReachingLaw(cfg.q, cfg.eps, cfg.tau_s) if cfg.law in GAO_LAWS else None
     tracking = None
@@ -185,10 +232,10 @@ def summary(result: SimulationResult) -> dict:
         'qsm_band_theory': gao.band_theory if gao else None,
         'qsm_band_invariant': gao.band_invariant if gao else None,
         'qsm_cycle_theory': 2 * gao.cycle_amplitude if gao else None,
-        'qsm_band_measured': float(np.ptp(tail)),
+        'qsm_band_measured': float(np.ptp(tail)) if sliding else None,
         'max_abs_s_after_crossing': (float(np.max(np.abs(s[k_reach:])))
-                                     if k_reach is not None else None),
-        'reaching_step': k_reach,
+                                     if sliding and k_reach is not None else None),
+        'reaching_step': k_reach if sliding else None,
         'phi_final_deg': float(result.phi[-1]),
         'psi_final_deg': float(result.psi[-1]),
         'max_abs_tracking_error_deg': tracking,

@@ -1,0 +1,136 @@
+"""Discrete LQR with integral action on the roll error.
+
+Augmented model (design model A, b, C; roll row C_phi; tau the sample period):
+
+    x(k+1)  = A x(k) + b u(k)
+    xi(k+1) = xi(k) + tau (phi(k) - r),        phi(k) = C_phi x(k)
+
+Control u = u_ss(r) - K_x (x_hat - x_ss(r)) - k_i xi, with [K_x, k_i] the discrete LQ
+gain of (A_aug, b_aug) for the cost sum(q_roll phi_e^2 + q_int xi^2 + q_state |x_e|^2
++ r_u u_e^2) (scipy.linalg.solve_discrete_are). x_ss(r), u_ss(r) is the equilibrium with
+roll r, as for the DSMC. The integrator is not advanced in the direction of a saturation
+(the applied dD differed from the demanded one), so it does not wind up on the limits.
+
+The model states are not physical (a shift register of v, about 10000 v per deg of dD
+at steady state), so the state weight is put on the roll output, C_phi^T C_phi, plus a
+tiny q_state I for a well-posed Riccati equation.
+
+Tuning (procedure run by ``bench/tune_baselines.py``, nominal printed model, Kalman
+estimator, 10 deg roll step, 300 samples): r_u = 1 fixed; grid over q_roll and q_int
+minimising ITAE subject to overshoot <= 5 % and a 6 dB gain margin (the loop with the
+elevon effectiveness doubled still settles with overshoot <= 25 %). The defaults below are
+the result.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg
+
+# Result of the tuning procedure above (see bench/tune_baselines.py).
+LQR_Q_ROLL = 1.0
+LQR_Q_INTEGRAL = 0.1
+LQR_Q_STATE = 1e-9
+LQR_R_INPUT = 1.0
+
+
+def lqr_gain(A: np.ndarray, b: np.ndarray, C: np.ndarray, tau_s: float, *,
+             q_roll: float = LQR_Q_ROLL, q_int: float = LQR_Q_INTEGRAL,
+             q_state: float = LQR_Q_STATE, r_input: float = LQR_R_INPUT) -> np.ndarray:
+    """LQ gain [K_x, k_i] (n + 1,) of the integral-augmented model."""
+    for name, v in (('q_roll', q_roll), ('q_int', q_int), ('r_input', r_input)):
+        if not (math.isfinite(v) and v > 0):
+            raise ValueError(f'lqr {name} > 0 failed ({name} = {v})')
+    if not (math.isfinite(q_state) and q_state >= 0):
+        raise ValueError(f'lqr q_state >= 0 failed (q_state = {q_state})')
+    A = np.asarray(A, dtype=float)
+    n = A.shape[0]
+    c_phi = np.asarray(C, dtype=float)[0]
+    Aa = np.zeros((n + 1, n + 1))
+    Aa[:n, :n] = A
+    Aa[n, :n] = tau_s * c_phi
+    Aa[n, n] = 1.0
+    Ba = np.concatenate([np.asarray(b, dtype=float), [0.0]])[:, None]
+    Q = np.zeros((n + 1, n + 1))
+    Q[:n, :n] = q_roll * np.outer(c_phi, c_phi) + q_state * np.eye(n)
+    Q[n, n] = q_int
+    R = np.array([[r_input]])
+    P = scipy.linalg.solve_discrete_are(Aa, Ba, Q, R)
+    K = np.linalg.solve(R + Ba.T @ P @ Ba, Ba.T @ P @ Aa).reshape(-1)
+    return K
+
+
+@dataclass
+class LQRIntegral:
+    """LQR state feedback plus integral of the roll error.
+
+    Parameters
+    ----------
+    A, b, C : ndarray
+        Design model.
+    tau_s : float
+        Sample period [s].
+    q_roll, q_int, q_state, r_input : float
+        LQ weights on roll error [1/deg^2], its integral [1/(deg s)^2], every model state,
+        and dD [1/deg^2].
+    """
+
+    A: np.ndarray
+    b: np.ndarray
+    C: np.ndarray
+    tau_s: float
+    q_roll: float = LQR_Q_ROLL
+    q_int: float = LQR_Q_INTEGRAL
+    q_state: float = LQR_Q_STATE
+    r_input: float = LQR_R_INPUT
+    sigma: float = field(init=False, default=0.0)
+
+    def __post_init__(self) -> None:
+        K = lqr_gain(self.A, self.b, self.C, self.tau_s, q_roll=self.q_roll, q_int=self.q_int,
+                     q_state=self.q_state, r_input=self.r_input)
+        self.K_x, self.k_i = K[:-1], float(K[-1])
+        self.c_phi = np.asarray(self.C, dtype=float)[0]
+        self._ss_gain = np.linalg.solve(np.eye(np.asarray(self.A).shape[0]) - self.A, self.b)
+        self._ss_phi = float(self.c_phi @ self._ss_gain)
+        self.reset()
+
+    def reset(self) -> None:
+        """Zero the integral."""
+        self.xi = 0.0
+        self.sigma = 0.0
+        self.reference_outputs = np.zeros(2)
+        self._demanded = 0.0
+        self._r = 0.0
+
+    def closed_loop_poles(self) -> np.ndarray:
+        """Eigenvalues of the full-state augmented closed loop."""
+        A = np.asarray(self.A, dtype=float)
+        n = A.shape[0]
+        Aa = np.zeros((n + 1, n + 1))
+        Aa[:n, :n] = A
+        Aa[n, :n] = self.tau_s * self.c_phi
+        Aa[n, n] = 1.0
+        Ba = np.concatenate([self.b, [0.0]])
+        return np.linalg.eigvals(Aa - np.outer(Ba, np.concatenate([self.K_x, [self.k_i]])))
+
+    def command(self, x: np.ndarray, roll_ref_deg: float = 0.0) -> float:
+        """Demanded dD [deg] for the estimate x at this step."""
+        u_ss = roll_ref_deg / self._ss_phi
+        x_ss = self._ss_gain * u_ss
+        self.reference_outputs = np.asarray(self.C) @ x_ss
+        self.sigma = float(self.c_phi @ x) - roll_ref_deg
+        self._r = roll_ref_deg
+        self._demanded = u_ss - float(self.K_x @ (x - x_ss)) - self.k_i * self.xi
+        return self._demanded
+
+    def applied(self, x: np.ndarray, u_applied: float) -> None:
+        """Advance the integral unless that pushes further into the limit."""
+        diff = self._demanded - u_applied
+        sat_dir = 0.0 if abs(diff) <= 1e-12 else math.copysign(1.0, diff)
+        d_xi = self.tau_s * self.sigma
+        # u changes by -k_i d_xi: skip when that moves u further past the limit.
+        if not sat_dir * (-self.k_i * d_xi) > 0:
+            self.xi += d_xi

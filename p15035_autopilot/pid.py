@@ -1,0 +1,155 @@
+"""PID roll loop in the style of ArduPilot's AP_RollController / PX4's FixedwingRollControl.
+
+Structure (one sample k, tau = 0.2 s):
+
+    rate_demand = clip((r - phi) / time_constant_s, +-max_rate_deg_s)     angle loop
+    rate_error  = rate_demand - p
+    I          += ki * rate_error * tau      (only if not pushing further into a limit)
+    I           = clip(I, +-integrator_limit_deg)
+    dD          = ff * rate_demand + kp * rate_error + I + kd * d(rate_error)/dt
+
+The paper's model has no rate output, so the roll rate p is derived from the state
+estimate: p(k) = (phi_hat(k) - phi_hat(k-1|k)) / tau, where both rolls are read from the
+same estimate x_hat(k): phi_hat(k) = C_phi x_hat(k) and
+phi_hat(k-1|k) = C_phi A^-1 (x_hat(k) - b u(k-1)) (on the shift-register models x_hat(k)
+already holds v(k-1), v(k-2), so this is C_phi applied to the shifted estimate and u(k-1)
+drops out). It is the backward difference of the estimated roll, with no extra state.
+
+Anti-windup as PX4: the integrator is frozen in the direction of the last saturation
+(the applied dD differed from the demanded one), and clamped to +-integrator_limit_deg.
+
+Tuning (procedure run by ``bench/tune_baselines.py``, on the nominal printed model, the
+default Kalman estimator, a 10 deg roll step, 300 samples, no noise or disturbance):
+
+1. ff = 1 / (steady roll-rate gain of the plant) would cancel the rate loop's steady error;
+   the printed model's phi/dD response is nearly an integrator with about 1.7 deg/s per
+   deg, so ff is searched around 0.3..0.6.
+2. Grid search over time_constant_s, kp, ki, ff (kd = 0: a derivative of a 5 Hz rate
+   estimate only amplifies noise) minimising ITAE subject to overshoot <= 5 %, and to a
+   6 dB gain margin: the same loop with the elevon effectiveness doubled must still
+   settle (2 % band) with overshoot <= 25 %.
+3. The defaults below are the result; ``bench/tune_baselines.py`` prints the metrics.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+# Result of the tuning procedure above (see bench/tune_baselines.py).
+PID_TIME_CONSTANT_S = 0.6
+PID_KP = 0.1
+PID_KI = 0.05
+PID_KD = 0.0
+PID_FF = 0.4
+PID_INTEGRATOR_LIMIT_DEG = 5.0
+PID_MAX_RATE_DEG_S = 60.0
+
+
+def equilibrium(A: np.ndarray, b: np.ndarray, C: np.ndarray,
+                roll_ref_deg: float) -> tuple[np.ndarray, float]:
+    """(x_ss, u_ss): steady state and input with roll C_phi x_ss = roll_ref_deg."""
+    gain = np.linalg.solve(np.eye(A.shape[0]) - A, b)
+    u_ss = roll_ref_deg / float(C[0] @ gain)
+    return gain * u_ss, u_ss
+
+
+@dataclass
+class PIDRoll:
+    """ArduPilot/PX4-style roll PID on the elevon difference dD [deg].
+
+    Parameters
+    ----------
+    A, b, C : ndarray
+        Design model (for the roll-rate estimate and the reference outputs).
+    tau_s : float
+        Sample period [s].
+    time_constant_s : float
+        Angle-loop time constant (ArduPilot ROLL_TCONST, PX4 FW_R_TC) [s].
+    kp : float
+        Rate P gain [deg dD per deg/s].
+    ki : float
+        Rate I gain [deg dD per deg of integrated rate error].
+    kd : float
+        Rate D gain [deg dD per deg/s^2].
+    ff : float
+        Rate feed-forward [deg dD per deg/s of rate demand].
+    integrator_limit_deg : float
+        Integrator clamp (ArduPilot IMAX) [deg of dD].
+    max_rate_deg_s : float
+        Rate-demand limit (ArduPilot RLL_RATE_MAX) [deg/s].
+    """
+
+    A: np.ndarray
+    b: np.ndarray
+    C: np.ndarray
+    tau_s: float
+    time_constant_s: float = PID_TIME_CONSTANT_S
+    kp: float = PID_KP
+    ki: float = PID_KI
+    kd: float = PID_KD
+    ff: float = PID_FF
+    integrator_limit_deg: float = PID_INTEGRATOR_LIMIT_DEG
+    max_rate_deg_s: float = PID_MAX_RATE_DEG_S
+    sigma: float = field(init=False, default=0.0)
+
+    def __post_init__(self) -> None:
+        for name in ('tau_s', 'time_constant_s', 'integrator_limit_deg', 'max_rate_deg_s'):
+            v = getattr(self, name)
+            if not v > 0:
+                raise ValueError(f'{name} > 0 failed ({name} = {v})')
+        for name in ('kp', 'ki', 'kd', 'ff'):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0):
+                raise ValueError(f'pid {name} >= 0 failed ({name} = {v})')
+        A = np.asarray(self.A, dtype=float)
+        self.c_phi = np.asarray(self.C, dtype=float)[0]
+        # phi(k-1) = w x(k) - g u(k-1)
+        self.w_prev = self.c_phi @ np.linalg.inv(A)
+        self.g_prev = float(self.w_prev @ np.asarray(self.b, dtype=float))
+        self._ss_gain = np.linalg.solve(np.eye(A.shape[0]) - A, self.b)
+        self._ss_phi = float(self.c_phi @ self._ss_gain)
+        self.reset()
+
+    def reset(self) -> None:
+        """Zero the integrator and the rate history."""
+        self.integrator = 0.0
+        self.sigma = 0.0
+        self.reference_outputs = np.zeros(2)
+        self._u_prev = 0.0
+        self._err_prev: float | None = None
+        self._demanded = 0.0
+        self._sat_dir = 0.0
+
+    def roll_rate(self, x: np.ndarray) -> float:
+        """Estimated roll rate p(k) [deg/s] from the estimate x_hat(k)."""
+        phi = float(self.c_phi @ x)
+        phi_prev = float(self.w_prev @ x) - self.g_prev * self._u_prev
+        return (phi - phi_prev) / self.tau_s
+
+    def command(self, x: np.ndarray, roll_ref_deg: float = 0.0) -> float:
+        """Demanded dD [deg] for the estimate x at this step."""
+        phi = float(self.c_phi @ x)
+        rate = self.roll_rate(x)
+        self.sigma = phi - roll_ref_deg
+        self.reference_outputs = np.asarray(self.C) @ (self._ss_gain * (roll_ref_deg
+                                                                         / self._ss_phi))
+        lim = self.max_rate_deg_s
+        rate_dem = min(max((roll_ref_deg - phi) / self.time_constant_s, -lim), lim)
+        err = rate_dem - rate
+        d_int = self.ki * err * self.tau_s
+        if not self._sat_dir * d_int > 0:
+            ilim = self.integrator_limit_deg
+            self.integrator = min(max(self.integrator + d_int, -ilim), ilim)
+        deriv = 0.0 if self._err_prev is None else (err - self._err_prev) / self.tau_s
+        self._err_prev = err
+        self._demanded = self.ff * rate_dem + self.kp * err + self.integrator + self.kd * deriv
+        return self._demanded
+
+    def applied(self, x: np.ndarray, u_applied: float) -> None:
+        """The applied (post-limit) dD: saturation direction and u(k-1) for the rate."""
+        diff = self._demanded - u_applied
+        self._sat_dir = 0.0 if abs(diff) <= 1e-12 else math.copysign(1.0, diff)
+        self._u_prev = float(u_applied)
