@@ -1,0 +1,103 @@
+"""The vectorised batch simulator agrees with the single-run simulate on every run."""
+
+import math
+
+import numpy as np
+import pytest
+
+from p15035_autopilot.autopilot import LAWS, AutopilotConfig
+from p15035_autopilot.batch import BATCH_LAWS, RECORDED, BatchPlant, simulate_batch
+from p15035_autopilot.references import Reference
+from p15035_autopilot.simulation import Actuator, PlantOptions, simulate
+
+STEPS = 120
+X0 = (1.0, 0.0, 0.0, 0.0)
+REFERENCE = Reference('square', 10.0, 12.0)
+# Mismatch, constant + sinusoidal matched disturbance, noise with distinct seeds.
+OPTIONS = [PlantOptions(gain_scale=g, pole_scale=p, disturbance_deg=0.4,
+                        disturbance_sine_deg=0.2, disturbance_period_s=7.0,
+                        noise_deg=0.1, seed=s)
+           for g, p, s in ((1.0, 1.0, 0), (0.6, 1.25, 7), (1.4, 0.75, 11))]
+
+
+def _worst_difference(config, options, steps=STEPS):
+    plant = BatchPlant.from_options(options, steps=steps, tau_s=config.tau_s, x0=X0)
+    batch = simulate_batch(config, plant, steps=steps, reference=REFERENCE, record_states=True)
+    worst = 0.0
+    saturated = 0.0
+    for i, o in enumerate(options):
+        single = simulate(config, steps=steps, x0=X0, reference=REFERENCE, plant=o)
+        for name in RECORDED:
+            a, b = getattr(single, name), batch.signals[name][i]
+            # Relative to the signal's size: the internal states reach ~1e3.
+            worst = max(worst, np.max(np.abs(a - b)) / max(1.0, np.max(np.abs(a))))
+        for a, b in ((single.x, batch.x[i]), (single.x_hat, batch.x_hat[i])):
+            worst = max(worst, np.max(np.abs(a - b)) / max(1.0, np.max(np.abs(a))))
+        saturated = max(saturated, np.mean(np.abs(single.dD - single.dD_demanded) > 1e-12))
+    return worst, saturated
+
+
+def test_every_law_has_a_batch_twin():
+    assert set(BATCH_LAWS) == set(LAWS)
+
+
+@pytest.mark.parametrize('law', sorted(LAWS))
+@pytest.mark.parametrize('estimator', ['kalman', 'reconstruct', 'true'])
+def test_batch_matches_single_run(law, estimator):
+    config = AutopilotConfig(law=law, estimator=estimator, elevon_limit_deg=2.0)
+    worst, saturated = _worst_difference(config, OPTIONS)
+    assert worst < 1e-9
+    # The limits really were active, so the clamp feedback is exercised.
+    assert saturated > 0.02
+
+
+@pytest.mark.parametrize('law', sorted(LAWS))
+def test_batch_matches_single_run_with_delay_and_rate_limit(law):
+    config = AutopilotConfig(law=law, elevon_limit_deg=3.0)
+    options = [PlantOptions(gain_scale=g, disturbance_deg=0.5, noise_deg=0.05, seed=s,
+                            delay_steps=1, rate_limit_deg_s=5.0)
+               for g, s in ((1.0, 3), (0.8, 4))]
+    worst, _ = _worst_difference(config, options, steps=80)
+    assert worst < 1e-9
+
+
+def test_batch_noise_is_the_single_run_stream():
+    plant = BatchPlant.from_options([PlantOptions(noise_deg=0.2, seed=42)], steps=5, tau_s=0.2)
+    rng = np.random.default_rng(42)
+    expected = np.array([rng.normal(0.0, 0.2, size=2) for _ in range(5)])
+    np.testing.assert_array_equal(plant.noise_deg[0], expected)
+
+
+def test_actuator_delay_and_rate_limit():
+    delayed = Actuator(delay_steps=1)
+    assert [delayed.apply(v) for v in (1.0, 2.0, 3.0)] == [0.0, 1.0, 2.0]
+    limited = Actuator(rate_limit_deg_s=5.0, tau_s=0.2)      # 1 deg per sample
+    assert [limited.apply(v) for v in (3.0, 3.0, 3.0, -1.0)] == [1.0, 2.0, 3.0, 2.0]
+    with pytest.raises(ValueError, match='delay_steps'):
+        Actuator(delay_steps=-1)
+    with pytest.raises(ValueError, match='rate_limit_deg_s'):
+        Actuator(rate_limit_deg_s=0.0)
+
+
+def test_default_plant_options_keep_simulate_unchanged():
+    """Delay 0 and no rate limit: the plant receives exactly the mixer's dD."""
+    config = AutopilotConfig(law='dsmc', estimator='true')
+    a = simulate(config, steps=50, x0=(10, 0, 0, 0))
+    b = simulate(config, steps=50, x0=(10, 0, 0, 0),
+                 plant=PlantOptions(delay_steps=0, rate_limit_deg_s=math.inf))
+    np.testing.assert_array_equal(a.phi, b.phi)
+    # x(k+1) = A x(k) + b dD(k) exactly.
+    A = np.vstack([[2.5391, -2.2558, 0.8478, -0.1312], np.eye(4)[:3]])
+    np.testing.assert_allclose(a.x[1:], a.x[:-1] @ A.T + np.outer(a.dD[:-1], np.eye(4)[0]),
+                               rtol=0, atol=1e-9)
+
+
+def test_batch_refuses_bad_input():
+    plant = BatchPlant.from_options([PlantOptions()], steps=10, tau_s=0.2)
+    with pytest.raises(ValueError, match='shorter'):
+        simulate_batch(AutopilotConfig(), plant, steps=20)
+    with pytest.raises(ValueError, match='unknown signals'):
+        simulate_batch(AutopilotConfig(), plant, steps=10, record=('nope',))
+    with pytest.raises(ValueError, match='share'):
+        BatchPlant.from_options([PlantOptions(), PlantOptions(delay_steps=1)], steps=5,
+                                tau_s=0.2)
