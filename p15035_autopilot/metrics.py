@@ -1,0 +1,239 @@
+"""Closed-loop metrics with stated definitions, vectorised over runs.
+
+Every function takes signals of shape (steps,) or (runs, steps) sampled at times t [s]
+(t[0] is the start of the step) and returns one value per run. Notation: y is the true
+(noise-free) roll phi, r the roll command, e = r - y the tracking error, tau the sample
+period, target = r at the last sample, y0 = y at the first sample, step = target - y0.
+
+=========================  ==========================================================
+metric                     definition
+=========================  ==========================================================
+settling_time_s            first sample time after the last sample outside the band
+                           |y - target| <= 2 % |step| ("last exit from the band");
+                           0 if never outside, inf if outside at the last sample
+overshoot_pct              100 max(0, max((y - target) sgn(step))) / |step|
+rise_time_s                time between the first crossings of y0 + 10 % step and
+                           y0 + 90 % step, linearly interpolated between samples;
+                           inf if 90 % is never reached
+iae_deg_s                  tau sum |e|                      (rectangle rule)
+ise_deg2_s                 tau sum e^2
+itae_deg_s2                tau sum t |e|
+rms_tracking_error_deg     sqrt(mean e^2)
+steady_error_deg           |mean of e over the last 10 % of the samples|
+control_effort_deg2_s      tau sum dD^2
+total_variation_deg        sum |dD(k+1) - dD(k)|            (chattering index)
+max_abs_dD_deg             max |dD|
+saturated_fraction         fraction of samples whose applied dD differs from the
+                           demanded one by more than 1e-12 deg
+reaching_step              first k with sgn s(k) != sgn s(k-1) (nan if never or no s)
+sliding_band               max |s(k)| for k >= reaching_step   (nan if not reached)
+bounded                    every sample finite and max |y| <= spec.max_abs_roll_deg
+success                    bounded and settling_time_s <= spec.settling_time_s and
+                           overshoot_pct <= spec.overshoot_pct and
+                           steady_error_deg <= spec.steady_error_deg
+=========================  ==========================================================
+
+The step metrics (settling, overshoot, rise) are nan when |step| < 1e-9 deg.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+SETTLING_BAND = 0.02
+RISE_LOW, RISE_HIGH = 0.1, 0.9
+STEADY_TAIL = 0.1
+SATURATION_TOL_DEG = 1e-12
+
+
+@dataclass(frozen=True)
+class Spec:
+    """What counts as a successful run.
+
+    Parameters
+    ----------
+    settling_time_s : float
+        Largest admissible 2 % settling time [s].
+    overshoot_pct : float
+        Largest admissible overshoot [%].
+    steady_error_deg : float
+        Largest admissible steady roll error [deg].
+    max_abs_roll_deg : float
+        Bound on |phi| [deg] beyond which a run counts as diverged.
+    """
+
+    settling_time_s: float = 10.0
+    overshoot_pct: float = 20.0
+    steady_error_deg: float = 0.2
+    max_abs_roll_deg: float = 90.0
+
+    def __post_init__(self) -> None:
+        for name in ('settling_time_s', 'overshoot_pct', 'steady_error_deg',
+                     'max_abs_roll_deg'):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and v > 0):
+                raise ValueError(f'spec {name} > 0 failed ({name} = {v!r})')
+
+
+METRICS = ('rms_tracking_error_deg', 'settling_time_s', 'overshoot_pct', 'rise_time_s',
+           'iae_deg_s', 'ise_deg2_s', 'itae_deg_s2', 'steady_error_deg',
+           'control_effort_deg2_s', 'total_variation_deg', 'max_abs_dD_deg',
+           'saturated_fraction', 'reaching_step', 'sliding_band')
+"""Numeric metrics computed by :func:`evaluate`, in report order."""
+
+
+def _2d(a) -> np.ndarray:
+    return np.atleast_2d(np.asarray(a, dtype=float))
+
+
+def _step(y: np.ndarray, target: np.ndarray):
+    y0 = y[:, 0]
+    step = target - y0
+    valid = np.abs(step) >= 1e-9
+    return y0, np.where(valid, step, np.nan)
+
+
+def settling_time(t, y, target, band: float = SETTLING_BAND) -> np.ndarray:
+    """Settling time [s]: last exit from the band |y - target| <= band |step|."""
+    t, y = np.asarray(t, dtype=float), _2d(y)
+    target = np.broadcast_to(np.asarray(target, dtype=float), y.shape[:1])
+    _, step = _step(y, target)
+    with np.errstate(invalid='ignore'):
+        outside = ~(np.abs(y - target[:, None]) <= band * np.abs(step)[:, None])
+    n = y.shape[1]
+    any_out = outside.any(axis=1)
+    last = n - 1 - np.argmax(outside[:, ::-1], axis=1)
+    after = np.minimum(last + 1, n - 1)
+    ts = np.where(last + 1 >= n, np.inf, t[after] - t[0])
+    ts = np.where(any_out, ts, 0.0)
+    return np.where(np.isnan(step), np.nan, ts)
+
+
+def overshoot_pct(y, target) -> np.ndarray:
+    """Overshoot [%] past the target, in the direction of the step."""
+    y = _2d(y)
+    target = np.broadcast_to(np.asarray(target, dtype=float), y.shape[:1])
+    _, step = _step(y, target)
+    with np.errstate(invalid='ignore'):
+        peak = np.max((y - target[:, None]) * np.sign(step)[:, None], axis=1)
+        return 100.0 * np.maximum(peak, 0.0) / np.abs(step)
+
+
+def _crossing(t, yn, level) -> np.ndarray:
+    reached = yn >= level
+    i = np.argmax(reached, axis=1)
+    ok = reached.any(axis=1)
+    rows = np.arange(yn.shape[0])
+    i0 = np.maximum(i - 1, 0)
+    y_a, y_b = yn[rows, i0], yn[rows, i]
+    with np.errstate(invalid='ignore', divide='ignore'):
+        frac = np.where(i > 0, (level - y_a) / (y_b - y_a), 0.0)
+    tc = t[i0] + frac * (t[i] - t[i0])
+    return np.where(ok, tc, np.inf)
+
+
+def rise_time(t, y, target, low: float = RISE_LOW, high: float = RISE_HIGH) -> np.ndarray:
+    """10-90 % rise time [s], crossings interpolated linearly between samples."""
+    t, y = np.asarray(t, dtype=float), _2d(y)
+    target = np.broadcast_to(np.asarray(target, dtype=float), y.shape[:1])
+    y0, step = _step(y, target)
+    with np.errstate(invalid='ignore'):
+        yn = (y - y0[:, None]) / step[:, None]
+    rt = _crossing(t, yn, high) - _crossing(t, yn, low)
+    return np.where(np.isnan(step), np.nan, rt)
+
+
+def integral_errors(t, e, tau_s: float) -> dict[str, np.ndarray]:
+    """IAE [deg s], ISE [deg^2 s], ITAE [deg s^2] by the rectangle rule."""
+    t, e = np.asarray(t, dtype=float), _2d(e)
+    ae = np.abs(e)
+    return {'iae_deg_s': tau_s * ae.sum(axis=1),
+            'ise_deg2_s': tau_s * (e ** 2).sum(axis=1),
+            'itae_deg_s2': tau_s * (ae * (t - t[0])).sum(axis=1)}
+
+
+def rms(e) -> np.ndarray:
+    """Root mean square over the samples."""
+    return np.sqrt(np.mean(_2d(e) ** 2, axis=1))
+
+
+def total_variation(u) -> np.ndarray:
+    """sum |u(k+1) - u(k)| (chattering index of dD) [deg]."""
+    return np.sum(np.abs(np.diff(_2d(u), axis=1)), axis=1)
+
+
+def reaching_step(s) -> np.ndarray:
+    """First k at which sgn s(k) differs from sgn s(k-1) (nan if never)."""
+    sign = np.sign(_2d(s))
+    changed = sign[:, 1:] != sign[:, :-1]
+    k = np.argmax(changed, axis=1) + 1.0
+    return np.where(changed.any(axis=1), k, np.nan)
+
+
+def sliding_band(s) -> np.ndarray:
+    """max |s(k)| for k at and after the reaching step (nan if not reached)."""
+    s = _2d(s)
+    k = reaching_step(s)
+    idx = np.arange(s.shape[1])
+    with np.errstate(invalid='ignore'):
+        after = idx[None, :] >= k[:, None]
+    band = np.max(np.where(after, np.abs(s), -np.inf), axis=1)
+    return np.where(np.isnan(k), np.nan, band)
+
+
+def evaluate(t, phi, roll_command, dD, dD_demanded, tau_s: float, *, s=None,
+             spec: Spec = Spec()) -> dict[str, np.ndarray]:
+    """Every metric of :data:`METRICS` plus ``bounded`` and ``success``, one per run.
+
+    Parameters
+    ----------
+    t : ndarray, shape (steps,)
+        Sample times [s].
+    phi : ndarray, shape (runs, steps)
+        True roll [deg].
+    roll_command : ndarray, shape (steps,) or (runs, steps)
+        Roll command [deg].
+    dD, dD_demanded : ndarray, shape (runs, steps)
+        Applied and demanded elevon difference [deg].
+    tau_s : float
+        Sample period [s].
+    s : ndarray, optional
+        Sliding variable; None for laws without one (reaching metrics nan).
+    spec : Spec
+        Success criteria.
+    """
+    t = np.asarray(t, dtype=float)
+    y = _2d(phi)
+    r = np.broadcast_to(np.asarray(roll_command, dtype=float), y.shape)
+    dD, dD_demanded = _2d(dD), _2d(dD_demanded)
+    e = r - y
+    target = r[:, -1]
+    tail = max(1, int(math.ceil(STEADY_TAIL * y.shape[1])))
+    with np.errstate(all='ignore'):
+        out = {
+            'rms_tracking_error_deg': rms(e),
+            'settling_time_s': settling_time(t, y, target),
+            'overshoot_pct': overshoot_pct(y, target),
+            'rise_time_s': rise_time(t, y, target),
+            **integral_errors(t, e, tau_s),
+            'steady_error_deg': np.abs(np.mean(e[:, -tail:], axis=1)),
+            'control_effort_deg2_s': tau_s * np.sum(dD ** 2, axis=1),
+            'total_variation_deg': total_variation(dD),
+            'max_abs_dD_deg': np.max(np.abs(dD), axis=1),
+            'saturated_fraction': np.mean(np.abs(dD - dD_demanded) > SATURATION_TOL_DEG,
+                                          axis=1),
+        }
+        nan = np.full(y.shape[0], np.nan)
+        out['reaching_step'] = nan if s is None else reaching_step(s)
+        out['sliding_band'] = nan if s is None else sliding_band(s)
+        finite = np.all(np.isfinite(y), axis=1) & np.all(np.isfinite(dD), axis=1)
+        bounded = finite & (np.max(np.abs(np.where(np.isfinite(y), y, np.inf)), axis=1)
+                            <= spec.max_abs_roll_deg)
+        out['bounded'] = bounded
+        out['success'] = (bounded & (out['settling_time_s'] <= spec.settling_time_s)
+                          & (out['overshoot_pct'] <= spec.overshoot_pct)
+                          & (out['steady_error_deg'] <= spec.steady_error_deg))
+    return {k: out[k] for k in (*METRICS, 'bounded', 'success')}
