@@ -1,0 +1,355 @@
+"""mavlink_bridge: the ROS controller <-> a PX4 / ArduPilot autopilot over MAVLink 2.
+
+Subscribes ``elevons`` (sensor_msgs/JointState, left_elevon/right_elevon [rad]) and
+publishes ``imu`` (sensor_msgs/Imu, ENU/FLU, from ATTITUDE) and ``/diagnostics``.
+Frames, units and output encodings live in :mod:`msg_adapters.mavlink`; link state and
+key loading in :mod:`p15035_autopilot.mavlink_link`; signing in
+:mod:`msg_adapters.signing`. The connection is polled non-blocking from a timer, so
+the executor never waits on MAVLink.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor)
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from sensor_msgs.msg import Imu, JointState
+
+from msg_adapters import mavlink as mavadapt
+from msg_adapters.ros import InvalidCommand, diagnostic_array, joint_state_to_elevons
+from msg_adapters.signing import SigningGuard
+from p15035_autopilot.mavlink_link import (AUTOPILOT_NAMES, FreshCommand, LinkMonitor,
+                                           SigningKeyError, VehicleInfo, load_signing_key)
+
+mavlink = mavadapt.mavlink
+
+BRIDGE_PARAMS = {
+    # name: (default, description, range or choices)
+    'connection_url': ('udpin:0.0.0.0:14550', 'udpin:/udpout:/tcp:HOST:PORT or '
+                       'serial:DEVICE:BAUD', None),
+    'baud': (57600, 'serial baud rate when the URL gives none', (1200, 3000000)),
+    'system_id': (1, 'our MAVLink system id (ArduPilot rc_override: = SYSID_MYGCS)', (1, 255)),
+    'component_id': (191, 'our component id (MAV_COMP_ID_ONBOARD_COMPUTER)', (1, 255)),
+    'vehicle_system_id': (0, 'vehicle system id; 0 locks on the first autopilot heard',
+                          (0, 255)),
+    'attitude_rate_hz': (5.0, 'ATTITUDE rate asked with MAV_CMD_SET_MESSAGE_INTERVAL',
+                         (0.1, 200.0)),
+    'link_timeout_s': (3.0, 'no vehicle heartbeat for this long = link lost', (0.2, 60.0)),
+    'command_timeout_s': (0.5, 'an elevons command older than this is not sent', (0.05, 10.0)),
+    'command_rate_hz': (10.0, 're-send rate of the latest command (RC_OVERRIDE_TIME)',
+                        (0.5, 100.0)),
+    'poll_rate_hz': (100.0, 'rate at which the connection is polled', (10.0, 1000.0)),
+    'signing': ('required', "'required' (key file needed) or 'disabled'",
+                ('required', 'disabled')),
+    'signing_key_file': ('', '32-byte key file (raw or 64 hex digits), mode 600', None),
+    'signing_link_id': (0, 'MAVLink 2 signing link id of our frames', (0, 255)),
+}
+OUTPUT_DESCRIPTIONS = {
+    'output_mode': ('rc_override | do_set_actuator | actuator_control_target | servo',
+                    mavadapt.OUTPUT_MODES),
+    'elevon_limit_deg': ('surface limit applied before encoding [deg]', (0.1, 90.0)),
+    'surface_full_scale_deg': ('surface deflection at normalised 1 / PWM max [deg]',
+                               (0.1, 90.0)),
+    'left_reversed': ('left output reversed (normalised value negated)', None),
+    'right_reversed': ('right output reversed (normalised value negated)', None),
+    'left_trim_deg': ('left deflection at normalised 0 / PWM trim [deg]', (-45.0, 45.0)),
+    'right_trim_deg': ('right deflection at normalised 0 / PWM trim [deg]', (-45.0, 45.0)),
+    'rc_roll_reversed': ('roll channel reversed (default: high PWM = dD > 0 = roll right)',
+                         None),
+    'rc_pitch_reversed': ('pitch channel reversed (default true: high PWM = stick back = '
+                          'dA < 0, the ArduPilot convention)', None),
+    'rc_roll_trim_deg': ('dD at roll trim PWM [deg]', (-45.0, 45.0)),
+    'rc_pitch_trim_deg': ('dA at pitch trim PWM [deg]', (-45.0, 45.0)),
+    'pwm_min_us': ('PWM at normalised -1 [us]', (500, 2500)),
+    'pwm_trim_us': ('PWM at normalised 0 [us]', (500, 2500)),
+    'pwm_max_us': ('PWM at normalised +1 [us]', (500, 2500)),
+    'rc_roll_channel': ('RC channel carrying dD (1..18)', (1, 18)),
+    'rc_pitch_channel': ('RC channel carrying dA (1..18)', (1, 18)),
+    'rc_roll_full_stick_deg': ('dD at full roll stick [deg]', (0.1, 180.0)),
+    'rc_pitch_full_stick_deg': ('dA at full pitch stick [deg]', (0.1, 90.0)),
+    'actuator_set_index': ('DO_SET_ACTUATOR param7 (0: Actuator Set 1..6)', (0, 255)),
+    'actuator_left': ('actuator 1..6 of the set driving the left elevon', (1, 6)),
+    'actuator_right': ('actuator 1..6 of the set driving the right elevon', (1, 6)),
+    'control_group': ('SET_ACTUATOR_CONTROL_TARGET group_mlx', (0, 255)),
+    'control_left': ('control index 0..7 of the left elevon', (0, 7)),
+    'control_right': ('control index 0..7 of the right elevon', (0, 7)),
+    'servo_left': ('DO_SET_SERVO output of the left elevon', (1, 32)),
+    'servo_right': ('DO_SET_SERVO output of the right elevon', (1, 32)),
+}
+
+
+def _descriptor(description: str, limits) -> ParameterDescriptor:
+    d = ParameterDescriptor(description=description, read_only=True)
+    if isinstance(limits, tuple) and limits and isinstance(limits[0], str):
+        d.additional_constraints = 'one of ' + ', '.join(limits)
+    elif isinstance(limits, tuple) and isinstance(limits[0], int):
+        d.integer_range = [IntegerRange(from_value=limits[0], to_value=limits[1], step=1)]
+    elif isinstance(limits, tuple):
+        d.floating_point_range = [FloatingPointRange(
+            from_value=float(limits[0]), to_value=float(limits[1]), step=0.0)]
+    return d
+
+
+class MavlinkBridge(Node):
+    """ROS <-> MAVLink bridge node (see the module docstring)."""
+
+    def __init__(self) -> None:
+        super().__init__('mavlink_bridge')
+        p = self._declare_all()
+        self.output = mavadapt.output_config({k: p[k] for k in mavadapt.OUTPUT_PARAMS})
+        self.p = p
+        key = self._signing_key()
+        self.conn = mavadapt.connect(p['connection_url'], source_system=p['system_id'],
+                                     source_component=p['component_id'], baud=p['baud'])
+        self.guard = SigningGuard(self.conn, key, p['signing_link_id']) if key else None
+        self.link = LinkMonitor(p['link_timeout_s'], p['vehicle_system_id'])
+        self.command = FreshCommand(p['command_timeout_s'])
+        self.counts = dict.fromkeys((
+            'heartbeats_rx', 'attitude_rx', 'imu_published', 'attitude_rejected',
+            'bad_frames', 'other_system_msgs', 'commands_sent', 'command_acks',
+            'command_nacks', 'releases_sent', 'elevons_rejected', 'interval_requests'), 0)
+        self.last_attitude_s = -math.inf
+        self.last_sent_s = -math.inf
+        self.overriding = False
+        self.imu_pub = self.create_publisher(Imu, 'imu', 10)
+        self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.create_subscription(JointState, 'elevons', self._on_elevons, 10)
+        self.create_timer(1.0 / p['poll_rate_hz'], self._poll)
+        self.create_timer(1.0, self._heartbeat)
+        self.create_timer(1.0 / p['command_rate_hz'], self._resend)
+        self.create_timer(1.0, self._publish_diagnostics)
+        self.get_logger().info(
+            f"MAVLink 2 on {p['connection_url']} as {p['system_id']}/{p['component_id']}, "
+            f"output {self.output.mode}, ATTITUDE at {p['attitude_rate_hz']:g} Hz, "
+            f"signing {'ON' if key else 'OFF'}")
+
+    # -- parameters ---------------------------------------------------------------------
+    def _declare_all(self) -> dict:
+        values = {}
+        for name, (default, text, limits) in BRIDGE_PARAMS.items():
+            values[name] = self.declare_parameter(name, default,
+                                                  _descriptor(text, limits)).value
+        for name, default in mavadapt.OUTPUT_PARAMS.items():
+            text, limits = OUTPUT_DESCRIPTIONS.get(name, (name.replace('_', ' '), None))
+            values[name] = self.declare_parameter(name, default,
+                                                  _descriptor(text, limits)).value
+        if values['signing'] not in ('required', 'disabled'):
+            raise ValueError(f"signing must be 'required' or 'disabled', "
+                             f"got {values['signing']!r}")
+        return values
+
+    def _signing_key(self) -> bytes | None:
+        if self.p['signing'] == 'disabled':
+            self.get_logger().warning(
+                'MAVLink signing is OFF (signing:=disabled): unsigned frames are sent and '
+                'accepted, anyone on the link can command the surfaces')
+            return None
+        path = self.p['signing_key_file']
+        if not path:
+            raise SigningKeyError('signing is required but signing_key_file is empty: give '
+                                  'a 32-byte key file (chmod 600), or set signing:=disabled')
+        key = load_signing_key(path)
+        self.get_logger().info(f'MAVLink signing ON with the key in {path!r}; unsigned, '
+                               'wrongly signed and replayed frames are rejected')
+        return key
+
+    # -- MAVLink in ---------------------------------------------------------------------
+    def _poll(self) -> None:
+        now = time.monotonic()
+        for _ in range(500):
+            try:
+                msg = self.conn.recv_msg()
+            except Exception:  # noqa: BLE001 - a hostile link must never kill the node
+                self.counts['bad_frames'] += 1
+                continue
+            if msg is None:
+                break
+            try:
+                self._handle(msg, now)
+            except Exception as exc:  # noqa: BLE001 - one odd frame must not stop the node
+                self.counts['bad_frames'] += 1
+                self.get_logger().debug(f'dropped {msg.get_type()}: {exc}')
+        if self.link.update(now) == 'lost':
+            self.get_logger().error(
+                f'link lost: no vehicle heartbeat for {self.link.timeout_s:g} s; '
+                'commanding stopped')
+            self._release()
+
+    def _handle(self, msg, now: float) -> None:
+        kind = msg.get_type()
+        if kind == 'BAD_DATA':
+            if 'signature' not in str(getattr(msg, 'reason', '')):
+                self.counts['bad_frames'] += 1
+            return
+        src, comp = msg.get_srcSystem(), msg.get_srcComponent()
+        if kind == 'HEARTBEAT':
+            self.counts['heartbeats_rx'] += 1
+            info = VehicleInfo(src, comp, msg.autopilot, msg.type, msg.base_mode,
+                               msg.custom_mode)
+            event = self.link.on_heartbeat(now, info)
+            if event:
+                name = AUTOPILOT_NAMES.get(info.autopilot, str(info.autopilot))
+                self.get_logger().info(
+                    f'vehicle {"found" if event == "up" else "back (link recovered)"}: '
+                    f'system {src} component {comp}, autopilot {name}, type {info.vehicle_type}, '
+                    f'mode {info.custom_mode}')
+                self._request_attitude()
+            elif not self.link.accepts(src):
+                self.counts['other_system_msgs'] += 1
+            return
+        vehicle = self.link.vehicle
+        if vehicle is None or src != vehicle.system_id:
+            self.counts['other_system_msgs'] += 1
+            return
+        if kind == 'ATTITUDE' and comp == vehicle.component_id:
+            self.counts['attitude_rx'] += 1
+            imu = mavadapt.imu_from_attitude(msg, self.get_clock().now().to_msg())
+            if imu is None:
+                self.counts['attitude_rejected'] += 1
+                return
+            self.last_attitude_s = now
+            self.imu_pub.publish(imu)
+            self.counts['imu_published'] += 1
+        elif kind == 'COMMAND_ACK' and msg.command in (
+                mavlink.MAV_CMD_DO_SET_ACTUATOR, mavlink.MAV_CMD_DO_SET_SERVO,
+                mavlink.MAV_CMD_SET_MESSAGE_INTERVAL):
+            ok = msg.result == mavlink.MAV_RESULT_ACCEPTED
+            self.counts['command_acks' if ok else 'command_nacks'] += 1
+
+    # -- MAVLink out --------------------------------------------------------------------
+    def _send(self, msg) -> None:
+        try:
+            self.conn.mav.send(msg)
+        except OSError as exc:
+            self.get_logger().debug(f'send failed: {exc}')
+
+    def _target(self) -> tuple[int, int]:
+        v = self.link.vehicle
+        return (v.system_id, v.component_id) if v else (0, 0)
+
+    def _heartbeat(self) -> None:
+        self._send(mavlink.MAVLink_heartbeat_message(
+            mavlink.MAV_TYPE_ONBOARD_CONTROLLER, mavlink.MAV_AUTOPILOT_INVALID, 0, 0,
+            mavlink.MAV_STATE_ACTIVE, 3))
+        # Ask again while the vehicle is up but ATTITUDE does not flow.
+        if self.link.up and time.monotonic() - self.last_attitude_s > 2.0:
+            self._request_attitude()
+
+    def _request_attitude(self) -> None:
+        sysid, compid = self._target()
+        interval_us = 1e6 / self.p['attitude_rate_hz']
+        self._send(mavlink.MAVLink_command_long_message(
+            sysid, compid, mavlink.MAV_CMD_SET_MESSAGE_INTERVAL, 0,
+            mavlink.MAVLINK_MSG_ID_ATTITUDE, interval_us, 0, 0, 0, 0, 0))
+        self.counts['interval_requests'] += 1
+
+    def _on_elevons(self, msg: JointState) -> None:
+        try:
+            left, right = joint_state_to_elevons(msg)
+        except InvalidCommand as exc:
+            self.counts['elevons_rejected'] += 1
+            self.get_logger().warning(f'elevons rejected: {exc}', throttle_duration_sec=5.0)
+            return
+        self.command.set(time.monotonic(), left, right)
+        self._send_command()
+
+    def _send_command(self) -> bool:
+        now = time.monotonic()
+        if not (self.link.up and self.command.fresh(now)):
+            return False
+        sysid, compid = self._target()
+        for frame in mavadapt.encode(self.output, self.command.left_deg,
+                                     self.command.right_deg, sysid, compid,
+                                     time_usec=int(time.time() * 1e6)):
+            self._send(frame)
+            self.counts['commands_sent'] += 1
+        self.last_sent_s = now
+        self.overriding = self.output.mode == 'rc_override'
+        return True
+
+    def _resend(self) -> None:
+        now = time.monotonic()
+        if now - self.last_sent_s < 0.9 / self.p['command_rate_hz']:
+            return
+        if not self._send_command():
+            self._release()
+
+    def _release(self) -> None:
+        """Hand the RC channels back (rc_override), once per stop."""
+        if self.overriding:
+            sysid, compid = self._target()
+            self._send(mavadapt.rc_release(self.output, sysid, compid))
+            self.counts['releases_sent'] += 1
+            self.overriding = False
+            self.get_logger().info('RC override released')
+
+    def shutdown(self) -> None:
+        """Release an override and close the link."""
+        self._release()
+        self.conn.close()
+
+    # -- diagnostics --------------------------------------------------------------------
+    def _publish_diagnostics(self) -> None:
+        now = time.monotonic()
+        fresh = self.command.fresh(now)
+        if self.link.state == 'lost':
+            level, text = 'ERROR', 'link lost: no vehicle heartbeat, commanding stopped'
+        elif self.link.state == 'waiting':
+            level, text = 'WARN', 'waiting for a vehicle heartbeat'
+        elif now - self.last_attitude_s > 2.0:
+            level, text = 'WARN', 'link up, no ATTITUDE'
+        elif not fresh:
+            level, text = 'WARN', 'link up, no fresh elevons command: not commanding'
+        else:
+            level, text = 'OK', f'link up, commanding ({self.output.mode})'
+        v = self.link.vehicle
+        values = [('link', self.link.state), ('output_mode', self.output.mode),
+                  ('vehicle_system_id', v.system_id if v else ''),
+                  ('vehicle_component_id', v.component_id if v else ''),
+                  ('autopilot', AUTOPILOT_NAMES.get(v.autopilot, v.autopilot) if v else ''),
+                  ('custom_mode', v.custom_mode if v else ''),
+                  ('link_losses', self.link.losses), ('link_recoveries', self.link.recoveries),
+                  ('command_fresh', fresh), ('signing', 'on' if self.guard else 'off')]
+        values += list(self.counts.items())
+        if self.guard:
+            c = self.guard.counters
+            values += [('signed_accepted', c.accepted),
+                       ('unsigned_rejected', c.unsigned_rejected),
+                       ('bad_signature_rejected', c.bad_signature),
+                       ('replay_rejected', c.replayed)]
+        self.diag_pub.publish(diagnostic_array(
+            self.get_clock().now().nanoseconds, 'mavlink_bridge: link',
+            self.p['connection_url'], level, text, values))
+
+
+def main(args=None) -> int:
+    rclpy.init(args=args)
+    node = None
+    code = 0
+    try:
+        node = MavlinkBridge()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (SigningKeyError, ValueError, OSError, InvalidParameterTypeException,
+            InvalidParameterValueException) as exc:
+        # Bad configuration: a clear message, no traceback.
+        rclpy.logging.get_logger('mavlink_bridge').fatal(str(exc))
+        code = 1
+    finally:
+        if node is not None:
+            node.shutdown()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+if __name__ == '__main__':
+    import sys
+    sys.exit(main())

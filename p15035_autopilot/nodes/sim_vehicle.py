@@ -1,0 +1,351 @@
+"""sim_vehicle: a simulated fixed-wing autopilot that speaks MAVLink 2 (no rclpy).
+
+It runs the P15035 plant (:mod:`p15035_autopilot.plant`, built from
+:class:`p15035_autopilot.simulation.PlantOptions`) at 5 Hz in real time (or faster
+with ``--speedup``) and behaves towards the link like ArduPilot Plane or PX4:
+
+- HEARTBEAT at 1 Hz as MAV_TYPE_FIXED_WING with the chosen autopilot type;
+- ATTITUDE (and ATTITUDE_QUATERNION) at the rate asked with
+  MAV_CMD_SET_MESSAGE_INTERVAL, NED/FRD, radians; COMMAND_ACK to every COMMAND_LONG;
+- accepts the four output modes of :mod:`msg_adapters.mavlink` with one channel
+  mapping (``--config`` reads it from the bridge's YAML); an RC override lapses after
+  ``--rc-override-time-s`` as ArduPilot's RC_OVERRIDE_TIME does;
+- NAMED_VALUE_FLOAT debug values each step: ``dD`` (applied elevon difference [deg]),
+  ``cmds`` (commands accepted), ``rej_unsig``, ``rej_sig``, ``rej_replay``, ``bad``;
+- optional MAVLink 2 signing (``--signing-key-file``).
+
+A command computed from the ATTITUDE sent after step k is applied as u(k) at the next
+step boundary, so the loop through MAVLink has no extra sample of delay.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import logging
+import math
+import signal
+import sys
+import time
+
+import yaml
+from scipy.spatial.transform import Rotation
+
+from msg_adapters import mavlink as mavadapt
+from msg_adapters.signing import SigningGuard
+from p15035_autopilot.mavlink_link import SigningKeyError, load_signing_key
+from p15035_autopilot.plant import TAU_S
+from p15035_autopilot.simulation import PlantOptions
+
+mavlink = mavadapt.mavlink
+log = logging.getLogger('sim_vehicle')
+
+AUTOPILOTS = {'ardupilotmega': mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA,
+              'px4': mavlink.MAV_AUTOPILOT_PX4}
+# MANUAL: ArduPilot Plane custom mode 0; PX4 main mode MANUAL (1) in bits 16-23.
+MANUAL_MODE = {'ardupilotmega': 0, 'px4': 1 << 16}
+STREAMABLE = (mavlink.MAVLINK_MSG_ID_ATTITUDE, mavlink.MAVLINK_MSG_ID_ATTITUDE_QUATERNION)
+
+
+def positive(text: str) -> float:
+    value = float(text)
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f'must be a positive number, got {text!r}')
+    return value
+
+
+def non_negative(text: str) -> float:
+    value = float(text)
+    if not (math.isfinite(value) and value >= 0):
+        raise argparse.ArgumentTypeError(f'must be >= 0, got {text!r}')
+    return value
+
+
+def state_vector(text: str) -> tuple:
+    try:
+        values = tuple(float(v) for v in text.split(','))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'x0 must be 4 comma-separated numbers: {text!r}')
+    if len(values) != 4 or not all(math.isfinite(v) for v in values):
+        raise argparse.ArgumentTypeError(f'x0 must be 4 finite numbers: {text!r}')
+    return values
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog='sim_vehicle', description=__doc__.split('\n')[0])
+    p.add_argument('--url', default='udpout:127.0.0.1:14550',
+                   help='MAVLink connection (udpout:, udpin:, tcpin:, tcp:)')
+    p.add_argument('--system-id', type=int, default=1, choices=range(1, 256),
+                   metavar='1..255')
+    p.add_argument('--component-id', type=int, default=1, choices=range(1, 256),
+                   metavar='1..255')
+    p.add_argument('--autopilot', choices=sorted(AUTOPILOTS), default='ardupilotmega')
+    p.add_argument('--speedup', type=positive, default=1.0,
+                   help='plant steps per 0.2 s of wall time (1 = real time)')
+    p.add_argument('--attitude-rate-hz', type=non_negative, default=0.0,
+                   help='ATTITUDE rate before any SET_MESSAGE_INTERVAL (0: not streamed)')
+    p.add_argument('--config', help="YAML with the bridge's output mapping "
+                   '(config/mavlink_bridge.yaml)')
+    p.add_argument('--model', choices=('printed', 'factored'), default='printed')
+    p.add_argument('--x0', type=state_vector, default=None, help='initial plant state')
+    p.add_argument('--disturbance-deg', type=float, default=0.0)
+    p.add_argument('--noise-deg', type=non_negative, default=0.0)
+    p.add_argument('--seed', type=int, default=0)
+    p.add_argument('--rc-override-time-s', type=positive, default=3.0,
+                   help="an RC override lapses after this long (ArduPilot RC_OVERRIDE_TIME)")
+    p.add_argument('--signing-key-file', help='32-byte key: signing on, unsigned frames '
+                   'rejected (file must be mode 600)')
+    p.add_argument('--duration-s', type=positive, default=None,
+                   help='exit 0 after this much wall time')
+    p.add_argument('--log-csv', help='write one row per plant step')
+    return p
+
+
+def load_output_params(path: str) -> dict:
+    """Flat output parameters from a ROS parameter YAML (any node's ros__parameters)."""
+    with open(path) as f:
+        doc = yaml.safe_load(f) or {}
+    params = {}
+    for section in doc.values():
+        if isinstance(section, dict) and isinstance(section.get('ros__parameters'), dict):
+            params.update(section['ros__parameters'])
+    return {k: v for k, v in params.items() if k in mavadapt.OUTPUT_PARAMS}
+
+
+class SimVehicle:
+    """The vehicle: plant, command inputs, telemetry streams (one thread)."""
+
+    def __init__(self, args: argparse.Namespace, cfg: mavadapt.OutputConfig, key) -> None:
+        self.args, self.cfg = args, cfg
+        self.conn = mavadapt.connect(args.url, source_system=args.system_id,
+                                     source_component=args.component_id)
+        self.guard = SigningGuard(self.conn, key) if key is not None else None
+        options = PlantOptions(model=args.model, disturbance_deg=args.disturbance_deg,
+                               noise_deg=args.noise_deg, seed=args.seed)
+        self.plant = options.build(args.x0, TAU_S)
+        self.period_s = TAU_S / args.speedup
+        self.intervals_s = {mid: (1.0 / args.attitude_rate_hz if args.attitude_rate_hz
+                                  else None) for mid in STREAMABLE}
+        self.next_stream_s = {mid: 0.0 for mid in STREAMABLE}
+        self.left_deg = self.right_deg = 0.0
+        self.rc_time_s = -math.inf
+        self.rc_active = False
+        self.commands = 0
+        self.bad_frames = 0
+        self.t0 = time.monotonic()
+        self.prev_y = self.plant.measure()
+        self.y = self.prev_y
+        self.csv = None
+        if args.log_csv:
+            self.csv_file = open(args.log_csv, 'w', newline='')
+            self.csv = csv.writer(self.csv_file)
+            self.csv.writerow(['k', 't_s', 'wall_s', 'phi_deg', 'psi_deg', 'dL_deg',
+                               'dR_deg', 'dD_deg', 'commands'])
+
+    # -- time ---------------------------------------------------------------------------
+    def boot_ms(self) -> int:
+        return int((time.monotonic() - self.t0) * 1000) & 0xFFFFFFFF
+
+    # -- inputs -------------------------------------------------------------------------
+    def applied(self, now_s: float) -> tuple[float, float]:
+        """Surface deflections the plant sees now [deg] (an RC override may have lapsed)."""
+        if self.rc_active and now_s - self.rc_time_s > self.args.rc_override_time_s:
+            self.rc_active = False
+            self.left_deg = self.right_deg = 0.0
+        return self.cfg.clamp(self.left_deg), self.cfg.clamp(self.right_deg)
+
+    def handle(self, msg, now_s: float) -> None:
+        kind = msg.get_type()
+        if kind == 'BAD_DATA':
+            self.bad_frames += 1
+            return
+        target = getattr(msg, 'target_system', None)
+        if target is not None and target not in (0, self.args.system_id):
+            return
+        if kind == 'COMMAND_LONG':
+            self.handle_command(msg)
+            return
+        surfaces = mavadapt.decode(self.cfg, msg)
+        if surfaces is None:
+            return
+        if kind == 'RC_CHANNELS_OVERRIDE':
+            if surfaces.released:
+                self.rc_active = False
+                self.left_deg = self.right_deg = 0.0
+                self.commands += 1
+                return
+            self.rc_active, self.rc_time_s = True, now_s
+        self.apply(surfaces)
+
+    def apply(self, surfaces: mavadapt.Surfaces) -> None:
+        if surfaces.left_deg is not None:
+            self.left_deg = surfaces.left_deg
+        if surfaces.right_deg is not None:
+            self.right_deg = surfaces.right_deg
+        self.commands += 1
+
+    def handle_command(self, msg) -> None:
+        result = mavlink.MAV_RESULT_UNSUPPORTED
+        if msg.command == mavlink.MAV_CMD_SET_MESSAGE_INTERVAL:
+            mid, interval_us = int(msg.param1), msg.param2
+            if mid in STREAMABLE and math.isfinite(interval_us):
+                # -1 disables, 0 restores the default (5 Hz here), > 0 is an interval.
+                self.intervals_s[mid] = (None if interval_us < 0 else
+                                         TAU_S if interval_us == 0 else interval_us * 1e-6)
+                self.next_stream_s[mid] = 0.0
+                result = mavlink.MAV_RESULT_ACCEPTED
+            else:
+                result = mavlink.MAV_RESULT_DENIED
+        elif msg.command in (mavlink.MAV_CMD_DO_SET_ACTUATOR, mavlink.MAV_CMD_DO_SET_SERVO):
+            surfaces = mavadapt.decode(self.cfg, msg)
+            if surfaces is None:
+                result = mavlink.MAV_RESULT_DENIED
+            else:
+                self.apply(surfaces)
+                result = mavlink.MAV_RESULT_ACCEPTED
+        self.send(mavlink.MAVLink_command_ack_message(
+            msg.command, result, 0, 0, msg.get_srcSystem(), msg.get_srcComponent()))
+
+    # -- outputs ------------------------------------------------------------------------
+    def send(self, msg) -> None:
+        try:
+            self.conn.mav.send(msg)
+        except OSError as exc:  # peer not there yet (udp ICMP), tcp reset, ...
+            log.debug('send failed: %s', exc)
+
+    def heartbeat(self) -> None:
+        base = (mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
+                | mavlink.MAV_MODE_FLAG_MANUAL_INPUT_ENABLED)
+        self.send(mavlink.MAVLink_heartbeat_message(
+            mavlink.MAV_TYPE_FIXED_WING, AUTOPILOTS[self.args.autopilot], base,
+            MANUAL_MODE[self.args.autopilot], mavlink.MAV_STATE_ACTIVE, 3))
+
+    def attitude(self, mid: int) -> None:
+        phi, psi = (math.radians(v) for v in self.y)
+        yaw = math.atan2(math.sin(psi), math.cos(psi))
+        p, r = (math.radians(a - b) / TAU_S for a, b in zip(self.y, self.prev_y))
+        if mid == mavlink.MAVLINK_MSG_ID_ATTITUDE:
+            self.send(mavlink.MAVLink_attitude_message(self.boot_ms(), phi, 0.0, yaw,
+                                                       p, 0.0, r))
+        else:
+            x, y, z, w = Rotation.from_euler('ZYX', [yaw, 0.0, phi]).as_quat()
+            self.send(mavlink.MAVLink_attitude_quaternion_message(
+                self.boot_ms(), w, x, y, z, p, 0.0, r))
+
+    def debug_values(self, dD_deg: float) -> None:
+        signing = self.guard.counters if self.guard else None
+        values = {'dD': dD_deg, 'cmds': self.commands, 'bad': self.bad_frames,
+                  'rej_unsig': signing.unsigned_rejected if signing else 0,
+                  'rej_sig': signing.bad_signature if signing else 0,
+                  'rej_replay': signing.replayed if signing else 0}
+        for name, value in values.items():
+            self.send(mavlink.MAVLink_named_value_float_message(
+                self.boot_ms(), name.encode(), float(value)))
+
+    def stream_due(self, now_s: float, on_step: bool) -> None:
+        """Send the streams that are due; intervals are in simulated seconds."""
+        for mid, interval in self.intervals_s.items():
+            if interval is None:
+                continue
+            if interval >= TAU_S - 1e-9:
+                # Aligned with the plant: right after every n-th step.
+                every = max(1, round(interval / TAU_S))
+                if on_step and self.plant.k % every == 0:
+                    self.attitude(mid)
+            elif now_s >= self.next_stream_s[mid]:
+                self.attitude(mid)
+                self.next_stream_s[mid] = now_s + interval / self.args.speedup
+
+    def step(self, now_s: float) -> None:
+        left, right = self.applied(now_s)
+        dD = left - right
+        self.plant.advance(dD)
+        self.prev_y, self.y = self.y, self.plant.measure()
+        self.debug_values(dD)
+        if self.csv:
+            k = self.plant.k
+            self.csv.writerow([k, f'{k * TAU_S:.1f}', f'{now_s - self.t0:.3f}',
+                               repr(float(self.y[0])), repr(float(self.y[1])),
+                               repr(left), repr(right), repr(dD), self.commands])
+
+    # -- loop ---------------------------------------------------------------------------
+    def run(self, stop) -> None:
+        next_step = next_hb = time.monotonic()
+        end = None if self.args.duration_s is None else next_step + self.args.duration_s
+        first = True
+        while not stop():
+            now = time.monotonic()
+            if end is not None and now >= end:
+                return
+            if now >= next_hb:
+                self.heartbeat()
+                next_hb += 1.0
+            on_step = now >= next_step
+            if on_step:
+                if not first:
+                    self.step(now)
+                first = False
+                next_step += self.period_s
+                if next_step < now:  # fell behind (suspended): resynchronise
+                    next_step = now + self.period_s
+            self.stream_due(now, on_step)
+            wake = min(next_step, next_hb) - time.monotonic()
+            self.receive(max(0.0, min(wake, 0.05)))
+
+    def receive(self, timeout_s: float) -> None:
+        try:
+            self.conn.select(timeout_s)
+        except (OSError, ValueError):
+            time.sleep(timeout_s)
+        for _ in range(200):
+            try:
+                msg = self.conn.recv_msg()
+            except Exception as exc:  # noqa: BLE001 - a hostile link must never kill us
+                self.bad_frames += 1
+                log.debug('receive error: %s', exc)
+                continue
+            if msg is None:
+                return
+            self.handle(msg, time.monotonic())
+
+    def close(self) -> None:
+        if self.csv:
+            self.csv_file.close()
+        self.conn.close()
+
+
+def main(args=None) -> int:
+    logging.basicConfig(level=logging.INFO, format='[sim_vehicle] %(message)s')
+    parser = build_parser()
+    opts = parser.parse_args(args)
+    try:
+        params = load_output_params(opts.config) if opts.config else {}
+        cfg = mavadapt.output_config(params)
+    except (OSError, yaml.YAMLError, ValueError) as exc:
+        parser.error(f'--config: {exc}')
+    key = None
+    if opts.signing_key_file:
+        try:
+            key = load_signing_key(opts.signing_key_file)
+        except SigningKeyError as exc:
+            parser.error(str(exc))
+    try:
+        vehicle = SimVehicle(opts, cfg, key)
+    except (OSError, ValueError) as exc:
+        parser.error(f'--url {opts.url}: {exc}')
+    log.info('%s fixed wing, sysid %d, on %s, plant %s at %.1f Hz (x%g), signing %s',
+             opts.autopilot, opts.system_id, opts.url, opts.model, 1 / TAU_S,
+             opts.speedup, 'ON' if key is not None else 'OFF (no --signing-key-file)')
+    stopping = []
+    signal.signal(signal.SIGTERM, lambda *_: stopping.append(True))
+    try:
+        vehicle.run(lambda: bool(stopping))
+    except KeyboardInterrupt:
+        pass
+    finally:
+        vehicle.close()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
