@@ -117,6 +117,16 @@ def build_parser() -> argparse.ArgumentParser:
 
     fig = sub.add_parser('figures', help="reproduce the paper's Fig. 3-7")
     fig.add_argument('--out', type=Path, required=True, metavar='DIR')
+
+    mc = sub.add_parser('montecarlo', help='Monte Carlo robustness study over a scenario file')
+    mc.add_argument('--scenario', type=Path, required=True, metavar='FILE',
+                    help='scenario YAML (see config/scenarios/)')
+    mc.add_argument('--runs', type=_positive_int, default=200, help='runs (default 200)')
+    mc.add_argument('--laws', default='dsmc,mrsmc,dsmc-de,pid,lqr', metavar='LAW,LAW',
+                    help=f'comma-separated laws from {sorted(LAWS)}')
+    mc.add_argument('--out', type=Path, required=True, metavar='DIR',
+                    help='write DIR/runs.csv, DIR/summary.md and box plots')
+    mc.add_argument('--json', action='store_true', help='print the report as JSON on stdout')
     return parser
 
 
@@ -152,12 +162,40 @@ def run_figures(args: argparse.Namespace) -> int:
     return 0
 
 
+def run_montecarlo(args: argparse.Namespace) -> int:
+    from .montecarlo import montecarlo, parse_laws, terminal_stream
+    from .scenarios import load_scenario
+    laws = parse_laws(args.laws)
+    scenario = load_scenario(args.scenario)
+    result = montecarlo(scenario, args.runs, laws, args.out, progress=terminal_stream())
+    if args.json:
+        json.dump(result, sys.stdout, indent=2, allow_nan=False)
+        sys.stdout.write('\n')
+    else:
+        print(f'{"law":8s} {"success":>8s}  ' + '  '.join(
+            f'{m + " p50/p95":>30s}' for m in ('rms_tracking_error_deg', 'settling_time_s')))
+        for law, entry in result['laws'].items():
+            cells = []
+            for m in ('rms_tracking_error_deg', 'settling_time_s'):
+                q = entry[m]
+                cells.append(f'{_fmt_opt(q["p50"]):>14s}/{_fmt_opt(q["p95"]):<15s}')
+            print(f'{law:8s} {entry["success_rate"]:8.1%}  ' + '  '.join(cells))
+        print(f'wrote {args.out / "runs.csv"}, {args.out / "summary.md"} and box plots')
+    return 0
+
+
+def _fmt_opt(v) -> str:
+    return 'inf' if v is None else f'{v:.4g}'
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         if args.command == 'simulate':
             return run_simulate(args)
+        if args.command == 'montecarlo':
+            return run_montecarlo(args)
         return run_figures(args)
     except ValueError as exc:
         # A design the core refuses (poles outside the unit circle, 1 - q*tau <= 0, ...).

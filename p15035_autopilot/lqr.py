@@ -16,10 +16,15 @@ at steady state), so the state weight is put on the roll output, C_phi^T C_phi, 
 tiny q_state I for a well-posed Riccati equation.
 
 Tuning (procedure run by ``bench/tune_baselines.py``, nominal printed model, Kalman
-estimator, 10 deg roll step, 300 samples): r_u = 1 fixed; grid over q_roll and q_int
-minimising ITAE subject to overshoot <= 5 % and a 6 dB gain margin (the loop with the
-elevon effectiveness doubled still settles with overshoot <= 25 %). The defaults below are
-the result.
+estimator, 10 deg roll step, 300 samples): r_u = 1 fixed; grid over q_roll (0.1..10),
+q_int (1e-3..0.1) and q_state (1e-9..1e-2) minimising ITAE subject to the same
+constraints as the PID: overshoot <= 10 %, max |dD| <= 10 deg, 6 dB gain margin (elevon
+effectiveness doubled: still settles, overshoot <= 35 %) and steady error <= 0.02 deg
+under a 0.5 deg matched disturbance. Result (the defaults below): q_roll 1, q_int 0.03,
+q_state 1e-6: nominal settling (2 %) 11.8 s, overshoot 9.0 %, rise 0.95 s, max |dD|
+9.75 deg, ITAE 51 deg s^2 (the slow plant pole 0.998 leaves a long tail that the
+integral weight trades against overshoot); gain x2: 9.2 s, 33.4 %; gain x0.5: 13.6 s,
+19.7 %.
 """
 
 from __future__ import annotations
@@ -32,8 +37,8 @@ import scipy.linalg
 
 # Result of the tuning procedure above (see bench/tune_baselines.py).
 LQR_Q_ROLL = 1.0
-LQR_Q_INTEGRAL = 0.1
-LQR_Q_STATE = 1e-9
+LQR_Q_INTEGRAL = 0.03
+LQR_Q_STATE = 1e-6
 LQR_R_INPUT = 1.0
 
 

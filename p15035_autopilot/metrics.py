@@ -11,6 +11,8 @@ metric                     definition
 settling_time_s            first sample time after the last sample outside the band
                            |y - target| <= 2 % |step| ("last exit from the band");
                            0 if never outside, inf if outside at the last sample
+settling_time_spec_s       the same with the band spec.settling_band_pct (for success;
+                           a wider band keeps it meaningful under output noise)
 overshoot_pct              100 max(0, max((y - target) sgn(step))) / |step|
 rise_time_s                time between the first crossings of y0 + 10 % step and
                            y0 + 90 % step, linearly interpolated between samples;
@@ -28,7 +30,7 @@ saturated_fraction         fraction of samples whose applied dD differs from the
 reaching_step              first k with sgn s(k) != sgn s(k-1) (nan if never or no s)
 sliding_band               max |s(k)| for k >= reaching_step   (nan if not reached)
 bounded                    every sample finite and max |y| <= spec.max_abs_roll_deg
-success                    bounded and settling_time_s <= spec.settling_time_s and
+success                    bounded and settling_time_spec_s <= spec.settling_time_s and
                            overshoot_pct <= spec.overshoot_pct and
                            steady_error_deg <= spec.steady_error_deg
 =========================  ==========================================================
@@ -63,22 +65,26 @@ class Spec:
         Largest admissible steady roll error [deg].
     max_abs_roll_deg : float
         Bound on |phi| [deg] beyond which a run counts as diverged.
+    settling_band_pct : float
+        Band of the settling time used for success [% of the step].
     """
 
     settling_time_s: float = 10.0
     overshoot_pct: float = 20.0
     steady_error_deg: float = 0.2
     max_abs_roll_deg: float = 90.0
+    settling_band_pct: float = 100 * SETTLING_BAND
 
     def __post_init__(self) -> None:
         for name in ('settling_time_s', 'overshoot_pct', 'steady_error_deg',
-                     'max_abs_roll_deg'):
+                     'max_abs_roll_deg', 'settling_band_pct'):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and v > 0):
                 raise ValueError(f'spec {name} > 0 failed ({name} = {v!r})')
 
 
-METRICS = ('rms_tracking_error_deg', 'settling_time_s', 'overshoot_pct', 'rise_time_s',
+METRICS = ('rms_tracking_error_deg', 'settling_time_s', 'settling_time_spec_s',
+           'overshoot_pct', 'rise_time_s',
            'iae_deg_s', 'ise_deg2_s', 'itae_deg_s2', 'steady_error_deg',
            'control_effort_deg2_s', 'total_variation_deg', 'max_abs_dD_deg',
            'saturated_fraction', 'reaching_step', 'sliding_band')
@@ -216,6 +222,8 @@ def evaluate(t, phi, roll_command, dD, dD_demanded, tau_s: float, *, s=None,
         out = {
             'rms_tracking_error_deg': rms(e),
             'settling_time_s': settling_time(t, y, target),
+            'settling_time_spec_s': settling_time(t, y, target,
+                                                  band=spec.settling_band_pct / 100),
             'overshoot_pct': overshoot_pct(y, target),
             'rise_time_s': rise_time(t, y, target),
             **integral_errors(t, e, tau_s),
@@ -233,7 +241,7 @@ def evaluate(t, phi, roll_command, dD, dD_demanded, tau_s: float, *, s=None,
         bounded = finite & (np.max(np.abs(np.where(np.isfinite(y), y, np.inf)), axis=1)
                             <= spec.max_abs_roll_deg)
         out['bounded'] = bounded
-        out['success'] = (bounded & (out['settling_time_s'] <= spec.settling_time_s)
+        out['success'] = (bounded & (out['settling_time_spec_s'] <= spec.settling_time_s)
                           & (out['overshoot_pct'] <= spec.overshoot_pct)
                           & (out['steady_error_deg'] <= spec.steady_error_deg))
     return {k: out[k] for k in (*METRICS, 'bounded', 'success')}

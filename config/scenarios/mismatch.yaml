@@ -1,0 +1,15 @@
+name: mismatch
+description: Controller designed on the printed model (5), plant the factored transfer functions (3)-(4) (slow pole 0.9981, DC gain 196 against 170).
+steps: 300
+reference: step:10
+seed: 7
+controller:
+  model: printed
+plant:
+  model: factored
+spec:
+  settling_time_s: 10.0      # into the settling_band_pct band of the 10 deg step
+  overshoot_pct: 20.0
+  steady_error_deg: 0.2      # |mean roll error| over the last 10 % of the run
+  max_abs_roll_deg: 90.0
+  settling_band_pct: 2.0

@@ -1,0 +1,86 @@
+"""p15035 montecarlo: JSON shape, files, consistency with single runs, errors."""
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from p15035_autopilot.cli import main
+from p15035_autopilot.metrics import evaluate
+from p15035_autopilot.montecarlo import HEADLINE, run_study
+from p15035_autopilot.scenarios import load_scenario
+from p15035_autopilot.simulation import simulate
+
+ROOT = Path(__file__).resolve().parents[1]
+ROBUST = ROOT / 'config' / 'scenarios' / 'robust.yaml'
+LAWS = 'dsmc,mrsmc,dsmc-de,pid,lqr'
+
+
+def test_montecarlo_json_and_files(tmp_path, capsys):
+    out = tmp_path / 'mc'
+    assert main(['montecarlo', '--scenario', str(ROBUST), '--runs', '12', '--laws', LAWS,
+                 '--out', str(out), '--json']) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report['scenario'] == 'robust' and report['runs'] == 12
+    assert list(report['laws']) == LAWS.split(',')
+    for law, entry in report['laws'].items():
+        assert 0.0 <= entry['success_rate'] <= 1.0
+        for metric in ('rms_tracking_error_deg', 'settling_time_s', 'overshoot_pct',
+                       'total_variation_deg', 'max_abs_dD_deg'):
+            q = entry[metric]
+            assert set(q) == {'p50', 'p95', 'worst'}
+            finite = [v for v in q.values() if v is not None]
+            assert finite == sorted(finite)
+    with (out / 'runs.csv').open() as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 12 * 5
+    assert (out / 'summary.md').read_text().startswith('# Monte Carlo: robust')
+    for metric in HEADLINE:
+        png = out / f'box_{metric}.png'
+        assert png.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+    # Without a constant-disturbance remedy Gao's DSMC keeps a steady offset (~0.75 deg).
+    dsmc = [float(r['steady_error_deg']) for r in rows if r['law'] == 'dsmc']
+    dsmc_de = [float(r['steady_error_deg']) for r in rows if r['law'] == 'dsmc-de']
+    assert np.median(dsmc) > 0.3 > np.median(dsmc_de)
+
+
+def test_study_rows_replay_as_single_runs():
+    """Run i of the study is simulate() on plants[i]: same metrics to 1e-9."""
+    sc = load_scenario(ROBUST)
+    results, _, plants = run_study(sc, 4, ('pid', 'dsmc-de'))
+    for law in ('pid', 'dsmc-de'):
+        for i in (0, 3):
+            r = simulate(sc.config(law), steps=sc.steps, x0=sc.x0, reference=sc.reference,
+                         plant=plants[i])
+            m = evaluate(r.t, r.phi, r.roll_command, r.dD, r.dD_demanded, 0.2,
+                         s=r.s, spec=sc.spec)
+            for name in ('rms_tracking_error_deg', 'total_variation_deg', 'max_abs_dD_deg',
+                         'overshoot_pct'):
+                assert results[law][name][i] == pytest.approx(m[name][0], rel=1e-9, abs=1e-12)
+            assert results[law]['success'][i] == m['success'][0]
+
+
+def test_no_progress_bar_without_terminal_and_usage_errors(tmp_path):
+    env_py = sys.executable
+    ok = subprocess.run([env_py, '-m', 'p15035_autopilot.cli', 'montecarlo', '--scenario',
+                         str(ROBUST), '--runs', '3', '--laws', 'pid', '--out',
+                         str(tmp_path / 'a')], capture_output=True, text=True, timeout=120)
+    assert ok.returncode == 0, ok.stderr
+    assert '[#' not in ok.stderr
+    assert 'pid' in ok.stdout
+    for args, message in ((['--laws', 'pid,nope'], 'unknown laws'),
+                          (['--scenario', str(tmp_path / 'missing.yaml')], 'cannot read')):
+        base = ['montecarlo', '--scenario', str(ROBUST), '--runs', '2', '--out',
+                str(tmp_path / 'b')]
+        if args[0] == '--scenario':
+            base[2] = args[1]
+        else:
+            base += args
+        bad = subprocess.run([env_py, '-m', 'p15035_autopilot.cli', *base],
+                             capture_output=True, text=True, timeout=120)
+        assert bad.returncode == 2
+        assert message in bad.stderr and 'Traceback' not in bad.stderr

@@ -1,0 +1,107 @@
+"""PID roll baseline: structure, anti-windup, rate estimate, tuned behaviour."""
+
+import json
+
+import numpy as np
+import pytest
+
+from p15035_autopilot.autopilot import AutopilotConfig, LateralAutopilot
+from p15035_autopilot.cli import main
+from p15035_autopilot.metrics import evaluate
+from p15035_autopilot.pid import PIDRoll
+from p15035_autopilot.plant import printed_model
+from p15035_autopilot.references import Reference
+from p15035_autopilot.simulation import PlantOptions, simulate
+
+STEP = Reference('step', 10.0)
+
+
+def _metrics(result):
+    m = evaluate(result.t, result.phi, result.roll_command, result.dD, result.dD_demanded, 0.2)
+    return {k: float(v[0]) for k, v in m.items()}
+
+
+def test_nominal_step_meets_the_tuning_constraints():
+    m = _metrics(simulate(AutopilotConfig(law='pid'), steps=300, reference=STEP))
+    assert m['overshoot_pct'] <= 10.0
+    assert m['settling_time_s'] <= 5.0
+    assert m['max_abs_dD_deg'] <= 10.0
+    assert m['steady_error_deg'] < 1e-6
+
+
+def test_integral_action_removes_a_constant_matched_disturbance():
+    r = simulate(AutopilotConfig(law='pid', estimator='true'), steps=400, reference=STEP,
+                 plant=PlantOptions(disturbance_deg=0.5))
+    assert abs(r.phi[-1] - 10.0) < 1e-3
+    # The integrator holds the trim input minus the disturbance.
+    assert r.dD[-1] == pytest.approx(10.0 / 170.0 - 0.5, abs=1e-3)
+
+
+def test_roll_rate_is_the_backward_difference_of_roll():
+    config = AutopilotConfig(law='pid', estimator='true')
+    ap = LateralAutopilot(config)
+    sim = PlantOptions().build((1.0, 0.3, -0.2, 0.1), 0.2)
+    phis, rates = [], []
+    for k in range(20):
+        phis.append(sim.true_output()[0])
+        out = ap.step(sim.measure(), 5.0, x_true=sim.x)
+        rates.append((float(ap.law.c_phi @ sim.x) - (float(ap.law.w_prev @ sim.x)
+                      - ap.law.g_prev * ap.law._u_prev)) / 0.2)
+        sim.advance(out.command.dD_deg)
+    # rates[k] was computed after step k with u_prev = u(k): recompute from phi directly.
+    law = PIDRoll(printed_model().A, printed_model().b, printed_model().C, 0.2)
+    x = sim.x
+    expected = (float(law.c_phi @ x) - phis[-1]) / 0.2
+    law._u_prev = ap.law._u_prev
+    assert law.roll_rate(x) == pytest.approx(expected, abs=1e-9)
+
+
+def test_no_integration_in_the_saturated_direction():
+    m = printed_model()
+    law = PIDRoll(m.A, m.b, m.C, 0.2, ki=1.0)
+    x = np.zeros(4)
+    u = law.command(x, 10.0)                    # large positive demand
+    law.applied(x, min(u, 0.5))                 # clamped high
+    i_before = law.integrator
+    law.command(x, 10.0)                        # still pushing up: frozen
+    assert law.integrator == i_before
+    law.applied(x, 0.5)
+    law.command(x, -10.0)                       # pushing down: integrates again
+    assert law.integrator < i_before
+
+
+def test_integrator_is_clamped():
+    m = printed_model()
+    law = PIDRoll(m.A, m.b, m.C, 0.2, ki=10.0, integrator_limit_deg=2.0)
+    x = np.zeros(4)
+    for _ in range(50):
+        u = law.command(x, 30.0)
+        law.applied(x, u)
+    assert law.integrator == pytest.approx(2.0)
+
+
+def test_saturation_does_not_wind_up():
+    """With a tight limit the overshoot stays small thanks to the frozen integrator."""
+    r = simulate(AutopilotConfig(law='pid', elevon_limit_deg=1.0), steps=300, reference=STEP)
+    m = _metrics(r)
+    assert m['saturated_fraction'] > 0.01
+    assert m['overshoot_pct'] < 10.0
+    assert m['steady_error_deg'] < 1e-3
+
+
+@pytest.mark.parametrize('field,value', [('pid_kp', -1.0), ('pid_time_constant_s', 0.0),
+                                         ('pid_integrator_limit_deg', -1.0)])
+def test_refuses_bad_gains(field, value):
+    with pytest.raises(ValueError, match=field.removeprefix('pid_')):
+        LateralAutopilot(AutopilotConfig(law='pid', **{field: value}))
+
+
+def test_cli_simulate_pid(capsys):
+    assert main(['simulate', '--law', 'pid', '--json']) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out['law'] == 'pid'
+    assert abs(out['phi_final_deg']) < 0.01          # regulated from x0 = (10, 0, 0, 0)
+    assert out['qsm_band_theory'] is None and out['reaching_step'] is None
+    assert main(['simulate', '--law', 'pid', '--reference', 'step:10', '--json']) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out['phi_final_deg'] == pytest.approx(10.0, abs=0.01)

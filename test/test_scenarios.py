@@ -1,0 +1,92 @@
+"""Scenario files: every shipped file loads, the robust set is what the issue says."""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from p15035_autopilot.scenarios import ScenarioError, Uniform, load_scenario, parse_scenario
+
+SCENARIOS = Path(__file__).resolve().parents[1] / 'config' / 'scenarios'
+EXPECTED = {'nominal', 'disturbance_constant', 'disturbance_sine', 'noise', 'limits', 'delay',
+            'mismatch', 'robust'}
+
+
+def test_every_shipped_scenario_loads():
+    names = {load_scenario(p).name for p in SCENARIOS.glob('*.yaml')}
+    assert names == EXPECTED
+
+
+def test_robust_set_is_the_issues():
+    sc = load_scenario(SCENARIOS / 'robust.yaml')
+    assert sc.plant['gain_scale'] == Uniform(0.5, 1.5)
+    assert sc.plant['pole_scale'] == Uniform(0.7, 1.3)
+    assert sc.plant['disturbance_deg'] == 0.5
+    assert sc.plant['noise_deg'] == 0.2
+    assert sc.config('pid').elevon_limit_deg == 20.0
+    plants = sc.sample_plants(500)
+    g = np.array([p.gain_scale for p in plants])
+    s = np.array([p.pole_scale for p in plants])
+    assert 0.5 <= g.min() < 0.52 and 1.48 < g.max() <= 1.5
+    assert 0.7 <= s.min() < 0.72 and 1.28 < s.max() <= 1.3
+    assert len({p.seed for p in plants}) == 500
+    # Fixed seed: the same draws every time, and a prefix of a longer study.
+    again = sc.sample_plants(500)
+    assert [p.gain_scale for p in again] == list(g)
+
+
+def test_other_scenarios_set_their_feature():
+    load = lambda name: load_scenario(SCENARIOS / f'{name}.yaml')    # noqa: E731
+    assert load('delay').plant['delay_steps'] == 1
+    assert load('limits').plant['rate_limit_deg_s'] == 10.0
+    assert load('limits').config('dsmc').elevon_limit_deg == 1.5
+    assert load('mismatch').plant['model'] == 'factored'
+    assert load('mismatch').config('dsmc').model == 'printed'
+    assert load('disturbance_sine').plant['disturbance_sine_deg'] == 0.5
+    assert load('nominal').spec.settling_band_pct == 2.0
+
+
+def _base():
+    return yaml.safe_load((SCENARIOS / 'robust.yaml').read_text())
+
+
+@pytest.mark.parametrize('change,match', [
+    ({'bogus': 1}, 'unknown keys'),
+    ({'plant': {'gain_scale': {'uniform': [1.5, 0.5]}}}, 'low <= high'),
+    ({'plant': {'gain_scale': -1}}, 'gain_scale > 0'),
+    ({'plant': {'noise_deg': {'normal': [0, 1]}}}, 'uniform'),
+    ({'plant': {'delay_steps': 0.5}}, 'delay_steps'),
+    ({'plant': {'seed': 3}}, 'unknown plant keys'),
+    ({'controller': {'law': 'pid'}}, 'unknown controller keys'),
+    ({'controller': {'q': 10.0}}, '1 - q\\*tau'),
+    ({'steps': 0}, 'steps'),
+    ({'reference': 'zigzag:1'}, 'reference'),
+    ({'spec': {'overshoot_pct': -1}}, 'overshoot_pct'),
+    ({'x0': [1, 2]}, 'x0'),
+])
+def test_invalid_scenarios_are_refused_by_name(change, match):
+    data = _base()
+    data.update(change)
+    with pytest.raises(ScenarioError, match=match):
+        parse_scenario(data, 'test.yaml')
+
+
+def test_missing_and_malformed_files(tmp_path):
+    with pytest.raises(ScenarioError, match='cannot read'):
+        load_scenario(tmp_path / 'nope.yaml')
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('name: [unclosed')
+    with pytest.raises(ScenarioError, match='not valid YAML'):
+        load_scenario(bad)
+    listy = tmp_path / 'list.yaml'
+    listy.write_text('- 1\n- 2\n')
+    with pytest.raises(ScenarioError, match='mapping'):
+        load_scenario(listy)
+
+
+def test_inf_rate_limit_accepted():
+    data = _base()
+    data['plant'] = {'rate_limit_deg_s': float('inf')}
+    assert math.isinf(parse_scenario(data).plant['rate_limit_deg_s'])
