@@ -347,7 +347,7 @@ def decode(cfg: OutputConfig, msg) -> Surfaces | None:
         dD, dA = cfg.roll.from_pwm(roll), cfg.pitch.from_pwm(pitch)
         return Surfaces(dA + 0.5 * dD, dA - 0.5 * dD)
     if kind == 'COMMAND_LONG' and msg.command == mavlink.MAV_CMD_DO_SET_ACTUATOR:
-        if int(round(msg.param7)) != cfg.actuator_set:
+        if msg.param7 != cfg.actuator_set:  # NaN or another set
             return None
         params = (msg.param1, msg.param2, msg.param3, msg.param4, msg.param5, msg.param6)
         left, right = params[cfg.left_actuator - 1], params[cfg.right_actuator - 1]
@@ -358,9 +358,10 @@ def decode(cfg: OutputConfig, msg) -> Surfaces | None:
         return Surfaces(_unit_to_deg(cfg.left, msg.controls[cfg.left_control]),
                         _unit_to_deg(cfg.right, msg.controls[cfg.right_control]))
     if kind == 'COMMAND_LONG' and msg.command == mavlink.MAV_CMD_DO_SET_SERVO:
-        servo, pwm = int(round(msg.param1)), msg.param2
-        if not (math.isfinite(pwm) and 500 <= pwm <= 2500):
+        servo, pwm = msg.param1, msg.param2
+        if not (math.isfinite(servo) and math.isfinite(pwm) and 500 <= pwm <= 2500):
             return None
+        servo = int(round(servo))
         if servo == cfg.left_servo:
             return Surfaces(left_deg=cfg.left.from_pwm(pwm))
         if servo == cfg.right_servo:

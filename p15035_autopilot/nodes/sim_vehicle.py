@@ -178,6 +178,8 @@ class SimVehicle:
         self.apply(surfaces)
 
     def apply(self, surfaces: mavadapt.Surfaces) -> None:
+        if surfaces.left_deg is None and surfaces.right_deg is None:
+            return
         if surfaces.left_deg is not None:
             self.left_deg = surfaces.left_deg
         if surfaces.right_deg is not None:
@@ -187,8 +189,9 @@ class SimVehicle:
     def handle_command(self, msg) -> None:
         result = mavlink.MAV_RESULT_UNSUPPORTED
         if msg.command == mavlink.MAV_CMD_SET_MESSAGE_INTERVAL:
-            mid, interval_us = int(msg.param1), msg.param2
+            mid, interval_us = msg.param1, msg.param2
             if mid in STREAMABLE and math.isfinite(interval_us):
+                mid = int(mid)
                 # -1 disables, 0 restores the default (5 Hz here), > 0 is an interval.
                 self.intervals_s[mid] = (None if interval_us < 0 else
                                          TAU_S if interval_us == 0 else interval_us * 1e-6)
@@ -289,7 +292,9 @@ class SimVehicle:
                 if next_step < now:  # fell behind (suspended): resynchronise
                     next_step = now + self.period_s
             self.stream_due(now, on_step)
-            wake = min(next_step, next_hb) - time.monotonic()
+            timed = [self.next_stream_s[mid] for mid, i in self.intervals_s.items()
+                     if i is not None and i < TAU_S - 1e-9]
+            wake = min([next_step, next_hb, *timed]) - time.monotonic()
             self.receive(max(0.0, min(wake, 0.05)))
 
     def receive(self, timeout_s: float) -> None:
@@ -306,7 +311,11 @@ class SimVehicle:
                 continue
             if msg is None:
                 return
-            self.handle(msg, time.monotonic())
+            try:
+                self.handle(msg, time.monotonic())
+            except (ValueError, TypeError, AttributeError, OverflowError) as exc:
+                self.bad_frames += 1  # a well-formed frame with unusable fields
+                log.debug('dropped %s: %s', msg.get_type(), exc)
 
     def close(self) -> None:
         if self.csv:

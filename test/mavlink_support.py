@@ -1,0 +1,121 @@
+"""Helpers for the MAVLink tests: free ports, child processes, a raw pymavlink peer."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+os.environ.setdefault('MAVLINK20', '1')
+from pymavlink import mavutil  # noqa: E402
+from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def free_udp_port() -> int:
+    """An ephemeral UDP port on 127.0.0.1 that was free a moment ago."""
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(('127.0.0.1', 0))
+        return s.getsockname()[1]
+
+
+def ros_env(domain_id: int) -> dict:
+    env = dict(os.environ)
+    env.update(ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               MAVLINK20='1', PYTHONUNBUFFERED='1')
+    return env
+
+
+class Proc:
+    """A child process that is always stopped (SIGINT, then SIGKILL) on exit."""
+
+    def __init__(self, args: list[str], env: dict | None = None, name: str = '') -> None:
+        self.name = name or Path(args[1] if args[0] == sys.executable else args[0]).name
+        self.log = open(f'/tmp/pytest_mavlink_{self.name}_{os.getpid()}_{id(self)}.log', 'w+')
+        self.p = subprocess.Popen(args, env=env, cwd=REPO, stdout=self.log,
+                                  stderr=subprocess.STDOUT, start_new_session=True)
+
+    def output(self) -> str:
+        self.log.flush()
+        self.log.seek(0)
+        return self.log.read()
+
+    def alive(self) -> bool:
+        return self.p.poll() is None
+
+    def stop(self, timeout_s: float = 10.0) -> int:
+        if self.p.poll() is None:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(self.p.pid, signal.SIGCONT)
+                os.kill(self.p.pid, signal.SIGINT)
+            try:
+                self.p.wait(timeout_s)
+            except subprocess.TimeoutExpired:
+                self.p.kill()
+                self.p.wait(5)
+        self.log.close()
+        return self.p.returncode
+
+
+def sim_vehicle(port: int, *extra: str, url: str | None = None) -> Proc:
+    """sim_vehicle sending to 127.0.0.1:port (udpout)."""
+    return Proc([sys.executable, '-m', 'p15035_autopilot.nodes.sim_vehicle',
+                 '--url', url or f'udpout:127.0.0.1:{port}', *extra], name='sim_vehicle')
+
+
+def bridge(port: int, domain_id: int, *params: str, url: str | None = None) -> Proc:
+    """mavlink_bridge listening on 127.0.0.1:port (udpin), params as name:=value."""
+    args = [sys.executable, '-m', 'p15035_autopilot.nodes.mavlink_bridge', '--ros-args',
+            '-p', f'connection_url:={url or f"udpin:127.0.0.1:{port}"}']
+    for p in params:
+        args += ['-p', p]
+    return Proc(args, env=ros_env(domain_id), name='mavlink_bridge')
+
+
+def gcs(port: int, system_id: int = 255, component_id: int = 190, key: bytes | None = None):
+    """A raw pymavlink peer listening on 127.0.0.1:port (what sim_vehicle sends to)."""
+    conn = mavutil.mavlink_connection(f'udpin:127.0.0.1:{port}', source_system=system_id,
+                                      source_component=component_id)
+    if key is not None:
+        conn.setup_signing(key, sign_outgoing=True,
+                           allow_unsigned_callback=lambda *_: False)
+    return conn
+
+
+def wait_for(predicate, timeout_s: float, poll=None, period_s: float = 0.02):
+    """Call ``poll`` until ``predicate()`` is truthy or the deadline passes."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if poll is not None:
+            poll()
+        else:
+            time.sleep(period_s)
+        value = predicate()
+        if value:
+            return value
+    return predicate()
+
+
+def write_key(path: Path, key: bytes, mode: int = 0o600) -> Path:
+    path.write_bytes(key)
+    path.chmod(mode)
+    return path
+
+
+def raw_frame(msg, system_id: int = 1, component_id: int = 1, key: bytes | None = None,
+              timestamp: int | None = None) -> bytes:
+    """Bytes of one MAVLink 2 frame, optionally signed with ``key``."""
+    mav = mavlink.MAVLink(None, srcSystem=system_id, srcComponent=component_id)
+    if key is not None:
+        mav.signing.secret_key = key
+        mav.signing.sign_outgoing = True
+        mav.signing.link_id = 7
+        mav.signing.timestamp = timestamp if timestamp is not None else int(
+            (time.time() - 1420070400) * 1e5)
+    return bytes(msg.pack(mav))
