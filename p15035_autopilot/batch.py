@@ -383,7 +383,8 @@ def simulate_batch(config: AutopilotConfig, plant: BatchPlant, *, steps: int,
                 x = x_new + b * w[:, None]
             else:
                 x = np.einsum('rij,rj->ri', A, x) + b * w[:, None]
-    signals = {name: np.ascontiguousarray(v.T) for name, v in rec.items()}
+    # Recorded as (steps, runs) for contiguous writes; returned as (runs, steps) views.
+    signals = {name: v.T for name, v in rec.items()}
     return BatchResult(config.law, config, t, r_all, signals,
                        None if xs is None else xs.transpose(1, 0, 2),
                        None if xhs is None else xhs.transpose(1, 0, 2))

@@ -1,0 +1,52 @@
+"""Shared helpers of the benchmarks: machine description and bench/RESULTS.md sections.
+
+Each benchmark prints its numbers and replaces its own ``## <title>`` section of
+bench/RESULTS.md, leaving the other sections as they were.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import re
+import sys
+from datetime import datetime, timezone
+from pathlib import Path
+
+RESULTS = Path(__file__).resolve().parent / 'RESULTS.md'
+ORDER = ('(a)', '(b)', '(c)', '(d)', '(e)')
+
+
+def machine() -> str:
+    """One line describing the machine and the software."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path('/proc/cpuinfo').read_text().splitlines():
+            if line.startswith('model name'):
+                cpu = line.split(':', 1)[1].strip()
+                break
+    except OSError:
+        pass
+    import numpy
+    return (f'{cpu}, {os.cpu_count()} logical CPUs, {platform.system()} {platform.release()}, '
+            f'Python {sys.version.split()[0]}, numpy {numpy.__version__}')
+
+
+def update_results(title: str, body: str) -> Path:
+    """Replace (or add) the section ``## title`` of RESULTS.md with ``body``."""
+    text = RESULTS.read_text() if RESULTS.exists() else ''
+    sections = dict(re.findall(r'^## (.+?)\n(.*?)(?=^## |\Z)', text, flags=re.S | re.M))
+    stamp = datetime.now(timezone.utc).strftime('%Y-%m-%d %H:%M UTC')
+    sections[title] = f'{body.rstrip()}\n\nMeasured {stamp} on: {machine()}\n\n'
+    key = lambda t: (ORDER.index(t[:3]) if t[:3] in ORDER else len(ORDER), t)  # noqa: E731
+    out = ['# Benchmark results', '',
+           'Written by the scripts in bench/ (see the README, "Robustness study and '
+           'benchmarks"). Targets are reported beside the measurements, not asserted.', '']
+    for t in sorted(sections, key=key):
+        out.append(f'## {t}\n{sections[t].rstrip()}\n')
+    RESULTS.write_text('\n'.join(out))
+    return RESULTS
+
+
+def verdict(ok: bool) -> str:
+    return 'meets target' if ok else 'misses target'
