@@ -1,0 +1,30 @@
+# Defaults of the controller node (p15035_autopilot controller). Units in the names.
+controller:
+  ros__parameters:
+    law: dsmc                 # dsmc | mrsmc | dsmc-de
+    model: printed            # design model: printed (5) | factored (3)-(4)
+    estimator: kalman         # kalman | reconstruct
+    q_per_s: 0.4              # Gao reaching rate q [1/s]; 1 - q*tau_s > 0
+    eps: 0.3                  # Gao switching gain, > 0
+    tau_s: 0.2                # sample period [s] (the model's; read only)
+    sliding_poles: [0.5, 0.5, 0.5]
+    surface: place            # place | lq
+    reference_poles: [0.9044, 0.6, 0.6, 0.6]   # MR-SMC reference model
+    phi_r: 0.5                # MR-SMC reaching pole, 0 < phi_r < 1
+    de_filter_pole: 0.0       # dsmc-de disturbance-estimate filter pole
+    process_var_deg2: 0.01
+    measurement_var_deg2: 0.04
+    disturbance_var_deg2: 0.001
+    elevon_limit_deg: 25.0    # per-surface deflection limit [deg]
+    trim_deg: 0.0             # elevon average dA held for pitch trim [deg]
+    trigger: timer            # timer (5 Hz on the node clock) | imu (one step per imu sample)
+    imu_qos: sensor_data      # sensor_data (best effort, MAVROS) | reliable
+    state_timeout_s: 0.5      # older state is stale
+    hold_s: 1.0               # hold the last good command this long, then neutral
+    max_roll_deg: 60.0        # |roll| beyond this is out of range
+    max_roll_reference_deg: 30.0
+    heading_loop: false       # heading_reference -> bank-limited roll reference
+    heading_gain: 1.0         # roll reference per heading error [deg/deg]
+    heading_integral_gain_per_s: 0.0
+    heading_bank_limit_deg: 20.0
+    yaw_origin_rad: 1.5707963267948966   # ENU yaw of psi = 0 (north)

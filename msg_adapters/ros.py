@@ -1,0 +1,224 @@
+"""ROS 2 message adapters: the model's degrees <-> radians and ENU/FLU on topics.
+
+Conventions (REP 103), fixed here once for every node:
+
+- Roll: the model's phi [deg] is the FLU body roll about the forward axis,
+  ``phi_deg = degrees(roll_FLU)``. Positive roll is right wing down, the same sign
+  as NED/FRD roll, so roll keeps its sign between ROS and MAVLink.
+- Yaw: the model's psi [deg] is a *heading deviation*, clockwise seen from above,
+  from a heading origin. Positive dD rolls right and the aircraft turns right
+  (clockwise), so psi grows while the ENU yaw (counter-clockwise from east)
+  *decreases*::
+
+      yaw_ENU = yaw_origin_rad - radians(psi_deg)
+      psi_deg = degrees(wrap(yaw_origin_rad - yaw_ENU))
+
+  With the default origin ``pi/2`` (ENU yaw of north) psi is the compass
+  heading, i.e. the NED yaw: ``yaw_NED = radians(psi_deg)`` and
+  ``yaw_ENU = pi/2 - yaw_NED``.
+- Elevons: positive deflection is trailing edge down; JointState positions and
+  the ``elevon_difference`` topic carry radians; dD = dL - dR.
+- Time stamps: builtin_interfaces/Time <-> integer nanoseconds, so that a
+  stamp survives the round trip exactly (the lockstep loop matches on it).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Iterable, Sequence
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from scipy.spatial.transform import Rotation
+from sensor_msgs.msg import Imu, JointState
+from std_msgs.msg import Float64
+
+DEFAULT_YAW_ORIGIN_RAD = math.pi / 2
+"""ENU yaw of psi = 0: north, so that psi is the compass heading (NED yaw)."""
+
+ELEVON_NAMES = ('left_elevon', 'right_elevon')
+"""JointState names of the two surfaces, left first."""
+
+QUATERNION_MIN_NORM = 1e-6
+"""A quaternion shorter than this cannot be normalised."""
+
+
+class InvalidAttitude(ValueError):
+    """An Imu orientation that gives no usable roll and yaw."""
+
+
+class InvalidCommand(ValueError):
+    """A JointState that gives no usable left and right elevon deflection."""
+
+
+def wrap_pi(angle_rad: float) -> float:
+    """Angle wrapped to [-pi, pi) [rad]."""
+    return (angle_rad + math.pi) % (2 * math.pi) - math.pi
+
+
+def wrap_180(angle_deg: float) -> float:
+    """Angle wrapped to [-180, 180) [deg]."""
+    return (angle_deg + 180.0) % 360.0 - 180.0
+
+
+def unwrap_deg(previous_deg: float | None, new_deg: float) -> float:
+    """``new_deg`` shifted by whole turns to lie within 180 deg of ``previous_deg``."""
+    if previous_deg is None:
+        return new_deg
+    return previous_deg + wrap_180(new_deg - previous_deg)
+
+
+# --- time -------------------------------------------------------------------------------
+
+def stamp_to_ns(stamp: Time) -> int:
+    """builtin_interfaces/Time as integer nanoseconds."""
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def ns_to_stamp(ns: int) -> Time:
+    """Integer nanoseconds (>= 0) as builtin_interfaces/Time."""
+    if ns < 0:
+        raise ValueError(f'stamp >= 0 failed (ns = {ns})')
+    sec, nanosec = divmod(int(ns), 1_000_000_000)
+    return Time(sec=sec, nanosec=nanosec)
+
+
+# --- attitude ---------------------------------------------------------------------------
+
+def psi_deg_to_enu_yaw(psi_deg: float, yaw_origin_rad: float = DEFAULT_YAW_ORIGIN_RAD) -> float:
+    """ENU yaw [rad, wrapped] of the model's heading deviation psi [deg]."""
+    return wrap_pi(yaw_origin_rad - math.radians(psi_deg))
+
+
+def enu_yaw_to_psi_deg(yaw_rad: float, yaw_origin_rad: float = DEFAULT_YAW_ORIGIN_RAD) -> float:
+    """Model heading deviation psi [deg, wrapped to [-180, 180)] of an ENU yaw [rad]."""
+    return wrap_180(math.degrees(yaw_origin_rad - yaw_rad))
+
+
+def attitude_to_quaternion(roll_deg: float, psi_deg: float, pitch_deg: float = 0.0,
+                           yaw_origin_rad: float = DEFAULT_YAW_ORIGIN_RAD) -> np.ndarray:
+    """FLU-in-ENU quaternion (x, y, z, w) of model roll phi and heading psi [deg].
+
+    Pitch [deg] is positive nose down in FLU (rotation about +y, the left wing).
+    """
+    values = (roll_deg, psi_deg, pitch_deg)
+    if not all(math.isfinite(v) for v in values):
+        raise InvalidAttitude(f'attitude must be finite, got roll, psi, pitch = {values}')
+    yaw = psi_deg_to_enu_yaw(psi_deg, yaw_origin_rad)
+    return Rotation.from_euler('ZYX', [yaw, math.radians(pitch_deg), math.radians(roll_deg)]
+                               ).as_quat()
+
+
+def quaternion_to_attitude(xyzw: Sequence[float],
+                           yaw_origin_rad: float = DEFAULT_YAW_ORIGIN_RAD
+                           ) -> tuple[float, float]:
+    """Model (roll phi, heading psi) [deg] of a FLU-in-ENU quaternion (x, y, z, w).
+
+    Raises
+    ------
+    InvalidAttitude
+        The quaternion has a non-finite component or is too short to normalise.
+    """
+    q = np.asarray(xyzw, dtype=float)
+    if q.shape != (4,) or not np.all(np.isfinite(q)):
+        raise InvalidAttitude(f'quaternion must have 4 finite components, got {list(q)}')
+    norm = float(np.linalg.norm(q))
+    if norm < QUATERNION_MIN_NORM:
+        raise InvalidAttitude(f'quaternion cannot be normalised (norm = {norm:.3g})')
+    yaw, _pitch, roll = Rotation.from_quat(q / norm).as_euler('ZYX')
+    return math.degrees(roll), enu_yaw_to_psi_deg(yaw, yaw_origin_rad)
+
+
+def imu_to_attitude(msg: Imu, yaw_origin_rad: float = DEFAULT_YAW_ORIGIN_RAD
+                    ) -> tuple[float, float]:
+    """Model (roll phi, heading psi) [deg] from sensor_msgs/Imu orientation."""
+    o = msg.orientation
+    return quaternion_to_attitude((o.x, o.y, o.z, o.w), yaw_origin_rad)
+
+
+def attitude_to_imu(roll_deg: float, psi_deg: float, stamp_ns: int, frame_id: str = 'base_link',
+                    yaw_origin_rad: float = DEFAULT_YAW_ORIGIN_RAD) -> Imu:
+    """sensor_msgs/Imu carrying only the orientation (rates and accelerations unknown).
+
+    Per the Imu message definition, element 0 of a covariance set to -1 marks the
+    angular velocity and the linear acceleration as not provided.
+    """
+    msg = Imu()
+    msg.header.stamp = ns_to_stamp(stamp_ns)
+    msg.header.frame_id = frame_id
+    x, y, z, w = attitude_to_quaternion(roll_deg, psi_deg, yaw_origin_rad=yaw_origin_rad)
+    msg.orientation.x, msg.orientation.y = float(x), float(y)
+    msg.orientation.z, msg.orientation.w = float(z), float(w)
+    msg.angular_velocity_covariance[0] = -1.0
+    msg.linear_acceleration_covariance[0] = -1.0
+    return msg
+
+
+# --- scalars and elevons ----------------------------------------------------------------
+
+def deg_to_float64(value_deg: float) -> Float64:
+    """std_msgs/Float64 in radians of a value in degrees."""
+    if not math.isfinite(value_deg):
+        raise ValueError(f'refusing to publish a non-finite value ({value_deg})')
+    return Float64(data=math.radians(value_deg))
+
+
+def float64_to_deg(msg: Float64) -> float:
+    """Degrees of a std_msgs/Float64 in radians (may be non-finite: check it)."""
+    return math.degrees(msg.data)
+
+
+def elevons_to_joint_state(left_deg: float, right_deg: float, stamp_ns: int) -> JointState:
+    """sensor_msgs/JointState with the left and right elevon positions [rad]."""
+    if not (math.isfinite(left_deg) and math.isfinite(right_deg)):
+        raise InvalidCommand(f'refusing a non-finite elevon command ({left_deg}, {right_deg})')
+    msg = JointState()
+    msg.header.stamp = ns_to_stamp(stamp_ns)
+    msg.name = list(ELEVON_NAMES)
+    msg.position = [math.radians(left_deg), math.radians(right_deg)]
+    return msg
+
+
+def joint_state_to_elevons(msg: JointState) -> tuple[float, float]:
+    """(left, right) deflections [deg] from a JointState, matched by name.
+
+    Raises
+    ------
+    InvalidCommand
+        A surface is missing or its position is not finite.
+    """
+    names = list(msg.name)
+    positions = list(msg.position)
+    out = []
+    for name in ELEVON_NAMES:
+        if name not in names or names.index(name) >= len(positions):
+            raise InvalidCommand(f'JointState has no position for {name!r}')
+        value = positions[names.index(name)]
+        if not math.isfinite(value):
+            raise InvalidCommand(f'{name} position is not finite ({value})')
+        out.append(math.degrees(value))
+    return out[0], out[1]
+
+
+# --- diagnostics ------------------------------------------------------------------------
+
+LEVELS = {'OK': DiagnosticStatus.OK, 'WARN': DiagnosticStatus.WARN,
+          'ERROR': DiagnosticStatus.ERROR, 'STALE': DiagnosticStatus.STALE}
+
+
+def diagnostic_array(stamp_ns: int, name: str, hardware_id: str, level: str, message: str,
+                     values: Iterable[tuple[str, object]]) -> DiagnosticArray:
+    """diagnostic_msgs/DiagnosticArray with one status; values are stringified."""
+    status = DiagnosticStatus(level=LEVELS[level], name=name, message=message,
+                              hardware_id=hardware_id)
+    status.values = [KeyValue(key=str(k), value=str(v)) for k, v in values]
+    array = DiagnosticArray()
+    array.header.stamp = ns_to_stamp(stamp_ns)
+    array.status = [status]
+    return array
+
+
+def diagnostic_values(array: DiagnosticArray) -> dict[str, str]:
+    """Key/value pairs of the first status of a DiagnosticArray."""
+    return {kv.key: kv.value for kv in array.status[0].values} if array.status else {}

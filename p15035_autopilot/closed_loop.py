@@ -1,0 +1,369 @@
+"""The main job: plant_sim, reference and controller as three processes over DDS.
+
+Runs the paper's MR-SMC square-wave scenario (``config/closed_loop.yaml``) in
+lockstep sim time on loopback, records every topic to an MCAP file, writes the
+tracking figures from the recording, prints a metrics summary (including the
+sample-for-sample comparison with ``p15035 simulate``) and stops the three
+processes with SIGINT, checking that each exits 0 and none is left::
+
+    python -m p15035_autopilot.closed_loop --out out/closed_loop
+
+Exit status 0 when every check passes, 1 otherwise, 2 for bad arguments.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from msg_adapters import ros as adapters
+
+from .plant import TAU_S
+from .references import Reference
+from .simulation import PlantOptions, simulate
+
+NODES = ('plant_sim', 'reference', 'controller')
+LOOP_TOPICS = {
+    '/clock': 'rosgraph_msgs/msg/Clock',
+    '/imu': 'sensor_msgs/msg/Imu',
+    '/roll_reference': 'std_msgs/msg/Float64',
+    '/heading_reference': 'std_msgs/msg/Float64',
+    '/elevons': 'sensor_msgs/msg/JointState',
+    '/elevon_difference': 'std_msgs/msg/Float64',
+    '/sliding_surface': 'std_msgs/msg/Float64',
+    '/reference_model_roll': 'std_msgs/msg/Float64',
+    '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
+    '/rosout': 'rcl_interfaces/msg/Log',
+    '/parameter_events': 'rcl_interfaces/msg/ParameterEvent',
+}
+EQUALITY_TOLERANCE_DEG = 1e-9
+DEFAULT_DOMAIN_ID = 42
+
+
+def ros_environment(domain_id: int) -> dict[str, str]:
+    """Environment for an isolated loopback-only ROS 2 graph."""
+    env = dict(os.environ)
+    env.update(ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               RMW_IMPLEMENTATION='rmw_fastrtps_cpp', PYTHONUNBUFFERED='1')
+    env.pop('ROS_STATIC_PEERS', None)
+    return env
+
+
+def executable(name: str) -> str:
+    """The installed node executable beside this Python (the venv's bin)."""
+    path = Path(sys.executable).parent / name
+    if not path.exists():
+        raise FileNotFoundError(f'{path} not found: run `make setup` (pip install -e .)')
+    return str(path)
+
+
+@dataclass
+class Processes:
+    """Child node processes, stopped with SIGINT."""
+
+    procs: dict[str, subprocess.Popen] = field(default_factory=dict)
+    logs: dict[str, Path] = field(default_factory=dict)
+
+    def start(self, name: str, args: list[str], env: dict, log_dir: Path) -> None:
+        log = log_dir / f'{name}.log'
+        self.logs[name] = log
+        with log.open('wb') as f:
+            self.procs[name] = subprocess.Popen([executable(name), *args], env=env, stdout=f,
+                                                stderr=subprocess.STDOUT)
+
+    def alive(self) -> list[str]:
+        return [n for n, p in self.procs.items() if p.poll() is None]
+
+    def stop(self, timeout_s: float = 10.0) -> dict[str, int | None]:
+        """SIGINT every child, wait, SIGKILL stragglers; exit codes (None if killed)."""
+        for p in self.procs.values():
+            if p.poll() is None:
+                p.send_signal(signal.SIGINT)
+        codes = {}
+        for name, p in self.procs.items():
+            try:
+                codes[name] = p.wait(timeout=timeout_s)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
+                codes[name] = None
+        return codes
+
+
+def scenario(config_dir: Path, steps: int):
+    """(AutopilotConfig, x0, Reference, PlantOptions) of the closed-loop YAML scenario."""
+    from .nodes.params import autopilot_config, load_parameters
+    scenario_file = config_dir / 'closed_loop.yaml'
+
+    def params(node: str) -> dict:
+        values = load_parameters(config_dir / f'{node}.yaml', node)
+        values.update(load_parameters(scenario_file, node))
+        return values
+
+    ctl, plant, ref = params('controller'), params('plant_sim'), params('reference')
+    config = autopilot_config(ctl)
+    options = PlantOptions(
+        model=plant['model'], gain_scale=plant['gain_scale'], pole_scale=plant['pole_scale'],
+        disturbance_deg=plant['disturbance_deg'],
+        disturbance_sine_deg=plant['disturbance_sine_deg'],
+        disturbance_period_s=plant['disturbance_period_s'], noise_deg=plant['noise_deg'],
+        seed=plant['seed'])
+    x0 = [float(v) for v in plant['x0']]
+    reference = Reference(ref['shape'], float(ref['amplitude_deg']), float(ref['period_s']),
+                          float(ref['start_s']))
+    if ref['target'] != 'roll':
+        raise ValueError('the closed-loop comparison needs a roll reference')
+    return config, (x0 if any(x0) else None), reference, options
+
+
+def node_arguments(scenario_file: Path, steps: int, extra: dict[str, list[str]] | None = None
+                   ) -> dict[str, list[str]]:
+    """Command-line arguments of the three nodes for the lockstep scenario."""
+    extra = extra or {}
+    args = {}
+    for name in NODES:
+        a = ['--ros-args', '--params-file', str(scenario_file)]
+        if name == 'plant_sim':
+            # The recorder reads imu too: start stepping only once it has matched.
+            a += ['-p', f'max_steps:={steps}', '-p', 'min_imu_subscribers:=2']
+        args[name] = a + extra.get(name, [])
+    return args
+
+
+def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float) -> dict:
+    """Start recorder and nodes, wait for ``steps`` commands, stop; run facts."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    from .nodes.params import config_dir
+    from .recording import Recorder
+
+    env = ros_environment(domain_id)
+    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE',
+                                           'RMW_IMPLEMENTATION')})
+    mcap_path = out / 'closed_loop.mcap'
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    recorder = Recorder(mcap_path, LOOP_TOPICS, context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(recorder)
+    spinner = threading.Thread(target=executor.spin, daemon=True)
+    spinner.start()
+    procs = Processes()
+    t0 = time.monotonic()
+    complete = False
+    try:
+        for name, args in node_arguments(config_dir() / 'closed_loop.yaml', steps).items():
+            procs.start(name, args, env, out)
+        deadline = t0 + timeout_s
+        while time.monotonic() < deadline and len(procs.alive()) == len(NODES):
+            if recorder.count('/elevons') >= steps and recorder.count('/imu') >= steps:
+                complete = True
+                break
+            time.sleep(0.02)
+        loop_s = time.monotonic() - t0
+        time.sleep(0.2)  # let the last diagnostics and surfaces of step k = steps-1 arrive
+    finally:
+        codes = procs.stop()
+        executor.shutdown()
+        recorder.close()
+        recorder.destroy_node()
+        rclpy.try_shutdown(context=context)
+        spinner.join(timeout=5)
+    return {'mcap': str(mcap_path), 'complete': complete, 'wall_time_s': loop_s,
+            'exit_codes': codes, 'left_running': procs.alive(),
+            'logs': {k: str(v) for k, v in procs.logs.items()}}
+
+
+@dataclass
+class Recording:
+    """Per-step trajectories decoded from the MCAP file (degrees)."""
+
+    k: np.ndarray
+    phi: np.ndarray
+    psi: np.ndarray
+    dD: np.ndarray
+    left: np.ndarray
+    right: np.ndarray
+    roll_command: np.ndarray
+    roll_model: np.ndarray
+    sigma: np.ndarray
+    counts: dict
+
+
+def load_recording(path: Path, steps: int) -> Recording:
+    """Decode imu, elevons, references, surface and diagnostics from the MCAP file."""
+    from .recording import read_topics
+    tau_ns = round(TAU_S * 1e9)
+    nan = np.full(steps, math.nan)
+    phi, psi, left, right, command = nan.copy(), nan.copy(), nan.copy(), nan.copy(), nan.copy()
+    model, sigma = [], []
+    counts: dict[str, int] = {}
+    for topic, _, msg in read_topics(path):
+        counts[topic] = counts.get(topic, 0) + 1
+        if topic == '/imu':
+            k = adapters.stamp_to_ns(msg.header.stamp) // tau_ns
+            if k < steps:
+                phi[k], psi[k] = adapters.imu_to_attitude(msg)
+        elif topic == '/elevons':
+            k = adapters.stamp_to_ns(msg.header.stamp) // tau_ns
+            if k < steps:
+                left[k], right[k] = adapters.joint_state_to_elevons(msg)
+        elif topic == '/diagnostics':
+            k = adapters.stamp_to_ns(msg.header.stamp) // tau_ns
+            values = adapters.diagnostic_values(msg)
+            if k < steps and 'roll_reference_deg' in values:
+                command[k] = float(values['roll_reference_deg'])
+        elif topic == '/reference_model_roll':
+            model.append(math.degrees(msg.data))
+        elif topic == '/sliding_surface':
+            sigma.append(msg.data)
+    psi = np.unwrap(np.radians(psi), period=2 * math.pi)
+    return Recording(np.arange(steps), phi, np.degrees(psi), left - right, left, right, command,
+                     _pad(model, steps), _pad(sigma, steps), counts)
+
+
+def _pad(values: list[float], steps: int) -> np.ndarray:
+    out = np.full(steps, math.nan)
+    out[:min(steps, len(values))] = values[:steps]
+    return out
+
+
+def metrics(rec: Recording, sim, run: dict) -> dict:
+    """Tracking, effort and lockstep-equality figures of the run."""
+    def fmax(a):
+        return float(np.nanmax(np.abs(a))) if np.any(np.isfinite(a)) else math.nan
+
+    err_model = rec.phi - rec.roll_model
+    err_cmd = rec.phi - rec.roll_command
+    d_phi, d_dD = rec.phi - sim.phi, rec.dD - sim.dD
+    steps = rec.k.size
+    finite = bool(np.all(np.isfinite(rec.phi)) and np.all(np.isfinite(rec.dD)))
+    eq = max(fmax(d_phi), fmax(d_dD)) if finite else math.inf
+    sim_time_s = steps * TAU_S
+    return {
+        'scenario': 'MR-SMC, square 10 deg / 20 s, lockstep sim time, 3 processes over DDS',
+        'steps': steps,
+        'steps_recorded_imu': int(np.sum(np.isfinite(rec.phi))),
+        'steps_recorded_elevons': int(np.sum(np.isfinite(rec.dD))),
+        'rms_tracking_error_deg': float(np.sqrt(np.nanmean(err_model ** 2))),
+        'max_abs_tracking_error_deg': fmax(err_model),
+        'rms_error_to_command_deg': float(np.sqrt(np.nanmean(err_cmd ** 2))),
+        'max_abs_dD_deg': fmax(rec.dD),
+        'max_abs_lockstep_difference_phi_deg': fmax(d_phi),
+        'max_abs_lockstep_difference_dD_deg': fmax(d_dD),
+        'lockstep_equal': bool(eq <= EQUALITY_TOLERANCE_DEG),
+        'simulated_time_s': sim_time_s,
+        'wall_time_s': round(run['wall_time_s'], 3),
+        'real_time_factor': round(sim_time_s / run['wall_time_s'], 1),
+        'messages_recorded': rec.counts,
+        'exit_codes': run['exit_codes'],
+        'left_running': run['left_running'],
+        'mcap': run['mcap'],
+    }
+
+
+def write_figures(rec: Recording, sim, out: Path) -> list[Path]:
+    """Tracking and lockstep-comparison figures from the recording."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    t = rec.k * TAU_S
+    fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
+    a = axes[0]
+    a.step(t, rec.roll_command, where='post', color='0.6', label='roll command (roll_reference)')
+    a.plot(t, rec.roll_model, '--', label='reference model roll')
+    a.plot(t, rec.phi, label='roll phi (imu)')
+    a.plot(t, rec.psi, label='heading psi (imu)', alpha=0.7)
+    a.set(ylabel='[deg]', title='MR-SMC over ROS 2 (3 processes, lockstep), from the MCAP file')
+    a.legend(fontsize=8, loc='upper right')
+    axes[1].plot(t, rec.phi - rec.roll_model)
+    axes[1].set(ylabel='phi - phi_model [deg]', title='tracking error')
+    axes[2].step(t, rec.dD, where='post')
+    axes[2].set(ylabel='dD = dL - dR [deg]', title='elevon difference (elevons)')
+    axes[3].semilogy(t, np.abs(rec.phi - sim.phi) + 1e-18, label='|phi_ROS - phi_simulate|')
+    axes[3].semilogy(t, np.abs(rec.dD - sim.dD) + 1e-18, label='|dD_ROS - dD_simulate|')
+    axes[3].axhline(EQUALITY_TOLERANCE_DEG, color='r', ls=':', label='1e-9 deg')
+    axes[3].set(ylabel='[deg]', xlabel='time [s]', title='lockstep equality with p15035 simulate')
+    axes[3].legend(fontsize=8)
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    path = out / 'closed_loop_tracking.png'
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return [path]
+
+
+def checks(m: dict) -> list[str]:
+    """Failed checks of a run (empty when everything passed)."""
+    failed = []
+    if m['steps_recorded_imu'] != m['steps'] or m['steps_recorded_elevons'] != m['steps']:
+        failed.append('recording is missing steps')
+    if not m['lockstep_equal']:
+        failed.append(f'lockstep difference above {EQUALITY_TOLERANCE_DEG} deg')
+    if any(code != 0 for code in m['exit_codes'].values()):
+        failed.append(f'a node did not exit 0 on SIGINT: {m["exit_codes"]}')
+    if m['left_running']:
+        failed.append(f'processes left running: {m["left_running"]}')
+    return failed
+
+
+def run(out: Path, steps: int, domain_id: int, timeout_s: float = 120.0) -> dict:
+    """The whole main job; returns the metrics (with 'failed' checks)."""
+    from .nodes.params import config_dir
+    out.mkdir(parents=True, exist_ok=True)
+    config, x0, reference, options = scenario(config_dir(), steps)
+    sim = simulate(config, steps=steps, x0=x0, reference=reference, plant=options)
+    facts = run_loop(out, steps, domain_id, timeout_s)
+    rec = load_recording(Path(facts['mcap']), steps)
+    m = metrics(rec, sim, facts)
+    m['figures'] = [str(p) for p in write_figures(rec, sim, out)]
+    m['failed'] = checks(m)
+    (out / 'metrics.json').write_text(json.dumps(m, indent=2) + '\n')
+    return m
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog='python -m p15035_autopilot.closed_loop',
+        description='Run plant_sim, reference and controller over DDS (MR-SMC, lockstep), '
+                    'record MCAP, write figures and metrics.')
+    parser.add_argument('--out', type=Path, default=Path('out/closed_loop'), metavar='DIR')
+    parser.add_argument('--steps', type=int, default=400, help='samples at 5 Hz (default 400)')
+    parser.add_argument('--domain-id', type=int, default=DEFAULT_DOMAIN_ID,
+                        help=f'ROS_DOMAIN_ID of the run (default {DEFAULT_DOMAIN_ID})')
+    parser.add_argument('--timeout', type=float, default=120.0, metavar='S',
+                        help='give up after this many seconds of wall time')
+    args = parser.parse_args(argv)
+    if args.steps < 1:
+        parser.error('--steps must be >= 1')
+    if not 0 <= args.domain_id <= 101:
+        parser.error('--domain-id must be in 0..101')
+    try:
+        m = run(args.out, args.steps, args.domain_id, args.timeout)
+    except (OSError, ValueError) as exc:
+        print(f'closed-loop: {exc}', file=sys.stderr)
+        return 1
+    shown = {k: v for k, v in m.items() if k != 'messages_recorded'}
+    for key, value in shown.items():
+        print(f'{key:38s} {value}')
+    print(f'{"messages_recorded":38s} {json.dumps(m["messages_recorded"])}')
+    print(f'metrics written to {args.out / "metrics.json"}')
+    return 1 if m['failed'] else 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

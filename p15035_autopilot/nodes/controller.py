@@ -1,0 +1,304 @@
+"""controller: the lateral sliding-mode autopilot as a ROS 2 node.
+
+Subscribes ``imu`` (sensor_msgs/Imu), ``roll_reference`` and ``heading_reference``
+(std_msgs/Float64, rad); publishes ``elevon_difference`` (Float64, rad), ``elevons``
+(JointState left_elevon/right_elevon, rad; stamped with the Imu stamp it was computed
+from), ``sliding_surface`` (Float64), ``reference_model_roll`` (Float64, rad; MR-SMC's
+reference-model roll) and ``/diagnostics``. All math is the core's
+:class:`~p15035_autopilot.autopilot.LateralAutopilot`, the same code path as
+``p15035 simulate``.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from sensor_msgs.msg import Imu, JointState
+from std_msgs.msg import Float64
+
+from msg_adapters import ros as adapters
+
+from ..autopilot import LateralAutopilot
+from ..failsafe import HOLD, NEUTRAL, OK, WAITING, Failsafe
+from ..heading import HeadingLoop
+from .params import DOUBLE_ARRAY, autopilot_config, default_parameters, describe
+from .spin import spin
+
+LOG_THROTTLE_S = 1.0
+
+
+@dataclass(frozen=True)
+class Sample:
+    """Latest attitude sample: receipt time and stamp [ns], model angles [deg] or an error."""
+
+    received_ns: int
+    stamp_ns: int
+    phi_deg: float = math.nan
+    psi_deg: float = math.nan
+    error: str = ''
+
+
+def controller_descriptors() -> dict:
+    """Descriptor of every controller parameter."""
+    d = describe
+    return {
+        'law': d('control law: dsmc, mrsmc or dsmc-de'),
+        'model': d('design model: printed (5) or factored (3)-(4)'),
+        'estimator': d('state estimate the law runs on: kalman or reconstruct'),
+        'q_per_s': d('Gao reaching rate q [1/s]; 1 - q*tau_s > 0', lo=0.0, hi=50.0),
+        'eps': d('Gao switching gain eps (> 0)', lo=0.0, hi=10.0),
+        'tau_s': d('sample period [s]; must be the model period', lo=0.01, hi=10.0,
+                   read_only=True),
+        'sliding_poles': d('sliding-mode poles (3, inside the unit circle)',
+                           array_type=DOUBLE_ARRAY),
+        'surface': d('sliding-surface design: place or lq'),
+        'reference_poles': d('MR-SMC reference-model poles (4, inside the unit circle)',
+                             array_type=DOUBLE_ARRAY),
+        'phi_r': d('MR-SMC linear reaching pole, 0 < phi_r < 1', lo=0.0, hi=1.0),
+        'de_filter_pole': d('dsmc-de disturbance-estimate filter pole, 0 <= a < 1',
+                            lo=0.0, hi=1.0),
+        'process_var_deg2': d('Kalman process variance [deg^2]', lo=0.0, hi=1e6),
+        'measurement_var_deg2': d('Kalman measurement variance [deg^2]', lo=0.0, hi=1e6),
+        'disturbance_var_deg2': d('Kalman disturbance variance [deg^2]', lo=0.0, hi=1e6),
+        'elevon_limit_deg': d('per-surface deflection limit [deg]', lo=0.5, hi=90.0),
+        'trim_deg': d('elevon average dA held for pitch trim [deg]', lo=-45.0, hi=45.0),
+        'trigger': d('timer: step at 1/tau_s on the node clock; imu: step on each imu '
+                     'sample (simulated loops, lockstep)', read_only=True),
+        'imu_qos': d('imu subscription QoS: sensor_data (best effort) or reliable',
+                     read_only=True),
+        'state_timeout_s': d('a state older than this is stale [s]', lo=0.01, hi=60.0),
+        'hold_s': d('hold the last good command at most this long, then neutral [s]',
+                    lo=0.0, hi=60.0),
+        'max_roll_deg': d('|roll| beyond this is out of range [deg]', lo=1.0, hi=180.0),
+        'max_roll_reference_deg': d('|roll reference| beyond this is refused [deg]',
+                                    lo=0.0, hi=90.0),
+        'heading_loop': d('steer heading_reference through a bank-limited roll reference'),
+        'heading_gain': d('heading loop roll reference per heading error [deg/deg]',
+                          lo=0.0, hi=20.0),
+        'heading_integral_gain_per_s': d('heading loop integral gain [1/s]', lo=0.0, hi=10.0),
+        'heading_bank_limit_deg': d('heading loop bank limit [deg]', lo=0.0, hi=60.0),
+        'yaw_origin_rad': d('ENU yaw of psi = 0 [rad] (pi/2: north, psi = heading)',
+                            lo=-2 * math.pi, hi=2 * math.pi),
+    }
+
+
+class Controller(Node):
+    """Lateral DSMC / MR-SMC controller with input failsafes and validated parameters."""
+
+    def __init__(self) -> None:
+        super().__init__('controller')
+        defaults = default_parameters('controller')
+        for name, descriptor in controller_descriptors().items():
+            self.declare_parameter(name, defaults[name], descriptor)
+        self.autopilot = LateralAutopilot(autopilot_config(self._values()))
+        self.failsafe: Failsafe = Failsafe(self._p('hold_s'))
+        self.heading = self._heading_loop(self._values())
+        self.sample: Sample | None = None
+        self.roll_ref_deg = 0.0
+        self.heading_ref_deg: float | None = None
+        self._last_log_ns = -10**18
+
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.pub_dd = self.create_publisher(Float64, 'elevon_difference', 10)
+        self.pub_elevons = self.create_publisher(JointState, 'elevons', 10)
+        self.pub_sigma = self.create_publisher(Float64, 'sliding_surface', 10)
+        self.pub_ref_model = self.create_publisher(Float64, 'reference_model_roll', 10)
+        self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        # References first: when both are ready the executor takes them before imu.
+        self.create_subscription(Float64, 'roll_reference', self._on_roll_reference, 10)
+        self.create_subscription(Float64, 'heading_reference', self._on_heading_reference, 10)
+        imu_qos = (QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+                   if self._p('imu_qos') == 'reliable' else qos_profile_sensor_data)
+        self.create_subscription(Imu, 'imu', self._on_imu, imu_qos)
+        self.timer = self.create_timer(self._p('tau_s'), self._on_timer)
+
+    # --- parameters ---------------------------------------------------------------------
+
+    def _p(self, name: str):
+        return self.get_parameter(name).value
+
+    def _values(self) -> dict:
+        return {name: self._p(name) for name in controller_descriptors()}
+
+    @staticmethod
+    def _heading_loop(values: dict) -> HeadingLoop:
+        return HeadingLoop(values['heading_gain'], values['heading_integral_gain_per_s'],
+                           values['heading_bank_limit_deg'], values['tau_s'])
+
+    def _on_set_parameters(self, parameters) -> SetParametersResult:
+        """Refuse a set that the core refuses; re-design the law when it is valid."""
+        values = self._values()
+        values.update({p.name: p.value for p in parameters})
+        try:
+            config = autopilot_config(values)
+            candidate = LateralAutopilot(config) if config != self.autopilot.config else None
+            heading = self._heading_loop(values)
+        except (ValueError, TypeError) as exc:
+            self.get_logger().warning(f'refused parameter change: {exc}')
+            return SetParametersResult(successful=False, reason=str(exc))
+        if candidate is not None:
+            # A held command of the old design is re-checked against the new limits.
+            self.autopilot = candidate
+            self.get_logger().info(f're-designed the law: {config}')
+        if (heading.gain, heading.integral_gain_per_s, heading.bank_limit_deg) != (
+                self.heading.gain, self.heading.integral_gain_per_s,
+                self.heading.bank_limit_deg):
+            self.heading = heading
+        self.failsafe.hold_s = float(values['hold_s'])
+        return SetParametersResult(successful=True)
+
+    # --- inputs -------------------------------------------------------------------------
+
+    def _now_ns(self) -> int:
+        return self.get_clock().now().nanoseconds
+
+    def _on_roll_reference(self, msg: Float64) -> None:
+        self.roll_ref_deg = adapters.float64_to_deg(msg)
+
+    def _on_heading_reference(self, msg: Float64) -> None:
+        value = msg.data
+        self.heading_ref_deg = (adapters.enu_yaw_to_psi_deg(value, self._p('yaw_origin_rad'))
+                                if math.isfinite(value) else math.nan)
+
+    def _on_imu(self, msg: Imu) -> None:
+        now = self._now_ns()
+        stamp = adapters.stamp_to_ns(msg.header.stamp)
+        try:
+            phi, psi = adapters.imu_to_attitude(msg, self._p('yaw_origin_rad'))
+        except adapters.InvalidAttitude as exc:
+            self.sample = Sample(now, stamp, error=str(exc))
+        else:
+            previous = self.sample.psi_deg if self.sample and not self.sample.error else None
+            self.sample = Sample(now, stamp, phi, adapters.unwrap_deg(previous, psi))
+        if self._p('trigger') == 'imu':
+            self._control(now, stamp)
+
+    def _on_timer(self) -> None:
+        now = self._now_ns()
+        if self._p('trigger') == 'timer' or self._state_fault(now):
+            self._control(now, now)
+
+    # --- the step -----------------------------------------------------------------------
+
+    def _state_fault(self, now_ns: int) -> str:
+        """Why the latest state is unusable ('' if it is usable)."""
+        s = self.sample
+        if s is None:
+            return 'no state received yet'
+        if s.error:
+            return s.error
+        age = (now_ns - s.received_ns) * 1e-9
+        if age > self._p('state_timeout_s'):
+            return f'state is {age:.2f} s old (state_timeout_s = {self._p("state_timeout_s")})'
+        if abs(s.phi_deg) > self._p('max_roll_deg'):
+            return f'roll {s.phi_deg:.1f} deg out of range (max_roll_deg = {self._p("max_roll_deg")})'
+        return ''
+
+    def _roll_reference(self) -> tuple[float, str]:
+        """Roll reference [deg] for this step and why it is refused ('' if accepted)."""
+        if self._p('heading_loop'):
+            if self.heading_ref_deg is None:
+                ref = 0.0
+            elif not math.isfinite(self.heading_ref_deg):
+                return math.nan, 'heading reference is not finite'
+            else:
+                ref = self.heading.step(self.heading_ref_deg, self.sample.psi_deg)
+        else:
+            ref = self.roll_ref_deg
+        limit = self._p('max_roll_reference_deg')
+        if not (math.isfinite(ref) and abs(ref) <= limit):
+            return ref, f'roll reference {ref:.4g} deg out of limits (+-{limit} deg)'
+        return ref, ''
+
+    def _control(self, now_ns: int, stamp_ns: int) -> None:
+        """One controller step: law command if inputs are good, else hold or neutral."""
+        reason = self._state_fault(now_ns)
+        ref, result = math.nan, None
+        if not reason:
+            ref, reason = self._roll_reference()
+        if not reason:
+            if self.failsafe.recovering():
+                self.autopilot.reset()
+                self.heading.reset()
+            s = self.sample
+            try:
+                result = self.autopilot.step(np.array([s.phi_deg, s.psi_deg]), ref)
+            except (FloatingPointError, ValueError) as exc:
+                reason = f'law failed: {exc}'
+        if result is not None and not reason:
+            command = result.command
+            self.failsafe.good(command)
+        else:
+            held = self.failsafe.bad(now_ns * 1e-9, reason)
+            command = held if held is not None else self.autopilot.mixer.neutral()
+            self._log_fault(now_ns, reason)
+        self._publish(command, result, stamp_ns, now_ns, ref)
+
+    def _log_fault(self, now_ns: int, reason: str) -> None:
+        if self.failsafe.state == WAITING:
+            return
+        if now_ns - self._last_log_ns >= LOG_THROTTLE_S * 1e9 or now_ns < self._last_log_ns:
+            self._last_log_ns = now_ns
+            self.get_logger().error(f'failsafe {self.failsafe.state}: {reason}')
+
+    def _safe(self, command):
+        """The command if finite and within limits, else neutral surfaces."""
+        lim = self.autopilot.config.elevon_limit_deg
+        ok = all(math.isfinite(v) and abs(v) <= lim + 1e-9
+                 for v in (command.left_deg, command.right_deg))
+        return command if ok else self.autopilot.mixer.neutral()
+
+    def _publish(self, command, result, stamp_ns: int, now_ns: int, ref: float) -> None:
+        command = self._safe(command)
+        self.pub_elevons.publish(adapters.elevons_to_joint_state(
+            command.left_deg, command.right_deg, stamp_ns))
+        self.pub_dd.publish(adapters.deg_to_float64(command.dD_deg))
+        if result is not None and math.isfinite(result.sigma):
+            self.pub_sigma.publish(Float64(data=float(result.sigma)))
+            roll_model = float(result.reference_outputs[0])
+            if self.autopilot.config.law == 'mrsmc' and math.isfinite(roll_model):
+                self.pub_ref_model.publish(adapters.deg_to_float64(roll_model))
+        self.pub_diag.publish(self._diagnostics(command, now_ns, ref))
+
+    def _diagnostics(self, command, now_ns: int, ref: float) -> DiagnosticArray:
+        fs = self.failsafe
+        level = {OK: 'OK', WAITING: 'WARN', HOLD: 'ERROR', NEUTRAL: 'ERROR'}[fs.state]
+        age = (now_ns - self.sample.received_ns) * 1e-9 if self.sample else math.inf
+        message = 'ok' if fs.state == OK else f'{fs.state.lower()}: {fs.reason}'
+        cfg = self.autopilot.config
+        return adapters.diagnostic_array(
+            now_ns, f'{self.get_name()}: lateral autopilot', self.get_fully_qualified_name(),
+            level, message, [
+                ('law', cfg.law), ('estimator', cfg.estimator), ('input_age_s', f'{age:.3f}'),
+                ('saturated', command.saturated), ('failsafe_state', fs.state),
+                ('reason', fs.reason), ('roll_reference_deg', f'{ref:.6g}'),
+                ('dD_deg', f'{command.dD_deg:.6g}')])
+
+
+def main(args=None) -> int:
+    """Run the controller until SIGINT (exit 0)."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = Controller()
+        spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ValueError as exc:
+        # An invalid design in the parameter files: say why, no traceback.
+        print(f'controller: {exc}', file=sys.stderr)
+        return 1
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0

@@ -1,0 +1,272 @@
+"""plant_sim: the discrete P15035 lateral plant closing the loop over ROS 2.
+
+Publishes ``imu`` (sensor_msgs/Imu, stamped, orientation only) and, in lockstep
+mode, ``/clock``; subscribes ``elevons`` (JointState) and applies dL - dR after
+its own per-surface actuator limits, so mixing and limits are inside the loop. A
+stale or non-finite command is not applied (dD = 0). The plant is the core's
+:class:`~p15035_autopilot.plant.PlantSimulator` built from
+:class:`~p15035_autopilot.simulation.PlantOptions`, as in ``p15035 simulate``.
+
+Real time (``lockstep: false``): every 1/rate_hz s of wall time the latest fresh
+command is applied and the next sample is published.
+
+Lockstep (``lockstep: true``): plant_sim drives ``/clock``. Sample k: publish
+``/clock`` = k*tau; wait for one message on each ``lockstep_sync_topics`` (the
+reference answering that tick); publish imu(k) stamped k*tau; wait for the
+``elevons`` command stamped k*tau (the controller copies the Imu stamp); apply it
+as u(k) and advance. A wait longer than ``lockstep_timeout_s`` (wall time) moves on
+(no command: dD = 0). This is the step order of ``simulate``, sample for sample.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+
+import rclpy
+from rclpy.clock import Clock as NodeClock
+from rclpy.clock import ClockType
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Imu, JointState
+from std_msgs.msg import Float64
+
+from msg_adapters import ros as adapters
+
+from ..plant import TAU_S
+from ..simulation import PlantOptions
+from .params import DOUBLE_ARRAY, STRING_ARRAY, default_parameters, describe
+from .spin import spin
+
+LOG_THROTTLE_S = 1.0
+POLL_S = 0.01
+STARTUP_CLOCK_PERIOD_S = 0.05
+STARTUP_QUIET_S = 0.1
+RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+
+
+def plant_descriptors() -> dict:
+    """Descriptor of every plant_sim parameter (plant changes need a restart)."""
+    d = describe
+    return {
+        'lockstep': d('drive /clock and step only when the command arrived', read_only=True),
+        'rate_hz': d('real-time sample rate [Hz]', lo=0.1, hi=1000.0, read_only=True),
+        'max_steps': d('stop after this many samples (0: never)', lo=0, hi=10**9, integer=True,
+                       read_only=True),
+        'model': d('plant model: printed or factored', read_only=True),
+        'gain_scale': d('model mismatch: input gain scale', lo=0.0, hi=10.0, read_only=True),
+        'pole_scale': d('model mismatch: pole scale', lo=0.0, hi=1.5, read_only=True),
+        'x0': d('initial state', array_type=DOUBLE_ARRAY, read_only=True),
+        'disturbance_deg': d('constant matched disturbance on dD [deg]', lo=-90.0, hi=90.0,
+                             read_only=True),
+        'disturbance_sine_deg': d('sinusoidal matched disturbance amplitude [deg]',
+                                  lo=-90.0, hi=90.0, read_only=True),
+        'disturbance_period_s': d('sinusoidal disturbance period [s]', lo=0.2, hi=1e4,
+                                  read_only=True),
+        'noise_deg': d('output noise standard deviation [deg]', lo=0.0, hi=90.0,
+                       read_only=True),
+        'seed': d('noise seed', lo=0, hi=2**31 - 1, integer=True, read_only=True),
+        'elevon_limit_deg': d('actuator limit per surface [deg]', lo=0.5, hi=90.0),
+        'command_timeout_s': d('an older command is not applied [s]', lo=0.01, hi=60.0),
+        'lockstep_timeout_s': d('wall time to wait per lockstep phase [s]', lo=0.01, hi=600.0),
+        'lockstep_sync_topics': d("reference topics answering each /clock tick ('' none)",
+                                  array_type=STRING_ARRAY, read_only=True),
+        'min_imu_subscribers': d('lockstep starts when this many imu readers match',
+                                 lo=0, hi=100, integer=True, read_only=True),
+        'frame_id': d('Imu header frame_id', read_only=True),
+        'yaw_origin_rad': d('ENU yaw of psi = 0 [rad]', lo=-2 * math.pi, hi=2 * math.pi,
+                            read_only=True),
+    }
+
+
+class PlantSim(Node):
+    """The simulated P15035 lateral plant."""
+
+    def __init__(self) -> None:
+        super().__init__('plant_sim')
+        defaults = default_parameters('plant_sim')
+        for name, descriptor in plant_descriptors().items():
+            self.declare_parameter(name, defaults[name], descriptor)
+        if self.get_parameter('use_sim_time').value:
+            raise ValueError('plant_sim drives the clock itself: do not set use_sim_time')
+        p = self._p
+        options = PlantOptions(
+            model=p('model'), gain_scale=p('gain_scale'), pole_scale=p('pole_scale'),
+            disturbance_deg=p('disturbance_deg'), disturbance_sine_deg=p('disturbance_sine_deg'),
+            disturbance_period_s=p('disturbance_period_s'), noise_deg=p('noise_deg'),
+            seed=p('seed'))
+        x0 = list(p('x0'))
+        self.sim = options.build(x0 if any(x0) else None, TAU_S)
+        self.k = 0
+        self.phase = 'startup' if p('lockstep') else 'run'
+        self.command: tuple[int, int, float] | None = None  # (received ns, stamp ns, dD deg)
+        self.sync_topics = [t for t in p('lockstep_sync_topics') if t]
+        self.sync_pending: set[str] = set()
+        self.startup_replies = 0
+        self.deadline_ns = 0
+        self.timeouts = 0
+        self._last_log_ns = -10**18
+        self.wall = NodeClock(clock_type=ClockType.STEADY_TIME)
+
+        self.pub_imu = self.create_publisher(Imu, 'imu', RELIABLE)
+        self.create_subscription(JointState, 'elevons', self._on_elevons, RELIABLE)
+        if p('lockstep'):
+            self.pub_clock = self.create_publisher(Clock, '/clock', RELIABLE)
+            self.sync_subs = [
+                self.create_subscription(Float64, topic, lambda m, t=topic: self._on_sync(t),
+                                         RELIABLE) for topic in self.sync_topics]
+            self.create_timer(POLL_S, self._on_poll, clock=self.wall)
+        else:
+            self.create_timer(1.0 / p('rate_hz'), self._on_tick, clock=self.wall)
+
+    def _p(self, name: str):
+        return self.get_parameter(name).value
+
+    def _wall_ns(self) -> int:
+        return self.wall.now().nanoseconds
+
+    def _t_ns(self, k: int) -> int:
+        return k * round(TAU_S * 1e9)
+
+    def _warn(self, text: str) -> None:
+        now = self._wall_ns()
+        if now - self._last_log_ns >= LOG_THROTTLE_S * 1e9:
+            self._last_log_ns = now
+            self.get_logger().warning(text)
+
+    # --- commands -----------------------------------------------------------------------
+
+    def _applied_dD(self, msg: JointState) -> float | None:
+        """dL - dR [deg] after the actuator limits, None for an unusable command."""
+        try:
+            left, right = adapters.joint_state_to_elevons(msg)
+        except adapters.InvalidCommand as exc:
+            self._warn(f'command not applied: {exc}')
+            return None
+        lim = self._p('elevon_limit_deg')
+        return min(max(left, -lim), lim) - min(max(right, -lim), lim)
+
+    def _on_elevons(self, msg: JointState) -> None:
+        dD = self._applied_dD(msg)
+        stamp = adapters.stamp_to_ns(msg.header.stamp)
+        if self.phase == 'command':
+            if stamp == self._t_ns(self.k):
+                self._advance(0.0 if dD is None else dD)
+        elif dD is not None:
+            self.command = (self._wall_ns(), stamp, dD)
+
+    # --- real time ----------------------------------------------------------------------
+
+    def _on_tick(self) -> None:
+        if self.k > 0:
+            dD = 0.0
+            if self.command is not None:
+                age = (self._wall_ns() - self.command[0]) * 1e-9
+                if age <= self._p('command_timeout_s'):
+                    dD = self.command[2]
+                else:
+                    self._warn(f'command is {age:.2f} s old: not applied (dD = 0)')
+            self.sim.advance(dD)
+        if self._p('max_steps') and self.k >= self._p('max_steps'):
+            return
+        self._publish_state(self.get_clock().now().nanoseconds)
+        self.k += 1
+
+    # --- lockstep -----------------------------------------------------------------------
+
+    def _publish_clock(self) -> None:
+        self.pub_clock.publish(Clock(clock=adapters.ns_to_stamp(self._t_ns(self.k))))
+
+    def _ready(self) -> bool:
+        """Graph condition to start: controller, imu readers and references matched."""
+        if self.pub_imu.get_subscription_count() < max(1, self._p('min_imu_subscribers')):
+            return False
+        if self.count_publishers('elevons') < 1:
+            return False
+        return all(self.count_publishers(t) >= 1 and self.count_subscribers(t) >= 2
+                   for t in self.sync_topics)
+
+    def _on_sync(self, topic: str) -> None:
+        if self.phase == 'startup':
+            self.startup_replies += 1
+        elif self.phase == 'sync':
+            self.sync_pending.discard(topic)
+            if not self.sync_pending:
+                self._send_state()
+
+    def _on_poll(self) -> None:
+        now = self._wall_ns()
+        if self.phase == 'startup':
+            # Tick t = 0 until everyone is there (the references answer each tick).
+            if now >= self.deadline_ns:
+                self.deadline_ns = now + int(STARTUP_CLOCK_PERIOD_S * 1e9)
+                if not self._ready():
+                    self.startup_replies = 0
+                elif self.startup_replies >= 2 * len(self.sync_topics):
+                    self.phase, self.deadline_ns = 'quiet', now + int(STARTUP_QUIET_S * 1e9)
+                    return
+                self._publish_clock()
+        elif self.phase == 'quiet':
+            if now >= self.deadline_ns:
+                self._begin_step()
+        elif self.phase in ('sync', 'command') and now >= self.deadline_ns:
+            self.timeouts += 1
+            self._warn(f'lockstep step {self.k}: no {self.phase} within '
+                       f'lockstep_timeout_s = {self._p("lockstep_timeout_s")} '
+                       f'({self.timeouts} timeouts)')
+            if self.phase == 'sync':
+                self._send_state()
+            else:
+                self._advance(0.0)
+
+    def _begin_step(self) -> None:
+        if self._p('max_steps') and self.k >= self._p('max_steps'):
+            self.phase = 'done'
+            self.get_logger().info(f'lockstep done after {self.k} steps '
+                                   f'({self.timeouts} timeouts)')
+            return
+        self._publish_clock()
+        if self.sync_topics:
+            self.phase, self.sync_pending = 'sync', set(self.sync_topics)
+            self._set_deadline()
+        else:
+            self._send_state()
+
+    def _set_deadline(self) -> None:
+        self.deadline_ns = self._wall_ns() + int(self._p('lockstep_timeout_s') * 1e9)
+
+    def _send_state(self) -> None:
+        self.phase = 'command'
+        self._set_deadline()
+        self._publish_state(self._t_ns(self.k))
+
+    def _advance(self, dD_deg: float) -> None:
+        self.sim.advance(dD_deg)
+        self.k += 1
+        self._begin_step()
+
+    def _publish_state(self, stamp_ns: int) -> None:
+        phi, psi = (float(v) for v in self.sim.measure())
+        self.pub_imu.publish(adapters.attitude_to_imu(
+            phi, psi, stamp_ns, self._p('frame_id'), self._p('yaw_origin_rad')))
+
+
+def main(args=None) -> int:
+    """Run plant_sim until SIGINT (exit 0)."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = PlantSim()
+        spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ValueError as exc:
+        print(f'plant_sim: {exc}', file=sys.stderr)
+        return 1
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0

@@ -1,0 +1,183 @@
+"""Record ROS 2 topics to MCAP (mcap-ros2-support) and read them back.
+
+Schemas are the ``ros2msg`` concatenated message definitions that rosbag2 writes:
+the type's .msg text, then each nested type's text after a separator line and
+``MSG: pkg/Type``. The .msg files come from the interface packages' share
+directories (installed by the ros-*-msgs wheels or a ROS install).
+"""
+
+from __future__ import annotations
+
+import importlib
+import re
+import sys
+import threading
+import time
+from collections import Counter
+from pathlib import Path
+from typing import Iterator
+
+from mcap_ros2.reader import read_ros2_messages
+from mcap_ros2.writer import Writer
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+PRIMITIVES = {'bool', 'byte', 'char', 'float32', 'float64', 'int8', 'uint8', 'int16', 'uint16',
+              'int32', 'uint32', 'int64', 'uint64', 'string', 'wstring'}
+SEPARATOR = '=' * 80
+RECORD_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+
+
+def share_dir(package: str) -> Path:
+    """Share directory of an installed ROS package (ament index, then sys.prefix)."""
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        return Path(get_package_share_directory(package))
+    except (KeyError, LookupError, OSError, ValueError):
+        path = Path(sys.prefix) / 'share' / package
+        if not path.is_dir():
+            raise FileNotFoundError(f'no share directory for ROS package {package!r}') from None
+        return path
+
+
+def _msg_text(package: str, name: str) -> str:
+    return (share_dir(package) / 'msg' / f'{name}.msg').read_text()
+
+
+def _dependencies(package: str, text: str) -> list[tuple[str, str]]:
+    """(package, name) of the non-primitive field types in a .msg text, in order."""
+    deps = []
+    for line in text.splitlines():
+        line = line.split('#', 1)[0].strip()
+        if not line:
+            continue
+        field_type = re.split(r'[\[<]', line.split()[0])[0]
+        if field_type in PRIMITIVES:
+            continue  # constants are primitive too
+        if '/' in field_type:
+            pkg, _, tname = field_type.partition('/')
+            tname = tname.split('/')[-1]
+        else:
+            pkg, tname = ('std_msgs', 'Header') if field_type == 'Header' else (package, field_type)
+        deps.append((pkg, tname))
+    return deps
+
+
+def message_definition(datatype: str) -> str:
+    """Concatenated ``ros2msg`` definition of e.g. ``sensor_msgs/msg/Imu``."""
+    package, _, name = datatype.partition('/msg/')
+    text = _msg_text(package, name)
+    parts, seen, queue = [text.rstrip('\n')], set(), _dependencies(package, text)
+    while queue:
+        pkg, tname = queue.pop(0)
+        if (pkg, tname) in seen:
+            continue
+        seen.add((pkg, tname))
+        dep_text = _msg_text(pkg, tname)
+        parts.append(f'{SEPARATOR}\nMSG: {pkg}/{tname}\n{dep_text.rstrip(chr(10))}')
+        queue.extend(_dependencies(pkg, dep_text))
+    return '\n'.join(parts) + '\n'
+
+
+def message_class(datatype: str):
+    """The Python class of a ROS message type string ``pkg/msg/Name``."""
+    package, _, name = datatype.partition('/msg/')
+    return getattr(importlib.import_module(f'{package}.msg'), name)
+
+
+def to_plain(value):
+    """A ROS message as nested dicts and lists (what the mcap_ros2 encoder takes)."""
+    fields = getattr(value, 'get_fields_and_field_types', None)
+    if fields is not None:
+        return {name: to_plain(getattr(value, name)) for name in fields()}
+    if isinstance(value, (list, tuple)) or hasattr(value, 'tolist'):
+        return [to_plain(v) for v in (value.tolist() if hasattr(value, 'tolist') else value)]
+    if isinstance(value, bytes) and len(value) == 1:  # a 'byte' field
+        return value[0]
+    return value
+
+
+def _stamp_ns(msg) -> int | None:
+    header = getattr(msg, 'header', None)
+    if header is None:
+        return None
+    return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
+
+
+class Recorder(Node):
+    """Subscribes every topic (known ones at once, others as discovered) into one MCAP file.
+
+    Parameters
+    ----------
+    path : Path
+        MCAP file to write.
+    topics : dict
+        Topics to subscribe at once, name -> type string (``sensor_msgs/msg/Imu``).
+    """
+
+    def __init__(self, path: Path, topics: dict[str, str], **node_kwargs) -> None:
+        super().__init__('recorder', **node_kwargs)
+        self._lock = threading.Lock()
+        self._file = Path(path).open('wb')
+        self._writer = Writer(self._file)
+        self._schemas: dict[str, object] = {}
+        self.counts: Counter = Counter()
+        self.errors: dict[str, str] = {}
+        self._subs = {}
+        for topic, datatype in topics.items():
+            self._subscribe(topic, datatype)
+        self.create_timer(0.2, self._discover)
+
+    def _subscribe(self, topic: str, datatype: str) -> None:
+        name = topic if topic.startswith('/') else '/' + topic
+        if name in self._subs:
+            return
+        try:
+            cls = message_class(datatype)
+            schema = self._schemas.get(datatype) or self._writer.register_msgdef(
+                datatype, message_definition(datatype))
+        except (ImportError, AttributeError, OSError) as exc:
+            self.get_logger().warning(f'not recording {name} ({datatype}): {exc}')
+            self._subs[name] = None
+            return
+        self._schemas[datatype] = schema
+        self._subs[name] = self.create_subscription(
+            cls, name, lambda msg, t=name, s=schema: self._write(t, s, msg), RECORD_QOS)
+
+    def _discover(self) -> None:
+        for topic, types in self.get_topic_names_and_types():
+            if topic not in self._subs and types:
+                self._subscribe(topic, types[0])
+
+    def _write(self, topic: str, schema, msg) -> None:
+        now = time.time_ns()
+        stamp = _stamp_ns(msg)
+        with self._lock:
+            if self._file.closed:
+                return
+            try:
+                self._writer.write_message(topic, schema, to_plain(msg), log_time=now,
+                                           publish_time=now if stamp is None else stamp,
+                                           sequence=self.counts[topic])
+            except (ValueError, TypeError, KeyError) as exc:
+                self.errors[topic] = str(exc)
+                return
+            self.counts[topic] += 1
+
+    def count(self, topic: str) -> int:
+        """Messages written so far on a topic (full name)."""
+        with self._lock:
+            return self.counts[topic]
+
+    def close(self) -> None:
+        """Finish the MCAP file (summary, index)."""
+        with self._lock:
+            if not self._file.closed:
+                self._writer.finish()
+                self._file.close()
+
+
+def read_topics(path: str | Path) -> Iterator[tuple[str, int, object]]:
+    """(topic, log time ns, decoded message) of every message, in the order written."""
+    for m in read_ros2_messages(str(path), log_time_order=False):
+        yield m.channel.topic, m.log_time_ns, m.ros_msg
