@@ -468,3 +468,34 @@ def output_config(params: dict) -> OutputConfig:
         left_control=int(p['control_left']), right_control=int(p['control_right']),
         left_servo=int(p['servo_left']), right_servo=int(p['servo_right']),
         limit_deg=float(p['elevon_limit_deg']))
+
+
+def read_messages(conn, limit: int = 500):
+    """Messages waiting on a connection, without blocking (at most ``limit``).
+
+    On UDP every datagram is parsed on its own: pymavlink parses a byte stream, so a
+    truncated or garbage datagram would otherwise swallow the start of the next good
+    one and can keep the parser out of step for many frames. Stream links (TCP,
+    serial) keep pymavlink's stream parser. Parse failures come back as BAD_DATA.
+    """
+    from pymavlink import mavutil
+
+    if not isinstance(conn, mavutil.mavudp):
+        for _ in range(limit):
+            msg = conn.recv_msg()
+            if msg is None:
+                return
+            yield msg
+        return
+    mav = conn.mav
+    for _ in range(limit):
+        data = conn.recv()
+        if not data:
+            return
+        mav.buf, mav.buf_index = bytearray(), 0  # drop what the last datagram left
+        mav.expected_length = mavlink.HEADER_LEN_V1 + 2
+        mav.have_prefix_error = False
+        for msg in mav.parse_buffer(data) or ():
+            if msg.get_type() != 'BAD_DATA':
+                conn.post_message(msg)
+            yield msg

@@ -162,19 +162,16 @@ class MavlinkBridge(Node):
     # -- MAVLink in ---------------------------------------------------------------------
     def _poll(self) -> None:
         now = time.monotonic()
-        for _ in range(500):
-            try:
-                msg = self.conn.recv_msg()
-            except Exception:  # noqa: BLE001 - a hostile link must never kill the node
-                self.counts['bad_frames'] += 1
-                continue
-            if msg is None:
-                break
-            try:
-                self._handle(msg, now)
-            except Exception as exc:  # noqa: BLE001 - one odd frame must not stop the node
-                self.counts['bad_frames'] += 1
-                self.get_logger().debug(f'dropped {msg.get_type()}: {exc}')
+        try:
+            for msg in mavadapt.read_messages(self.conn):
+                try:
+                    self._handle(msg, now)
+                except Exception as exc:  # noqa: BLE001 - one odd frame must not stop us
+                    self.counts['bad_frames'] += 1
+                    self.get_logger().debug(f'dropped {msg.get_type()}: {exc}')
+        except Exception as exc:  # noqa: BLE001 - a hostile link must never kill the node
+            self.counts['bad_frames'] += 1
+            self.get_logger().debug(f'receive error: {exc}')
         if self.link.update(now) == 'lost':
             self.get_logger().error(
                 f'link lost: no vehicle heartbeat for {self.link.timeout_s:g} s; '

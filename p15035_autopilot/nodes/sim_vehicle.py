@@ -302,20 +302,16 @@ class SimVehicle:
             self.conn.select(timeout_s)
         except (OSError, ValueError):
             time.sleep(timeout_s)
-        for _ in range(200):
-            try:
-                msg = self.conn.recv_msg()
-            except Exception as exc:  # noqa: BLE001 - a hostile link must never kill us
-                self.bad_frames += 1
-                log.debug('receive error: %s', exc)
-                continue
-            if msg is None:
-                return
-            try:
-                self.handle(msg, time.monotonic())
-            except (ValueError, TypeError, AttributeError, OverflowError) as exc:
-                self.bad_frames += 1  # a well-formed frame with unusable fields
-                log.debug('dropped %s: %s', msg.get_type(), exc)
+        try:
+            for msg in mavadapt.read_messages(self.conn):
+                try:
+                    self.handle(msg, time.monotonic())
+                except (ValueError, TypeError, AttributeError, OverflowError) as exc:
+                    self.bad_frames += 1  # a well-formed frame with unusable fields
+                    log.debug('dropped %s: %s', msg.get_type(), exc)
+        except Exception as exc:  # noqa: BLE001 - a hostile link must never kill us
+            self.bad_frames += 1
+            log.debug('receive error: %s', exc)
 
     def close(self) -> None:
         if self.csv:
