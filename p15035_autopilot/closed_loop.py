@@ -14,20 +14,19 @@ Exit status 0 when every check passes, 1 otherwise, 2 for bad arguments.
 from __future__ import annotations
 
 import argparse
+from dataclasses import dataclass, field
 import json
 import math
 import os
+from pathlib import Path
 import signal
 import subprocess
 import sys
 import threading
 import time
-from dataclasses import dataclass, field
-from pathlib import Path
-
-import numpy as np
 
 from msg_adapters import ros as adapters
+import numpy as np
 
 from .plant import TAU_S
 from .references import Reference
@@ -61,7 +60,7 @@ def ros_environment(domain_id: int) -> dict[str, str]:
 
 
 def executable(name: str) -> str:
-    """The installed node executable beside this Python (the venv's bin)."""
+    """Return the installed node executable beside this Python (the venv's bin)."""
     path = Path(sys.executable).parent / name
     if not path.exists():
         raise FileNotFoundError(f'{path} not found: run `make setup` (pip install -e .)')
@@ -322,7 +321,7 @@ def checks(m: dict) -> list[str]:
 
 
 def run(out: Path, steps: int, domain_id: int, timeout_s: float = 120.0) -> dict:
-    """The whole main job; returns the metrics (with 'failed' checks)."""
+    """Run the whole main job; return the metrics (with 'failed' checks)."""
     from .nodes.params import config_dir
     out.mkdir(parents=True, exist_ok=True)
     config, x0, reference, options = scenario(config_dir(), steps)

@@ -20,8 +20,8 @@ reports that the estimator must be reset before the law resumes.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
+import math
 from typing import Generic, TypeVar
 
 WAITING, OK, HOLD, NEUTRAL = 'WAITING', 'OK', 'HOLD', 'NEUTRAL'
@@ -51,7 +51,7 @@ class Failsafe(Generic[C]):
             raise ValueError(f'hold_s >= 0 failed (hold_s = {self.hold_s})')
 
     def good(self, command: C) -> bool:
-        """Record a good command; True if the estimator must be reset first.
+        """Record a good command; return True if it ends a HOLD or NEUTRAL.
 
         Call :meth:`recovering` before computing the command to know whether to
         reset; this call then stores the command as the one to hold.
@@ -62,11 +62,11 @@ class Failsafe(Generic[C]):
         return resumed
 
     def recovering(self) -> bool:
-        """True if good inputs now end a HOLD or NEUTRAL (reset the estimator)."""
+        """Tell whether good inputs now end a HOLD or NEUTRAL (reset the estimator)."""
         return self.state in (HOLD, NEUTRAL)
 
     def bad(self, now_s: float, reason: str) -> C | None:
-        """Inputs are bad at ``now_s``: the command to hold, or None for neutral."""
+        """Report bad inputs at ``now_s``; return the command to hold, or None for neutral."""
         self.reason = reason
         if self.state == WAITING:
             return None

@@ -9,8 +9,8 @@ for the inner sliding-mode roll loop, limited to a bank angle.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 from msg_adapters.ros import wrap_180
 

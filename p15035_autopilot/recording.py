@@ -8,13 +8,13 @@ directories (installed by the ros-*-msgs wheels or a ROS install).
 
 from __future__ import annotations
 
+from collections import Counter
 import importlib
+from pathlib import Path
 import re
 import sys
 import threading
 import time
-from collections import Counter
-from pathlib import Path
 from typing import Iterator
 
 from mcap_ros2.reader import read_ros2_messages
@@ -58,7 +58,8 @@ def _dependencies(package: str, text: str) -> list[tuple[str, str]]:
             pkg, _, tname = field_type.partition('/')
             tname = tname.split('/')[-1]
         else:
-            pkg, tname = ('std_msgs', 'Header') if field_type == 'Header' else (package, field_type)
+            pkg, tname = (('std_msgs', 'Header') if field_type == 'Header'
+                          else (package, field_type))
         deps.append((pkg, tname))
     return deps
 
@@ -80,13 +81,13 @@ def message_definition(datatype: str) -> str:
 
 
 def message_class(datatype: str):
-    """The Python class of a ROS message type string ``pkg/msg/Name``."""
+    """Return the Python class of a ROS message type string ``pkg/msg/Name``."""
     package, _, name = datatype.partition('/msg/')
     return getattr(importlib.import_module(f'{package}.msg'), name)
 
 
 def to_plain(value):
-    """A ROS message as nested dicts and lists (what the mcap_ros2 encoder takes)."""
+    """Convert a ROS message to nested dicts and lists (what the mcap_ros2 encoder takes)."""
     fields = getattr(value, 'get_fields_and_field_types', None)
     if fields is not None:
         return {name: to_plain(getattr(value, name)) for name in fields()}

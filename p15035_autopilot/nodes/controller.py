@@ -11,27 +11,26 @@ reference-model roll) and ``/diagnostics``. All math is the core's
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import math
 import sys
-from dataclasses import dataclass
 
-import numpy as np
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
+from msg_adapters import ros as adapters
+import numpy as np
 from rcl_interfaces.msg import SetParametersResult
+import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64
 
-from msg_adapters import ros as adapters
-
-from ..autopilot import LateralAutopilot
-from ..failsafe import HOLD, NEUTRAL, OK, WAITING, Failsafe
-from ..heading import HeadingLoop
-from .params import DOUBLE_ARRAY, autopilot_config, default_parameters, describe
+from .params import autopilot_config, default_parameters, describe, DOUBLE_ARRAY
 from .spin import spin
+from ..autopilot import LateralAutopilot
+from ..failsafe import Failsafe, HOLD, NEUTRAL, OK, WAITING
+from ..heading import HeadingLoop
 
 LOG_THROTTLE_S = 1.0
 
@@ -200,7 +199,8 @@ class Controller(Node):
         if age > self._p('state_timeout_s'):
             return f'state is {age:.2f} s old (state_timeout_s = {self._p("state_timeout_s")})'
         if abs(s.phi_deg) > self._p('max_roll_deg'):
-            return f'roll {s.phi_deg:.1f} deg out of range (max_roll_deg = {self._p("max_roll_deg")})'
+            return (f'roll {s.phi_deg:.1f} deg out of range '
+                    f'(max_roll_deg = {self._p("max_roll_deg")})')
         return ''
 
     def _roll_reference(self) -> tuple[float, str]:
@@ -251,7 +251,7 @@ class Controller(Node):
             self.get_logger().error(f'failsafe {self.failsafe.state}: {reason}')
 
     def _safe(self, command):
-        """The command if finite and within limits, else neutral surfaces."""
+        """Return the command if finite and within limits, else neutral surfaces."""
         lim = self.autopilot.config.elevon_limit_deg
         ok = all(math.isfinite(v) and abs(v) <= lim + 1e-9
                  for v in (command.left_deg, command.right_deg))

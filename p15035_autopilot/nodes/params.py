@@ -9,13 +9,13 @@ the source tree, in that order. Values given with ``--ros-args --params-file`` o
 from __future__ import annotations
 
 import math
-import sys
 from pathlib import Path
+import sys
 from typing import Any
 
-import yaml
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 ParameterType)
+import yaml
 
 from ..autopilot import AutopilotConfig
 
@@ -55,7 +55,7 @@ def config_file(name: str) -> Path:
 
 
 def load_parameters(path: str | Path, node_name: str) -> dict[str, Any]:
-    """The ``ros__parameters`` of ``node_name`` (or ``/**``) in a ROS 2 params file."""
+    """Return the ``ros__parameters`` of ``node_name`` (or ``/**``) in a ROS 2 params file."""
     data = yaml.safe_load(Path(path).read_text()) or {}
     section = {}
     for key in ('/**', node_name, '/' + node_name):
@@ -71,7 +71,7 @@ def default_parameters(node_name: str) -> dict[str, Any]:
 def describe(description: str, *, lo: float | None = None, hi: float | None = None,
              integer: bool = False, read_only: bool = False,
              array_type: int | None = None) -> ParameterDescriptor:
-    """ParameterDescriptor with an optional inclusive range."""
+    """Build a ParameterDescriptor with an optional inclusive range."""
     d = ParameterDescriptor(description=description, read_only=read_only)
     if array_type is not None:
         d.type = array_type
@@ -89,7 +89,7 @@ DOUBLE_ARRAY = ParameterType.PARAMETER_DOUBLE_ARRAY
 
 
 def autopilot_config(values: dict[str, Any]) -> AutopilotConfig:
-    """AutopilotConfig from controller parameter values (not yet validated)."""
+    """Build the AutopilotConfig of controller parameter values (not yet validated)."""
     kwargs = {}
     for name, field in CONTROLLER_CONFIG_FIELDS.items():
         if name in values:

@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 import sys
 
+from msg_adapters import ros as adapters
 import rclpy
 from rclpy.clock import Clock as NodeClock
 from rclpy.clock import ClockType
@@ -33,12 +34,10 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64
 
-from msg_adapters import ros as adapters
-
+from .params import default_parameters, describe, DOUBLE_ARRAY, STRING_ARRAY
+from .spin import spin
 from ..plant import TAU_S
 from ..simulation import PlantOptions
-from .params import DOUBLE_ARRAY, STRING_ARRAY, default_parameters, describe
-from .spin import spin
 
 LOG_THROTTLE_S = 1.0
 POLL_S = 0.01
@@ -139,7 +138,7 @@ class PlantSim(Node):
     # --- commands -----------------------------------------------------------------------
 
     def _applied_dD(self, msg: JointState) -> float | None:
-        """dL - dR [deg] after the actuator limits, None for an unusable command."""
+        """Return dL - dR [deg] after the actuator limits, None for an unusable command."""
         try:
             left, right = adapters.joint_state_to_elevons(msg)
         except adapters.InvalidCommand as exc:

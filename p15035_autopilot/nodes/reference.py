@@ -16,19 +16,18 @@ from __future__ import annotations
 import math
 import sys
 
-import rclpy
+from msg_adapters import ros as adapters
 from rcl_interfaces.msg import SetParametersResult
+import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 
-from msg_adapters import ros as adapters
-
-from ..references import SHAPES, Reference
 from .params import default_parameters, describe
 from .spin import spin
+from ..references import Reference, SHAPES
 
 
 def reference_descriptors() -> dict:

@@ -1,0 +1,91 @@
+"""Pure logic the nodes use: failsafe state machine, heading loop, parameter plumbing."""
+
+import math
+
+import numpy as np
+from p15035_autopilot.autopilot import LateralAutopilot
+from p15035_autopilot.failsafe import Failsafe, HOLD, NEUTRAL, OK, WAITING
+from p15035_autopilot.heading import HeadingLoop
+from p15035_autopilot.simulation import PlantOptions
+import pytest
+
+
+def test_failsafe_holds_then_goes_neutral_then_recovers():
+    fs = Failsafe(hold_s=1.0)
+    assert fs.bad(0.0, 'no state') is None and fs.state == WAITING
+    assert fs.good('cmd1') is False and fs.state == OK
+    assert fs.bad(10.0, 'stale') == 'cmd1' and fs.state == HOLD
+    assert fs.bad(10.99, 'stale') == 'cmd1' and fs.state == HOLD
+    assert fs.bad(11.0, 'stale') is None and fs.state == NEUTRAL
+    assert fs.reason == 'stale'
+    assert fs.recovering()
+    assert fs.good('cmd2') is True and fs.state == OK and fs.reason == ''
+    # a new fault gets a fresh hold window
+    assert fs.bad(20.0, 'bad quaternion') == 'cmd2'
+
+
+def test_failsafe_zero_hold_goes_straight_to_neutral_and_refuses_bad_hold():
+    fs = Failsafe(hold_s=0.0)
+    fs.good('c')
+    assert fs.bad(1.0, 'x') is None and fs.state == NEUTRAL
+    with pytest.raises(ValueError, match='hold_s'):
+        Failsafe(hold_s=-1.0)
+    with pytest.raises(ValueError, match='hold_s'):
+        Failsafe(hold_s=math.nan)
+
+
+def test_heading_loop_is_bank_limited_and_wraps():
+    loop = HeadingLoop(gain=2.0, bank_limit_deg=15.0)
+    assert loop.step(90.0, 0.0) == 15.0
+    assert loop.step(-90.0, 0.0) == -15.0
+    assert loop.step(3.0, 0.0) == pytest.approx(6.0)
+    assert loop.step(-179.0, 179.0) == pytest.approx(4.0)  # 2 deg to the right, across 180
+    with pytest.raises(ValueError, match='bank_limit_deg'):
+        HeadingLoop(bank_limit_deg=-1.0)
+
+
+def _heading_run(psi_ref_deg, bank_limit_deg, samples=600):
+    from p15035_autopilot.autopilot import AutopilotConfig
+    ap = LateralAutopilot(AutopilotConfig(law='mrsmc', elevon_limit_deg=25.0))
+    loop = HeadingLoop(gain=1.0, integral_gain_per_s=0.2, bank_limit_deg=bank_limit_deg)
+    sim = PlantOptions().build(None, 0.2)
+    rolls, psis = [], []
+    for _ in range(samples):
+        phi, psi = sim.measure()
+        out = ap.step(sim.measure(), loop.step(psi_ref_deg, psi))
+        sim.advance(out.command.dD_deg)
+        rolls.append(phi)
+        psis.append(psi)
+    return np.array(rolls), np.array(psis)
+
+
+def test_heading_loop_steers_heading_through_roll_on_the_plant():
+    """Outer loop + MR-SMC on the printed model: heading reaches 10 deg, bank within limit."""
+    rolls, psis = _heading_run(10.0, 20.0)
+    assert abs(psis[-1] - 10.0) < 0.05
+    assert np.max(np.abs(rolls)) <= 20.0 + 0.5
+    # one input: the steady roll is fixed by the heading (rank-one DC map 170 : 140)
+    assert rolls[-1] == pytest.approx(10.0 * 170.0 / 140.0, abs=0.1)
+
+
+def test_heading_loop_bank_limit_caps_the_reachable_heading():
+    rolls, psis = _heading_run(20.0, 20.0)
+    assert np.max(np.abs(rolls)) <= 20.0 + 1e-6
+    assert psis[-1] == pytest.approx(20.0 * 140.0 / 170.0, abs=0.05)
+
+
+def test_yaml_defaults_build_valid_designs():
+    pytest.importorskip('rcl_interfaces', reason='ROS 2 interfaces missing')
+    from p15035_autopilot.nodes.params import (autopilot_config, config_dir,
+                                               default_parameters, load_parameters)
+    ctl = default_parameters('controller')
+    LateralAutopilot(autopilot_config(ctl))
+    scenario = dict(ctl, **load_parameters(config_dir() / 'closed_loop.yaml', 'controller'))
+    assert autopilot_config(scenario).law == 'mrsmc'
+    for node in ('plant_sim', 'reference'):
+        assert default_parameters(node)
+    with pytest.raises(ValueError, match='1 - q'):
+        LateralAutopilot(autopilot_config(dict(ctl, q_per_s=10.0)))
+    with pytest.raises(ValueError, match='finite'):
+        autopilot_config(dict(ctl, elevon_limit_deg=math.inf))
+    assert np.isfinite(autopilot_config(ctl).elevon_limit_deg)
