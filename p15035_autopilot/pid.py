@@ -53,14 +53,6 @@ PID_INTEGRATOR_LIMIT_DEG = 5.0
 PID_MAX_RATE_DEG_S = 60.0
 
 
-def equilibrium(A: np.ndarray, b: np.ndarray, C: np.ndarray,
-                roll_ref_deg: float) -> tuple[np.ndarray, float]:
-    """(x_ss, u_ss): steady state and input with roll C_phi x_ss = roll_ref_deg."""
-    gain = np.linalg.solve(np.eye(A.shape[0]) - A, b)
-    u_ss = roll_ref_deg / float(C[0] @ gain)
-    return gain * u_ss, u_ss
-
-
 @dataclass
 class PIDRoll:
     """ArduPilot/PX4-style roll PID on the elevon difference dD [deg].

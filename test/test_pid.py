@@ -38,22 +38,15 @@ def test_integral_action_removes_a_constant_matched_disturbance():
 
 
 def test_roll_rate_is_the_backward_difference_of_roll():
-    config = AutopilotConfig(law='pid', estimator='true')
-    ap = LateralAutopilot(config)
-    sim = PlantOptions().build((1.0, 0.3, -0.2, 0.1), 0.2)
-    phis, rates = [], []
-    for k in range(20):
-        phis.append(sim.true_output()[0])
-        out = ap.step(sim.measure(), 5.0, x_true=sim.x)
-        rates.append((float(ap.law.c_phi @ sim.x) - (float(ap.law.w_prev @ sim.x)
-                      - ap.law.g_prev * ap.law._u_prev)) / 0.2)
-        sim.advance(out.command.dD_deg)
-    # rates[k] was computed after step k with u_prev = u(k): recompute from phi directly.
-    law = PIDRoll(printed_model().A, printed_model().b, printed_model().C, 0.2)
-    x = sim.x
-    expected = (float(law.c_phi @ x) - phis[-1]) / 0.2
-    law._u_prev = ap.law._u_prev
-    assert law.roll_rate(x) == pytest.approx(expected, abs=1e-9)
+    """p(k) read from x(k) alone equals (phi(k) - phi(k-1)) / tau on the true state."""
+    r = simulate(AutopilotConfig(law='pid', estimator='true'), steps=60, reference=STEP,
+                 x0=(1.0, 0.3, -0.2, 0.1), plant=PlantOptions(disturbance_deg=0.2))
+    m = printed_model()
+    law = PIDRoll(m.A, m.b, m.C, 0.2)
+    for k in range(1, 60):
+        law._u_prev = r.dD[k - 1]
+        assert law.roll_rate(r.x[k]) == pytest.approx((r.phi[k] - r.phi[k - 1]) / 0.2,
+                                                      abs=1e-9)
 
 
 def test_no_integration_in_the_saturated_direction():
