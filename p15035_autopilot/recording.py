@@ -17,7 +17,8 @@ import threading
 import time
 from typing import Iterator
 
-from mcap_ros2.reader import read_ros2_messages
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
 from mcap_ros2.writer import Writer
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -180,5 +181,8 @@ class Recorder(Node):
 
 def read_topics(path: str | Path) -> Iterator[tuple[str, int, object]]:
     """(topic, log time ns, decoded message) of every message, in the order written."""
-    for m in read_ros2_messages(str(path), log_time_order=False):
-        yield m.channel.topic, m.log_time_ns, m.ros_msg
+    with Path(path).open('rb') as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        for _schema, channel, message, decoded in reader.iter_decoded_messages(
+                log_time_order=False):
+            yield channel.topic, message.log_time, decoded

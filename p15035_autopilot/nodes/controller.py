@@ -140,6 +140,10 @@ class Controller(Node):
         try:
             config = autopilot_config(values)
             candidate = LateralAutopilot(config) if config != self.autopilot.config else None
+            if config.law != 'mrsmc' and {'reference_poles', 'phi_r'} & {
+                    p.name for p in parameters}:
+                # Check the reference model now, so a later switch to mrsmc cannot fail.
+                LateralAutopilot(config.with_changes(law='mrsmc'))
             heading = self._heading_loop(values)
         except (ValueError, TypeError) as exc:
             self.get_logger().warning(f'refused parameter change: {exc}')

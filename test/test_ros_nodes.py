@@ -1,0 +1,254 @@
+"""Topic-level integration tests: the nodes as separate processes over real DDS.
+
+Domains 20-29 of this helper's range (10-49), one per test.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+rclpy = pytest.importorskip('rclpy', reason='rclpy (ros-rclpy) not installed')
+
+from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402, I100
+from msg_adapters import ros as adapters  # noqa: E402
+from rcl_interfaces.srv import SetParameters  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
+from ros_support import NodeProcess, Probe  # noqa: E402
+from sensor_msgs.msg import Imu, JointState  # noqa: E402
+from std_msgs.msg import Float64  # noqa: E402
+
+RELIABLE = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+TAU = 0.2
+
+
+@pytest.fixture
+def cleanup():
+    """Stop the processes and probes appended, whatever happens."""
+    items = []
+    yield items
+    for item in reversed(items):
+        if isinstance(item, NodeProcess):
+            item.sigint()
+        else:
+            item.close()
+
+
+def test_lockstep_main_job_matches_simulate_and_records_mcap(tmp_path):
+    """Main job over 300 steps: MCAP, figures, equality <= 1e-9 deg, clean SIGINT exit."""
+    from mcap.reader import make_reader
+    from p15035_autopilot import closed_loop
+
+    m = closed_loop.run(tmp_path, steps=300, domain_id=20, timeout_s=90.0)
+    assert m['failed'] == []
+    assert m['steps_recorded_imu'] == m['steps_recorded_elevons'] == 300
+    assert m['max_abs_lockstep_difference_phi_deg'] <= 1e-9
+    assert m['max_abs_lockstep_difference_dD_deg'] <= 1e-9
+    assert m['exit_codes'] == {'plant_sim': 0, 'reference': 0, 'controller': 0}
+    assert m['left_running'] == []
+    # MR-SMC tracks its reference model to rounding; the surfaces stay inside the limits.
+    assert m['max_abs_tracking_error_deg'] < 1e-9
+    assert 5.0 < m['max_abs_dD_deg'] <= 2 * 25.0
+    assert m['wall_time_s'] < m['simulated_time_s']  # faster than real time
+    for fig in m['figures']:
+        assert (tmp_path / fig.split('/')[-1]).stat().st_size > 10_000
+
+    with open(m['mcap'], 'rb') as f:
+        summary = make_reader(f).get_summary()
+    topics = {c.topic: c for c in summary.channels.values()}
+    for topic in ('/imu', '/elevons', '/roll_reference', '/sliding_surface', '/diagnostics',
+                  '/clock', '/elevon_difference'):
+        assert topics[topic].message_encoding == 'cdr'
+        assert summary.schemas[topics[topic].schema_id].encoding == 'ros2msg'
+
+    # A positive roll reference turns the aircraft right: ENU yaw decreases.
+    rec = closed_loop.load_recording(tmp_path / 'closed_loop.mcap', 300)
+    yaw = np.array([adapters.psi_deg_to_enu_yaw(p) for p in rec.psi])
+    assert np.all(rec.roll_command[:50] > 0) and rec.phi[45] > 9.0
+    assert yaw[49] < yaw[0] - math.radians(5.0)
+
+
+def test_real_time_regulation_applies_each_command_within_the_sample(cleanup):
+    """DSMC regulation from x0 = (10, 0, 0, 0) in wall time; command stamped with its state."""
+    probe = Probe(21)
+    cleanup.append(probe)
+    imu, elevons = [], []
+    probe.node.create_subscription(
+        Imu, 'imu', lambda m: imu.append((probe.node.get_clock().now().nanoseconds,
+                                          adapters.stamp_to_ns(m.header.stamp),
+                                          adapters.imu_to_attitude(m)[0])), RELIABLE)
+    probe.node.create_subscription(
+        JointState, 'elevons', lambda m: elevons.append(
+            (probe.node.get_clock().now().nanoseconds, adapters.stamp_to_ns(m.header.stamp),
+             *adapters.joint_state_to_elevons(m))), RELIABLE)
+    ctl = NodeProcess('controller', 21, {'trigger': 'imu', 'imu_qos': 'reliable'})
+    cleanup.append(ctl)
+    probe.wait_until(lambda: probe.node.count_publishers('elevons') >= 1, 15, 'controller')
+    plant = NodeProcess('plant_sim', 21, {'x0': [10.0, 0.0, 0.0, 0.0]})
+    cleanup.append(plant)
+    probe.wait_until(lambda: len(imu) >= 35, 20, '35 imu samples')
+    k0 = next(i for i, s in enumerate(imu) if abs(s[2] - 1.77) < 0.01)  # y(0) = 0.177 * 10
+    phi = np.array([s[2] for s in imu[k0:]])
+    assert np.max(np.abs(phi)) < 3.5
+    assert np.max(np.abs(phi[28:])) < 0.1
+    received = {stamp: t for t, stamp, _ in imu}
+    matched = [(t - received[stamp]) * 1e-9 for t, stamp, _, _ in elevons if stamp in received]
+    assert len(matched) >= 30
+    assert max(matched) < TAU / 2  # the command for y(k) is back well before tick k+1
+    assert all(math.isfinite(v) and abs(v) <= 25.0 for e in elevons for v in e[2:])
+    assert plant.sigint() == 0 and ctl.sigint() == 0
+
+
+class Recorder:
+    """Elevons and diagnostics seen by the probe, with receipt times [s]."""
+
+    def __init__(self, probe):
+        self.probe, self.elevons, self.diags = probe, [], []
+        probe.node.create_subscription(JointState, 'elevons', self._on_elevons, RELIABLE)
+        probe.node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diag, RELIABLE)
+
+    def now(self):
+        return self.probe.node.get_clock().now().nanoseconds * 1e-9
+
+    def _on_elevons(self, msg):
+        self.elevons.append((self.now(), *adapters.joint_state_to_elevons(msg)))
+
+    def _on_diag(self, msg):
+        values = adapters.diagnostic_values(msg)
+        self.diags.append((self.now(), msg.status[0].level, values))
+
+    def state(self):
+        return self.diags[-1][2]['failsafe_state'] if self.diags else None
+
+    def first(self, state, after):
+        return next(d for d in self.diags if d[0] >= after and d[2]['failsafe_state'] == state)
+
+
+def _set(probe, client, **params):
+    request = SetParameters.Request(
+        parameters=[Parameter(k, value=v).to_parameter_msg() for k, v in params.items()])
+    future = client.call_async(request)
+    probe.wait_until(future.done, 5, 'set_parameters')
+    return future.result().results[0]
+
+
+def test_controller_failsafe_recovery_and_validated_parameters(cleanup):
+    """Check failsafes, recovery, validated parameters and SIGINT on a live controller.
+
+    Stale state: hold, then neutral within 2 samples after hold_s; recovery; bad
+    inputs; refused and accepted parameter sets; SIGINT exit 0.
+    """
+    probe = Probe(22)
+    cleanup.append(probe)
+    rec = Recorder(probe)
+    mode = {'imu': 'good'}
+    pub = probe.node.create_publisher(Imu, 'imu', RELIABLE)
+    ref_pub = probe.node.create_publisher(Float64, 'roll_reference', RELIABLE)
+
+    def publish_imu():
+        if mode['imu'] == 'off':
+            return
+        msg = adapters.attitude_to_imu(5.0, 0.0, probe.node.get_clock().now().nanoseconds)
+        if mode['imu'] == 'nan':
+            msg.orientation.x = math.nan
+        pub.publish(msg)
+
+    probe.node.create_timer(0.05, publish_imu)
+    hold_s, timeout_s = 0.6, 0.3
+    ctl = NodeProcess('controller', 22, {'state_timeout_s': timeout_s, 'hold_s': hold_s})
+    cleanup.append(ctl)
+    probe.wait_until(lambda: rec.state() == 'OK', 20, 'controller OK')
+    probe.spin_for(1.0)
+    last_ok = [d for d in rec.diags if d[2]['failsafe_state'] == 'OK'][-1][2]['dD_deg']
+    assert float(last_ok) < -0.1  # rolled right by 5 deg: the law rolls back left
+
+    # Stale state: hold the last good command, then neutral.
+    mode['imu'] = 'off'
+    t_off = rec.now()
+    probe.wait_until(lambda: rec.state() == 'NEUTRAL', 4, 'NEUTRAL')
+    t_hold = rec.first('HOLD', t_off)
+    t_neutral = rec.first('NEUTRAL', t_off)
+    assert t_hold[0] - t_off <= timeout_s + 2 * TAU + 0.05
+    assert hold_s - TAU / 2 <= t_neutral[0] - t_hold[0] <= hold_s + 2 * TAU
+    held = [d for d in rec.diags if t_hold[0] <= d[0] < t_neutral[0]]
+    last_ok = [d for d in rec.diags if d[0] < t_hold[0]][-1][2]['dD_deg']
+    assert held and all(d[2]['dD_deg'] == last_ok for d in held)
+    assert all(d[1] == adapters.LEVELS['ERROR'] and 'old' in d[2]['reason'] for d in held)
+    assert t_neutral[1] == adapters.LEVELS['ERROR'] and float(t_neutral[2]['dD_deg']) == 0.0
+    probe.spin_for(0.3)
+    after = [e for e in rec.elevons if e[0] > t_neutral[0] + 0.05]
+    assert after and all(e[1] == 0.0 and e[2] == 0.0 for e in after)
+
+    # Good data returns: estimator reset, law resumes.
+    mode['imu'] = 'good'
+    t_on = rec.now()
+    assert probe.wait_until(lambda: rec.state() == 'OK', 1.0, 'recovery') < 2 * TAU + 0.2
+    assert rec.diags[-1][1] == adapters.LEVELS['OK']
+
+    # Non-finite quaternion, then an out-of-limit reference.
+    mode['imu'] = 'nan'
+    probe.wait_until(lambda: rec.state() == 'HOLD' and 'finite' in rec.diags[-1][2]['reason'],
+                     1.0, 'HOLD on a NaN quaternion')
+    mode['imu'] = 'good'
+    probe.wait_until(lambda: rec.state() == 'OK', 1.0, 'recovery')
+    ref_pub.publish(Float64(data=math.radians(50.0)))
+    probe.wait_until(lambda: 'reference' in rec.diags[-1][2]['reason'], 1.0, 'bad reference')
+    ref_pub.publish(Float64(data=0.0))
+    probe.wait_until(lambda: rec.state() == 'OK', 1.0, 'recovery')
+    assert t_on < rec.now()
+
+    # Parameters: refused sets keep the design; an accepted one re-designs the law.
+    client = probe.node.create_client(SetParameters, '/controller/set_parameters')
+    assert client.wait_for_service(timeout_sec=5.0)
+    refused = _set(probe, client, q_per_s=10.0)
+    assert not refused.successful and '1 - q' in refused.reason
+    for bad, why in (({'sliding_poles': [1.5, 0.5, 0.5]}, 'unit circle'), ({'eps': 0.0}, 'eps'),
+                     ({'reference_poles': [0.5, 0.5, 0.5]}, 'pole'),
+                     ({'elevon_limit_deg': 500.0}, 'range'), ({'law': 'pid-xyz'}, 'law')):
+        result = _set(probe, client, **bad)
+        assert not result.successful and why in result.reason.lower(), (bad, result.reason)
+    n = len(rec.diags)
+    probe.wait_until(lambda: len(rec.diags) >= n + 3, 2.0, 'still running')
+    assert rec.diags[-1][2]['law'] == 'dsmc' and rec.state() == 'OK' and ctl.alive()
+    accepted = _set(probe, client, law='mrsmc')
+    assert accepted.successful
+    probe.wait_until(lambda: rec.diags[-1][2]['law'] == 'mrsmc', 1.0, 're-design')
+    probe.spin_for(0.5)
+    assert rec.state() == 'OK'
+
+    assert all(math.isfinite(v) and abs(v) <= 25.0 for e in rec.elevons for v in e[1:])
+    assert ctl.sigint() == 0
+
+
+def test_plant_sim_does_not_apply_non_finite_or_stale_commands(cleanup):
+    """Leave the plant at rest on NaN elevons; roll right on dD > 0; then go stale."""
+    probe = Probe(23)
+    cleanup.append(probe)
+    phis = []
+    probe.node.create_subscription(
+        Imu, 'imu', lambda m: phis.append(adapters.imu_to_attitude(m)[0]), RELIABLE)
+    pub = probe.node.create_publisher(JointState, 'elevons', RELIABLE)
+    command = {'value': (math.nan, 0.0)}
+
+    def publish():
+        if command['value'] is None:
+            return
+        msg = adapters.elevons_to_joint_state(0.0, 0.0, 0)
+        msg.position = [math.radians(v) for v in command['value']]
+        pub.publish(msg)
+
+    probe.node.create_timer(0.05, publish)
+    plant = NodeProcess('plant_sim', 23, {'command_timeout_s': 0.3})
+    cleanup.append(plant)
+    probe.wait_until(lambda: len(phis) >= 6, 15, 'imu')
+    assert all(p == 0.0 for p in phis)
+    command['value'] = (1.0, -1.0)
+    n = len(phis)
+    probe.wait_until(lambda: len(phis) >= n + 5, 3, 'imu')
+    assert phis[-1] > 0.1
+    command['value'] = None
+    probe.spin_for(0.8)
+    assert plant.sigint() == 0
+    log = plant.output()
+    assert 'not finite' in log and 'not applied (dD = 0)' in log
