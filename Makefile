@@ -21,6 +21,7 @@ test: setup
 demo: setup
 	$(VENV)/bin/p15035 figures --out $(OUT)/figures
 	$(VENV)/bin/p15035 simulate --law dsmc --estimator true --out $(OUT)/dsmc --json
+	$(PY) -m p15035_autopilot.closed_loop --out $(OUT)/closed_loop
 
 figures: setup
 	$(VENV)/bin/p15035 figures --out $(OUT)/figures
