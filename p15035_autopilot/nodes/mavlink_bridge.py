@@ -277,18 +277,19 @@ class MavlinkBridge(Node):
         if not self._send_command():
             self._release()
 
-    def _release(self) -> None:
+    def _release(self, log: bool = True) -> None:
         """Hand the RC channels back (rc_override), once per stop."""
         if self.overriding:
             sysid, compid = self._target()
             self._send(mavadapt.rc_release(self.output, sysid, compid))
             self.counts['releases_sent'] += 1
             self.overriding = False
-            self.get_logger().info('RC override released')
+            if log:
+                self.get_logger().info('RC override released')
 
     def shutdown(self) -> None:
-        """Release an override and close the link."""
-        self._release()
+        """Release an override and close the link (the ROS context may be gone)."""
+        self._release(log=False)
         self.conn.close()
 
     # -- diagnostics --------------------------------------------------------------------

@@ -321,6 +321,7 @@ class SimVehicle:
 
 def main(args=None) -> int:
     logging.basicConfig(level=logging.INFO, format='[sim_vehicle] %(message)s')
+    logging.getLogger('pymavlink').setLevel(logging.WARNING)
     parser = build_parser()
     opts = parser.parse_args(args)
     try:

@@ -1,0 +1,188 @@
+"""The MAVLink loop as four processes: sim_vehicle, mavlink_bridge, reference, controller.
+
+sim_vehicle <-> MAVLink 2 (UDP 127.0.0.1, signed) <-> mavlink_bridge <-> ROS 2 (imu,
+elevons) <-> controller (+ reference). This runner starts them, records the roll the
+bridge publishes and the roll reference, stops everything with SIGINT and reports how
+well the roll tracks the square wave (JSON on stdout, CSV in ``--out``)::
+
+    python -m p15035_autopilot.mavlink_demo --duration-s 45 --out out/mavlink
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import os
+import secrets
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+SETTLE_S = 2.5
+"""Samples this soon after a reference edge are not counted as tracking [s]."""
+
+
+def _free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(('127.0.0.1', 0))
+        return s.getsockname()[1]
+
+
+def _key_file(path: Path) -> Path:
+    if not path.exists():
+        fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+        with os.fdopen(fd, 'wb') as f:
+            f.write(secrets.token_bytes(32))
+    return path
+
+
+_ENTRY = 'import sys; from p15035_autopilot.nodes.{} import main; sys.exit(main())'
+
+
+def commands(port: int, key: Path, out: Path, law: str, mode: str, reference: str,
+             x0: str | None = None) -> dict:
+    """The four command lines (python -m, so no install step is needed)."""
+    py = sys.executable
+    shape, amplitude, period = (reference.split(':') + ['10', '20'])[:3]
+    return {
+        'sim_vehicle': [py, '-m', 'p15035_autopilot.nodes.sim_vehicle',
+                        '--url', f'udpout:127.0.0.1:{port}', '--signing-key-file', str(key),
+                        '--log-csv', str(out / 'vehicle.csv')] + (['--x0', x0] if x0 else []),
+        'mavlink_bridge': [py, '-m', 'p15035_autopilot.nodes.mavlink_bridge', '--ros-args',
+                           '-p', f'connection_url:=udpin:127.0.0.1:{port}',
+                           '-p', f'signing_key_file:={key}', '-p', f'output_mode:={mode}'],
+        'reference': [py, '-c', _ENTRY.format('reference'), '--ros-args',
+                      '-p', f'shape:={shape}', '-p', f'amplitude_deg:={float(amplitude)}',
+                      '-p', f'period_s:={float(period)}'],
+        'controller': [py, '-c', _ENTRY.format('controller'), '--ros-args',
+                       '-p', f'law:={law}', '-p', 'trigger:=imu'],
+    }
+
+
+def tracking(rows: list[tuple[float, float, float]], settle_s: float = SETTLE_S) -> dict:
+    """Tracking figures from (t [s], roll [deg], reference [deg]) samples."""
+    last_edge, prev_ref, errors = -math.inf, None, []
+    for t, roll, ref in rows:
+        if prev_ref is not None and ref != prev_ref:
+            last_edge = t
+        prev_ref = ref
+        if t - last_edge >= settle_s and last_edge > -math.inf:
+            errors.append(roll - ref)
+    edges = sum(1 for a, b in zip(rows, rows[1:]) if a[2] != b[2])
+    tail = [abs(roll - ref) for t, roll, ref in rows if t >= rows[-1][0] - 2.0] if rows else []
+    base = {'samples': len(rows), 'edges': edges, 'settled_samples': len(errors),
+            'final_max_abs_error_deg': max(tail) if tail else None}
+    if not errors:
+        return base
+    return {**base,
+            'rms_error_deg': math.sqrt(sum(e * e for e in errors) / len(errors)),
+            'max_abs_error_deg': max(abs(e) for e in errors)}
+
+
+def run(duration_s: float, out: Path, law: str = 'mrsmc', mode: str = 'rc_override',
+        reference: str = 'square:10:20', domain_id: int | None = None,
+        x0: str | None = None) -> dict:
+    """Start the four processes, record roll and reference, stop them; the report."""
+    import rclpy
+    from rclpy.context import Context
+    from sensor_msgs.msg import Imu
+    from std_msgs.msg import Float64
+
+    from msg_adapters.ros import imu_to_attitude
+
+    out.mkdir(parents=True, exist_ok=True)
+    key = _key_file(out / 'signing.key')
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', PYTHONUNBUFFERED='1')
+    if domain_id is not None:
+        env['ROS_DOMAIN_ID'] = str(domain_id)
+    os.environ.update({k: env[k] for k in ('ROS_AUTOMATIC_DISCOVERY_RANGE',)})
+    context = Context()
+    rclpy.init(context=context, domain_id=int(env.get('ROS_DOMAIN_ID', '0')))
+    node = rclpy.create_node('mavlink_demo_recorder', context=context)
+    executor = rclpy.executors.SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    state = {'ref': None}
+    rows: list[tuple[float, float, float]] = []
+    t0 = time.monotonic()
+
+    def on_ref(msg: Float64) -> None:
+        state['ref'] = math.degrees(msg.data)
+
+    def on_imu(msg: Imu) -> None:
+        if state['ref'] is not None:
+            rows.append((time.monotonic() - t0, imu_to_attitude(msg)[0], state['ref']))
+
+    from rclpy.qos import qos_profile_sensor_data
+    node.create_subscription(Float64, 'roll_reference', on_ref, 10)
+    node.create_subscription(Imu, 'imu', on_imu, qos_profile_sensor_data)
+    procs, logs = {}, {}
+    try:
+        for name, cmd in commands(_free_port(), key, out, law, mode, reference,
+                                       x0).items():
+            logs[name] = open(out / f'{name}.log', 'w')
+            procs[name] = subprocess.Popen(cmd, env=env, stdout=logs[name],
+                                           stderr=subprocess.STDOUT)
+        end = time.monotonic() + duration_s
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.05)
+            dead = [n for n, p in procs.items() if p.poll() is not None]
+            if dead:
+                raise RuntimeError(f'{dead} exited early; see {out}/<name>.log')
+    finally:
+        codes = {}
+        for name, p in procs.items():
+            if p.poll() is None:
+                p.send_signal(signal.SIGINT)
+        for name, p in procs.items():
+            try:
+                codes[name] = p.wait(10)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                codes[name] = p.wait(5)
+        for f in logs.values():
+            f.close()
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+    with open(out / 'tracking.csv', 'w', newline='') as f:
+        w = csv.writer(f)
+        w.writerow(['t_s', 'roll_deg', 'roll_reference_deg'])
+        w.writerows(rows)
+    report = {'law': law, 'output_mode': mode, 'reference': reference,
+              'duration_s': duration_s, 'exit_codes': codes, **tracking(rows)}
+    (out / 'report.json').write_text(json.dumps(report, indent=2) + '\n')
+    return report
+
+
+def main(args=None) -> int:
+    p = argparse.ArgumentParser(prog='mavlink_demo', description=__doc__.split('\n')[0])
+    p.add_argument('--duration-s', type=float, default=45.0)
+    p.add_argument('--out', type=Path, default=Path('out/mavlink'))
+    p.add_argument('--law', default='mrsmc')
+    p.add_argument('--output-mode', default='rc_override',
+                   choices=('rc_override', 'do_set_actuator', 'actuator_control_target',
+                            'servo'))
+    p.add_argument('--reference', default='square:10:20')
+    p.add_argument('--x0', help='initial plant state of sim_vehicle, e.g. 10,0,0,0')
+    opts = p.parse_args(args)
+    if not (math.isfinite(opts.duration_s) and opts.duration_s > 0):
+        p.error('--duration-s must be > 0')
+    try:
+        report = run(opts.duration_s, opts.out, opts.law, opts.output_mode, opts.reference,
+                     x0=opts.x0)
+    except KeyboardInterrupt:
+        return 0
+    except RuntimeError as exc:
+        print(f'mavlink_demo: {exc}', file=sys.stderr)
+        return 1
+    print(json.dumps(report, indent=2))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
