@@ -28,3 +28,9 @@ figures: setup
 
 clean:
 	rm -rf $(OUT) build install log *.egg-info
+
+# MAVLink loop as four processes: sim_vehicle <-> MAVLink 2 (UDP, signed) <-> mavlink_bridge
+# <-> ROS 2 <-> controller + reference; report and CSV in $(OUT)/mavlink.
+.PHONY: mavlink-demo
+mavlink-demo: setup
+	$(PY) -m p15035_autopilot.mavlink_demo --duration-s 45 --out $(OUT)/mavlink

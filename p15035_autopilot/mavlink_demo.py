@@ -100,6 +100,7 @@ def run(duration_s: float, out: Path, law: str = 'mrsmc', mode: str = 'rc_overri
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', PYTHONUNBUFFERED='1')
     if domain_id is not None:
         env['ROS_DOMAIN_ID'] = str(domain_id)
+    env.setdefault('ROS_DOMAIN_ID', '43')  # not the default 0: stay off other ROS graphs
     os.environ.update({k: env[k] for k in ('ROS_AUTOMATIC_DISCOVERY_RANGE',)})
     context = Context()
     rclpy.init(context=context, domain_id=int(env.get('ROS_DOMAIN_ID', '0')))
