@@ -13,21 +13,19 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-import sys
 
 from diagnostic_msgs.msg import DiagnosticArray
 from msg_adapters import ros as adapters
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64
 
 from .params import autopilot_config, default_parameters, describe, DOUBLE_ARRAY
-from .spin import spin
+from .spin import run_node
 from ..autopilot import LateralAutopilot
 from ..failsafe import Failsafe, HOLD, NEUTRAL, OK, WAITING
 from ..heading import HeadingLoop
@@ -290,19 +288,4 @@ class Controller(Node):
 
 def main(args=None) -> int:
     """Run the controller until SIGINT (exit 0)."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = Controller()
-        spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ValueError as exc:
-        # An invalid design in the parameter files: say why, no traceback.
-        print(f'controller: {exc}', file=sys.stderr)
-        return 1
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(Controller, 'controller', args)

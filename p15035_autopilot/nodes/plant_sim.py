@@ -21,13 +21,11 @@ as u(k) and advance. A wait longer than ``lockstep_timeout_s`` (wall time) moves
 from __future__ import annotations
 
 import math
-import sys
 
 from msg_adapters import ros as adapters
 import rclpy
 from rclpy.clock import Clock as NodeClock
 from rclpy.clock import ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -35,7 +33,7 @@ from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64
 
 from .params import default_parameters, describe, DOUBLE_ARRAY, STRING_ARRAY
-from .spin import spin
+from .spin import run_node
 from ..plant import TAU_S
 from ..simulation import PlantOptions
 
@@ -254,18 +252,4 @@ class PlantSim(Node):
 
 def main(args=None) -> int:
     """Run plant_sim until SIGINT (exit 0)."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = PlantSim()
-        spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ValueError as exc:
-        print(f'plant_sim: {exc}', file=sys.stderr)
-        return 1
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(PlantSim, 'plant_sim', args)

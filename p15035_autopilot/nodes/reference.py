@@ -14,19 +14,17 @@ reference per sample.
 from __future__ import annotations
 
 import math
-import sys
 
 from msg_adapters import ros as adapters
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 
 from .params import default_parameters, describe
-from .spin import spin
+from .spin import run_node
 from ..references import Reference, SHAPES
 
 
@@ -112,18 +110,4 @@ class ReferenceNode(Node):
 
 def main(args=None) -> int:
     """Run the reference node until SIGINT (exit 0)."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = ReferenceNode()
-        spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except ValueError as exc:
-        print(f'reference: {exc}', file=sys.stderr)
-        return 1
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(ReferenceNode, 'reference', args)
