@@ -20,15 +20,15 @@ FRD (p, q, r) -> FLU (p, -q, -r).
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 import math
 import os
-from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 os.environ.setdefault('MAVLINK20', '1')
-from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
+from pymavlink.dialects.v20 import common as mavlink  # noqa: E402, I100
+from scipy.spatial.transform import Rotation  # noqa: E402, I100
 
 OUTPUT_MODES = ('rc_override', 'do_set_actuator', 'actuator_control_target', 'servo')
 
@@ -94,7 +94,8 @@ def imu_from_attitude(msg, stamp):
 
     Parameters
     ----------
-    msg : MAVLink ATTITUDE message (roll, pitch, yaw [rad], rollspeed.. [rad/s])
+    msg : MAVLink_attitude_message
+        ATTITUDE: roll, pitch, yaw [rad] and rollspeed, pitchspeed, yawspeed [rad/s].
     stamp : builtin_interfaces/Time
         Receive time to stamp the message with.
     """
@@ -160,7 +161,7 @@ class Channel:
     """
 
     full_scale_deg: float = 25.0
-    reversed: bool = False
+    reversed: bool = False  # noqa: A003 - the autopilot term
     trim_deg: float = 0.0
     pwm: PwmRange = field(default_factory=PwmRange)
 
@@ -279,7 +280,7 @@ class Surfaces:
 def encode(cfg: OutputConfig, left_deg: float, right_deg: float,
            target_system: int, target_component: int,
            time_usec: int = 0) -> list:
-    """MAVLink messages that command the elevons to (left_deg, right_deg).
+    """Build the MAVLink messages that command the elevons to (left_deg, right_deg).
 
     Deflections are clamped to ``cfg.limit_deg`` first. Positive = trailing edge down.
     """
@@ -446,7 +447,7 @@ OUTPUT_PARAMS = {
 
 
 def output_config(params: dict) -> OutputConfig:
-    """OutputConfig from flat parameters (missing ones take :data:`OUTPUT_PARAMS`)."""
+    """Build an OutputConfig from flat parameters (missing: :data:`OUTPUT_PARAMS`)."""
     unknown = set(params) - set(OUTPUT_PARAMS)
     if unknown:
         raise ValueError(f'unknown output parameters {sorted(unknown)}')

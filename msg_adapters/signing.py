@@ -10,9 +10,9 @@ inside the pymavlink object and never formatted into any message.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import hashlib
 import hmac
-from dataclasses import dataclass
 
 
 @dataclass

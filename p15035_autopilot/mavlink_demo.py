@@ -15,13 +15,13 @@ import csv
 import json
 import math
 import os
+from pathlib import Path
 import secrets
 import signal
 import socket
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 SETTLE_S = 2.5
 """Samples this soon after a reference edge are not counted as tracking [s]."""
@@ -46,7 +46,7 @@ _ENTRY = 'import sys; from p15035_autopilot.nodes.{} import main; sys.exit(main(
 
 def commands(port: int, key: Path, out: Path, law: str, mode: str, reference: str,
              x0: str | None = None) -> dict:
-    """The four command lines (python -m, so no install step is needed)."""
+    """Return the four command lines (python -m / -c: no install step needed)."""
     py = sys.executable
     shape, amplitude, period = (reference.split(':') + ['10', '20'])[:3]
     return {
@@ -123,8 +123,8 @@ def run(duration_s: float, out: Path, law: str = 'mrsmc', mode: str = 'rc_overri
     node.create_subscription(Imu, 'imu', on_imu, qos_profile_sensor_data)
     procs, logs = {}, {}
     try:
-        for name, cmd in commands(_free_port(), key, out, law, mode, reference,
-                                       x0).items():
+        lines = commands(_free_port(), key, out, law, mode, reference, x0)
+        for name, cmd in lines.items():
             logs[name] = open(out / f'{name}.log', 'w')
             procs[name] = subprocess.Popen(cmd, env=env, stdout=logs[name],
                                            stderr=subprocess.STDOUT)

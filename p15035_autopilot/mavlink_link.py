@@ -6,10 +6,10 @@ by the ``mavlink_bridge`` node and the ``sim_vehicle`` executable.
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 import math
 import os
 import stat
-from dataclasses import dataclass, field
 
 SIGNING_KEY_BYTES = 32
 """Length of a MAVLink 2 signing secret key [bytes]."""
@@ -106,7 +106,7 @@ MAV_TYPE_ONBOARD_CONTROLLER = 18
 
 
 def is_autopilot_heartbeat(autopilot: int, vehicle_type: int) -> bool:
-    """True for a heartbeat sent by a flight controller (not a GCS or companion)."""
+    """Tell whether a heartbeat comes from a flight controller (not a GCS/companion)."""
     return autopilot != MAV_AUTOPILOT_INVALID and vehicle_type not in (
         MAV_TYPE_GCS, MAV_TYPE_ONBOARD_CONTROLLER)
 
@@ -138,7 +138,7 @@ class LinkMonitor:
             raise ValueError('vehicle_system_id must be in 0..255')
 
     def accepts(self, system_id: int) -> bool:
-        """True for traffic from the vehicle's system id (any, before lock-on)."""
+        """Tell whether traffic from ``system_id`` is the vehicle's (any, before lock-on)."""
         if self.vehicle is not None:
             return system_id == self.vehicle.system_id
         return self.vehicle_system_id in (0, system_id)
@@ -175,7 +175,7 @@ class LinkMonitor:
 
     @property
     def up(self) -> bool:
-        """True while the vehicle's heartbeat is fresh (call :meth:`update` first)."""
+        """Tell whether the vehicle's heartbeat is fresh (call :meth:`update` first)."""
         return self.state == LINK_UP
 
 
@@ -194,7 +194,7 @@ class FreshCommand:
     right_deg: float = 0.0
     received_s: float = field(default=-math.inf, init=False)
 
-    def set(self, now_s: float, left_deg: float, right_deg: float) -> bool:
+    def update(self, now_s: float, left_deg: float, right_deg: float) -> bool:
         """Store a command; refuses (returns False) a non-finite one."""
         if not (math.isfinite(left_deg) and math.isfinite(right_deg)):
             return False
@@ -202,5 +202,5 @@ class FreshCommand:
         return True
 
     def fresh(self, now_s: float) -> bool:
-        """True when the last command is younger than ``timeout_s``."""
+        """Tell whether the last command is younger than ``timeout_s``."""
         return now_s - self.received_s <= self.timeout_s

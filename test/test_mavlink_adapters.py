@@ -220,8 +220,8 @@ def test_link_monitor_configured_system_id_only():
 def test_fresh_command_timeout_and_non_finite_refused():
     cmd = FreshCommand(timeout_s=0.5)
     assert not cmd.fresh(0.0)
-    assert cmd.set(1.0, 2.0, -2.0) and cmd.fresh(1.5) and not cmd.fresh(1.51)
-    assert not cmd.set(2.0, math.nan, 0.0) and cmd.left_deg == 2.0
+    assert cmd.update(1.0, 2.0, -2.0) and cmd.fresh(1.5) and not cmd.fresh(1.51)
+    assert not cmd.update(2.0, math.nan, 0.0) and cmd.left_deg == 2.0
 
 
 def test_decoders_never_raise_on_hostile_values():

@@ -65,6 +65,17 @@ class Vehicle:
         return [(t, m) for t, m in self.received if m.get_type() == kind and t >= since]
 
 
+def first_imu(probe, vehicle, *attitude, timeout_s=5.0) -> bytes:
+    """Send an ATTITUDE every 0.2 s until an imu arrives (DDS matching may lag a new
+    bridge); returns the last frame sent."""
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end and not probe.imus:
+        frame = vehicle.attitude(*attitude)
+        until(probe, vehicle, lambda: probe.imus, 0.2)
+    assert probe.imus, 'no imu published'
+    return frame
+
+
 def run(probe, vehicle, seconds, elevons=None):
     """Spin the probe and the vehicle together; publish elevons at 10 Hz if given."""
     end = time.monotonic() + seconds
@@ -118,8 +129,7 @@ def test_heartbeat_interval_request_and_attitude_to_imu_frames(probe, linked):
     hb = vehicle.of_type('HEARTBEAT')[0][1]
     assert (hb.type, hb.autopilot, hb.get_srcComponent()) == (18, 8, 191)
     t0 = time.time()
-    vehicle.attitude(0.3, 0.1, 0.0, (0.1, 0.2, 0.3))  # right roll, nose up, heading north
-    assert until(probe, vehicle, lambda: probe.imus, 3.0)
+    first_imu(probe, vehicle, 0.3, 0.1, 0.0, (0.1, 0.2, 0.3))  # right roll, nose up, north
     imu = probe.imus[-1][1]
     from scipy.spatial.transform import Rotation
     o = imu.orientation
@@ -187,8 +197,8 @@ def test_link_loss_releases_override_within_the_timeout_and_recovers(probe, link
 @pytest.mark.parametrize('linked', [((), KEY)], indirect=True)
 def test_signing_rejects_unsigned_wrong_key_and_replay(probe, linked):
     proc, vehicle = linked
-    genuine_old = vehicle.attitude(-0.5)  # captured by "an attacker"
-    assert until(probe, vehicle, lambda: probe.imus, 3.0)
+    genuine_old = first_imu(probe, vehicle, -0.5)  # captured by "an attacker"
+    run(probe, vehicle, 0.3)
     target = ('127.0.0.1', vehicle.conn.destination_addr[1])
     attacker = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     try:
@@ -204,8 +214,10 @@ def test_signing_rejects_unsigned_wrong_key_and_replay(probe, linked):
         from scipy.spatial.transform import Rotation
         rolls = [Rotation.from_quat([m.orientation.x, m.orientation.y, m.orientation.z,
                                      m.orientation.w]).as_euler('ZYX')[2] for _, m in probe.imus]
-        assert rolls[0] == pytest.approx(-0.5, abs=1e-6)
-        assert all(r == pytest.approx(0.2, abs=1e-6) for r in rolls[1:]) and len(rolls) == 6
+        first = next(i for i, r in enumerate(rolls) if abs(r - 0.2) < 1e-6)
+        assert all(r == pytest.approx(-0.5, abs=1e-6) for r in rolls[:first])
+        assert all(r == pytest.approx(0.2, abs=1e-6) for r in rolls[first:])
+        assert len(rolls) - first == 5
         values = probe.last_diag()[2]
         assert int(values['unsigned_rejected']) >= 5
         assert int(values['bad_signature_rejected']) >= 5

@@ -13,19 +13,18 @@ from __future__ import annotations
 import math
 import time
 
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor)
+from msg_adapters import mavlink as mavadapt
+from msg_adapters.ros import diagnostic_array, InvalidCommand, joint_state_to_elevons
+from msg_adapters.signing import SigningGuard
+from p15035_autopilot.mavlink_link import (AUTOPILOT_NAMES, FreshCommand, LinkMonitor,
+                                           load_signing_key, SigningKeyError, VehicleInfo)
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+import rclpy
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
-
-from msg_adapters import mavlink as mavadapt
-from msg_adapters.ros import InvalidCommand, diagnostic_array, joint_state_to_elevons
-from msg_adapters.signing import SigningGuard
-from p15035_autopilot.mavlink_link import (AUTOPILOT_NAMES, FreshCommand, LinkMonitor,
-                                           SigningKeyError, VehicleInfo, load_signing_key)
 
 mavlink = mavadapt.mavlink
 
@@ -253,7 +252,7 @@ class MavlinkBridge(Node):
             self.counts['elevons_rejected'] += 1
             self.get_logger().warning(f'elevons rejected: {exc}', throttle_duration_sec=5.0)
             return
-        self.command.set(time.monotonic(), left, right)
+        self.command.update(time.monotonic(), left, right)
         self._send_command()
 
     def _send_command(self) -> bool:

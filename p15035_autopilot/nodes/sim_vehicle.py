@@ -28,14 +28,13 @@ import signal
 import sys
 import time
 
-import yaml
-from scipy.spatial.transform import Rotation
-
 from msg_adapters import mavlink as mavadapt
 from msg_adapters.signing import SigningGuard
-from p15035_autopilot.mavlink_link import SigningKeyError, load_signing_key
+from p15035_autopilot.mavlink_link import load_signing_key, SigningKeyError
 from p15035_autopilot.plant import TAU_S
 from p15035_autopilot.simulation import PlantOptions
+from scipy.spatial.transform import Rotation
+import yaml
 
 mavlink = mavadapt.mavlink
 log = logging.getLogger('sim_vehicle')
@@ -92,7 +91,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--noise-deg', type=non_negative, default=0.0)
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--rc-override-time-s', type=positive, default=3.0,
-                   help="an RC override lapses after this long (ArduPilot RC_OVERRIDE_TIME)")
+                   help='an RC override lapses after this long (ArduPilot RC_OVERRIDE_TIME)')
     p.add_argument('--signing-key-file', help='32-byte key: signing on, unsigned frames '
                    'rejected (file must be mode 600)')
     p.add_argument('--duration-s', type=positive, default=None,
@@ -126,7 +125,7 @@ class SimVehicle:
         self.period_s = TAU_S / args.speedup
         self.intervals_s = {mid: (1.0 / args.attitude_rate_hz if args.attitude_rate_hz
                                   else None) for mid in STREAMABLE}
-        self.next_stream_s = {mid: 0.0 for mid in STREAMABLE}
+        self.next_stream_s = dict.fromkeys(STREAMABLE, 0.0)
         self.left_deg = self.right_deg = 0.0
         self.rc_time_s = -math.inf
         self.rc_active = False
