@@ -18,7 +18,6 @@ from diagnostic_msgs.msg import DiagnosticArray
 from msg_adapters import ros as adapters
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
-import rclpy
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, JointState

@@ -23,7 +23,6 @@ from __future__ import annotations
 import math
 
 from msg_adapters import ros as adapters
-import rclpy
 from rclpy.clock import Clock as NodeClock
 from rclpy.clock import ClockType
 from rclpy.node import Node
