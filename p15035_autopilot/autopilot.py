@@ -157,14 +157,57 @@ def build_law(config: AutopilotConfig, model: LateralModel):
     return factory(config, model)
 
 
-@dataclass(frozen=True)
 class StepResult:
-    """What one controller step produced."""
+    """What one controller step produced (immutable).
 
-    command: ElevonCommand
-    sigma: float
-    x_hat: np.ndarray
-    reference_outputs: np.ndarray
+    Attributes
+    ----------
+    command : ElevonCommand
+        Mixed, limited elevons; ``command.dD_deg`` is the applied dD [deg].
+    sigma : float
+        Sliding variable of the law (roll error [deg] for pid and lqr).
+    x_hat : ndarray, shape (n,)
+        State estimate the law used.
+    reference_outputs : ndarray, shape (2,)
+        Reference [phi, psi] [deg] of the law (C x_ss(r), or C w for mrsmc).
+
+    The two arrays are made from the step's floats when first read: building small
+    arrays costs more than the whole step, and most callers read only the command.
+    """
+
+    __slots__ = ('_command', '_sigma', '_x_hat', '_reference_outputs')
+
+    def __init__(self, command: ElevonCommand, sigma: float, x_hat, reference_outputs):
+        self._command = command
+        self._sigma = sigma
+        self._x_hat = x_hat
+        self._reference_outputs = reference_outputs
+
+    @property
+    def command(self) -> ElevonCommand:
+        return self._command
+
+    @property
+    def sigma(self) -> float:
+        return self._sigma
+
+    @property
+    def x_hat(self) -> np.ndarray:
+        v = self._x_hat
+        if not isinstance(v, np.ndarray):
+            v = self._x_hat = np.array(v, dtype=float)
+        return v
+
+    @property
+    def reference_outputs(self) -> np.ndarray:
+        v = self._reference_outputs
+        if not isinstance(v, np.ndarray):
+            v = self._reference_outputs = np.array(v, dtype=float)
+        return v
+
+    def __repr__(self) -> str:
+        return (f'StepResult(command={self._command!r}, sigma={self._sigma!r}, '
+                f'x_hat={self.x_hat!r}, reference_outputs={self.reference_outputs!r})')
 
 
 class LateralAutopilot:
@@ -199,14 +242,17 @@ class LateralAutopilot:
              x_true: np.ndarray | None = None) -> StepResult:
         """One sample: measured [phi, psi] [deg] and roll reference [deg] in, elevons out.
 
-        The applied (post-limit) dD is fed back to the estimator and the law.
+        The applied (post-limit) dD is fed back to the estimator and the law. Everything
+        runs on floats (see :meth:`~p15035_autopilot.estimators.SteadyStateKalman.
+        update_floats`); test/test_fastpath.py checks it against the formulas in numpy.
         """
-        x_hat = self.estimator.update(y_deg, x_true=x_true)
-        demanded = float(self.law.command(x_hat, roll_ref_deg))
+        estimator, law = self.estimator, self.law
+        x_hat = estimator.update_floats(y_deg, x_true=x_true)
+        demanded = float(law.command(x_hat, roll_ref_deg))
         if not math.isfinite(demanded):
             raise FloatingPointError('law produced a non-finite command')
         command = self.mixer.mix(demanded)
-        self.law.applied(x_hat, command.dD_deg)
-        self.estimator.predict(command.dD_deg)
-        return StepResult(command, float(self.law.sigma), x_hat,
-                          np.array(self.law.reference_outputs, dtype=float))
+        applied = command.dD_deg
+        law.applied(x_hat, applied)
+        estimator.predict(applied)
+        return StepResult(command, float(law.sigma), x_hat, law.reference_outputs)

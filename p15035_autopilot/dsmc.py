@@ -82,12 +82,25 @@ class DSMC:
     Parameters
     ----------
     A, b : ndarray
-        Design model.
+        Design model (the 4-state model (5)).
     C : ndarray, shape (2, n)
         Output matrix, used for the roll setpoint and the reference outputs.
     c : ndarray
         Switching vector.
     reaching : GaoReachingLaw
+
+    Notes
+    -----
+    With e = x - x_ss(r), x_ss(r) = g u_ss, g = (I - A)^-1 b, u_ss = r / (C_phi g), the
+    control (19) is affine in x and r apart from the sgn term:
+
+        s = c^T e = c^T x - s_r r,                              s_r = c^T g / (C_phi g)
+        u = u_ss + k^T e - (eps tau / c^T b) sgn(s)
+          = k^T x + u_r r - (eps tau / c^T b) sgn(s),  k^T = -(c^T A - (1 - q tau) c^T) / c^T b,
+                                                        u_r = (1 - k^T g) / (C_phi g)
+
+    so :meth:`command` evaluates two fixed rows in floats; :meth:`equivalent_control`
+    keeps (19) as written.
     """
 
     A: np.ndarray
@@ -100,34 +113,47 @@ class DSMC:
         self.cb = float(self.c @ self.b)
         if abs(self.cb) < 1e-12:
             raise ValueError('c^T b = 0: the control law (19) is undefined')
+        if self.A.shape != (4, 4):
+            raise ValueError(f'the DSMC is written for the 4-state model, got A{self.A.shape}')
         self._gain = np.linalg.solve(np.eye(self.A.shape[0]) - self.A, self.b)
+        rl = self.reaching
+        ss_phi = float(self.C[0] @ self._gain)
+        k = -(self.c @ self.A - (1 - rl.q * rl.tau_s) * self.c) / self.cb
+        self._s_x = tuple(self.c.tolist())
+        self._s_r = float(self.c @ self._gain) / ss_phi
+        self._u_x = tuple(k.tolist())
+        self._u_r = (1.0 - float(k @ self._gain)) / ss_phi
+        self._u_sgn = rl.eps * rl.tau_s / self.cb
+        self._ref_r = tuple((self.C @ self._gain / ss_phi).tolist())    # C x_ss(r) / r
         self.reset()
 
     def reset(self) -> None:
         """Forget the step history."""
         self.sigma = 0.0
-        self.reference_outputs = np.zeros(2)
+        self.reference_outputs = (0.0, 0.0)     # (phi, psi) of x_ss(r) [deg]
 
     def equivalent_control(self, e: np.ndarray) -> float:
-        """Gao's control (19) for the error state e."""
+        """Gao's control (19) for the error state e, as written (numpy)."""
         s = float(self.c @ e)
         rl = self.reaching
         self.sigma = s
         return -(self.c @ self.A @ e - s + rl.q * rl.tau_s * s
                  + rl.eps * rl.tau_s * np.sign(s)) / self.cb
 
-    def _shift(self, roll_ref_deg: float) -> tuple[np.ndarray, float]:
-        u_ss = roll_ref_deg / float(self.C[0] @ self._gain)
-        x_ss = self._gain * u_ss
-        self.reference_outputs = self.C @ x_ss
-        return x_ss, u_ss
+    def command(self, x, roll_ref_deg: float = 0.0) -> float:
+        """Demanded dD [deg] for the state (estimate) x (4 floats) at this step."""
+        x0, x1, x2, x3 = x
+        r = roll_ref_deg
+        c0, c1, c2, c3 = self._s_x
+        k0, k1, k2, k3 = self._u_x
+        s = c0 * x0 + c1 * x1 + c2 * x2 + c3 * x3 - self._s_r * r
+        self.sigma = s
+        phi_r, psi_r = self._ref_r
+        self.reference_outputs = (phi_r * r, psi_r * r)
+        sgn = 1.0 if s > 0.0 else (-1.0 if s < 0.0 else 0.0)
+        return k0 * x0 + k1 * x1 + k2 * x2 + k3 * x3 + self._u_r * r - self._u_sgn * sgn
 
-    def command(self, x: np.ndarray, roll_ref_deg: float = 0.0) -> float:
-        """Demanded dD [deg] for the state (estimate) x at this step."""
-        x_ss, u_ss = self._shift(roll_ref_deg)
-        return u_ss + self.equivalent_control(x - x_ss)
-
-    def applied(self, x: np.ndarray, u_applied: float) -> None:
+    def applied(self, x, u_applied: float) -> None:
         """The elevon difference actually applied at this step (after limits)."""
 
 
@@ -138,7 +164,8 @@ class DisturbanceEstimatingDSMC(DSMC):
     d_hat(k) = (c^T b)^-1 c^T (x(k) - A x(k-1) - b u(k-1)), the disturbance that acted
     over the last sample (Su et al. 2000), low-pass filtered by
     d_f(k) = a d_f(k-1) + (1 - a) d_hat(k) when ``filter_pole`` a > 0 (Eun et al. 1999);
-    u(k) = u_gao(k) - d_f(k).
+    u(k) = u_gao(k) - d_f(k). The model part (c^T b)^-1 c^T (A x(k-1) + b u(k-1)) is
+    formed when u(k-1) is applied.
 
     Parameters
     ----------
@@ -152,19 +179,25 @@ class DisturbanceEstimatingDSMC(DSMC):
         if not 0.0 <= self.filter_pole < 1.0:
             raise ValueError(f'0 <= filter_pole < 1 failed (filter_pole = {self.filter_pole})')
         super().__post_init__()
+        self._d_x = tuple((self.c / self.cb).tolist())
+        self._d_prev = tuple((self.c @ self.A / self.cb).tolist())
 
     def reset(self) -> None:
         super().reset()
         self.d_hat = 0.0
-        self._prev: tuple[np.ndarray, float] | None = None
+        self._predicted: float | None = None   # (c^T b)^-1 c^T (A x(k-1) + b u(k-1))
 
-    def command(self, x: np.ndarray, roll_ref_deg: float = 0.0) -> float:
-        if self._prev is not None:
-            x_prev, u_prev = self._prev
-            raw = float(self.c @ (x - self.A @ x_prev - self.b * u_prev)) / self.cb
+    def command(self, x, roll_ref_deg: float = 0.0) -> float:
+        if self._predicted is not None:
+            x0, x1, x2, x3 = x
+            c0, c1, c2, c3 = self._d_x
+            raw = c0 * x0 + c1 * x1 + c2 * x2 + c3 * x3 - self._predicted
             a = self.filter_pole
             self.d_hat = a * self.d_hat + (1 - a) * raw
         return super().command(x, roll_ref_deg) - self.d_hat
 
-    def applied(self, x: np.ndarray, u_applied: float) -> None:
-        self._prev = (np.array(x, dtype=float), float(u_applied))
+    def applied(self, x, u_applied: float) -> None:
+        x0, x1, x2, x3 = x
+        p0, p1, p2, p3 = self._d_prev
+        # c^T b / c^T b = 1: the input enters with unit weight.
+        self._predicted = p0 * x0 + p1 * x1 + p2 * x2 + p3 * x3 + float(u_applied)

@@ -97,16 +97,23 @@ class LQRIntegral:
         K = lqr_gain(self.A, self.b, self.C, self.tau_s, q_roll=self.q_roll, q_int=self.q_int,
                      q_state=self.q_state, r_input=self.r_input)
         self.K_x, self.k_i = K[:-1], float(K[-1])
+        if self.K_x.shape != (4,):
+            raise ValueError(f'the LQR is written for the 4-state model, got n = {self.K_x.size}')
         self.c_phi = np.asarray(self.C, dtype=float)[0]
         self._ss_gain = np.linalg.solve(np.eye(np.asarray(self.A).shape[0]) - self.A, self.b)
         self._ss_phi = float(self.c_phi @ self._ss_gain)
+        # u = u_ss - K_x (x - x_ss) - k_i xi = -K_x x + u_r r - k_i xi, in floats.
+        self._K_x = tuple(self.K_x.tolist())
+        self._u_r = (1.0 + float(self.K_x @ self._ss_gain)) / self._ss_phi
+        self._phi_x = tuple(self.c_phi.tolist())
+        self._ref_r = tuple((np.asarray(self.C) @ self._ss_gain / self._ss_phi).tolist())
         self.reset()
 
     def reset(self) -> None:
         """Zero the integral."""
         self.xi = 0.0
         self.sigma = 0.0
-        self.reference_outputs = np.zeros(2)
+        self.reference_outputs = (0.0, 0.0)     # (phi, psi) of x_ss(r) [deg]
         self._demanded = 0.0
         self._r = 0.0
 
@@ -121,17 +128,21 @@ class LQRIntegral:
         Ba = np.concatenate([self.b, [0.0]])
         return np.linalg.eigvals(Aa - np.outer(Ba, np.concatenate([self.K_x, [self.k_i]])))
 
-    def command(self, x: np.ndarray, roll_ref_deg: float = 0.0) -> float:
-        """Demanded dD [deg] for the estimate x at this step."""
-        u_ss = roll_ref_deg / self._ss_phi
-        x_ss = self._ss_gain * u_ss
-        self.reference_outputs = np.asarray(self.C) @ x_ss
-        self.sigma = float(self.c_phi @ x) - roll_ref_deg
-        self._r = roll_ref_deg
-        self._demanded = u_ss - float(self.K_x @ (x - x_ss)) - self.k_i * self.xi
+    def command(self, x, roll_ref_deg: float = 0.0) -> float:
+        """Demanded dD [deg] for the estimate x (4 floats) at this step."""
+        x0, x1, x2, x3 = x
+        r = roll_ref_deg
+        k0, k1, k2, k3 = self._K_x
+        c0, c1, c2, c3 = self._phi_x
+        phi_r, psi_r = self._ref_r
+        self.reference_outputs = (phi_r * r, psi_r * r)
+        self.sigma = c0 * x0 + c1 * x1 + c2 * x2 + c3 * x3 - r
+        self._r = r
+        self._demanded = (self._u_r * r - (k0 * x0 + k1 * x1 + k2 * x2 + k3 * x3)
+                          - self.k_i * self.xi)
         return self._demanded
 
-    def applied(self, x: np.ndarray, u_applied: float) -> None:
+    def applied(self, x, u_applied: float) -> None:
         """Advance the integral unless that pushes further into the limit."""
         diff = self._demanded - u_applied
         sat_dir = 0.0 if abs(diff) <= 1e-12 else math.copysign(1.0, diff)

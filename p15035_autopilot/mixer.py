@@ -13,28 +13,72 @@ import math
 from dataclasses import dataclass
 
 
-@dataclass(frozen=True)
 class ElevonCommand:
-    """One mixed command [deg]."""
+    """One mixed command [deg] (immutable).
 
-    left_deg: float
-    right_deg: float
-    demanded_dD_deg: float
+    A plain class with ``__slots__`` and read-only properties rather than a frozen
+    dataclass: one is built every controller step, and a frozen dataclass's
+    ``__init__`` (``object.__setattr__`` per field) costs more than the rest of the mixer.
+
+    Parameters
+    ----------
+    left_deg, right_deg : float
+        Applied left and right deflections dL, dR [deg].
+    demanded_dD_deg : float
+        Elevon difference the law asked for, before the limits [deg].
+    """
+
+    __slots__ = ('_left', '_right', '_demanded')
+
+    def __init__(self, left_deg: float, right_deg: float, demanded_dD_deg: float):
+        self._left = left_deg
+        self._right = right_deg
+        self._demanded = demanded_dD_deg
+
+    @property
+    def left_deg(self) -> float:
+        """Applied left deflection dL [deg]."""
+        return self._left
+
+    @property
+    def right_deg(self) -> float:
+        """Applied right deflection dR [deg]."""
+        return self._right
+
+    @property
+    def demanded_dD_deg(self) -> float:
+        """Demanded elevon difference, before the limits [deg]."""
+        return self._demanded
 
     @property
     def dD_deg(self) -> float:
         """Applied elevon difference dL - dR."""
-        return self.left_deg - self.right_deg
+        return self._left - self._right
 
     @property
     def dA_deg(self) -> float:
         """Applied elevon average (dL + dR)/2."""
-        return 0.5 * (self.left_deg + self.right_deg)
+        return 0.5 * (self._left + self._right)
 
     @property
     def saturated(self) -> bool:
         """True when a limit changed the difference."""
-        return abs(self.dD_deg - self.demanded_dD_deg) > 1e-12
+        return abs(self.dD_deg - self._demanded) > 1e-12
+
+    def _key(self) -> tuple[float, float, float]:
+        return (self._left, self._right, self._demanded)
+
+    def __eq__(self, other: object) -> bool:
+        if other.__class__ is not self.__class__:
+            return NotImplemented
+        return self._key() == other._key()
+
+    def __hash__(self) -> int:
+        return hash(self._key())
+
+    def __repr__(self) -> str:
+        return (f'ElevonCommand(left_deg={self._left!r}, right_deg={self._right!r}, '
+                f'demanded_dD_deg={self._demanded!r})')
 
 
 @dataclass(frozen=True)
@@ -64,8 +108,11 @@ class ElevonMixer:
             raise ValueError(f'dD must be finite, got {dD_deg}')
         dA = self.trim_deg if dA_deg is None else dA_deg
         lim = self.limit_deg
-        left = min(max(dA + 0.5 * dD_deg, -lim), lim)
-        right = min(max(dA - 0.5 * dD_deg, -lim), lim)
+        # min(max(v, -lim), lim), written out: the builtins cost more than the rest here.
+        left = dA + 0.5 * dD_deg
+        left = -lim if left < -lim else (lim if left > lim else left)
+        right = dA - 0.5 * dD_deg
+        right = -lim if right < -lim else (lim if right > lim else right)
         return ElevonCommand(left, right, dD_deg)
 
     def neutral(self) -> ElevonCommand:

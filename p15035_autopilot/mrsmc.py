@@ -98,12 +98,18 @@ class MRSMC:
     Parameters
     ----------
     A, b : ndarray
-        Design model.
+        Design model (the 4-state model (5)).
     S : ndarray
         Switching vector (designed like the DSMC surface).
     reference : ReferenceModel
     phi_r : float
         Linear reaching-law pole, 0 < phi_r < 1.
+
+    Notes
+    -----
+    With e = x - w, (35) is u = ff_w^T w + ff_r r + k_e^T e with the fixed rows
+    ff_w^T = S (G - A) / (S b), ff_r = S H / (S b), k_e^T = (phi_r S - S A) / (S b);
+    :meth:`command` evaluates them, sigma = S e, C w and w(k+1) = G w + H r in floats.
     """
 
     A: np.ndarray
@@ -119,35 +125,64 @@ class MRSMC:
         self.Sb = float(self.S @ self.b)
         if abs(self.Sb) < 1e-12:
             raise ValueError('S b = 0: the control law (35) is undefined')
+        if self.A.shape != (4, 4):
+            raise ValueError(f'the MR-SMC is written for the 4-state model, got A{self.A.shape}')
         rm = self.reference
         self._ff_w = self.S @ (rm.G - self.A) / self.Sb
         self._ff_r = float(self.S @ rm.H) / self.Sb
         self._fb_e = self.S @ self.A / self.Sb
+        self._S = tuple(self.S.tolist())
+        self._k_w = tuple(self._ff_w.tolist())
+        self._k_e = tuple((self.phi_r * self.S / self.Sb - self._fb_e).tolist())
+        self._C_rows = tuple(tuple(row) for row in rm.C.tolist())
+        self._GH_rows = tuple(tuple(g) + (h,) for g, h in zip(rm.G.tolist(), rm.H.tolist()))
         self.reset()
 
     def reset(self) -> None:
         """Restart the reference model from the next state seen."""
-        self.w: np.ndarray | None = None
+        self._w: tuple | None = None
         self.sigma = 0.0
-        self.reference_outputs = np.zeros(2)
+        self.reference_outputs = (0.0, 0.0)     # (phi, psi) of C w(k) [deg]
+
+    @property
+    def w(self) -> np.ndarray | None:
+        """Reference state w(k) (a copy); assigning restarts the reference model there."""
+        return None if self._w is None else np.array(self._w)
+
+    @w.setter
+    def w(self, value) -> None:
+        self._w = None if value is None else tuple(map(float, value))
 
     @property
     def reference_state(self) -> np.ndarray | None:
         """Current reference state w(k)."""
         return self.w
 
-    def command(self, x: np.ndarray, roll_ref_deg: float = 0.0) -> float:
-        """Control (35) at this step; advances w to w(k+1)."""
-        if self.w is None:
-            self.w = np.array(x, dtype=float)
-        w = self.w
-        e = x - w
-        self.sigma = float(self.S @ e)
-        self.reference_outputs = self.reference.C @ w
-        u = (self._ff_w @ w + self._ff_r * roll_ref_deg
-             + (self.phi_r * self.sigma) / self.Sb - self._fb_e @ e)
-        self.w = self.reference.step(w, roll_ref_deg)
-        return float(u)
+    def command(self, x, roll_ref_deg: float = 0.0) -> float:
+        """Control (35) at this step for the state (estimate) x (4 floats); advances w."""
+        if self._w is None:
+            self._w = tuple(map(float, x))
+        w0, w1, w2, w3 = self._w
+        x0, x1, x2, x3 = x
+        r = roll_ref_deg
+        e0, e1, e2, e3 = x0 - w0, x1 - w1, x2 - w2, x3 - w3
+        s0, s1, s2, s3 = self._S
+        self.sigma = s0 * e0 + s1 * e1 + s2 * e2 + s3 * e3
+        (p0, p1, p2, p3), (q0, q1, q2, q3) = self._C_rows
+        self.reference_outputs = (p0 * w0 + p1 * w1 + p2 * w2 + p3 * w3,
+                                  q0 * w0 + q1 * w1 + q2 * w2 + q3 * w3)
+        f0, f1, f2, f3 = self._k_w
+        k0, k1, k2, k3 = self._k_e
+        u = (f0 * w0 + f1 * w1 + f2 * w2 + f3 * w3 + self._ff_r * r
+             + k0 * e0 + k1 * e1 + k2 * e2 + k3 * e3)
+        # w(k+1) = G w + H r, rows written out.
+        ((a0, a1, a2, a3, h0), (b0, b1, b2, b3, h1), (c0, c1, c2, c3, h2),
+         (d0, d1, d2, d3, h3)) = self._GH_rows
+        self._w = (a0 * w0 + a1 * w1 + a2 * w2 + a3 * w3 + h0 * r,
+                   b0 * w0 + b1 * w1 + b2 * w2 + b3 * w3 + h1 * r,
+                   c0 * w0 + c1 * w1 + c2 * w2 + c3 * w3 + h2 * r,
+                   d0 * w0 + d1 * w1 + d2 * w2 + d3 * w3 + h3 * r)
+        return u
 
-    def applied(self, x: np.ndarray, u_applied: float) -> None:
+    def applied(self, x, u_applied: float) -> None:
         """Nothing to remember: the reference model runs open loop."""

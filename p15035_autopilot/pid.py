@@ -102,50 +102,64 @@ class PIDRoll:
             if not (math.isfinite(v) and v >= 0):
                 raise ValueError(f'pid {name} >= 0 failed ({name} = {v})')
         A = np.asarray(self.A, dtype=float)
+        if A.shape != (4, 4):
+            raise ValueError(f'the PID is written for the 4-state model, got A{A.shape}')
         self.c_phi = np.asarray(self.C, dtype=float)[0]
         # phi(k-1) = w x(k) - g u(k-1)
         self.w_prev = self.c_phi @ np.linalg.inv(A)
         self.g_prev = float(self.w_prev @ np.asarray(self.b, dtype=float))
         self._ss_gain = np.linalg.solve(np.eye(A.shape[0]) - A, self.b)
         self._ss_phi = float(self.c_phi @ self._ss_gain)
+        # Fixed rows, evaluated in floats: phi = C_phi x and
+        # p = (phi(k) - phi(k-1)) / tau = ((C_phi - w)^T x + g u(k-1)) / tau.
+        self._phi_x = tuple(self.c_phi.tolist())
+        self._rate_x = tuple(((self.c_phi - self.w_prev) / self.tau_s).tolist())
+        self._rate_u = self.g_prev / self.tau_s
+        self._ref_r = tuple((np.asarray(self.C) @ self._ss_gain / self._ss_phi).tolist())
         self.reset()
 
     def reset(self) -> None:
         """Zero the integrator and the rate history."""
         self.integrator = 0.0
         self.sigma = 0.0
-        self.reference_outputs = np.zeros(2)
+        self.reference_outputs = (0.0, 0.0)     # (phi, psi) of x_ss(r) [deg]
         self._u_prev = 0.0
         self._err_prev: float | None = None
         self._demanded = 0.0
         self._sat_dir = 0.0
 
-    def roll_rate(self, x: np.ndarray) -> float:
-        """Estimated roll rate p(k) [deg/s] from the estimate x_hat(k)."""
-        phi = float(self.c_phi @ x)
-        phi_prev = float(self.w_prev @ x) - self.g_prev * self._u_prev
-        return (phi - phi_prev) / self.tau_s
+    def roll_rate(self, x) -> float:
+        """Estimated roll rate p(k) [deg/s] from the estimate x_hat(k) (4 floats)."""
+        x0, x1, x2, x3 = x
+        k0, k1, k2, k3 = self._rate_x
+        return k0 * x0 + k1 * x1 + k2 * x2 + k3 * x3 + self._rate_u * self._u_prev
 
-    def command(self, x: np.ndarray, roll_ref_deg: float = 0.0) -> float:
-        """Demanded dD [deg] for the estimate x at this step."""
-        phi = float(self.c_phi @ x)
-        rate = self.roll_rate(x)
-        self.sigma = phi - roll_ref_deg
-        self.reference_outputs = np.asarray(self.C) @ (self._ss_gain * (roll_ref_deg
-                                                                         / self._ss_phi))
+    def command(self, x, roll_ref_deg: float = 0.0) -> float:
+        """Demanded dD [deg] for the estimate x (4 floats) at this step."""
+        x0, x1, x2, x3 = x
+        r = roll_ref_deg
+        c0, c1, c2, c3 = self._phi_x
+        phi = c0 * x0 + c1 * x1 + c2 * x2 + c3 * x3
+        k0, k1, k2, k3 = self._rate_x          # rate = roll_rate(x), written out
+        rate = k0 * x0 + k1 * x1 + k2 * x2 + k3 * x3 + self._rate_u * self._u_prev
+        self.sigma = phi - r
+        phi_r, psi_r = self._ref_r
+        self.reference_outputs = (phi_r * r, psi_r * r)
         lim = self.max_rate_deg_s
-        rate_dem = min(max((roll_ref_deg - phi) / self.time_constant_s, -lim), lim)
+        rate_dem = (r - phi) / self.time_constant_s
+        rate_dem = -lim if rate_dem < -lim else (lim if rate_dem > lim else rate_dem)
         err = rate_dem - rate
         d_int = self.ki * err * self.tau_s
         if not self._sat_dir * d_int > 0:
             ilim = self.integrator_limit_deg
-            self.integrator = min(max(self.integrator + d_int, -ilim), ilim)
+            i = self.integrator + d_int
+            self.integrator = -ilim if i < -ilim else (ilim if i > ilim else i)
         deriv = 0.0 if self._err_prev is None else (err - self._err_prev) / self.tau_s
         self._err_prev = err
         self._demanded = self.ff * rate_dem + self.kp * err + self.integrator + self.kd * deriv
         return self._demanded
 
-    def applied(self, x: np.ndarray, u_applied: float) -> None:
+    def applied(self, x, u_applied: float) -> None:
         """The applied (post-limit) dD: saturation direction and u(k-1) for the rate."""
         diff = self._demanded - u_applied
         self._sat_dir = 0.0 if abs(diff) <= 1e-12 else math.copysign(1.0, diff)
