@@ -3,7 +3,7 @@
 # sim_vehicle --config reads the output mapping (output_mode ... servo_right) from here.
 mavlink_bridge:
   ros__parameters:
-    connection_url: 'udpin:0.0.0.0:14550'  # udpin:/udpout:/tcp:HOST:PORT or serial:DEVICE:BAUD
+    connection_url: 'udpin:127.0.0.1:14550'  # udpin:/udpout:/tcp:HOST:PORT or serial:DEVICE:BAUD
     baud: 57600  # serial baud rate when the URL gives none
     system_id: 1  # our MAVLink system id (ArduPilot rc_override: = SYSID_MYGCS)
     component_id: 191  # our component id (MAV_COMP_ID_ONBOARD_COMPUTER)

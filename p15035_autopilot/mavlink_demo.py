@@ -41,12 +41,9 @@ def _key_file(path: Path) -> Path:
     return path
 
 
-_ENTRY = 'import sys; from p15035_autopilot.nodes.{} import main; sys.exit(main())'
-
-
 def commands(port: int, key: Path, out: Path, law: str, mode: str, reference: str,
              x0: str | None = None) -> dict:
-    """Return the four command lines (python -m / -c: no install step needed)."""
+    """Return the four command lines (python -m: no install step needed)."""
     py = sys.executable
     shape, amplitude, period = (reference.split(':') + ['10', '20'])[:3]
     return {
@@ -56,10 +53,10 @@ def commands(port: int, key: Path, out: Path, law: str, mode: str, reference: st
         'mavlink_bridge': [py, '-m', 'p15035_autopilot.nodes.mavlink_bridge', '--ros-args',
                            '-p', f'connection_url:=udpin:127.0.0.1:{port}',
                            '-p', f'signing_key_file:={key}', '-p', f'output_mode:={mode}'],
-        'reference': [py, '-c', _ENTRY.format('reference'), '--ros-args',
+        'reference': [py, '-m', 'p15035_autopilot.nodes.reference', '--ros-args',
                       '-p', f'shape:={shape}', '-p', f'amplitude_deg:={float(amplitude)}',
                       '-p', f'period_s:={float(period)}'],
-        'controller': [py, '-c', _ENTRY.format('controller'), '--ros-args',
+        'controller': [py, '-m', 'p15035_autopilot.nodes.controller', '--ros-args',
                        '-p', f'law:={law}', '-p', 'trigger:=imu'],
     }
 

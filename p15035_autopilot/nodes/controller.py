@@ -288,3 +288,7 @@ class Controller(Node):
 def main(args=None) -> int:
     """Run the controller until SIGINT (exit 0)."""
     return run_node(Controller, 'controller', args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -20,17 +20,17 @@ from msg_adapters.signing import SigningGuard
 from p15035_autopilot.mavlink_link import (AUTOPILOT_NAMES, FreshCommand, LinkMonitor,
                                            load_signing_key, SigningKeyError, VehicleInfo)
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
-import rclpy
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
+
+from .spin import run_node
 
 mavlink = mavadapt.mavlink
 
 BRIDGE_PARAMS = {
     # name: (default, description, range or choices)
-    'connection_url': ('udpin:0.0.0.0:14550', 'udpin:/udpout:/tcp:HOST:PORT or '
+    'connection_url': ('udpin:127.0.0.1:14550', 'udpin:/udpout:/tcp:HOST:PORT or '
                        'serial:DEVICE:BAUD', None),
     'baud': (57600, 'serial baud rate when the URL gives none', (1200, 3000000)),
     'system_id': (1, 'our MAVLink system id (ArduPilot rc_override: = SYSID_MYGCS)', (1, 255)),
@@ -286,10 +286,11 @@ class MavlinkBridge(Node):
             if log:
                 self.get_logger().info('RC override released')
 
-    def shutdown(self) -> None:
-        """Release an override and close the link (the ROS context may be gone)."""
+    def destroy_node(self) -> None:
+        """Release an override and close the link, then destroy the node."""
         self._release(log=False)
         self.conn.close()
+        super().destroy_node()
 
     # -- diagnostics --------------------------------------------------------------------
     def _publish_diagnostics(self) -> None:
@@ -326,27 +327,11 @@ class MavlinkBridge(Node):
 
 
 def main(args=None) -> int:
-    rclpy.init(args=args)
-    node = None
-    code = 0
-    try:
-        node = MavlinkBridge()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (SigningKeyError, ValueError, OSError, InvalidParameterTypeException,
-            InvalidParameterValueException) as exc:
-        # Bad configuration: a clear message, no traceback.
-        rclpy.logging.get_logger('mavlink_bridge').fatal(str(exc))
-        code = 1
-    finally:
-        if node is not None:
-            node.shutdown()
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return code
+    """Run the bridge until SIGINT (exit 0); a bad configuration exits 1."""
+    return run_node(MavlinkBridge, 'mavlink_bridge', args, config_errors=(
+        SigningKeyError, ValueError, OSError, InvalidParameterTypeException,
+        InvalidParameterValueException))
 
 
 if __name__ == '__main__':
-    import sys
-    sys.exit(main())
+    raise SystemExit(main())

@@ -252,3 +252,7 @@ class PlantSim(Node):
 def main(args=None) -> int:
     """Run plant_sim until SIGINT (exit 0)."""
     return run_node(PlantSim, 'plant_sim', args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

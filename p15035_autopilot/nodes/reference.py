@@ -110,3 +110,7 @@ class ReferenceNode(Node):
 def main(args=None) -> int:
     """Run the reference node until SIGINT (exit 0)."""
     return run_node(ReferenceNode, 'reference', args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

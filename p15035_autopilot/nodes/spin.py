@@ -34,11 +34,12 @@ def spin(node: Node, wake_s: float = WAKE_S) -> None:
         executor.remove_node(node)
 
 
-def run_node(make_node: Callable[[], Node], name: str, args=None) -> int:
+def run_node(make_node: Callable[[], Node], name: str, args=None, *,
+             config_errors: tuple[type[BaseException], ...] = (ValueError,)) -> int:
     """Init rclpy, spin the node until SIGINT or shutdown, clean up; exit status.
 
-    Returns 0 on SIGINT or external shutdown, 1 when the node refuses its parameters
-    (a ValueError from the core, printed without a traceback).
+    Returns 0 on SIGINT or external shutdown, 1 when the node refuses its
+    configuration (one of ``config_errors``, printed without a traceback).
     """
     rclpy.init(args=args)
     node = None
@@ -48,7 +49,7 @@ def run_node(make_node: Callable[[], Node], name: str, args=None) -> int:
         spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except ValueError as exc:
+    except config_errors as exc:
         print(f'{name}: {exc}', file=sys.stderr)
         status = 1
     finally:
