@@ -4,26 +4,36 @@
 
 Times each call with time.perf_counter_ns over N calls per law (after a warm-up), on a
 realistic input stream (a closed loop on the nominal plant with noise), and reports the
-median and the 99th percentile. Target: median <= 5 us.
+median and the 99th percentile. Target: median <= 5 us. StepResult builds its x_hat and
+reference_outputs arrays when first read; a second pass times the step plus reading both
+(what simulate does), reported beside it.
+
+Environment (this command only): OPENBLAS_CORETYPE and OPENBLAS_L2_SIZE are dropped if
+set (they slow numpy on some processors).
 """
 
 from __future__ import annotations
 
-import argparse
-import gc
-import time
+import os
 
-import numpy as np
+DROPPED = [v for v in ('OPENBLAS_CORETYPE', 'OPENBLAS_L2_SIZE')
+           if os.environ.pop(v, None) is not None]
 
-from common import update_results, verdict
-from p15035_autopilot.autopilot import LAWS, AutopilotConfig, LateralAutopilot
-from p15035_autopilot.references import Reference
-from p15035_autopilot.simulation import PlantOptions
+import argparse  # noqa: E402
+import gc  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from common import update_results, verdict  # noqa: E402
+from p15035_autopilot.autopilot import LAWS, AutopilotConfig, LateralAutopilot  # noqa: E402
+from p15035_autopilot.references import Reference  # noqa: E402
+from p15035_autopilot.simulation import PlantOptions  # noqa: E402
 
 TARGET_US = 5.0
 
 
-def measure(law: str, samples: int) -> np.ndarray:
+def measure(law: str, samples: int, *, read_arrays: bool = False) -> np.ndarray:
     ap = LateralAutopilot(AutopilotConfig(law=law, elevon_limit_deg=20.0))
     sim = PlantOptions(noise_deg=0.1, seed=1).build(None, 0.2)
     ref = Reference('square', 10.0, 20.0)
@@ -38,11 +48,19 @@ def measure(law: str, samples: int) -> np.ndarray:
     step, clock = ap.step, time.perf_counter_ns
     gc.disable()
     try:
-        for k in range(samples):
-            y, r = ys[k], refs[k]
-            t0 = clock()
-            step(y, r)
-            times[k] = clock() - t0
+        if read_arrays:
+            for k in range(samples):
+                y, r = ys[k], refs[k]
+                t0 = clock()
+                out = step(y, r)
+                out.x_hat, out.reference_outputs
+                times[k] = clock() - t0
+        else:
+            for k in range(samples):
+                y, r = ys[k], refs[k]
+                t0 = clock()
+                step(y, r)
+                times[k] = clock() - t0
     finally:
         gc.enable()
     return times / 1000.0
@@ -53,18 +71,28 @@ def main() -> None:
     p.add_argument('--samples', type=int, default=20000)
     args = p.parse_args()
     rows = []
+    load = os.getloadavg()[0]
     for law in sorted(LAWS):
         us = measure(law, args.samples)
         med, p99 = np.median(us), np.percentile(us, 99)
-        rows.append((law, med, p99))
+        med_read = np.median(measure(law, args.samples, read_arrays=True))
+        rows.append((law, med, p99, med_read))
         print(f'{law:8s} median {med:6.2f} us  p99 {p99:6.2f} us  (target median <= '
-              f'{TARGET_US:g} us: {verdict(med <= TARGET_US)})')
+              f'{TARGET_US:g} us: {verdict(med <= TARGET_US)}); reading x_hat and '
+              f'reference_outputs too: median {med_read:6.2f} us')
+    load = max(load, os.getloadavg()[0])
+    print(f'load average (1 min) up to {load:.2f} during the run')
+    env = ', '.join(f'{v} unset' for v in DROPPED) or 'OPENBLAS_CORETYPE/L2_SIZE not set'
     body = ['One call of `LateralAutopilot.step` (Kalman estimator, law, mixer with limits), '
-            f'{args.samples} timed calls per law, `python bench/step_latency.py`.', '',
-            '| law | median [us] | p99 [us] | target (median) | verdict |',
-            '| --- | --- | --- | --- | --- |']
-    body += [f'| {law} | {m:.2f} | {q:.2f} | <= {TARGET_US:g} us | {verdict(m <= TARGET_US)} |'
-             for law, m, q in rows]
+            f'{args.samples} timed calls per law, `python bench/step_latency.py`. The last '
+            'column times the step plus reading `x_hat` and `reference_outputs` (arrays '
+            f'built on first read). {env}; load average up to {load:.2f} (the machine is '
+            'shared).', '',
+            '| law | median [us] | p99 [us] | target (median) | verdict | median, arrays read '
+            '[us] |',
+            '| --- | --- | --- | --- | --- | --- |']
+    body += [f'| {law} | {m:.2f} | {q:.2f} | <= {TARGET_US:g} us | {verdict(m <= TARGET_US)} '
+             f'| {mr:.2f} |' for law, m, q, mr in rows]
     update_results('(a) Controller step latency', '\n'.join(body))
 
 

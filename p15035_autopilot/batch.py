@@ -82,23 +82,26 @@ class BatchPlant:
                 cache[key] = perturbed(nominal, gain_scale=o.gain_scale, pole_scale=o.pole_scale)
             A[i], b[i] = cache[key].A, cache[key].b
         k = np.arange(steps)
-        d = np.empty((R, steps))
+        # Stored time-major (the simulator reads one sample of all runs at a time) and
+        # handed out as (runs, steps) and (runs, steps, 2) views.
+        d = np.empty((steps, R))
         for i, o in enumerate(options):
             if o.disturbance_sine_deg:
-                d[i] = o.disturbance_deg + o.disturbance_sine_deg * np.sin(
+                d[:, i] = o.disturbance_deg + o.disturbance_sine_deg * np.sin(
                     2 * math.pi * k * tau_s / o.disturbance_period_s)
             else:
-                d[i] = o.disturbance_deg
+                d[:, i] = o.disturbance_deg
         noise = None
         if any(o.noise_deg > 0 for o in options):
-            noise = np.zeros((R, steps, 2))
+            noise = np.zeros((steps, 2, R))
             for i, o in enumerate(options):
                 if o.noise_deg > 0:
-                    noise[i] = np.random.default_rng(o.seed).normal(0.0, o.noise_deg,
-                                                                    size=(steps, 2))
+                    noise[:, :, i] = np.random.default_rng(o.seed).normal(0.0, o.noise_deg,
+                                                                          size=(steps, 2))
         x0 = np.zeros(n) if x0 is None else np.asarray(x0, dtype=float)
         x0 = np.broadcast_to(x0, (R, n)).copy()
-        return cls(A, b, nominal.C, x0, d, noise, first.delay_steps, first.rate_limit_deg_s)
+        return cls(A, b, nominal.C, x0, d.T, None if noise is None else noise.transpose(2, 0, 1),
+                   first.delay_steps, first.rate_limit_deg_s)
 
 
 @dataclass(eq=False)
@@ -120,107 +123,193 @@ class BatchResult:
             raise AttributeError(name) from None
 
 
-# --- estimators -------------------------------------------------------------------------
+# --- estimators ---------------------------------------------------------------------------
+# Layout: every per-run quantity is a row of R runs and states are (n, R), so each signal
+# is one contiguous row and a fixed linear map over stacked rows is one BLAS call.
+# Each estimator owns ``y``, the (2, R) buffer this step's measured outputs go into, and
+# ``u``, the (R,) buffer this step's applied dD goes into. ``update(x_true, r)`` returns
+# x_hat (n, R) and ``lin`` = law.rows @ x_hat + law.offsets(r), the fixed rows the law
+# needs (the Kalman filter folds them into its own product).
 
 class _KalmanBatch:
-    def __init__(self, est, R: int):
-        self.L, self.A, self.b, self.C, self.n = est.gain, est._A, est._b, est._C, est.n
-        self.prior = np.zeros((R, self.A.shape[0]))
-        self.post = self.prior
+    """The fused filter of SteadyStateKalman, x_hat(k|k) = [F | g | L] [x_hat(k-1|k-1); u; y].
 
-    def update(self, y, x_true):
-        self.post = self.prior + (y - self.prior @ self.C.T) @ self.L.T
-        return self.post[:, :self.n]
+    Each of two buffers (used in turn) stacks the rows [1; u(k-1); y(k) (2);
+    x_hat(k-1|k-1) (5); lin (m)], and one product of the first nine rows gives the next
+    x_hat and the law's rows on it: [0 g L F; offsets rows@(g L F)] (the leading column
+    multiplies the constant row, so it carries the law's reference offsets).
+    """
 
-    def predict(self, u):
-        self.prior = self.post @ self.A.T + self.b * u[:, None]
+    def __init__(self, est, law, R: int):
+        n, rows = est.n, law.rows
+        m = rows.shape[0]
+        kalman = np.array(est._rows)                      # [F | g | L], 5 states padded
+        M = np.zeros((5 + m, 9))
+        M[:5, 1] = kalman[:, 5]
+        M[:5, 2:4] = kalman[:, 6:8]
+        M[:5, 4:9] = kalman[:, :5]
+        M[5:] = rows @ M[:n]
+        self.M, self.n, self.law, self.r = M, n, law, None
+        self.z = [np.zeros((9 + m, R)), np.zeros((9 + m, R))]
+        for z in self.z:
+            z[0] = 1.0
+        self._set(0)
+
+    def _set(self, i: int) -> None:
+        self.i = i
+        self.cur, self.nxt = self.z[i], self.z[1 - i]
+        self.y = self.cur[2:4]
+        self.u = self.nxt[1]
+
+    def update(self, x_true, r):
+        if r != self.r:
+            self.M[5:, 0] = self.law.offsets(r)
+            self.r = r
+        np.matmul(self.M, self.cur[:9], out=self.nxt[4:])
+        return self.nxt[4:4 + self.n], self.nxt[9:]
+
+    def predict(self):
+        self._set(1 - self.i)
+
+
+class _LawRows:
+    """lin = law.rows @ x_hat + law.offsets(r) for the estimators without a product."""
+
+    def __init__(self, law, R: int):
+        self.law, self.rows = law, law.rows
+        self.lin = np.empty((law.rows.shape[0], R))
+
+    def __call__(self, x, r):
+        if self.rows.shape[0]:
+            np.matmul(self.rows, x, out=self.lin)
+            self.lin += np.array(self.law.offsets(r))[:, None]
+        return self.lin
 
 
 class _ReconstructBatch:
-    def __init__(self, est, R: int):
+    """[C2^-1 y(k), C2^-1 y(k-2)], keeping C2^-1 y of the two previous samples."""
+
+    def __init__(self, est, law, R: int):
         self.inv = est._inv
-        self.hist = [np.zeros((R, 2)), np.zeros((R, 2))]
+        self.y = np.zeros((2, R))
+        self.u = np.zeros(R)
+        self.v = [np.zeros((2, R)) for _ in range(3)]     # C2^-1 y(k), (k-1), (k-2)
+        self.x = np.zeros((4, R))
+        self.lin = _LawRows(law, R)
 
-    def update(self, y, x_true):
-        older = self.hist[0]
-        self.hist = [self.hist[1], y]
-        return np.concatenate([y @ self.inv.T, older @ self.inv.T], axis=1)
+    def update(self, x_true, r):
+        now, old, older = self.v
+        np.matmul(self.inv, self.y, out=now)
+        self.x[0:2] = now
+        self.x[2:4] = older
+        self.v = [older, now, old]
+        return self.x, self.lin(self.x, r)
 
-    def predict(self, u):
+    def predict(self):
         pass
 
 
 class _TrueBatch:
-    def __init__(self, est, R: int):
-        pass
+    def __init__(self, est, law, R: int):
+        self.y = np.zeros((2, R))
+        self.u = np.zeros(R)
+        self.lin = _LawRows(law, R)
 
-    def update(self, y, x_true):
-        return x_true.copy()
+    def update(self, x_true, r):
+        return x_true, self.lin(x_true, r)
 
-    def predict(self, u):
+    def predict(self):
         pass
 
 
 _ESTIMATORS = {'kalman': _KalmanBatch, 'reconstruct': _ReconstructBatch, 'true': _TrueBatch}
 
 
-# --- laws ------------------------------------------------------------------------------
+# --- laws ---------------------------------------------------------------------------------
+# Vectorised twins of the laws with the single-run law's fused rows: ``rows`` (m, n) and
+# ``offsets(r)`` (m,) define lin = rows @ x_hat + offsets, computed by the estimator.
+# ``command(x_hat, r, lin)`` returns the demanded dD (R,); ``sigma`` is (R,);
+# ``reference_outputs`` is a pair of floats (the same for every run) or (2, R).
 
 class _DSMCBatch:
-    def __init__(self, law, R: int):
-        self.law, self.C = law, law.C
-        self.cA = law.c @ law.A
-        rl = law.reaching
-        self.qt, self.et = rl.q * rl.tau_s, rl.eps * rl.tau_s
-        self.ss_phi = float(law.C[0] @ law._gain)
+    """lin = [s, k^T x + u_r r] (see the DSMC Notes); u = lin[1] - (eps tau / c^T b) sgn s."""
 
-    def command(self, x, r):
-        u_ss = r / self.ss_phi
-        x_ss = self.law._gain * u_ss
-        self.reference_outputs = self.C @ x_ss
-        e = x - x_ss
-        s = e @ self.law.c
-        self.sigma = s
-        return u_ss + -(e @ self.cA - s + self.qt * s + self.et * np.sign(s)) / self.law.cb
+    def __init__(self, law, R: int, extra_rows=()):
+        self.rows = np.array([law._s_x, law._u_x, *extra_rows])
+        self.tmp = np.empty(R)
+        self.demanded = np.empty(R)
+        self.s_r, self.u_r, self.u_sgn, self.ref_r = law._s_r, law._u_r, law._u_sgn, law._ref_r
+        self.extra = (0.0,) * len(extra_rows)
+
+    def offsets(self, r):
+        return (-self.s_r * r, self.u_r * r) + self.extra
+
+    def command(self, x, r, lin):
+        self.sigma = lin[0]
+        self.reference_outputs = (self.ref_r[0] * r, self.ref_r[1] * r)
+        np.sign(lin[0], out=self.tmp)
+        self.tmp *= self.u_sgn
+        return np.subtract(lin[1], self.tmp, out=self.demanded)
 
     def applied(self, x, u):
         pass
 
 
 class _DSMCDEBatch(_DSMCBatch):
-    def __init__(self, law, R: int):
-        super().__init__(law, R)
-        self.d_hat = np.zeros(R)
-        self.prev = None
+    """lin also holds (c^T b)^-1 c^T x and (c^T b)^-1 c^T A x for the disturbance estimate."""
 
-    def command(self, x, r):
-        law = self.law
-        if self.prev is not None:
-            x_prev, u_prev = self.prev
-            raw = (x - x_prev @ law.A.T - law.b * u_prev[:, None]) @ law.c / law.cb
-            a = law.filter_pole
-            self.d_hat = a * self.d_hat + (1 - a) * raw
-        return super().command(x, r) - self.d_hat
+    def __init__(self, law, R: int):
+        super().__init__(law, R, extra_rows=(law._d_x, law._d_prev))
+        self.a = law.filter_pole
+        self.d_hat = np.zeros(R)
+        self.predicted = None
+
+    def command(self, x, r, lin):
+        u = super().command(x, r, lin)
+        if self.predicted is not None:
+            raw = lin[2] - self.predicted
+            self.d_hat = self.a * self.d_hat + (1 - self.a) * raw
+        u -= self.d_hat
+        self.lin = lin
+        return u
 
     def applied(self, x, u):
-        self.prev = (x.copy(), u.copy())
+        self.predicted = self.lin[3] + u
 
 
 class _MRSMCBatch:
+    """(35) on [w; e]; the rows act on w and e, so nothing is asked of the estimator."""
+
+    rows = np.zeros((0, 4))
+
     def __init__(self, law, R: int):
         self.law = law
-        self.w = None
+        self.u_row = np.hstack([np.array([law._k_w]), np.array([law._k_e])])   # on [w; e]
+        self.S = np.array([law._S])
+        self.G = np.array([g[:4] for g in law._GH_rows])
+        self.H = np.array([g[4] for g in law._GH_rows])[:, None]
+        self.C = np.array(law._C_rows)
+        self.we = np.empty((8, R))                        # [w; e]
+        self.w_next = np.empty((4, R))
+        self.first = True
 
-    def command(self, x, r):
-        law = self.law
-        if self.w is None:
-            self.w = x.copy()
-        w = self.w
-        e = x - w
-        self.sigma = e @ law.S
-        self.reference_outputs = w @ law.reference.C.T
-        u = (w @ law._ff_w + law._ff_r * r + (law.phi_r * self.sigma) / law.Sb - e @ law._fb_e)
-        self.w = w @ law.reference.G.T + law.reference.H * r
+    def offsets(self, r):
+        return ()
+
+    def command(self, x, r, lin):
+        law, we = self.law, self.we
+        if self.first:
+            we[0:4] = x
+            self.first = False
+        w = we[0:4]
+        np.subtract(x, w, out=we[4:8])
+        self.sigma = (self.S @ we[4:8])[0]
+        self.reference_outputs = self.C @ w
+        u = (self.u_row @ we)[0]
+        u += law._ff_r * r
+        np.matmul(self.G, w, out=self.w_next)
+        self.w_next += self.H * r
+        we[0:4] = self.w_next
         return u
 
     def applied(self, x, u):
@@ -228,20 +317,26 @@ class _MRSMCBatch:
 
 
 class _PIDBatch:
+    """lin = [phi, (C_phi - w)^T x / tau]; the rest as PIDRoll, elementwise."""
+
     def __init__(self, law, R: int):
         self.law = law
+        self.rows = np.array([law._phi_x, law._rate_x])
         self.integrator = np.zeros(R)
         self.u_prev = np.zeros(R)
         self.err_prev = None
         self.sat_dir = np.zeros(R)
         self.demanded = np.zeros(R)
 
-    def command(self, x, r):
+    def offsets(self, r):
+        return (0.0, 0.0)
+
+    def command(self, x, r, lin):
         p = self.law
-        phi = x @ p.c_phi
-        rate = (phi - (x @ p.w_prev - p.g_prev * self.u_prev)) / p.tau_s
+        phi = lin[0]
+        rate = lin[1] + p._rate_u * self.u_prev
         self.sigma = phi - r
-        self.reference_outputs = np.asarray(p.C) @ (p._ss_gain * (r / p._ss_phi))
+        self.reference_outputs = (p._ref_r[0] * r, p._ref_r[1] * r)
         lim = p.max_rate_deg_s
         rate_dem = np.minimum(np.maximum((r - phi) / p.time_constant_s, -lim), lim)
         err = rate_dem - rate
@@ -261,18 +356,22 @@ class _PIDBatch:
 
 
 class _LQRBatch:
+    """lin = [phi - r, u_r r - K_x^T x]; u = lin[1] - k_i xi."""
+
     def __init__(self, law, R: int):
         self.law = law
+        self.rows = np.array([law._phi_x, [-k for k in law._K_x]])
         self.xi = np.zeros(R)
         self.demanded = np.zeros(R)
 
-    def command(self, x, r):
+    def offsets(self, r):
+        return (-r, self.law._u_r * r)
+
+    def command(self, x, r, lin):
         q = self.law
-        u_ss = r / q._ss_phi
-        x_ss = q._ss_gain * u_ss
-        self.reference_outputs = np.asarray(q.C) @ x_ss
-        self.sigma = x @ q.c_phi - r
-        self.demanded = u_ss - (x - x_ss) @ q.K_x - q.k_i * self.xi
+        self.reference_outputs = (q._ref_r[0] * r, q._ref_r[1] * r)
+        self.sigma = lin[0].copy()
+        self.demanded = lin[1] - q.k_i * self.xi
         return self.demanded
 
     def applied(self, x, u):
@@ -287,9 +386,67 @@ BATCH_LAWS = {'dsmc': _DSMCBatch, 'dsmc-de': _DSMCDEBatch, 'mrsmc': _MRSMCBatch,
 """Vectorised twin of each law in :data:`p15035_autopilot.autopilot.LAWS`."""
 
 
-def _companion(A: np.ndarray) -> bool:
-    n = A.shape[1]
-    return bool(np.all(A[:, 1:, :-1] == np.eye(n - 1)) and np.all(A[:, 1:, -1] == 0))
+# --- plant --------------------------------------------------------------------------------
+
+class _PlantBatch:
+    """x(k+1) = A_r x(k) + b_r w(k) for every run r; the state ``x`` is (n, R).
+
+    Companion-form plants (the paper's shift register, b = b_1 e1, and every mismatch of
+    it) are a history of one signal, x(k) = [v(k), ..., v(k-n+1)]: v is kept newest
+    first in a small buffer, x(k) is a window of it, and a sample computes one new row
+    v(k+1) = a_r^T x(k) + b_r1 w(k) (a BLAS dot when all runs share the plant). When the
+    window reaches the top of the buffer it is moved back to the bottom.
+    """
+
+    HISTORY = 32
+
+    def __init__(self, plant: BatchPlant):
+        A, b = plant.A, plant.b
+        R, n = plant.x0.shape
+        self.companion = bool(np.all(A[:, 1:, :-1] == np.eye(n - 1))
+                              and np.all(A[:, 1:, -1] == 0) and np.all(b[:, 1:] == 0))
+        self.shared = bool(np.all(A == A[0]) and np.all(b == b[0]))
+        self.n = n
+        if self.companion:
+            self.a = A[0, 0].copy() if self.shared else np.ascontiguousarray(A[:, 0, :].T)
+            self.b1 = float(b[0, 0]) if self.shared else b[:, 0].copy()
+            self.v = np.empty((self.HISTORY + n, R))
+            self.top = self.HISTORY                        # x = v[top:top + n]
+            self.v[self.top:] = plant.x0.T
+            self.x = self.v[self.top:]
+        else:
+            self.A, self.b = A, np.ascontiguousarray(b.T)
+            self.x = np.ascontiguousarray(plant.x0.T)
+        self.tmp = np.empty(R)
+
+    def advance(self, w) -> None:
+        """One sample with the input w (R,) (applied dD plus disturbance) [deg]."""
+        x = self.x
+        if not self.companion:
+            self.x = np.einsum('rij,jr->ir', self.A, x) + self.b * w
+            return
+        if self.top == 0:                                  # move the window down
+            self.v[self.HISTORY:] = x
+            self.top, x = self.HISTORY, self.v[self.HISTORY:]
+        self.top -= 1
+        new = self.v[self.top]
+        if self.shared:
+            np.matmul(self.a, x, out=new)
+        else:
+            np.einsum('ir,ir->r', self.a, x, out=new)
+        if self.shared and self.b1 == 1.0:
+            new += w
+        else:
+            np.multiply(w, self.b1, out=self.tmp)
+            new += self.tmp
+        self.x = self.v[self.top:self.top + self.n]
+
+
+def _clip(v, lim, out):
+    """min(max(v, -lim), lim) into out."""
+    np.maximum(v, -lim, out=out)
+    np.minimum(out, lim, out=out)
+    return out
 
 
 def simulate_batch(config: AutopilotConfig, plant: BatchPlant, *, steps: int,
@@ -325,64 +482,71 @@ def simulate_batch(config: AutopilotConfig, plant: BatchPlant, *, steps: int,
     reference = reference or Reference()
     single = LateralAutopilot(config)
     R, n = plant.x0.shape
-    est = _ESTIMATORS[config.estimator](single.estimator, R)
     law = BATCH_LAWS[config.law](single.law, R)
+    est = _ESTIMATORS[config.estimator](single.estimator, law, R)
     lim, dA = single.mixer.limit_deg, single.mixer.trim_deg
     t = np.arange(steps) * config.tau_s
     r_all = np.array([reference(tk) for tk in t])
     rec = {name: np.empty((steps, R)) for name in record}
     xs = np.empty((steps, R, n)) if record_states else None
     xhs = np.empty((steps, R, n)) if record_states else None
-    A, b, C = plant.A, plant.b, plant.C
-    companion = _companion(A)
-    a_row = A[:, 0, :]
+    sim = _PlantBatch(plant)
+    C = plant.C
+    # Time-major copies, so that each step reads contiguous rows.
+    dist = np.ascontiguousarray(plant.disturbance_deg[:, :steps].T)
+    disturbed = bool(np.any(dist))
+    noise = (None if plant.noise_deg is None
+             else np.ascontiguousarray(plant.noise_deg[:, :steps].transpose(1, 2, 0)))
+    y_true = np.empty((2, R))
+    left, right, w = np.empty(R), np.empty(R), np.empty(R)
     queue = [np.zeros(R) for _ in range(plant.delay_steps)]
     max_step = plant.rate_limit_deg_s * config.tau_s
     act = np.zeros(R)
-    x = plant.x0.copy()
-    noise = plant.noise_deg
     with np.errstate(all='ignore'):
         for k in range(steps):
             r = float(r_all[k])
-            y_true = x @ C.T
-            y = y_true if noise is None else y_true + noise[:, k]
-            x_hat = est.update(y, x)
-            demanded = law.command(x_hat, r)
-            left = np.minimum(np.maximum(dA + 0.5 * demanded, -lim), lim)
-            right = np.minimum(np.maximum(dA - 0.5 * demanded, -lim), lim)
-            u = left - right
+            x = sim.x
+            if noise is None:
+                np.matmul(C, x, out=est.y)
+                y_true = est.y
+            else:
+                np.matmul(C, x, out=y_true)
+                np.add(y_true, noise[k], out=est.y)
+            x_hat, lin = est.update(x, r)
+            demanded = law.command(x_hat, r, lin)
+            # Mixer: per-surface limits after mixing; u is the applied difference.
+            if dA == 0.0:
+                # Symmetric about zero: dL = -dR = clip(dD/2, lim) and u = 2 dL, which is
+                # clip(dD, 2 lim) bit for bit (halving and doubling are exact).
+                u = _clip(demanded, 2.0 * lim, est.u)
+                if 'dL' in rec or 'dR' in rec:
+                    np.multiply(u, 0.5, out=left)
+                    np.negative(left, out=right)
+            else:
+                np.multiply(demanded, 0.5, out=w)
+                _clip(np.add(w, dA, out=left), lim, left)
+                _clip(np.subtract(dA, w, out=right), lim, right)
+                u = np.subtract(left, right, out=est.u)
             law.applied(x_hat, u)
-            est.predict(u)
-            for name, v in (('phi', y_true[:, 0]), ('psi', y_true[:, 1]), ('s', law.sigma),
+            for name, v in (('phi', y_true[0]), ('psi', y_true[1]), ('s', law.sigma),
                             ('dD', u), ('dD_demanded', demanded), ('dL', left),
                             ('dR', right)):
                 if name in rec:
                     rec[name][k] = v
-            if 'phi_ref' in rec:
-                ro = law.reference_outputs
-                rec['phi_ref'][k] = ro[..., 0] if np.ndim(ro) == 2 else ro[0]
-                if 'psi_ref' in rec:
-                    rec['psi_ref'][k] = ro[..., 1] if np.ndim(ro) == 2 else ro[1]
-            elif 'psi_ref' in rec:
-                ro = law.reference_outputs
-                rec['psi_ref'][k] = ro[..., 1] if np.ndim(ro) == 2 else ro[1]
+            for i, name in enumerate(('phi_ref', 'psi_ref')):
+                if name in rec:
+                    rec[name][k] = law.reference_outputs[i]
             if record_states:
-                xs[k], xhs[k] = x, x_hat
+                xs[k], xhs[k] = x.T, x_hat.T
+            est.predict()
             # Actuator (delay, rate limit), then the plant.
             if queue:
-                queue.append(u)
+                queue.append(u.copy())
                 u = queue.pop(0)
             if math.isfinite(max_step):
                 u = act + np.minimum(np.maximum(u - act, -max_step), max_step)
-            act = u
-            w = u + plant.disturbance_deg[:, k]
-            if companion:
-                x_new = np.empty_like(x)
-                x_new[:, 0] = np.einsum('ij,ij->i', a_row, x)
-                x_new[:, 1:] = x[:, :-1]
-                x = x_new + b * w[:, None]
-            else:
-                x = np.einsum('rij,rj->ri', A, x) + b * w[:, None]
+                act = u
+            sim.advance(np.add(u, dist[k], out=w) if disturbed else u)
     # Recorded as (steps, runs) for contiguous writes; returned as (runs, steps) views.
     signals = {name: v.T for name, v in rec.items()}
     return BatchResult(config.law, config, t, r_all, signals,

@@ -354,3 +354,52 @@ def test_non_finite_input_never_reaches_the_surfaces():
     ap = LateralAutopilot(AutopilotConfig(law='dsmc'))
     with pytest.raises(FloatingPointError):
         ap.step(np.array([math.nan, 0.0]), 0.0)
+
+
+# --- the batch simulator's special paths --------------------------------------------------
+
+def _batch_vs_single(config, options, steps=150, x0=(1.0, 0.5, 0.0, 0.0)):
+    from p15035_autopilot.batch import RECORDED, BatchPlant, simulate_batch
+    from p15035_autopilot.simulation import simulate
+    reference = Reference('square', 8.0, 10.0)
+    plant = BatchPlant.from_options(options, steps=steps, tau_s=config.tau_s, x0=x0)
+    batch = simulate_batch(config, plant, steps=steps, reference=reference,
+                           record_states=True)
+    worst = 0.0
+    for i, o in enumerate(options):
+        single = simulate(config, steps=steps, x0=x0, reference=reference, plant=o)
+        pairs = [(getattr(single, n), batch.signals[n][i]) for n in RECORDED]
+        pairs += [(single.x, batch.x[i]), (single.x_hat, batch.x_hat[i])]
+        for a, b in pairs:
+            worst = max(worst, np.max(np.abs(a - b)) / max(1.0, np.max(np.abs(a))))
+    return worst
+
+
+@pytest.mark.parametrize('law', sorted(LAWS))
+def test_batch_with_trim_and_a_shared_plant(law):
+    """Trim != 0 (the general mixer) and identical plants (the shared-plant product)."""
+    config = AutopilotConfig(law=law, elevon_limit_deg=3.0, trim_deg=1.0)
+    options = [PlantOptions(noise_deg=0.05, seed=s) for s in (1, 2, 3)]
+    assert _batch_vs_single(config, options) < 1e-9
+    config = AutopilotConfig(law=law, elevon_limit_deg=3.0)
+    assert _batch_vs_single(config, [PlantOptions()] * 3) < 1e-9
+
+
+def test_batch_plant_outside_companion_form():
+    """A plant in other coordinates (x' = T x) takes the general update, same outputs."""
+    from p15035_autopilot.batch import BatchPlant, simulate_batch
+    config = AutopilotConfig(law='dsmc', elevon_limit_deg=4.0)
+    options = [PlantOptions(gain_scale=g, disturbance_deg=0.3, noise_deg=0.05, seed=s)
+               for g, s in ((1.0, 1), (0.7, 2))]
+    steps = 100
+    plant = BatchPlant.from_options(options, steps=steps, tau_s=0.2, x0=(1.0, 0, 0, 0))
+    T = np.eye(4) + 0.3 * np.random.default_rng(0).normal(size=(4, 4))
+    Ti = np.linalg.inv(T)
+    moved = BatchPlant(T @ plant.A @ Ti, plant.b @ T.T, plant.C @ Ti, plant.x0 @ T.T,
+                       plant.disturbance_deg, plant.noise_deg)
+    ref = Reference('step', 5.0)
+    a = simulate_batch(config, plant, steps=steps, reference=ref)
+    b = simulate_batch(config, moved, steps=steps, reference=ref)
+    for name in ('phi', 'psi', 'dD', 's'):
+        scale = max(1.0, np.max(np.abs(a.signals[name])))
+        assert np.max(np.abs(a.signals[name] - b.signals[name])) / scale < 1e-9
