@@ -3,9 +3,10 @@
 Each run r has its own plant (A_r, b_r from :class:`~p15035_autopilot.simulation.PlantOptions`:
 mismatch, disturbance, noise seed, delay, rate limit) and its own copy of the controller
 state; the controller gains are those of the single-run :class:`LateralAutopilot` built
-from the same :class:`AutopilotConfig`. The arithmetic is the single-run arithmetic on
-arrays of shape (runs, n), so :func:`simulate_batch` agrees with
-:func:`p15035_autopilot.simulation.simulate` on every run to rounding (tested to 1e-9),
+from the same :class:`AutopilotConfig`. The arithmetic is the single-run arithmetic (the
+same fused gains) on rows of all runs, states stored (n, runs), so :func:`simulate_batch`
+agrees with :func:`p15035_autopilot.simulation.simulate` on every run to rounding (tested
+to 1e-9),
 including the output noise: run r draws ``default_rng(seed_r).normal(0, noise, (steps, 2))``,
 the same stream the single-run plant draws two numbers at a time.
 """
@@ -134,10 +135,13 @@ class BatchResult:
 class _KalmanBatch:
     """The fused filter of SteadyStateKalman, x_hat(k|k) = [F | g | L] [x_hat(k-1|k-1); u; y].
 
-    Each of two buffers (used in turn) stacks the rows [1; u(k-1); y(k) (2);
-    x_hat(k-1|k-1) (5); lin (m)], and one product of the first nine rows gives the next
-    x_hat and the law's rows on it: [0 g L F; offsets rows@(g L F)] (the leading column
-    multiplies the constant row, so it carries the law's reference offsets).
+    Each of two buffers (used in turn) stacks the rows z = [1; u(k-1); y(k) (2);
+    x_hat(k-1|k-1) (5); lin (m)], and one product of the first nine rows,
+
+        [x_hat(k|k); lin] = [[0, g, L, F], [offsets(r), rows (g, L, F)_n]] z[:9],
+
+    writes the next x_hat and the law's rows on it into the other buffer (the constant
+    row carries the law's reference offsets; (.)_n is the first n rows).
     """
 
     def __init__(self, est, law, R: int):
@@ -149,24 +153,25 @@ class _KalmanBatch:
         M[:5, 2:4] = kalman[:, 6:8]
         M[:5, 4:9] = kalman[:, :5]
         M[5:] = rows @ M[:n]
-        self.M, self.n, self.law, self.r = M, n, law, None
-        self.z = [np.zeros((9 + m, R)), np.zeros((9 + m, R))]
-        for z in self.z:
-            z[0] = 1.0
+        self.M, self.law, self.r = M, law, None
+        z = [np.zeros((9 + m, R)), np.zeros((9 + m, R))]
+        for zi in z:
+            zi[0] = 1.0
+        # Views of step k in buffer i: (product input, output, x_hat, lin, y, u).
+        self.views = [(z[i][:9], z[1 - i][4:], z[1 - i][4:4 + n], z[1 - i][9:], z[i][2:4],
+                       z[1 - i][1]) for i in (0, 1)]
         self._set(0)
 
     def _set(self, i: int) -> None:
         self.i = i
-        self.cur, self.nxt = self.z[i], self.z[1 - i]
-        self.y = self.cur[2:4]
-        self.u = self.nxt[1]
+        self.src, self.out, self.x_hat, self.lin, self.y, self.u = self.views[i]
 
     def update(self, x_true, r):
         if r != self.r:
             self.M[5:, 0] = self.law.offsets(r)
             self.r = r
-        np.matmul(self.M, self.cur[:9], out=self.nxt[4:])
-        return self.nxt[4:4 + self.n], self.nxt[9:]
+        np.matmul(self.M, self.src, out=self.out)
+        return self.x_hat, self.lin
 
     def predict(self):
         self._set(1 - self.i)
@@ -398,7 +403,7 @@ class _PlantBatch:
     window reaches the top of the buffer it is moved back to the bottom.
     """
 
-    HISTORY = 32
+    HISTORY = 8
 
     def __init__(self, plant: BatchPlant):
         A, b = plant.A, plant.b
@@ -410,10 +415,12 @@ class _PlantBatch:
         if self.companion:
             self.a = A[0, 0].copy() if self.shared else np.ascontiguousarray(A[:, 0, :].T)
             self.b1 = float(b[0, 0]) if self.shared else b[:, 0].copy()
-            self.v = np.empty((self.HISTORY + n, R))
+            v = np.empty((self.HISTORY + n, R))
+            self.rows = list(v)                            # v[top], and the windows
+            self.windows = [v[top:top + n] for top in range(self.HISTORY + 1)]
             self.top = self.HISTORY                        # x = v[top:top + n]
-            self.v[self.top:] = plant.x0.T
-            self.x = self.v[self.top:]
+            self.x = self.windows[self.top]
+            self.x[:] = plant.x0.T
         else:
             self.A, self.b = A, np.ascontiguousarray(b.T)
             self.x = np.ascontiguousarray(plant.x0.T)
@@ -426,10 +433,11 @@ class _PlantBatch:
             self.x = np.einsum('rij,jr->ir', self.A, x) + self.b * w
             return
         if self.top == 0:                                  # move the window down
-            self.v[self.HISTORY:] = x
-            self.top, x = self.HISTORY, self.v[self.HISTORY:]
+            self.top = self.HISTORY
+            self.windows[self.top][:] = x
+            x = self.windows[self.top]
         self.top -= 1
-        new = self.v[self.top]
+        new = self.rows[self.top]
         if self.shared:
             np.matmul(self.a, x, out=new)
         else:
@@ -439,7 +447,7 @@ class _PlantBatch:
         else:
             np.multiply(w, self.b1, out=self.tmp)
             new += self.tmp
-        self.x = self.v[self.top:self.top + self.n]
+        self.x = self.windows[self.top]
 
 
 def _clip(v, lim, out):
