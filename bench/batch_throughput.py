@@ -142,7 +142,7 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument('--runs', type=int, default=DEFAULT_RUNS)
     p.add_argument('--steps', type=int, default=300)
-    p.add_argument('--repeats', type=int, default=7)
+    p.add_argument('--repeats', type=int, default=21)
     args = p.parse_args()
     phi_pc, _ = run_python_control(args.steps)
     phi_fused, _ = run_python_control(args.steps, fused=True)
