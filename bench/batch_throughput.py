@@ -24,19 +24,17 @@ shared 2-core machine a second BLAS thread mostly spins.
 
 from __future__ import annotations
 
+import argparse
 import os
+import statistics
+import time
 
 DROPPED = [v for v in ('OPENBLAS_CORETYPE', 'OPENBLAS_L2_SIZE')
            if os.environ.pop(v, None) is not None]
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
-import argparse  # noqa: E402
-import statistics  # noqa: E402
-import time  # noqa: E402
-
-import numpy as np  # noqa: E402
-
 from common import update_results, verdict  # noqa: E402
+import numpy as np  # noqa: E402
 from p15035_autopilot.autopilot import AutopilotConfig, LateralAutopilot  # noqa: E402
 from p15035_autopilot.batch import BatchPlant, simulate_batch  # noqa: E402
 from p15035_autopilot.references import Reference  # noqa: E402
@@ -49,7 +47,10 @@ DEFAULT_RUNS = 5000      # rows of 40 kB: the working set stays in a 2 MB L2
 
 
 def python_control_loop():
-    """The closed loop as a python-control discrete nonlinear system (input: roll command)."""
+    """Build the closed loop as a python-control discrete nonlinear system.
+
+    Its input is the roll command.
+    """
     import control
     ap = LateralAutopilot(CONFIG)
     est, law, model = ap.estimator, ap.law, ap.model
@@ -83,7 +84,7 @@ def python_control_loop():
 
 
 def python_control_loop_fused():
-    """The same closed loop with the linear algebra folded into fixed matrices.
+    """Build the same closed loop with the linear algebra folded into fixed matrices.
 
     State z = [x (plant), prior (Kalman)]. One matrix-vector product per step gives the
     Kalman estimate's surface value s, the linear part of (19) and the next state

@@ -6,12 +6,12 @@ bench/RESULTS.md, leaving the other sections as they were.
 
 from __future__ import annotations
 
+from datetime import datetime, timezone
 import os
+from pathlib import Path
 import platform
 import re
 import sys
-from datetime import datetime, timezone
-from pathlib import Path
 
 RESULTS = Path(__file__).resolve().parent / 'RESULTS.md'
 ORDER = ('(a)', '(b)', '(c)', '(d)', '(e)')

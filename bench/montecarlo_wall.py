@@ -10,9 +10,9 @@ simulation + metrics part. Target: <= 10 s.
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 import tempfile
 import time
-from pathlib import Path
 
 from common import update_results, verdict
 from p15035_autopilot.montecarlo import DEFAULT_LAWS, montecarlo, run_study

@@ -7,9 +7,9 @@ steps/s, (e) Monte Carlo wall time. A benchmark that cannot run (e.g. the ROS no
 not installed) is reported and the others still run.
 """
 
+from pathlib import Path
 import subprocess
 import sys
-from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 SCRIPTS = ('step_latency.py', 'batch_throughput.py', 'ros_latency.py', 'lockstep.py',

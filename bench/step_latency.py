@@ -14,19 +14,17 @@ set (they slow numpy on some processors).
 
 from __future__ import annotations
 
+import argparse
+import gc
 import os
+import time
 
 DROPPED = [v for v in ('OPENBLAS_CORETYPE', 'OPENBLAS_L2_SIZE')
            if os.environ.pop(v, None) is not None]
 
-import argparse  # noqa: E402
-import gc  # noqa: E402
-import time  # noqa: E402
-
-import numpy as np  # noqa: E402
-
 from common import update_results, verdict  # noqa: E402
-from p15035_autopilot.autopilot import LAWS, AutopilotConfig, LateralAutopilot  # noqa: E402
+import numpy as np  # noqa: E402
+from p15035_autopilot.autopilot import AutopilotConfig, LateralAutopilot, LAWS  # noqa: E402
 from p15035_autopilot.references import Reference  # noqa: E402
 from p15035_autopilot.simulation import PlantOptions  # noqa: E402
 

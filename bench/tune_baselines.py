@@ -44,11 +44,13 @@ def score(config: AutopilotConfig, gain_scale: float = 1.0,
 
 def admissible(config: AutopilotConfig) -> tuple[bool, dict]:
     nominal = score(config)
-    if not (nominal['overshoot_pct'] <= MAX_OVERSHOOT_PCT and np.isfinite(nominal['settling_time_s'])
+    if not (nominal['overshoot_pct'] <= MAX_OVERSHOOT_PCT
+            and np.isfinite(nominal['settling_time_s'])
             and nominal['max_abs_dD_deg'] <= MAX_DD_DEG):
         return False, nominal
     doubled = score(config, gain_scale=2.0)
-    ok = np.isfinite(doubled['settling_time_s']) and doubled['overshoot_pct'] <= MAX_OVERSHOOT_X2_PCT
+    ok = (np.isfinite(doubled['settling_time_s'])
+          and doubled['overshoot_pct'] <= MAX_OVERSHOOT_X2_PCT)
     if ok:
         disturbed = score(config, disturbance_deg=DISTURBANCE_DEG)
         ok = disturbed['steady_error_deg'] <= DISTURBANCE_ERROR_DEG

@@ -6,20 +6,20 @@ controller node and the MAVLink loop, so that they agree sample for sample.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
+import math
 from typing import Callable
 
 import numpy as np
 
-from .dsmc import DSMC, DisturbanceEstimatingDSMC, GaoReachingLaw
-from .estimators import ESTIMATORS, make_estimator
 from . import lqr as _lqr
 from . import pid as _pid
+from .dsmc import DisturbanceEstimatingDSMC, DSMC, GaoReachingLaw
+from .estimators import ESTIMATORS, make_estimator
 from .mixer import ElevonCommand, ElevonMixer
-from .mrsmc import MRSMC, design_reference_model
-from .plant import LateralModel, get_model
-from .surface import SurfaceDesignError, lq_surface, place_surface
+from .mrsmc import design_reference_model, MRSMC
+from .plant import get_model, LateralModel
+from .surface import lq_surface, place_surface, SurfaceDesignError
 
 DEFAULT_SLIDING_POLES = (0.5, 0.5, 0.5)
 # One reference pole cancels the roll zero at 0.9044, so the roll reference is a
@@ -95,7 +95,7 @@ class AutopilotConfig:
     lqr_r_input: float = _lqr.LQR_R_INPUT
 
     def with_changes(self, **changes) -> 'AutopilotConfig':
-        """A copy with some fields changed (not yet validated)."""
+        """Return a copy with some fields changed (not yet validated)."""
         return replace(self, **changes)
 
 
@@ -149,7 +149,7 @@ LAWS: dict[str, Callable[[AutopilotConfig, LateralModel], object]] = {
 
 
 def build_law(config: AutopilotConfig, model: LateralModel):
-    """The configured law on the design model (raises ValueError with the reason)."""
+    """Build the configured law on the design model (raises ValueError with the reason)."""
     try:
         factory = LAWS[config.law]
     except KeyError:

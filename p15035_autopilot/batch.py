@@ -13,8 +13,8 @@ the same stream the single-run plant draws two numbers at a time.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
+import math
 from typing import Sequence
 
 import numpy as np
@@ -65,7 +65,7 @@ class BatchPlant:
     @classmethod
     def from_options(cls, options: Sequence[PlantOptions], *, steps: int, tau_s: float,
                      x0=None) -> 'BatchPlant':
-        """The plants that ``PlantOptions.build`` would make, one per options entry."""
+        """Build the plants that ``PlantOptions.build`` would make, one per options entry."""
         if not options:
             raise ValueError('need at least one run')
         first = options[0]

@@ -8,10 +8,10 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import sys
 from pathlib import Path
+import sys
 
-from .autopilot import DEFAULT_SLIDING_POLES, LAWS, AutopilotConfig
+from .autopilot import AutopilotConfig, DEFAULT_SLIDING_POLES, LAWS
 from .estimators import ESTIMATORS
 from .plant import MODELS
 from .references import parse_reference
@@ -27,7 +27,8 @@ def _floats(count: int | None):
         except ValueError:
             raise argparse.ArgumentTypeError(f'{text!r} is not a comma-separated list of numbers')
         if count is not None and len(values) != count:
-            raise argparse.ArgumentTypeError(f'need {count} comma-separated numbers, got {len(values)}')
+            raise argparse.ArgumentTypeError(
+                f'need {count} comma-separated numbers, got {len(values)}')
         if not all(math.isfinite(v) for v in values):
             raise argparse.ArgumentTypeError('values must be finite')
         return values
@@ -89,7 +90,7 @@ def add_controller_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def config_from_args(args: argparse.Namespace) -> AutopilotConfig:
-    """AutopilotConfig from parsed controller options."""
+    """Build the AutopilotConfig from parsed controller options."""
     return AutopilotConfig(law=args.law, model=args.model, q=args.q, eps=args.eps,
                            sliding_poles=tuple(args.poles), surface=args.surface,
                            phi_r=args.phi_r, estimator=args.estimator,

@@ -154,7 +154,7 @@ class DSMC:
         return k0 * x0 + k1 * x1 + k2 * x2 + k3 * x3 + self._u_r * r - self._u_sgn * sgn
 
     def applied(self, x, u_applied: float) -> None:
-        """The elevon difference actually applied at this step (after limits)."""
+        """Receive the elevon difference actually applied at this step (after limits)."""
 
 
 @dataclass

@@ -19,7 +19,7 @@ from .plant import LateralModel
 
 
 def _floats(v) -> tuple:
-    """A 1-D array or sequence as a tuple of floats."""
+    """Convert a 1-D array or sequence to a tuple of floats."""
     return tuple(v.tolist()) if isinstance(v, np.ndarray) else tuple(map(float, v))
 
 
@@ -196,7 +196,7 @@ class TwoSampleReconstructor:
         return x
 
     def predict(self, u_applied: float) -> None:
-        """The reconstruction needs no input."""
+        """Do nothing: the reconstruction needs no input."""
 
 
 ESTIMATORS = ('true', 'kalman', 'reconstruct')

@@ -13,7 +13,7 @@ import numpy as np  # noqa: E402
 from .autopilot import AutopilotConfig  # noqa: E402
 from .dsmc import GaoReachingLaw  # noqa: E402
 from .references import parse_reference  # noqa: E402
-from .simulation import DEFAULT_X0, SimulationResult, simulate  # noqa: E402
+from .simulation import DEFAULT_X0, simulate, SimulationResult  # noqa: E402
 
 FIGURE_NAMES = ('fig3_dsmc_roll_yaw.png', 'fig4_dsmc_input_surface.png',
                 'fig5_mrsmc_input.png', 'fig6_mrsmc_roll.png', 'fig7_mrsmc_yaw.png')
@@ -46,9 +46,11 @@ def plot_regulation(result: SimulationResult, out: Path) -> list[Path]:
     cap = _caption(result, f'; x0 = {tuple(result.x[0])}')
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8))
     a.plot(result.t, result.phi)
-    a.set(title='Fig. 3 (left): roll stabilisation, DSMC', xlabel='time [s]', ylabel='roll phi [deg]')
+    a.set(title='Fig. 3 (left): roll stabilisation, DSMC', xlabel='time [s]',
+          ylabel='roll phi [deg]')
     b.plot(result.t, result.psi, color='tab:orange')
-    b.set(title='Fig. 3 (right): yaw stabilisation, DSMC', xlabel='time [s]', ylabel='yaw psi [deg]')
+    b.set(title='Fig. 3 (right): yaw stabilisation, DSMC', xlabel='time [s]',
+          ylabel='yaw psi [deg]')
     for ax in (a, b):
         ax.grid(True, alpha=0.3)
     paths = [_save(fig, out, FIGURE_NAMES[0], cap)]

@@ -29,8 +29,8 @@ integral weight trades against overshoot); gain x2: 9.2 s, 33.4 %; gain x0.5: 13
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
+import math
 
 import numpy as np
 import scipy.linalg

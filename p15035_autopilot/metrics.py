@@ -40,8 +40,8 @@ The step metrics (settling, overshoot, rise) are nan when |step| < 1e-9 deg.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 import numpy as np
 
@@ -167,7 +167,7 @@ def rms(e) -> np.ndarray:
 
 
 def total_variation(u) -> np.ndarray:
-    """sum |u(k+1) - u(k)| (chattering index of dD) [deg]."""
+    """Return sum |u(k+1) - u(k)| (chattering index of dD) [deg]."""
     return np.sum(np.abs(np.diff(_2d(u), axis=1)), axis=1)
 
 
@@ -180,7 +180,7 @@ def reaching_step(s) -> np.ndarray:
 
 
 def sliding_band(s) -> np.ndarray:
-    """max |s(k)| for k at and after the reaching step (nan if not reached)."""
+    """Return max |s(k)| for k at and after the reaching step (nan if not reached)."""
     s = _2d(s)
     k = reaching_step(s)
     idx = np.arange(s.shape[1])

@@ -9,8 +9,8 @@ estimator see the applied input, not the demanded one.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 
 class ElevonCommand:
@@ -37,32 +37,32 @@ class ElevonCommand:
 
     @property
     def left_deg(self) -> float:
-        """Applied left deflection dL [deg]."""
+        """Return the applied left deflection dL [deg]."""
         return self._left
 
     @property
     def right_deg(self) -> float:
-        """Applied right deflection dR [deg]."""
+        """Return the applied right deflection dR [deg]."""
         return self._right
 
     @property
     def demanded_dD_deg(self) -> float:
-        """Demanded elevon difference, before the limits [deg]."""
+        """Return the demanded elevon difference, before the limits [deg]."""
         return self._demanded
 
     @property
     def dD_deg(self) -> float:
-        """Applied elevon difference dL - dR."""
+        """Return the applied elevon difference dL - dR."""
         return self._left - self._right
 
     @property
     def dA_deg(self) -> float:
-        """Applied elevon average (dL + dR)/2."""
+        """Return the applied elevon average (dL + dR)/2."""
         return 0.5 * (self._left + self._right)
 
     @property
     def saturated(self) -> bool:
-        """True when a limit changed the difference."""
+        """Return True when a limit changed the difference."""
         return abs(self.dD_deg - self._demanded) > 1e-12
 
     def _key(self) -> tuple[float, float, float]:

@@ -17,16 +17,16 @@ from __future__ import annotations
 
 import csv
 import math
+from pathlib import Path
 import sys
 import time
-from pathlib import Path
 from typing import Sequence, TextIO
 
 import numpy as np
 
 from .autopilot import LAWS
 from .batch import BatchPlant, simulate_batch
-from .metrics import METRICS, evaluate
+from .metrics import evaluate, METRICS
 from .scenarios import Scenario
 from .simulation import SLIDING_LAWS
 
@@ -104,7 +104,7 @@ def run_study(scenario: Scenario, runs: int, laws: Sequence[str] = DEFAULT_LAWS,
 
 
 def report(scenario: Scenario, runs: int, results: dict) -> dict:
-    """The JSON report: success rate and P50/P95/worst of the headline metrics per law."""
+    """Build the JSON report: success rate and P50/P95/worst of the headline metrics per law."""
     out = {'scenario': scenario.name, 'runs': runs, 'laws': {}}
     for law, m in results.items():
         entry = {'success_rate': float(np.mean(m['success']))}
@@ -163,7 +163,7 @@ def write_summary(path: Path, scenario: Scenario, runs: int, results: dict) -> P
 
 
 def write_boxplots(out_dir: Path, scenario: Scenario, results: dict) -> list[Path]:
-    """A box plot per headline metric (infinite values drawn at the run length)."""
+    """Write a box plot per headline metric (infinite values drawn at the run length)."""
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
@@ -223,5 +223,5 @@ def montecarlo(scenario: Scenario, runs: int, laws: Sequence[str], out_dir: str 
 
 
 def terminal_stream() -> TextIO | None:
-    """stderr when it is a terminal (for the progress bar), else None."""
+    """Return stderr when it is a terminal (for the progress bar), else None."""
     return sys.stderr if sys.stderr.isatty() else None

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .surface import SurfaceDesignError, _ackermann, check_controllable, check_poles
+from .surface import _ackermann, check_controllable, check_poles, SurfaceDesignError
 
 
 class MatchingError(ValueError):
@@ -43,7 +43,7 @@ class ReferenceModel:
 
 def design_reference_model(A: np.ndarray, b: np.ndarray, C: np.ndarray,
                            poles) -> ReferenceModel:
-    """Matched reference model with the given poles and unit DC gain r -> roll.
+    """Design the matched reference model with the given poles and unit DC gain r -> roll.
 
     Parameters
     ----------
@@ -146,7 +146,10 @@ class MRSMC:
 
     @property
     def w(self) -> np.ndarray | None:
-        """Reference state w(k) (a copy); assigning restarts the reference model there."""
+        """Return the reference state (a copy); assigning restarts the reference model there.
+
+        This is w(k) of the reference model.
+        """
         return None if self._w is None else np.array(self._w)
 
     @w.setter
@@ -155,7 +158,7 @@ class MRSMC:
 
     @property
     def reference_state(self) -> np.ndarray | None:
-        """Current reference state w(k)."""
+        """Return the current reference state w(k)."""
         return self.w
 
     def command(self, x, roll_ref_deg: float = 0.0) -> float:

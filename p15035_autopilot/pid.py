@@ -38,8 +38,8 @@ default Kalman estimator, a 10 deg roll step, 300 samples, no noise or disturban
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
+import math
 
 import numpy as np
 
@@ -160,7 +160,7 @@ class PIDRoll:
         return self._demanded
 
     def applied(self, x, u_applied: float) -> None:
-        """The applied (post-limit) dD: saturation direction and u(k-1) for the rate."""
+        """Record the post-limit dD: saturation direction and u(k-1) for the rate."""
         diff = self._demanded - u_applied
         self._sat_dir = 0.0 if abs(diff) <= 1e-12 else math.copysign(1.0, diff)
         self._u_prev = float(u_applied)

@@ -16,8 +16,8 @@ Two named models are kept:
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass, field, replace
+import warnings
 
 import numpy as np
 import scipy.signal
@@ -81,7 +81,7 @@ class LateralModel:
         return self.A @ x + self.b * u
 
     def output(self, x: np.ndarray) -> np.ndarray:
-        """Outputs [phi, psi] [deg]."""
+        """Return the outputs [phi, psi] [deg]."""
         return self.C @ x
 
     def poles(self) -> np.ndarray:
@@ -98,7 +98,7 @@ class LateralModel:
         return num, den
 
     def is_shift_register(self) -> bool:
-        """True for the companion form of (5): b = e1 and x_{i+1}(k) = x_i(k-1)."""
+        """Return True for the companion form of (5): b = e1 and x_{i+1}(k) = x_i(k-1)."""
         n = self.n
         e1 = np.eye(n)[0]
         return (np.allclose(self.A[1:, :-1], np.eye(n - 1)) and np.allclose(self.A[1:, -1], 0)
@@ -115,7 +115,7 @@ def factored_polynomials() -> tuple[np.ndarray, np.ndarray]:
 
 
 def printed_model() -> LateralModel:
-    """The realisation (5) as printed in the paper."""
+    """Return the realisation (5) as printed in the paper."""
     A = np.vstack([PRINTED_A_ROW, np.eye(4)[:3]])
     return LateralModel('printed', A, np.eye(4)[0], np.array(PRINTED_C))
 
@@ -143,7 +143,7 @@ def get_model(name: str) -> LateralModel:
 
 def perturbed(model: LateralModel, *, gain_scale: float = 1.0,
               pole_scale: float = 1.0) -> LateralModel:
-    """A mismatched plant: input gain scaled, continuous-equivalent poles scaled.
+    """Return a mismatched plant: input gain scaled, continuous-equivalent poles scaled.
 
     Each pole z is mapped to s = ln(z)/T, scaled, and mapped back with z = exp(sT),
     i.e. z -> z**pole_scale on the principal branch. The numerator (C) is kept, so
@@ -211,7 +211,7 @@ class PlantSimulator:
         self.k = 0
 
     def disturbance(self, k: int) -> float:
-        """Matched disturbance at step k [deg]."""
+        """Return the matched disturbance at step k [deg]."""
         d = self.disturbance_deg
         return float(d(k)) if callable(d) else float(d)
 

@@ -7,8 +7,8 @@ Spec strings, as used on the command line: ``none``, ``step:AMP``, ``square:AMP:
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 SHAPES = ('none', 'step', 'square', 'doublet', 'sine')
 
@@ -43,7 +43,7 @@ class Reference:
             raise ValueError(f'period_s > 0 failed (period_s = {self.period_s})')
 
     def __call__(self, t_s: float) -> float:
-        """Reference value [deg] at time t_s [s]."""
+        """Return the reference value [deg] at time t_s [s]."""
         t = t_s - self.start_s
         a, T = self.amplitude_deg, self.period_s
         if self.shape == 'none' or t < 0:
@@ -59,7 +59,7 @@ class Reference:
 
 
 def parse_reference(spec: str) -> Reference:
-    """Reference from ``shape[:amplitude_deg[:period_s]]``; ValueError on a bad spec."""
+    """Parse a reference from ``shape[:amplitude_deg[:period_s]]``; ValueError on a bad spec."""
     parts = spec.strip().split(':')
     shape = parts[0]
     if shape not in SHAPES:

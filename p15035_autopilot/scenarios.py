@@ -28,8 +28,8 @@ Draws: ``rng = numpy.random.default_rng(seed)``; for each uniform field in the o
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, fields
+import math
 from pathlib import Path
 
 import numpy as np
@@ -37,7 +37,7 @@ import yaml
 
 from .autopilot import AutopilotConfig, LateralAutopilot
 from .metrics import Spec
-from .references import Reference, parse_reference
+from .references import parse_reference, Reference
 from .simulation import PlantOptions
 
 TOP_KEYS = ('name', 'description', 'steps', 'reference', 'x0', 'seed', 'controller', 'plant',
@@ -76,11 +76,11 @@ class Scenario:
     spec: Spec
 
     def config(self, law: str) -> AutopilotConfig:
-        """The controller of ``law`` with this scenario's options."""
+        """Return the controller of ``law`` with this scenario's options."""
         return AutopilotConfig(law=law, **self.controller)
 
     def sample_plants(self, runs: int) -> list[PlantOptions]:
-        """The plants of ``runs`` runs, drawn reproducibly from ``seed``."""
+        """Draw the plants of ``runs`` runs, reproducibly from ``seed``."""
         if runs < 1:
             raise ScenarioError(f'runs >= 1 failed (runs = {runs})')
         rng = np.random.default_rng(self.seed)

@@ -7,15 +7,15 @@ to the plant (no extra sample of delay), x(k+1) = A x(k) + b (u(k) + d(k)).
 from __future__ import annotations
 
 import csv
-import math
 from dataclasses import dataclass
+import math
 from pathlib import Path
 
 import numpy as np
 
 from .autopilot import AutopilotConfig, LateralAutopilot
 from .dsmc import GaoReachingLaw
-from .plant import PlantSimulator, get_model, perturbed
+from .plant import get_model, perturbed, PlantSimulator
 from .references import Reference
 
 DEFAULT_STEPS = 400
@@ -69,11 +69,11 @@ class PlantOptions:
     rate_limit_deg_s: float = math.inf
 
     def actuator(self, tau_s: float) -> 'Actuator':
-        """The delay and rate limit between the mixer and the plant."""
+        """Return the delay and rate limit between the mixer and the plant."""
         return Actuator(self.delay_steps, self.rate_limit_deg_s, tau_s)
 
     def build(self, x0, tau_s: float) -> PlantSimulator:
-        """The plant simulator these options describe."""
+        """Build the plant simulator these options describe."""
         model = perturbed(get_model(self.model), gain_scale=self.gain_scale,
                           pole_scale=self.pole_scale)
         if self.disturbance_sine_deg:
@@ -106,7 +106,7 @@ class Actuator:
         self.output_deg = 0.0
 
     def apply(self, dD_deg: float) -> float:
-        """dD reaching the plant this sample for the mixer output dD_deg."""
+        """Return the dD reaching the plant this sample for the mixer output dD_deg."""
         if self.delay_steps:
             self.queue.append(dD_deg)
             dD_deg = self.queue.pop(0)
@@ -209,7 +209,7 @@ def reaching_step(s: np.ndarray) -> int | None:
 
 
 def summary(result: SimulationResult) -> dict:
-    """The quasi-sliding-mode and tracking figures of a run (degrees, seconds)."""
+    """Compute the quasi-sliding-mode and tracking figures of a run (degrees, seconds)."""
     cfg = result.config
     s = result.s
     k_reach = reaching_step(s)

@@ -40,7 +40,8 @@ def check_poles(poles, n_expected: int, *, what: str = 'sliding') -> np.ndarray:
     if not np.all(np.isfinite(p)):
         raise SurfaceDesignError(f'{what} poles must be finite')
     if np.any(np.abs(p) >= 1.0):
-        raise SurfaceDesignError(f'{what} poles must lie inside the unit circle (|z| < 1), got {p}')
+        raise SurfaceDesignError(
+            f'{what} poles must lie inside the unit circle (|z| < 1), got {p}')
     if not np.allclose(np.sort_complex(p), np.sort_complex(p.conj())):
         raise SurfaceDesignError(f'{what} poles must be real or in complex-conjugate pairs')
     return p
@@ -76,7 +77,9 @@ def place_surface(A: np.ndarray, b: np.ndarray, poles) -> np.ndarray:
     Parameters
     ----------
     A : ndarray, shape (n, n)
+        State matrix of the design model.
     b : ndarray, shape (n,)
+        Input vector of the design model.
     poles : sequence of n-1 complex
         Eigenvalues of A11 - A12 K (eq. 15); strictly inside the unit circle.
 
