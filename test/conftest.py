@@ -1,9 +1,8 @@
 """Shared fixtures for the core tests."""
 
 import numpy as np
-import pytest
-
 from p15035_autopilot.plant import factored_model, printed_model
+import pytest
 
 
 @pytest.fixture

@@ -5,13 +5,12 @@ from __future__ import annotations
 import os
 import time
 
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
+from msg_adapters.ros import diagnostic_values, elevons_to_joint_state
+import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import Imu, JointState
-
-from msg_adapters.ros import diagnostic_values, elevons_to_joint_state
 
 
 class Probe:
@@ -60,7 +59,7 @@ class Probe:
         return level, status.message, diagnostic_values(self.diags[-1][1])
 
     def wait_subscribed(self, timeout_s: float = 10.0) -> bool:
-        """True once a bridge subscribes elevons and its imu publisher is matched."""
+        """Wait for a bridge that subscribes elevons and publishes imu; False on timeout."""
         end = time.monotonic() + timeout_s
         while time.monotonic() < end:
             if (self.elevons.get_subscription_count() > 0

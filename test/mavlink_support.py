@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import contextlib
 import os
+from pathlib import Path
 import signal
 import socket
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 os.environ.setdefault('MAVLINK20', '1')
 from pymavlink import mavutil  # noqa: E402
@@ -19,7 +19,7 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 def free_udp_port() -> int:
-    """An ephemeral UDP port on 127.0.0.1 that was free a moment ago."""
+    """Return an ephemeral UDP port on 127.0.0.1 that was free a moment ago."""
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
         s.bind(('127.0.0.1', 0))
         return s.getsockname()[1]
@@ -79,7 +79,7 @@ def bridge(port: int, domain_id: int, *params: str, url: str | None = None) -> P
 
 
 def gcs(port: int, system_id: int = 255, component_id: int = 190, key: bytes | None = None):
-    """A raw pymavlink peer listening on 127.0.0.1:port (what sim_vehicle sends to)."""
+    """Open a raw pymavlink peer listening on 127.0.0.1:port (what sim_vehicle sends to)."""
     conn = mavutil.mavlink_connection(f'udpin:127.0.0.1:{port}', source_system=system_id,
                                       source_component=component_id)
     if key is not None:

@@ -3,12 +3,11 @@
 import math
 
 import numpy as np
-import pytest
-
-from p15035_autopilot.autopilot import LAWS, AutopilotConfig
-from p15035_autopilot.batch import BATCH_LAWS, RECORDED, BatchPlant, simulate_batch
+from p15035_autopilot.autopilot import AutopilotConfig, LAWS
+from p15035_autopilot.batch import BATCH_LAWS, BatchPlant, RECORDED, simulate_batch
 from p15035_autopilot.references import Reference
 from p15035_autopilot.simulation import Actuator, PlantOptions, simulate
+import pytest
 
 STEPS = 120
 X0 = (1.0, 0.0, 0.0, 0.0)

@@ -1,13 +1,12 @@
 """The p15035 command: the issue's done-when numbers, figures, and usage errors."""
 
 import json
+from pathlib import Path
 import subprocess
 import sys
-from pathlib import Path
-
-import pytest
 
 from p15035_autopilot.cli import main
+import pytest
 
 
 def _simulate(capsys, *args):

@@ -1,13 +1,12 @@
 """Gao's reaching law, the DSMC (19) and the disturbance-estimating DSMC."""
 
 import numpy as np
-import pytest
-
 from p15035_autopilot.autopilot import AutopilotConfig
-from p15035_autopilot.dsmc import DSMC, DisturbanceEstimatingDSMC, GaoReachingLaw, ReachingLawError
+from p15035_autopilot.dsmc import DisturbanceEstimatingDSMC, DSMC, GaoReachingLaw, ReachingLawError
 from p15035_autopilot.references import Reference
 from p15035_autopilot.simulation import PlantOptions, reaching_step, simulate
 from p15035_autopilot.surface import place_surface
+import pytest
 
 NOMINAL = AutopilotConfig(law='dsmc', estimator='true')
 X0 = (10.0, 0.0, 0.0, 0.0)
@@ -22,12 +21,12 @@ def test_band_formulas_for_the_papers_values():
 
 
 @pytest.mark.parametrize('kwargs, failed', [
-    (dict(eps=0.0), 'eps > 0'),
-    (dict(eps=-0.3), 'eps > 0'),
-    (dict(q=-0.4), 'q\\*tau > 0'),
-    (dict(q=5.0), '1 - q\\*tau > 0'),
-    (dict(q=6.0), '1 - q\\*tau > 0'),
-    (dict(tau_s=0.0), 'tau > 0'),
+    ({'eps': 0.0}, 'eps > 0'),
+    ({'eps': -0.3}, 'eps > 0'),
+    ({'q': -0.4}, 'q\\*tau > 0'),
+    ({'q': 5.0}, '1 - q\\*tau > 0'),
+    ({'q': 6.0}, '1 - q\\*tau > 0'),
+    ({'tau_s': 0.0}, 'tau > 0'),
 ])
 def test_reaching_law_refusals_name_the_condition(kwargs, failed):
     with pytest.raises(ReachingLawError, match=failed):

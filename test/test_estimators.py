@@ -1,11 +1,10 @@
 """Steady-state Kalman filter and the exact two-sample reconstruction."""
 
 import numpy as np
-import pytest
-
-from p15035_autopilot.estimators import (SteadyStateKalman, TrueState, TwoSampleReconstructor,
-                                         make_estimator)
+from p15035_autopilot.estimators import (
+    make_estimator, SteadyStateKalman, TrueState, TwoSampleReconstructor)
 from p15035_autopilot.plant import LateralModel
+import pytest
 
 
 def _open_loop(model, estimator, steps, *, x0, d=0.0, rng=None):
@@ -40,9 +39,9 @@ def test_kalman_is_offset_free_under_a_matched_disturbance(printed):
 
 
 @pytest.mark.parametrize('kwargs, name', [
-    (dict(process_var_deg2=0.0), 'process_var_deg2'),
-    (dict(measurement_var_deg2=-1.0), 'measurement_var_deg2'),
-    (dict(disturbance_var_deg2=float('nan')), 'disturbance_var_deg2'),
+    ({'process_var_deg2': 0.0}, 'process_var_deg2'),
+    ({'measurement_var_deg2': -1.0}, 'measurement_var_deg2'),
+    ({'disturbance_var_deg2': float('nan')}, 'disturbance_var_deg2'),
 ])
 def test_kalman_refuses_bad_variances(printed, kwargs, name):
     with pytest.raises(ValueError, match=name):

@@ -11,12 +11,11 @@ FROM_STATES for the few measured against the size of the states they are formed 
 import math
 
 import numpy as np
-import pytest
-
-from p15035_autopilot.autopilot import LAWS, AutopilotConfig, LateralAutopilot
+from p15035_autopilot.autopilot import AutopilotConfig, LateralAutopilot, LAWS
 from p15035_autopilot.mixer import ElevonCommand, ElevonMixer
 from p15035_autopilot.references import Reference
 from p15035_autopilot.simulation import PlantOptions
+import pytest
 
 RTOL = 1e-12
 STEPS = 1500

@@ -3,14 +3,13 @@
 import json
 
 import numpy as np
-import pytest
-
 from p15035_autopilot.autopilot import AutopilotConfig, LateralAutopilot
 from p15035_autopilot.cli import main
-from p15035_autopilot.lqr import LQRIntegral, lqr_gain
+from p15035_autopilot.lqr import lqr_gain, LQRIntegral
 from p15035_autopilot.plant import printed_model
 from p15035_autopilot.references import Reference
 from p15035_autopilot.simulation import PlantOptions, simulate
+import pytest
 
 STEP = Reference('step', 10.0)
 

@@ -1,19 +1,20 @@
-"""MAVLink adapters: frames, the four output encodings and their decoders, key files,
-link state, signing guard (pure logic, no processes)."""
+"""Test the MAVLink adapters (pure logic, no processes).
+
+Frames, the four output encodings and their decoders, key files, link state, signing
+guard.
+"""
 
 import math
 import os
 
-import numpy as np
-import pytest
-
 os.environ.setdefault('MAVLINK20', '1')
 
-from msg_adapters import mavlink as m  # noqa: E402
-from p15035_autopilot.mavlink_link import (FreshCommand, LinkMonitor, SigningKeyError,  # noqa: E402
-                                           VehicleInfo, load_signing_key)
-
 from mavlink_support import mavlink, raw_frame, write_key  # noqa: E402
+from msg_adapters import mavlink as m  # noqa: E402
+import numpy as np  # noqa: E402
+from p15035_autopilot.mavlink_link import (  # noqa: E402
+    FreshCommand, LinkMonitor, load_signing_key, SigningKeyError, VehicleInfo)
+import pytest  # noqa: E402
 
 
 # ----------------------------------------------------------------------------- frames
@@ -204,7 +205,7 @@ def test_link_monitor_lock_on_loss_and_recovery_timing():
     assert link.vehicle.system_id == 7 and not link.accepts(1)
     assert link.on_heartbeat(1.0, hb(sysid=1)) is None  # other system ignored
     assert link.update(1.49) is None and link.up
-    assert link.update(1.51) == "lost" and not link.up and link.losses == 1
+    assert link.update(1.51) == 'lost' and not link.up and link.losses == 1
     assert link.update(9.0) is None
     assert link.on_heartbeat(10.0, hb(sysid=7)) == 'recovered' and link.recoveries == 1
 

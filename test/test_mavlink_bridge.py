@@ -1,17 +1,18 @@
-"""mavlink_bridge against a scripted MAVLink vehicle over real UDP and real DDS:
+"""Test mavlink_bridge against a scripted MAVLink vehicle over real UDP and real DDS.
+
 ATTITUDE -> imu frames, link loss and recovery timing, override release, signing,
-fuzzing, bad configuration."""
+fuzzing, bad configuration.
+"""
 
 import math
 import random
 import socket
 import time
 
-import pytest
-
 from mavlink_ros import Probe
+from mavlink_support import bridge, free_udp_port, mavlink, mavutil, raw_frame, write_key
 from msg_adapters.mavlink import attitude_problem
-from mavlink_support import bridge, mavlink, mavutil, raw_frame, free_udp_port, write_key
+import pytest
 
 DOMAIN_ID = 60
 KEY = bytes(range(7, 39))
@@ -66,8 +67,10 @@ class Vehicle:
 
 
 def first_imu(probe, vehicle, *attitude, timeout_s=5.0) -> bytes:
-    """Send an ATTITUDE every 0.2 s until an imu arrives (DDS matching may lag a new
-    bridge); returns the last frame sent."""
+    """Send an ATTITUDE every 0.2 s until an imu arrives; return the last frame sent.
+
+    DDS matching may lag a new bridge.
+    """
     end = time.monotonic() + timeout_s
     while time.monotonic() < end and not probe.imus:
         frame = vehicle.attitude(*attitude)

@@ -1,5 +1,8 @@
-"""The whole chain as separate processes: sim_vehicle <-> MAVLink 2 (UDP, signed) <->
-mavlink_bridge <-> ROS 2 <-> controller (+ reference): roll tracks and regulates."""
+"""Test the whole chain as separate processes: roll tracks and regulates.
+
+sim_vehicle <-> MAVLink 2 (UDP, signed) <-> mavlink_bridge <-> ROS 2 <-> controller
+(+ reference).
+"""
 
 from p15035_autopilot.mavlink_demo import run
 

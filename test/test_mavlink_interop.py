@@ -1,20 +1,21 @@
-"""Interop with MAVLink software that is not ours, from the package index:
+"""Test interop with MAVLink software that is not ours, from the package index.
+
 MAVProxy as a router between mavlink_bridge and sim_vehicle, MAVSDK reading
-sim_vehicle's attitude."""
+sim_vehicle's attitude.
+"""
 
 import csv
 import math
+from pathlib import Path
 import shutil
 import subprocess
 import sys
 import time
-from pathlib import Path
-
-import pytest
 
 from mavlink_ros import Probe
+from mavlink_support import bridge, free_udp_port, sim_vehicle, write_key
 from msg_adapters.ros import imu_to_attitude
-from mavlink_support import Proc, bridge, free_udp_port, sim_vehicle, write_key
+import pytest
 
 DOMAIN_ID = 62
 KEY = bytes(range(50, 82))

@@ -1,5 +1,8 @@
-"""sim_vehicle over real UDP on 127.0.0.1: heartbeat, ATTITUDE rate, the four output
-modes, signing (unsigned, wrong key, replay rejected; right key accepted), fuzzing."""
+"""Test sim_vehicle over real UDP on 127.0.0.1.
+
+Heartbeat, ATTITUDE rate, the four output modes, signing (unsigned, wrong key, replay
+rejected; right key accepted), fuzzing.
+"""
 
 import math
 import os
@@ -8,10 +11,9 @@ import subprocess
 import sys
 import time
 
+from mavlink_support import (
+    free_udp_port, gcs, mavlink, raw_frame, REPO, sim_vehicle, wait_for, write_key)
 import pytest
-
-from mavlink_support import (REPO, free_udp_port, gcs, mavlink, raw_frame, sim_vehicle,
-                             wait_for, write_key)
 
 KEY = bytes(range(100, 132))
 WRONG_KEY = bytes(range(32))
@@ -60,7 +62,7 @@ class Ground:
 
 @pytest.fixture
 def vehicle(request, tmp_path):
-    """sim_vehicle (args from the test's parametrisation) and a Ground peer."""
+    """Start sim_vehicle with the args of the test's parametrisation, and a Ground peer."""
     extra, key = getattr(request, 'param', ((), None))
     port = free_udp_port()
     args = list(extra)

@@ -3,10 +3,9 @@
 import math
 
 import numpy as np
-import pytest
-
 from p15035_autopilot import metrics
-from p15035_autopilot.metrics import Spec, evaluate
+from p15035_autopilot.metrics import evaluate, Spec
+import pytest
 
 DT = 1e-3
 T_END = 30.0
@@ -23,8 +22,8 @@ def _second_order(zeta, wn=2.0):
 
 def test_first_order_settling_rise_overshoot():
     # |y - 1| = exp(-t/T) <= 0.02  <=>  t >= T ln 50.
-    assert metrics.settling_time(T, FIRST_ORDER, 1.0)[0] == pytest.approx(TC * math.log(50),
-                                                                         abs=2 * DT)
+    assert metrics.settling_time(T, FIRST_ORDER, 1.0)[0] == pytest.approx(
+        TC * math.log(50), abs=2 * DT)
     # 10 % at T ln(10/9), 90 % at T ln 10: rise time T ln 9.
     assert metrics.rise_time(T, FIRST_ORDER, 1.0)[0] == pytest.approx(TC * math.log(9), abs=1e-6)
     assert metrics.overshoot_pct(FIRST_ORDER, 1.0)[0] == 0.0

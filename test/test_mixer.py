@@ -3,12 +3,11 @@
 import math
 
 import numpy as np
-import pytest
-
 from p15035_autopilot.autopilot import AutopilotConfig
 from p15035_autopilot.mixer import ElevonMixer, unmix
 from p15035_autopilot.references import Reference
 from p15035_autopilot.simulation import simulate
+import pytest
 
 
 def test_signs_and_inverse():
@@ -33,9 +32,9 @@ def test_limits_apply_per_surface_after_mixing():
 
 
 @pytest.mark.parametrize('kwargs, message', [
-    (dict(limit_deg=0.0), 'limit_deg > 0'),
-    (dict(limit_deg=5.0, trim_deg=5.0), 'trim_deg'),
-    (dict(trim_deg=math.nan), 'trim_deg'),
+    ({'limit_deg': 0.0}, 'limit_deg > 0'),
+    ({'limit_deg': 5.0, 'trim_deg': 5.0}, 'trim_deg'),
+    ({'trim_deg': math.nan}, 'trim_deg'),
 ])
 def test_bad_mixer_settings_refused(kwargs, message):
     with pytest.raises(ValueError, match=message):

@@ -2,18 +2,17 @@
 
 import csv
 import json
+from pathlib import Path
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
-import pytest
-
 from p15035_autopilot.cli import main
 from p15035_autopilot.metrics import evaluate
 from p15035_autopilot.montecarlo import HEADLINE, run_study
 from p15035_autopilot.scenarios import load_scenario
 from p15035_autopilot.simulation import simulate
+import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 ROBUST = ROOT / 'config' / 'scenarios' / 'robust.yaml'

@@ -1,13 +1,12 @@
 """Model-reference SMC: matched reference model, Theorem 1, laws (34)-(35)."""
 
 import numpy as np
-import pytest
-
 from p15035_autopilot.autopilot import AutopilotConfig, LateralAutopilot
-from p15035_autopilot.mrsmc import MRSMC, MatchingError, design_reference_model, matching_gains
+from p15035_autopilot.mrsmc import design_reference_model, matching_gains, MatchingError, MRSMC
 from p15035_autopilot.references import Reference
 from p15035_autopilot.simulation import PlantOptions, simulate
 from p15035_autopilot.surface import place_surface
+import pytest
 
 POLES = (0.9044, 0.6, 0.6, 0.6)
 SQUARE = Reference('square', 10.0, 20.0)

@@ -3,8 +3,6 @@
 import json
 
 import numpy as np
-import pytest
-
 from p15035_autopilot.autopilot import AutopilotConfig, LateralAutopilot
 from p15035_autopilot.cli import main
 from p15035_autopilot.metrics import evaluate
@@ -12,6 +10,7 @@ from p15035_autopilot.pid import PIDRoll
 from p15035_autopilot.plant import printed_model
 from p15035_autopilot.references import Reference
 from p15035_autopilot.simulation import PlantOptions, simulate
+import pytest
 
 STEP = Reference('step', 10.0)
 

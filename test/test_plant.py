@@ -1,11 +1,9 @@
 """The P15035 models against the paper's printed numbers, (3)-(4) and DESIGN facts."""
 
 import numpy as np
-import pytest
-
-from p15035_autopilot.plant import (PlantSimulator, factored_polynomials, get_model,
-                                    perturbed)
+from p15035_autopilot.plant import factored_polynomials, get_model, perturbed, PlantSimulator
 from p15035_autopilot.surface import controllability_matrix
+import pytest
 
 
 def test_printed_realisation_is_the_papers(printed):

@@ -1,8 +1,7 @@
 """Reference signal shapes and their spec strings."""
 
+from p15035_autopilot.references import parse_reference, Reference
 import pytest
-
-from p15035_autopilot.references import Reference, parse_reference
 
 
 def test_square_wave_as_in_the_papers_figures():

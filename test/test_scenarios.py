@@ -4,10 +4,9 @@ import math
 from pathlib import Path
 
 import numpy as np
+from p15035_autopilot.scenarios import load_scenario, parse_scenario, ScenarioError, Uniform
 import pytest
 import yaml
-
-from p15035_autopilot.scenarios import ScenarioError, Uniform, load_scenario, parse_scenario
 
 SCENARIOS = Path(__file__).resolve().parents[1] / 'config' / 'scenarios'
 EXPECTED = {'nominal', 'disturbance_constant', 'disturbance_sine', 'noise', 'limits', 'delay',

@@ -1,10 +1,9 @@
 """Sliding-surface design by pole placement in regular form and LQ."""
 
 import numpy as np
+from p15035_autopilot.surface import (
+    check_surface, lq_surface, place_surface, regular_form, sliding_poles, SurfaceDesignError)
 import pytest
-
-from p15035_autopilot.surface import (SurfaceDesignError, check_surface, lq_surface,
-                                      place_surface, regular_form, sliding_poles)
 
 
 def test_companion_surface_is_characteristic_polynomial(printed):
