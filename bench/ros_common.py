@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import os
+from pathlib import Path
 import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 BIN = Path(sys.executable).parent
 
@@ -23,7 +23,7 @@ def ros_env(domain_id: int) -> dict:
 
 
 def start_node(executable: str, params: dict, env: dict) -> subprocess.Popen:
-    """``executable --ros-args -p k:=v ...`` from the venv's bin (raises if missing)."""
+    """Start ``executable --ros-args -p k:=v ...`` from the venv's bin (raise if missing)."""
     exe = BIN / executable
     if not exe.exists():
         raise FileNotFoundError(f'{exe} not found: run `make setup` (the ROS nodes of issue 3 '

@@ -15,9 +15,8 @@ import argparse
 import os
 import time
 
-import numpy as np
-
 from common import update_results, verdict
+import numpy as np
 from ros_common import ros_env, start_node, stop_node, wait_for
 
 TARGET_P99_MS = 2.0
