@@ -46,8 +46,15 @@ LOOP_TOPICS = {
     '/rosout': 'rcl_interfaces/msg/Log',
     '/parameter_events': 'rcl_interfaces/msg/ParameterEvent',
 }
+# Recorded topics each node publishes: the recorder must have matched them before step 0.
+PUBLISHED_BY = {
+    'reference': ('/roll_reference',),
+    'controller': ('/elevons', '/elevon_difference', '/sliding_surface',
+                   '/reference_model_roll', '/diagnostics'),
+}
 EQUALITY_TOLERANCE_DEG = 1e-9
 DEFAULT_DOMAIN_ID = 42
+POLL_S = 0.01
 
 
 def ros_environment(domain_id: int) -> dict[str, str]:
@@ -140,12 +147,45 @@ def node_arguments(scenario_file: Path, steps: int, extra: dict[str, list[str]] 
     return args
 
 
-def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float) -> dict:
-    """Start recorder and nodes, wait for ``steps`` commands, stop; run facts."""
+def _wait(condition, deadline: float, procs: Processes, expected: int) -> bool:
+    """Poll ``condition()`` until it holds (True), a node dies or the deadline passes."""
+    while not condition():
+        if time.monotonic() > deadline or len(procs.alive()) < expected:
+            return False
+        time.sleep(POLL_S)
+    return True
+
+
+def _controller_matched_reference(recorder) -> bool:
+    """Tell whether the controller's latest diagnostics report a matched roll_reference writer."""
+    msg = recorder.last_message('/diagnostics')
+    values = adapters.diagnostic_values(msg) if msg is not None else {}
+    return int(values.get('roll_reference_publishers', 0)) >= 1
+
+
+def _last_step_published(recorder, steps: int, tail_topics: tuple[str, ...]) -> bool:
+    """Every per-step output of the controller for k = steps - 1 has been recorded."""
+    if any(recorder.count(t) < steps for t in tail_topics):
+        return False
+    msg = recorder.last_message('/diagnostics')
+    return msg is not None and adapters.stamp_to_ns(msg.header.stamp) >= (
+        steps - 1) * round(TAU_S * 1e9)
+
+
+def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
+             tail_topics: tuple[str, ...] = ('/elevon_difference', '/sliding_surface')) -> dict:
+    """Start recorder and nodes, wait for ``steps`` commands, stop; run facts.
+
+    Start order, each step waiting for matched endpoints (not for a fixed time):
+    the recorder; reference and controller, until the recorder has matched every
+    topic they publish and the controller reports (diagnostics) that it has matched
+    the reference; then plant_sim, which starts stepping once its own readers and
+    writers (the controller and the recorder on imu, the reference) have matched.
+    """
     import rclpy
-    from rclpy.executors import SingleThreadedExecutor
 
     from .nodes.params import config_dir
+    from .nodes.spin import make_executor
     from .recording import Recorder
 
     env = ros_environment(domain_id)
@@ -155,32 +195,49 @@ def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float) -> dict:
     context = rclpy.Context()
     rclpy.init(context=context)
     recorder = Recorder(mcap_path, LOOP_TOPICS, context=context)
-    executor = SingleThreadedExecutor(context=context)
+    executor = make_executor(context)
     executor.add_node(recorder)
-    spinner = threading.Thread(target=executor.spin, daemon=True)
+    stop = threading.Event()
+
+    def spin() -> None:
+        while not stop.is_set():
+            executor.spin_once(timeout_sec=0.1)
+
+    spinner = threading.Thread(target=spin, daemon=True)
     spinner.start()
     procs = Processes()
     t0 = time.monotonic()
-    complete = False
+    deadline = t0 + timeout_s
+    complete, error, loop_s = False, '', math.nan
     try:
-        for name, args in node_arguments(config_dir() / 'closed_loop.yaml', steps).items():
-            procs.start(name, args, env, out)
-        deadline = t0 + timeout_s
-        while time.monotonic() < deadline and len(procs.alive()) == len(NODES):
-            if recorder.count('/elevons') >= steps and recorder.count('/imu') >= steps:
-                complete = True
-                break
-            time.sleep(0.02)
-        loop_s = time.monotonic() - t0
-        time.sleep(0.2)  # let the last diagnostics and surfaces of step k = steps-1 arrive
+        args = node_arguments(config_dir() / 'closed_loop.yaml', steps)
+        for name in PUBLISHED_BY:
+            procs.start(name, args[name], env, out)
+        topics = [t for name in PUBLISHED_BY for t in PUBLISHED_BY[name]]
+        if not _wait(lambda: all(recorder.publishers_matched(t) >= 1 for t in topics)
+                     and _controller_matched_reference(recorder), deadline, procs, 2):
+            unmatched = [t for t in topics if recorder.publishers_matched(t) < 1]
+            error = (f'reference and controller not matched before the deadline (recorder '
+                     f'unmatched: {unmatched}; controller matched the reference: '
+                     f'{_controller_matched_reference(recorder)})')
+        else:
+            procs.start('plant_sim', args['plant_sim'], env, out)
+            complete = _wait(lambda: recorder.count('/elevons') >= steps
+                             and recorder.count('/imu') >= steps, deadline, procs, len(NODES))
+            loop_s = time.monotonic() - t0
+            if complete and not _wait(lambda: _last_step_published(recorder, steps, tail_topics),
+                                      min(deadline, time.monotonic() + 10.0), procs, len(NODES)):
+                error = 'the outputs of the last step were not all recorded'
     finally:
         codes = procs.stop()
+        stop.set()
+        spinner.join(timeout=5)
+        executor.remove_node(recorder)
         executor.shutdown()
         recorder.close()
         recorder.destroy_node()
         rclpy.try_shutdown(context=context)
-        spinner.join(timeout=5)
-    return {'mcap': str(mcap_path), 'complete': complete, 'wall_time_s': loop_s,
+    return {'mcap': str(mcap_path), 'complete': complete, 'error': error, 'wall_time_s': loop_s,
             'exit_codes': codes, 'left_running': procs.alive(),
             'logs': {k: str(v) for k, v in procs.logs.items()}}
 
@@ -265,6 +322,7 @@ def metrics(rec: Recording, sim, run: dict) -> dict:
         'lockstep_equal': bool(eq <= EQUALITY_TOLERANCE_DEG),
         'simulated_time_s': sim_time_s,
         'wall_time_s': round(run['wall_time_s'], 3),
+        'error': run['error'],
         'real_time_factor': round(sim_time_s / run['wall_time_s'], 1),
         'messages_recorded': rec.counts,
         'exit_codes': run['exit_codes'],
@@ -308,7 +366,7 @@ def write_figures(rec: Recording, sim, out: Path) -> list[Path]:
 
 def checks(m: dict) -> list[str]:
     """Failed checks of a run (empty when everything passed)."""
-    failed = []
+    failed = [m['error']] if m['error'] else []
     if m['steps_recorded_imu'] != m['steps'] or m['steps_recorded_elevons'] != m['steps']:
         failed.append('recording is missing steps')
     if not m['lockstep_equal']:
@@ -326,7 +384,9 @@ def run(out: Path, steps: int, domain_id: int, timeout_s: float = 120.0) -> dict
     out.mkdir(parents=True, exist_ok=True)
     config, x0, reference, options = scenario(config_dir(), steps)
     sim = simulate(config, steps=steps, x0=x0, reference=reference, plant=options)
-    facts = run_loop(out, steps, domain_id, timeout_s)
+    tail = ('/elevon_difference', '/sliding_surface') + (
+        ('/reference_model_roll',) if config.law == 'mrsmc' else ())
+    facts = run_loop(out, steps, domain_id, timeout_s, tail)
     rec = load_recording(Path(facts['mcap']), steps)
     m = metrics(rec, sim, facts)
     m['figures'] = [str(p) for p in write_figures(rec, sim, out)]

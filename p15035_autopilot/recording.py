@@ -124,6 +124,7 @@ class Recorder(Node):
         self._writer = Writer(self._file)
         self._schemas: dict[str, object] = {}
         self.counts: Counter = Counter()
+        self.latest: dict[str, object] = {}
         self.errors: dict[str, str] = {}
         self._subs = {}
         for topic, datatype in topics.items():
@@ -165,11 +166,22 @@ class Recorder(Node):
                 self.errors[topic] = str(exc)
                 return
             self.counts[topic] += 1
+            self.latest[topic] = msg
 
     def count(self, topic: str) -> int:
         """Messages written so far on a topic (full name)."""
         with self._lock:
             return self.counts[topic]
+
+    def last_message(self, topic: str):
+        """Return the last message written on a topic (full name), None before the first."""
+        with self._lock:
+            return self.latest.get(topic)
+
+    def publishers_matched(self, topic: str) -> int:
+        """Writers matched by this recorder's reader of ``topic`` (0 if not subscribed)."""
+        sub = self._subs.get(topic)
+        return sub.get_publisher_count() if sub is not None else 0
 
     def close(self) -> None:
         """Finish the MCAP file (summary, index)."""

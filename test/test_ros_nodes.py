@@ -69,8 +69,31 @@ def test_lockstep_main_job_matches_simulate_and_records_mcap(tmp_path):
     assert yaw[49] < yaw[0] - math.radians(5.0)
 
 
+def _nominal_simulation(steps, x0):
+    """``p15035 simulate`` with the controller's and plant_sim's default parameters."""
+    from p15035_autopilot.nodes.params import autopilot_config, default_parameters
+    from p15035_autopilot.simulation import PlantOptions, simulate
+
+    plant = default_parameters('plant_sim')
+    options = PlantOptions(
+        model=plant['model'], gain_scale=plant['gain_scale'], pole_scale=plant['pole_scale'],
+        disturbance_deg=plant['disturbance_deg'],
+        disturbance_sine_deg=plant['disturbance_sine_deg'],
+        disturbance_period_s=plant['disturbance_period_s'], noise_deg=plant['noise_deg'],
+        seed=plant['seed'])
+    config = autopilot_config(default_parameters('controller'))
+    return simulate(config, steps=steps, x0=x0, plant=options)
+
+
 def test_real_time_regulation_applies_each_command_within_the_sample(cleanup):
-    """DSMC regulation from x0 = (10, 0, 0, 0) in wall time; command stamped with its state."""
+    """DSMC regulation from x0 = (10, 0, 0, 0) in wall time, sample for sample as simulate.
+
+    plant_sim starts sampling once both the controller and the probe read imu, so the
+    probe sees every sample from k = 0. plant_sim applies, at each tick, the latest
+    command it has: a command that missed its sample would be applied one sample
+    late and the roll would leave the offline trajectory.
+    """
+    steps, x0 = 40, [10.0, 0.0, 0.0, 0.0]
     probe = Probe(21)
     cleanup.append(probe)
     imu, elevons = [], []
@@ -78,24 +101,36 @@ def test_real_time_regulation_applies_each_command_within_the_sample(cleanup):
         Imu, 'imu', lambda m: imu.append((probe.node.get_clock().now().nanoseconds,
                                           adapters.stamp_to_ns(m.header.stamp),
                                           adapters.imu_to_attitude(m)[0])), RELIABLE)
-    probe.node.create_subscription(
+    elevons_sub = probe.node.create_subscription(
         JointState, 'elevons', lambda m: elevons.append(
             (probe.node.get_clock().now().nanoseconds, adapters.stamp_to_ns(m.header.stamp),
              *adapters.joint_state_to_elevons(m))), RELIABLE)
     ctl = NodeProcess('controller', 21, {'trigger': 'imu', 'imu_qos': 'reliable'})
     cleanup.append(ctl)
-    probe.wait_until(lambda: probe.node.count_publishers('elevons') >= 1, 15, 'controller')
-    plant = NodeProcess('plant_sim', 21, {'x0': [10.0, 0.0, 0.0, 0.0]})
+    probe.wait_until(lambda: elevons_sub.get_publisher_count() >= 1, 30, 'controller matched')
+    plant = NodeProcess('plant_sim', 21, {'x0': x0, 'min_imu_subscribers': 2})
     cleanup.append(plant)
-    probe.wait_until(lambda: len(imu) >= 35, 20, '35 imu samples')
-    k0 = next(i for i, s in enumerate(imu) if abs(s[2] - 1.77) < 0.01)  # y(0) = 0.177 * 10
-    phi = np.array([s[2] for s in imu[k0:]])
-    assert np.max(np.abs(phi)) < 3.5
-    assert np.max(np.abs(phi[28:])) < 0.1
-    received = {stamp: t for t, stamp, _ in imu}
-    matched = [(t - received[stamp]) * 1e-9 for t, stamp, _, _ in elevons if stamp in received]
-    assert len(matched) >= 30
-    assert max(matched) < TAU / 2  # the command for y(k) is back well before tick k+1
+
+    def commands_for_samples():
+        stamps = {stamp for _, stamp, _ in imu[:steps]}
+        return sum(stamp in stamps for _, stamp, _, _ in elevons)
+
+    # Neutral commands before the first sample (no state yet) carry other stamps.
+    probe.wait_until(lambda: len(imu) >= steps and commands_for_samples() >= steps,
+                     30 + 3 * steps * TAU, f'{steps} imu samples and their commands')
+
+    sim = _nominal_simulation(steps, x0)
+    phi = np.array([s[2] for s in imu[:steps]])
+    assert phi[0] == pytest.approx(0.177 * 10.0, abs=0.01)  # y(0): no sample was missed
+    assert np.max(np.abs(phi - sim.phi)) <= 1e-9
+    assert np.max(np.abs(phi)) < 3.5 and np.max(np.abs(phi[28:])) < 0.1  # regulated
+    received = {stamp: t for t, stamp, _ in imu[:steps]}
+    latency_s = [(t - received[stamp]) * 1e-9 for t, stamp, _, _ in elevons
+                 if stamp in received]
+    assert len(latency_s) == steps  # one command per sample, stamped with its state
+    assert max(latency_s) < TAU  # each back before the next tick
+    dD = np.array([left - right for _, stamp, left, right in elevons if stamp in received])
+    assert np.max(np.abs(dD - sim.dD)) <= 1e-9
     assert all(math.isfinite(v) and abs(v) <= 25.0 for e in elevons for v in e[2:])
     assert plant.sigint() == 0 and ctl.sigint() == 0
 
@@ -116,7 +151,8 @@ class Recorder:
 
     def _on_diag(self, msg):
         values = adapters.diagnostic_values(msg)
-        self.diags.append((self.now(), msg.status[0].level, values))
+        if 'dD_deg' in values:  # a step's diagnostics (not a heartbeat or a match report)
+            self.diags.append((self.now(), msg.status[0].level, values))
 
     def state(self):
         return self.diags[-1][2]['failsafe_state'] if self.diags else None

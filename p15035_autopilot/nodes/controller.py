@@ -18,6 +18,8 @@ from diagnostic_msgs.msg import DiagnosticArray
 from msg_adapters import ros as adapters
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, JointState
@@ -30,6 +32,8 @@ from ..failsafe import Failsafe, HOLD, NEUTRAL, OK, WAITING
 from ..heading import HeadingLoop
 
 LOG_THROTTLE_S = 1.0
+DIAGNOSTICS_PERIOD_S = 1.0
+INPUTS = ('imu', 'roll_reference', 'heading_reference')
 
 
 @dataclass(frozen=True)
@@ -101,21 +105,32 @@ class Controller(Node):
         self.sample: Sample | None = None
         self.roll_ref_deg = 0.0
         self.heading_ref_deg: float | None = None
+        self.trigger_imu = self._p('trigger') == 'imu'
+        self.publishers_matched = dict.fromkeys(INPUTS, 0)
         self._last_log_ns = -10**18
+        self._last_diagnostics_ns = -10**18
+        self._cache_parameters([])
 
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        self.pub_dd = self.create_publisher(Float64, 'elevon_difference', 10)
+        self.add_post_set_parameters_callback(self._cache_parameters)
         self.pub_elevons = self.create_publisher(JointState, 'elevons', 10)
+        self.pub_dd = self.create_publisher(Float64, 'elevon_difference', 10)
         self.pub_sigma = self.create_publisher(Float64, 'sliding_surface', 10)
         self.pub_ref_model = self.create_publisher(Float64, 'reference_model_roll', 10)
         self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         # References first: when both are ready the executor takes them before imu.
-        self.create_subscription(Float64, 'roll_reference', self._on_roll_reference, 10)
-        self.create_subscription(Float64, 'heading_reference', self._on_heading_reference, 10)
+        self.create_subscription(Float64, 'roll_reference', self._on_roll_reference, 10,
+                                 event_callbacks=self._matched_events('roll_reference'))
+        self.create_subscription(Float64, 'heading_reference', self._on_heading_reference, 10,
+                                 event_callbacks=self._matched_events('heading_reference'))
         imu_qos = (QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
                    if self._p('imu_qos') == 'reliable' else qos_profile_sensor_data)
-        self.create_subscription(Imu, 'imu', self._on_imu, imu_qos)
+        self.create_subscription(Imu, 'imu', self._on_imu, imu_qos,
+                                 event_callbacks=self._matched_events('imu'))
         self.timer = self.create_timer(self._p('tau_s'), self._on_timer)
+        # Diagnostics also when no step runs (waiting for inputs, or the sim clock stopped).
+        self.wall = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(DIAGNOSTICS_PERIOD_S, self._on_diagnostics_timer, clock=self.wall)
 
     # --- parameters ---------------------------------------------------------------------
 
@@ -124,6 +139,14 @@ class Controller(Node):
 
     def _values(self) -> dict:
         return {name: self._p(name) for name in controller_descriptors()}
+
+    def _cache_parameters(self, _parameters) -> None:
+        """Copy the parameters the step reads into attributes (after a set is accepted)."""
+        self.state_timeout_s = float(self._p('state_timeout_s'))
+        self.max_roll_deg = float(self._p('max_roll_deg'))
+        self.max_roll_reference_deg = float(self._p('max_roll_reference_deg'))
+        self.heading_loop_on = bool(self._p('heading_loop'))
+        self.yaw_origin_rad = float(self._p('yaw_origin_rad'))
 
     @staticmethod
     def _heading_loop(values: dict) -> HeadingLoop:
@@ -166,26 +189,36 @@ class Controller(Node):
 
     def _on_heading_reference(self, msg: Float64) -> None:
         value = msg.data
-        self.heading_ref_deg = (adapters.enu_yaw_to_psi_deg(value, self._p('yaw_origin_rad'))
+        self.heading_ref_deg = (adapters.enu_yaw_to_psi_deg(value, self.yaw_origin_rad)
                                 if math.isfinite(value) else math.nan)
+
+    def _matched_events(self, topic: str) -> SubscriptionEventCallbacks:
+        def on_matched(info) -> None:
+            self.publishers_matched[topic] = info.current_count
+            self._publish_diagnostics(self._now_ns())
+        return SubscriptionEventCallbacks(matched=on_matched)
 
     def _on_imu(self, msg: Imu) -> None:
         now = self._now_ns()
         stamp = adapters.stamp_to_ns(msg.header.stamp)
         try:
-            phi, psi = adapters.imu_to_attitude(msg, self._p('yaw_origin_rad'))
+            phi, psi = adapters.imu_to_attitude(msg, self.yaw_origin_rad)
         except adapters.InvalidAttitude as exc:
             self.sample = Sample(now, stamp, error=str(exc))
         else:
             previous = self.sample.psi_deg if self.sample and not self.sample.error else None
             self.sample = Sample(now, stamp, phi, adapters.unwrap_deg(previous, psi))
-        if self._p('trigger') == 'imu':
+        if self.trigger_imu:
             self._control(now, stamp)
 
     def _on_timer(self) -> None:
         now = self._now_ns()
-        if self._p('trigger') == 'timer' or self._state_fault(now):
+        if not self.trigger_imu or self._state_fault(now):
             self._control(now, now)
+
+    def _on_diagnostics_timer(self) -> None:
+        if self.wall.now().nanoseconds - self._last_diagnostics_ns >= DIAGNOSTICS_PERIOD_S * 1e9:
+            self._publish_diagnostics(self._now_ns())
 
     # --- the step -----------------------------------------------------------------------
 
@@ -197,16 +230,15 @@ class Controller(Node):
         if s.error:
             return s.error
         age = (now_ns - s.received_ns) * 1e-9
-        if age > self._p('state_timeout_s'):
-            return f'state is {age:.2f} s old (state_timeout_s = {self._p("state_timeout_s")})'
-        if abs(s.phi_deg) > self._p('max_roll_deg'):
-            return (f'roll {s.phi_deg:.1f} deg out of range '
-                    f'(max_roll_deg = {self._p("max_roll_deg")})')
+        if age > self.state_timeout_s:
+            return f'state is {age:.2f} s old (state_timeout_s = {self.state_timeout_s})'
+        if abs(s.phi_deg) > self.max_roll_deg:
+            return f'roll {s.phi_deg:.1f} deg out of range (max_roll_deg = {self.max_roll_deg})'
         return ''
 
     def _roll_reference(self) -> tuple[float, str]:
         """Roll reference [deg] for this step and why it is refused ('' if accepted)."""
-        if self._p('heading_loop'):
+        if self.heading_loop_on:
             if self.heading_ref_deg is None:
                 ref = 0.0
             elif not math.isfinite(self.heading_ref_deg):
@@ -215,7 +247,7 @@ class Controller(Node):
                 ref = self.heading.step(self.heading_ref_deg, self.sample.psi_deg)
         else:
             ref = self.roll_ref_deg
-        limit = self._p('max_roll_reference_deg')
+        limit = self.max_roll_reference_deg
         if not (math.isfinite(ref) and abs(ref) <= limit):
             return ref, f'roll reference {ref:.4g} deg out of limits (+-{limit} deg)'
         return ref, ''
@@ -259,6 +291,7 @@ class Controller(Node):
         return command if ok else self.autopilot.mixer.neutral()
 
     def _publish(self, command, result, stamp_ns: int, now_ns: int, ref: float) -> None:
+        """Elevons first (the plant waits for them), then the surfaces and diagnostics."""
         command = self._safe(command)
         self.pub_elevons.publish(adapters.elevons_to_joint_state(
             command.left_deg, command.right_deg, stamp_ns))
@@ -268,21 +301,28 @@ class Controller(Node):
             roll_model = float(result.reference_outputs[0])
             if self.autopilot.config.law == 'mrsmc' and math.isfinite(roll_model):
                 self.pub_ref_model.publish(adapters.deg_to_float64(roll_model))
-        self.pub_diag.publish(self._diagnostics(command, now_ns, ref))
+        self._publish_diagnostics(now_ns, (
+            ('saturated', command.saturated), ('roll_reference_deg', f'{ref:.6g}'),
+            ('dD_deg', f'{command.dD_deg:.6g}')))
 
-    def _diagnostics(self, command, now_ns: int, ref: float) -> DiagnosticArray:
+    def _publish_diagnostics(self, now_ns: int, step_values=()) -> None:
+        """Diagnostics: law, estimator, input age and publishers, failsafe; step values."""
+        self._last_diagnostics_ns = self.wall.now().nanoseconds
         fs = self.failsafe
         level = {OK: 'OK', WAITING: 'WARN', HOLD: 'ERROR', NEUTRAL: 'ERROR'}[fs.state]
         age = (now_ns - self.sample.received_ns) * 1e-9 if self.sample else math.inf
         message = 'ok' if fs.state == OK else f'{fs.state.lower()}: {fs.reason}'
         cfg = self.autopilot.config
-        return adapters.diagnostic_array(
+        matched = self.publishers_matched
+        self.pub_diag.publish(adapters.diagnostic_array(
             now_ns, f'{self.get_name()}: lateral autopilot', self.get_fully_qualified_name(),
             level, message, [
                 ('law', cfg.law), ('estimator', cfg.estimator), ('input_age_s', f'{age:.3f}'),
-                ('saturated', command.saturated), ('failsafe_state', fs.state),
-                ('reason', fs.reason), ('roll_reference_deg', f'{ref:.6g}'),
-                ('dD_deg', f'{command.dD_deg:.6g}')])
+                ('failsafe_state', fs.state), ('reason', fs.reason),
+                ('imu_publishers', matched['imu']),
+                ('roll_reference_publishers', matched['roll_reference']),
+                ('heading_reference_publishers', matched['heading_reference']),
+                *step_values]))
 
 
 def main(args=None) -> int:

@@ -7,15 +7,20 @@ stale or non-finite command is not applied (dD = 0). The plant is the core's
 :class:`~p15035_autopilot.plant.PlantSimulator` built from
 :class:`~p15035_autopilot.simulation.PlantOptions`, as in ``p15035 simulate``.
 
-Real time (``lockstep: false``): every 1/rate_hz s of wall time the latest fresh
-command is applied and the next sample is published.
+Real time (``lockstep: false``): once ``min_imu_subscribers`` imu readers have
+matched, every 1/rate_hz s of wall time the latest fresh command is applied and the
+next sample is published.
 
-Lockstep (``lockstep: true``): plant_sim drives ``/clock``. Sample k: publish
-``/clock`` = k*tau; wait for one message on each ``lockstep_sync_topics`` (the
-reference answering that tick); publish imu(k) stamped k*tau; wait for the
-``elevons`` command stamped k*tau (the controller copies the Imu stamp); apply it
-as u(k) and advance. A wait longer than ``lockstep_timeout_s`` (wall time) moves on
-(no command: dD = 0). This is the step order of ``simulate``, sample for sample.
+Lockstep (``lockstep: true``): plant_sim drives ``/clock``. It first ticks
+``/clock`` = 0 until its own endpoints have matched (``min_imu_subscribers`` imu
+readers, an ``elevons`` writer, a writer on each ``lockstep_sync_topics``) and the
+references answered two ticks. Sample k: publish ``/clock`` = k*tau; wait for one
+message on each ``lockstep_sync_topics`` (the reference answering that tick);
+publish imu(k) stamped k*tau; wait for the ``elevons`` command stamped k*tau (the
+controller copies the Imu stamp); apply it as u(k) and advance. Every step is
+driven by the arrival of the message it waits for; a watchdog timer moves on when a
+wait lasts longer than ``lockstep_timeout_s`` (wall time; no command: dD = 0). This
+is the step order of ``simulate``, sample for sample.
 """
 
 from __future__ import annotations
@@ -37,9 +42,9 @@ from ..plant import TAU_S
 from ..simulation import PlantOptions
 
 LOG_THROTTLE_S = 1.0
-POLL_S = 0.01
 STARTUP_CLOCK_PERIOD_S = 0.05
-STARTUP_QUIET_S = 0.1
+STARTUP_QUIET_TICKS = 2
+WATCHDOG_S = 0.05
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
 
@@ -69,8 +74,9 @@ def plant_descriptors() -> dict:
         'lockstep_timeout_s': d('wall time to wait per lockstep phase [s]', lo=0.01, hi=600.0),
         'lockstep_sync_topics': d("reference topics answering each /clock tick ('' none)",
                                   array_type=STRING_ARRAY, read_only=True),
-        'min_imu_subscribers': d('lockstep starts when this many imu readers match',
-                                 lo=0, hi=100, integer=True, read_only=True),
+        'min_imu_subscribers': d('sampling (real time or lockstep) starts when this many '
+                                 'imu readers have matched', lo=0, hi=100, integer=True,
+                                 read_only=True),
         'frame_id': d('Imu header frame_id', read_only=True),
         'yaw_origin_rad': d('ENU yaw of psi = 0 [rad]', lo=-2 * math.pi, hi=2 * math.pi,
                             read_only=True),
@@ -95,42 +101,63 @@ class PlantSim(Node):
             seed=p('seed'))
         x0 = list(p('x0'))
         self.sim = options.build(x0 if any(x0) else None, TAU_S)
+        # Read-only parameters, and the run-time ones kept current by _on_parameters_set.
+        self.lockstep = bool(p('lockstep'))
+        self.max_steps = int(p('max_steps'))
+        self.min_imu_subscribers = max(1, int(p('min_imu_subscribers')))
+        self.frame_id = str(p('frame_id'))
+        self.yaw_origin_rad = float(p('yaw_origin_rad'))
+        self.tau_ns = round(TAU_S * 1e9)
+        self.elevon_limit_deg = self.command_timeout_s = self.lockstep_timeout_ns = 0.0
+        self._on_parameters_set([])
+        self.add_post_set_parameters_callback(self._on_parameters_set)
+
         self.k = 0
-        self.phase = 'startup' if p('lockstep') else 'run'
+        self.phase = 'startup'
         self.command: tuple[int, int, float] | None = None  # (received ns, stamp ns, dD deg)
         self.sync_topics = [t for t in p('lockstep_sync_topics') if t]
         self.sync_pending: set[str] = set()
         self.startup_replies = 0
+        self.quiet_ticks = 0
         self.deadline_ns = 0
         self.timeouts = 0
         self._last_log_ns = -10**18
         self.wall = NodeClock(clock_type=ClockType.STEADY_TIME)
 
         self.pub_imu = self.create_publisher(Imu, 'imu', RELIABLE)
-        self.create_subscription(JointState, 'elevons', self._on_elevons, RELIABLE)
-        if p('lockstep'):
+        self.sub_elevons = self.create_subscription(JointState, 'elevons', self._on_elevons,
+                                                    RELIABLE)
+        if self.lockstep:
             self.pub_clock = self.create_publisher(Clock, '/clock', RELIABLE)
             self.sync_subs = [
                 self.create_subscription(Float64, topic, lambda m, t=topic: self._on_sync(t),
                                          RELIABLE) for topic in self.sync_topics]
-            self.create_timer(POLL_S, self._on_poll, clock=self.wall)
+            self.startup_timer = self.create_timer(STARTUP_CLOCK_PERIOD_S, self._on_startup,
+                                                   clock=self.wall)
+            self.create_timer(WATCHDOG_S, self._on_watchdog, clock=self.wall)
         else:
             self.create_timer(1.0 / p('rate_hz'), self._on_tick, clock=self.wall)
 
     def _p(self, name: str):
         return self.get_parameter(name).value
 
+    def _on_parameters_set(self, _parameters) -> None:
+        """Refresh the cached run-time parameters (after a set was accepted)."""
+        self.elevon_limit_deg = float(self._p('elevon_limit_deg'))
+        self.command_timeout_s = float(self._p('command_timeout_s'))
+        self.lockstep_timeout_ns = int(self._p('lockstep_timeout_s') * 1e9)
+
     def _wall_ns(self) -> int:
         return self.wall.now().nanoseconds
-
-    def _t_ns(self, k: int) -> int:
-        return k * round(TAU_S * 1e9)
 
     def _warn(self, text: str) -> None:
         now = self._wall_ns()
         if now - self._last_log_ns >= LOG_THROTTLE_S * 1e9:
             self._last_log_ns = now
             self.get_logger().warning(text)
+
+    def _imu_readers_matched(self) -> bool:
+        return self.pub_imu.get_subscription_count() >= self.min_imu_subscribers
 
     # --- commands -----------------------------------------------------------------------
 
@@ -141,31 +168,37 @@ class PlantSim(Node):
         except adapters.InvalidCommand as exc:
             self._warn(f'command not applied: {exc}')
             return None
-        lim = self._p('elevon_limit_deg')
+        lim = self.elevon_limit_deg
         return min(max(left, -lim), lim) - min(max(right, -lim), lim)
 
     def _on_elevons(self, msg: JointState) -> None:
-        dD = self._applied_dD(msg)
-        stamp = adapters.stamp_to_ns(msg.header.stamp)
         if self.phase == 'command':
-            if stamp == self._t_ns(self.k):
+            stamp = msg.header.stamp
+            if stamp.sec * 1_000_000_000 + stamp.nanosec == self.k * self.tau_ns:
+                dD = self._applied_dD(msg)
                 self._advance(0.0 if dD is None else dD)
-        elif dD is not None:
-            self.command = (self._wall_ns(), stamp, dD)
+            return
+        dD = self._applied_dD(msg)
+        if dD is not None:
+            self.command = (self._wall_ns(), adapters.stamp_to_ns(msg.header.stamp), dD)
 
     # --- real time ----------------------------------------------------------------------
 
     def _on_tick(self) -> None:
+        if self.phase == 'startup':
+            if not self._imu_readers_matched():
+                return
+            self.phase = 'run'
         if self.k > 0:
             dD = 0.0
             if self.command is not None:
                 age = (self._wall_ns() - self.command[0]) * 1e-9
-                if age <= self._p('command_timeout_s'):
+                if age <= self.command_timeout_s:
                     dD = self.command[2]
                 else:
                     self._warn(f'command is {age:.2f} s old: not applied (dD = 0)')
             self.sim.advance(dD)
-        if self._p('max_steps') and self.k >= self._p('max_steps'):
+        if self.max_steps and self.k >= self.max_steps:
             return
         self._publish_state(self.get_clock().now().nanoseconds)
         self.k += 1
@@ -173,16 +206,18 @@ class PlantSim(Node):
     # --- lockstep -----------------------------------------------------------------------
 
     def _publish_clock(self) -> None:
-        self.pub_clock.publish(Clock(clock=adapters.ns_to_stamp(self._t_ns(self.k))))
+        self.pub_clock.publish(Clock(clock=adapters.ns_to_stamp(self.k * self.tau_ns)))
 
     def _ready(self) -> bool:
-        """Graph condition to start: controller, imu readers and references matched."""
-        if self.pub_imu.get_subscription_count() < max(1, self._p('min_imu_subscribers')):
+        """Start condition: this node's own readers and writers of the loop have matched.
+
+        Matched counts, not the graph: a node in the graph is not yet an endpoint
+        that receives what is published (DDS matches each pair on its own).
+        """
+        if not self._imu_readers_matched() or self.sub_elevons.get_publisher_count() < 1:
             return False
-        if self.count_publishers('elevons') < 1:
-            return False
-        return all(self.count_publishers(t) >= 1 and self.count_subscribers(t) >= 2
-                   for t in self.sync_topics)
+        return all(sub.get_publisher_count() >= 1 and self.count_subscribers(topic) >= 2
+                   for topic, sub in zip(self.sync_topics, self.sync_subs))
 
     def _on_sync(self, topic: str) -> None:
         if self.phase == 'startup':
@@ -192,33 +227,36 @@ class PlantSim(Node):
             if not self.sync_pending:
                 self._send_state()
 
-    def _on_poll(self) -> None:
-        now = self._wall_ns()
-        if self.phase == 'startup':
-            # Tick t = 0 until everyone is there (the references answer each tick).
-            if now >= self.deadline_ns:
-                self.deadline_ns = now + int(STARTUP_CLOCK_PERIOD_S * 1e9)
-                if not self._ready():
-                    self.startup_replies = 0
-                elif self.startup_replies >= 2 * len(self.sync_topics):
-                    self.phase, self.deadline_ns = 'quiet', now + int(STARTUP_QUIET_S * 1e9)
-                    return
-                self._publish_clock()
-        elif self.phase == 'quiet':
-            if now >= self.deadline_ns:
+    def _on_startup(self) -> None:
+        """Tick t = 0 until everyone is there (the references answer each tick), then go."""
+        if self.phase == 'quiet':
+            # Let the answers to the start-up ticks arrive before step 0.
+            self.quiet_ticks += 1
+            if self.quiet_ticks >= STARTUP_QUIET_TICKS:
+                self.startup_timer.cancel()
                 self._begin_step()
-        elif self.phase in ('sync', 'command') and now >= self.deadline_ns:
-            self.timeouts += 1
-            self._warn(f'lockstep step {self.k}: no {self.phase} within '
-                       f'lockstep_timeout_s = {self._p("lockstep_timeout_s")} '
-                       f'({self.timeouts} timeouts)')
-            if self.phase == 'sync':
-                self._send_state()
-            else:
-                self._advance(0.0)
+            return
+        if not self._ready():
+            self.startup_replies = 0
+        elif self.startup_replies >= 2 * len(self.sync_topics):
+            self.phase = 'quiet'
+            return
+        self._publish_clock()
+
+    def _on_watchdog(self) -> None:
+        if self.phase not in ('sync', 'command') or self._wall_ns() < self.deadline_ns:
+            return
+        self.timeouts += 1
+        self._warn(f'lockstep step {self.k}: no {self.phase} within '
+                   f'lockstep_timeout_s = {self._p("lockstep_timeout_s")} '
+                   f'({self.timeouts} timeouts)')
+        if self.phase == 'sync':
+            self._send_state()
+        else:
+            self._advance(0.0)
 
     def _begin_step(self) -> None:
-        if self._p('max_steps') and self.k >= self._p('max_steps'):
+        if self.max_steps and self.k >= self.max_steps:
             self.phase = 'done'
             self.get_logger().info(f'lockstep done after {self.k} steps '
                                    f'({self.timeouts} timeouts)')
@@ -226,17 +264,14 @@ class PlantSim(Node):
         self._publish_clock()
         if self.sync_topics:
             self.phase, self.sync_pending = 'sync', set(self.sync_topics)
-            self._set_deadline()
+            self.deadline_ns = self._wall_ns() + self.lockstep_timeout_ns
         else:
             self._send_state()
 
-    def _set_deadline(self) -> None:
-        self.deadline_ns = self._wall_ns() + int(self._p('lockstep_timeout_s') * 1e9)
-
     def _send_state(self) -> None:
         self.phase = 'command'
-        self._set_deadline()
-        self._publish_state(self._t_ns(self.k))
+        self.deadline_ns = self._wall_ns() + self.lockstep_timeout_ns
+        self._publish_state(self.k * self.tau_ns)
 
     def _advance(self, dD_deg: float) -> None:
         self.sim.advance(dD_deg)
@@ -244,9 +279,9 @@ class PlantSim(Node):
         self._begin_step()
 
     def _publish_state(self, stamp_ns: int) -> None:
-        phi, psi = (float(v) for v in self.sim.measure())
+        phi, psi = self.sim.measure()
         self.pub_imu.publish(adapters.attitude_to_imu(
-            phi, psi, stamp_ns, self._p('frame_id'), self._p('yaw_origin_rad')))
+            float(phi), float(psi), stamp_ns, self.frame_id, self.yaw_origin_rad))
 
 
 def main(args=None) -> int:

@@ -1,52 +1,91 @@
-"""Spinning a node so that SIGINT is always seen, and the shared ``main`` of every node.
+"""Spinning a node so that SIGINT always stops it cleanly, and the shared ``main``.
 
-rclpy's own wake-up on SIGINT is occasionally missed while the executor waits with
-no timeout (observed with rclpy 9.1 from the package index: about one SIGINT in
-eight left a node waiting forever). Waking every ``WAKE_S`` lets Python run its
-pending SIGINT handler, so a node stops within that time and exits 0.
+The executor is rclpy's C++ events executor (``rclpy.experimental.EventsExecutor``):
+it runs each callback when its event arrives, without rebuilding a wait set of every
+entity (parameter services, timers, subscriptions) in Python on each wake-up as the
+``SingleThreadedExecutor`` does. ``P15035_EXECUTOR=single`` selects the
+``SingleThreadedExecutor`` instead (for comparisons).
 
-Ctrl-C under ``ros2 launch`` delivers SIGINT twice (the terminal signals the whole
-process group, then launch signals each child), so once shutdown has begun a second
-SIGINT is ignored instead of interrupting the node's clean-up with a traceback.
+Signals: rclpy's own handlers are not installed. Theirs shut the context down from
+another thread while the executor runs, and raise KeyboardInterrupt wherever the main
+thread is, also inside a callback that the C++ executor is running; with the events
+executor that occasionally left a node hanging on SIGINT. Here SIGINT and SIGTERM only
+set a flag, checked between callbacks; the executor waits at most ``WAKE_S`` at a time,
+so a node stops within that time, tears down in order in the main thread and exits 0.
+A second SIGINT during the teardown (``ros2 launch`` + Ctrl-C signals twice: the
+terminal's process group, then launch itself) is ignored.
 """
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 from typing import Callable
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 
 WAKE_S = 0.1
+EXECUTOR_ENV = 'P15035_EXECUTOR'
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
-def spin(node: Node, wake_s: float = WAKE_S) -> None:
-    """Spin ``node`` until its context shuts down (KeyboardInterrupt propagates)."""
-    executor = SingleThreadedExecutor(context=node.context)
+class StopFlag:
+    """Set by SIGINT or SIGTERM (a Python handler: runs between callbacks, never in one)."""
+
+    def __init__(self) -> None:
+        self.signal: int | None = None
+
+    def install(self) -> None:
+        for sig in STOP_SIGNALS:
+            signal.signal(sig, self._on_signal)
+
+    def _on_signal(self, signum, _frame) -> None:
+        self.signal = signum
+
+    def __bool__(self) -> bool:
+        return self.signal is not None
+
+
+def make_executor(context) -> Executor:
+    """Events executor on ``context`` (``P15035_EXECUTOR=single``: SingleThreadedExecutor)."""
+    if os.environ.get(EXECUTOR_ENV, 'events') == 'single':
+        return SingleThreadedExecutor(context=context)
+    from rclpy.experimental import EventsExecutor
+    return EventsExecutor(context=context)
+
+
+def spin(node: Node, stop: StopFlag, wake_s: float = WAKE_S) -> None:
+    """Spin ``node`` until ``stop`` is set or its context shuts down."""
+    executor = make_executor(node.context)
     executor.add_node(node)
     try:
-        while node.context.ok():
+        while not stop and node.context.ok():
             executor.spin_once(timeout_sec=wake_s)
     finally:
         executor.remove_node(node)
+        executor.shutdown()
 
 
 def run_node(make_node: Callable[[], Node], name: str, args=None, *,
              config_errors: tuple[type[BaseException], ...] = (ValueError,)) -> int:
-    """Init rclpy, spin the node until SIGINT or shutdown, clean up; exit status.
+    """Init rclpy, spin the node until SIGINT, SIGTERM or shutdown, clean up; exit status.
 
-    Returns 0 on SIGINT or external shutdown, 1 when the node refuses its
-    configuration (one of ``config_errors``, printed without a traceback).
+    Returns 0 on SIGINT, SIGTERM or external shutdown (also when the signal arrives
+    while the node is being made), 1 when the node refuses its configuration (one of
+    ``config_errors``, printed without a traceback).
     """
-    rclpy.init(args=args)
+    stop = StopFlag()
+    stop.install()
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     status = 0
     try:
         node = make_node()
-        spin(node)
+        spin(node, stop)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except config_errors as exc:
