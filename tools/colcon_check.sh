@@ -6,7 +6,7 @@
 # colcon-python-setup-py and ros-ament-package; default .venv)
 set -euo pipefail
 repo="$(cd "$(dirname "$0")/.." && pwd)"
-venv="${1:-$repo/.venv}"
+venv="$(cd "${1:-$repo/.venv}" && pwd)"  # absolute: the script cds into a temp workspace
 export PATH="$venv/bin:$PATH"
 ws="$(mktemp -d)"
 trap 'rm -rf "$ws"' EXIT
