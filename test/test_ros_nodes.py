@@ -136,7 +136,12 @@ def test_real_time_regulation_applies_each_command_within_the_sample(cleanup):
 
 
 class Recorder:
-    """Elevons and diagnostics seen by the probe, with receipt times [s]."""
+    """Elevons and step diagnostics seen by the probe, by stamp [s] (the controller's clock).
+
+    Without sim time the controller stamps both with its wall clock at the step (a
+    timer step, or the Imu stamp on an imu step): durations between stamps are the
+    controller's own, whatever the delivery delays under load.
+    """
 
     def __init__(self, probe):
         self.probe, self.elevons, self.diags = probe, [], []
@@ -147,12 +152,14 @@ class Recorder:
         return self.probe.node.get_clock().now().nanoseconds * 1e-9
 
     def _on_elevons(self, msg):
-        self.elevons.append((self.now(), *adapters.joint_state_to_elevons(msg)))
+        self.elevons.append((adapters.stamp_to_ns(msg.header.stamp) * 1e-9,
+                             *adapters.joint_state_to_elevons(msg)))
 
     def _on_diag(self, msg):
         values = adapters.diagnostic_values(msg)
         if 'dD_deg' in values:  # a step's diagnostics (not a heartbeat or a match report)
-            self.diags.append((self.now(), msg.status[0].level, values))
+            self.diags.append((adapters.stamp_to_ns(msg.header.stamp) * 1e-9,
+                               msg.status[0].level, values))
 
     def state(self):
         return self.diags[-1][2]['failsafe_state'] if self.diags else None
@@ -206,32 +213,34 @@ def test_controller_failsafe_recovery_and_validated_parameters(cleanup):
     t_hold = rec.first('HOLD', t_off)
     t_neutral = rec.first('NEUTRAL', t_off)
     assert t_hold[0] - t_off <= timeout_s + 2 * TAU + 0.05
-    assert hold_s - TAU / 2 <= t_neutral[0] - t_hold[0] <= hold_s + 2 * TAU
+    assert hold_s <= t_neutral[0] - t_hold[0] <= hold_s + 2 * TAU
     held = [d for d in rec.diags if t_hold[0] <= d[0] < t_neutral[0]]
     last_ok = [d for d in rec.diags if d[0] < t_hold[0]][-1][2]['dD_deg']
     assert held and all(d[2]['dD_deg'] == last_ok for d in held)
     assert all(d[1] == adapters.LEVELS['ERROR'] and 'old' in d[2]['reason'] for d in held)
     assert t_neutral[1] == adapters.LEVELS['ERROR'] and float(t_neutral[2]['dD_deg']) == 0.0
-    probe.spin_for(0.3)
-    after = [e for e in rec.elevons if e[0] > t_neutral[0] + 0.05]
+    n = len(rec.elevons)
+    probe.wait_until(lambda: len(rec.elevons) >= n + 2, 5, 'neutral commands')
+    after = [e for e in rec.elevons if e[0] >= t_neutral[0]]
     assert after and all(e[1] == 0.0 and e[2] == 0.0 for e in after)
 
     # Good data returns: estimator reset, law resumes.
     mode['imu'] = 'good'
     t_on = rec.now()
-    assert probe.wait_until(lambda: rec.state() == 'OK', 1.0, 'recovery') < 2 * TAU + 0.2
+    probe.wait_until(lambda: rec.state() == 'OK', 5, 'recovery')
+    assert rec.first('OK', t_on)[0] - t_on < 2 * TAU + 0.2
     assert rec.diags[-1][1] == adapters.LEVELS['OK']
 
     # Non-finite quaternion, then an out-of-limit reference.
     mode['imu'] = 'nan'
     probe.wait_until(lambda: rec.state() == 'HOLD' and 'finite' in rec.diags[-1][2]['reason'],
-                     1.0, 'HOLD on a NaN quaternion')
+                     5, 'HOLD on a NaN quaternion')
     mode['imu'] = 'good'
-    probe.wait_until(lambda: rec.state() == 'OK', 1.0, 'recovery')
+    probe.wait_until(lambda: rec.state() == 'OK', 5, 'recovery')
     ref_pub.publish(Float64(data=math.radians(50.0)))
-    probe.wait_until(lambda: 'reference' in rec.diags[-1][2]['reason'], 1.0, 'bad reference')
+    probe.wait_until(lambda: 'reference' in rec.diags[-1][2]['reason'], 5, 'bad reference')
     ref_pub.publish(Float64(data=0.0))
-    probe.wait_until(lambda: rec.state() == 'OK', 1.0, 'recovery')
+    probe.wait_until(lambda: rec.state() == 'OK', 5, 'recovery')
     assert t_on < rec.now()
 
     # Parameters: refused sets keep the design; an accepted one re-designs the law.
@@ -245,11 +254,11 @@ def test_controller_failsafe_recovery_and_validated_parameters(cleanup):
         result = _set(probe, client, **bad)
         assert not result.successful and why in result.reason.lower(), (bad, result.reason)
     n = len(rec.diags)
-    probe.wait_until(lambda: len(rec.diags) >= n + 3, 2.0, 'still running')
+    probe.wait_until(lambda: len(rec.diags) >= n + 3, 5, 'still running')
     assert rec.diags[-1][2]['law'] == 'dsmc' and rec.state() == 'OK' and ctl.alive()
     accepted = _set(probe, client, law='mrsmc')
     assert accepted.successful
-    probe.wait_until(lambda: rec.diags[-1][2]['law'] == 'mrsmc', 1.0, 're-design')
+    probe.wait_until(lambda: rec.diags[-1][2]['law'] == 'mrsmc', 5, 're-design')
     probe.spin_for(0.5)
     assert rec.state() == 'OK'
 
