@@ -6,17 +6,19 @@ plant_sim (``lockstep: true``, drives /clock) and the controller (``use_sim_time
 ``trigger: imu``) run as separate processes in domain 92, loopback only; this script only
 listens to ``imu`` (the sample k is stamped k*tau) and times the wall clock between the
 first and the last sample. Each step is /clock -> imu -> controller -> elevons -> plant
-advance, all over DDS. Target: >= 1000 steps/s.
+advance, all over DDS. ``--repeats`` runs (fresh processes each); the table gives the
+median and the range. Target: >= 1000 steps/s.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import statistics
 import time
 
 from common import update_results, verdict
-from ros_common import ros_env, start_node, stop_node, wait_for
+from ros_common import ros_env, Spinner, start_node, stop_node, wait_for
 
 TARGET = 1000.0
 TAU_NS = 200_000_000
@@ -45,10 +47,11 @@ def measure(steps: int, domain_id: int = 92) -> tuple[int, float, int]:
                                            'imu_qos': 'reliable', 'use_sim_time': True}, env)
     plant = start_node('plant_sim', {'lockstep': True, 'max_steps': steps,
                                      'min_imu_subscribers': 2, 'lockstep_timeout_s': 2.0}, env)
-    spin = lambda t: rclpy.spin_once(node, timeout_sec=t)  # noqa: E731
+    spin = Spinner(node)
     try:
         wait_for(lambda: (steps - 1) in arrivals, 60.0 + steps / 50.0, spin)
     finally:
+        spin.close()
         node.destroy_node()
         rclpy.shutdown()
         plant_log = stop_node(plant)
@@ -64,18 +67,34 @@ def measure(steps: int, domain_id: int = 92) -> tuple[int, float, int]:
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument('--steps', type=int, default=3000)
+    p.add_argument('--repeats', type=int, default=3)
     args = p.parse_args()
-    n, wall_s, timeouts = measure(args.steps)
-    rate = n / wall_s
-    print(f'{n} lockstep steps in {wall_s:.2f} s: {rate:.0f} steps/s '
-          f'(target >= {TARGET:g}: {verdict(rate >= TARGET)}); timeout warnings: {timeouts}')
+    runs = []
+    load = os.getloadavg()[0]
+    for _ in range(args.repeats):
+        n, wall_s, timeouts = measure(args.steps)
+        runs.append((n, wall_s, n / wall_s, timeouts))
+        load = max(load, os.getloadavg()[0])
+        print(f'{n} lockstep steps in {wall_s:.2f} s: {n / wall_s:.0f} steps/s; timeout '
+              f'warnings: {timeouts}', flush=True)
+    n = runs[0][0]
+    wall = statistics.median(r[1] for r in runs)
+    rates = [r[2] for r in runs]
+    rate = statistics.median(rates)
+    timeouts = sum(r[3] for r in runs)
+    print(f'median {rate:.0f} steps/s (target >= {TARGET:g}: {verdict(rate >= TARGET)}); load '
+          f'average (1 min) up to {load:.2f}')
     body = ['plant_sim (lockstep, drives /clock) + controller (use_sim_time, trigger imu) as '
-            'two processes over Fast DDS on loopback; wall time between the first and the '
-            f'last Imu sample seen by an observer; `python bench/lockstep.py --steps '
-            f'{args.steps}`.', '',
+            "two processes over Fast DDS on loopback (shared memory), both on rclpy's events "
+            'executor; wall time between the first and the last Imu sample seen by an '
+            f'observer; `python bench/lockstep.py --steps {args.steps}`. Median of '
+            f'{args.repeats} runs, fresh processes each (range in brackets); lockstep '
+            f'timeouts in all runs: {timeouts}; load average up to {load:.2f} (the machine '
+            'is shared).', '',
             '| steps | wall time [s] | steps/s | target | verdict |',
             '| --- | --- | --- | --- | --- |',
-            f'| {n} | {wall_s:.2f} | {rate:.0f} | >= {TARGET:g} | {verdict(rate >= TARGET)} |']
+            f'| {n} | {wall:.2f} | {rate:.0f} ({min(rates):.0f}-{max(rates):.0f}) | '
+            f'>= {TARGET:g} | {verdict(rate >= TARGET)} |']
     update_results('(d) Lockstep closed loop over DDS', '\n'.join(body))
 
 

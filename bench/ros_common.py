@@ -50,6 +50,28 @@ def stop_node(proc: subprocess.Popen, timeout_s: float = 10.0) -> str:
     return out
 
 
+class Spinner:
+    """The nodes' executor (rclpy's events executor, see p15035_autopilot.nodes.spin) on a node.
+
+    Call it with a timeout [s] to run at most one callback; ``close()`` before
+    destroying the node.
+    """
+
+    def __init__(self, node) -> None:
+        from p15035_autopilot.nodes.spin import freeze_heap, make_executor
+        freeze_heap()  # as the nodes do (run_node): no full collection stalls a callback
+        self.node = node
+        self.executor = make_executor(node.context)
+        self.executor.add_node(node)
+
+    def __call__(self, timeout_s: float) -> None:
+        self.executor.spin_once(timeout_sec=timeout_s)
+
+    def close(self) -> None:
+        self.executor.remove_node(self.node)
+        self.executor.shutdown()
+
+
 def wait_for(condition, timeout_s: float, spin) -> bool:
     """Spin until condition() or the deadline."""
     deadline = time.monotonic() + timeout_s

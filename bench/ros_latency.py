@@ -1,12 +1,16 @@
 """(c) ROS closed-loop latency: state message stamp -> command arrival at the plant.
 
-    .venv/bin/python bench/ros_latency.py [--samples-5hz N] [--samples-200hz N]
+    .venv/bin/python bench/ros_latency.py [--samples-5hz N] [--samples-200hz N] [--repeats R]
 
 The real controller node runs as its own process (``trigger: imu``, reliable QoS, DSMC on
 the Kalman estimate); this script is the plant: it publishes sensor_msgs/Imu stamped with
 the system clock at 5 Hz and at 200 Hz and, for every elevons JointState that arrives
 (stamped by the controller with the Imu stamp it was computed from), records arrival time
-minus stamp. Domains 90 (5 Hz) and 91 (200 Hz), loopback only. Target: p99 <= 2 ms at 5 Hz.
+(in its subscription callback) minus stamp. Like plant_sim it spins on the events
+executor and stamps the sample before it builds and publishes the message. Each rate
+runs ``--repeats`` times, each with a fresh controller process; the table gives the
+median over the runs and the range. Domains 90 (5 Hz) and 91 (200 Hz), loopback only.
+Target: p99 <= 2 ms at 5 Hz.
 """
 
 from __future__ import annotations
@@ -17,13 +21,14 @@ import time
 
 from common import update_results, verdict
 import numpy as np
-from ros_common import ros_env, start_node, stop_node, wait_for
+from ros_common import ros_env, Spinner, start_node, stop_node, wait_for
 
 TARGET_P99_MS = 2.0
 WARMUP = 5
 
 
 def measure(rate_hz: float, samples: int, domain_id: int) -> np.ndarray:
+    """Latencies [ms] of ``samples`` commands at ``rate_hz`` (after WARMUP ones)."""
     env = ros_env(domain_id)
     os.environ.update(ROS_DOMAIN_ID=env['ROS_DOMAIN_ID'],
                       ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
@@ -45,20 +50,23 @@ def measure(rate_hz: float, samples: int, domain_id: int) -> np.ndarray:
         latencies.append((now - adapters.stamp_to_ns(msg.header.stamp)) * 1e-6)
 
     pub = node.create_publisher(Imu, 'imu', qos)
-    node.create_subscription(JointState, 'elevons', on_elevons, qos)
-    spin = lambda t: rclpy.spin_once(node, timeout_sec=t)  # noqa: E731
+    sub = node.create_subscription(JointState, 'elevons', on_elevons, qos)
+    spin = Spinner(node)
+    imu = [None]
     try:
         if not wait_for(lambda: pub.get_subscription_count() >= 1
-                        and node.count_publishers('elevons') >= 1, 30.0, spin):
+                        and sub.get_publisher_count() >= 1, 30.0, spin):
             raise RuntimeError('controller did not match imu/elevons within 30 s')
 
         def tick() -> None:
-            pub.publish(adapters.attitude_to_imu(1.0, 0.0, time.time_ns()))
+            imu[0] = adapters.attitude_to_imu(1.0, 0.0, time.time_ns(), msg=imu[0])
+            pub.publish(imu[0])
 
         node.create_timer(1.0 / rate_hz, tick)
         wait_for(lambda: len(latencies) >= samples + WARMUP,
                  (samples + WARMUP) / rate_hz * 3 + 10, spin)
     finally:
+        spin.close()
         node.destroy_node()
         rclpy.shutdown()
         stop_node(controller)
@@ -71,26 +79,41 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument('--samples-5hz', type=int, default=150)
     p.add_argument('--samples-200hz', type=int, default=4000)
+    p.add_argument('--repeats', type=int, default=3)
     args = p.parse_args()
     rows = []
+    load = os.getloadavg()[0]
     for rate, n, domain in ((5.0, args.samples_5hz, 90), (200.0, args.samples_200hz, 91)):
-        ms = measure(rate, n, domain)
-        p50, p99 = np.percentile(ms, 50), np.percentile(ms, 99)
-        rows.append((rate, ms.size, p50, p99, ms.max()))
-        target = f'p99 <= {TARGET_P99_MS:g} ms' if rate == 5.0 else '—'
-        v = verdict(p99 <= TARGET_P99_MS) if rate == 5.0 else '—'
-        print(f'{rate:5g} Hz: {ms.size} samples, p50 {p50:.3f} ms, p99 {p99:.3f} ms, max '
-              f'{ms.max():.3f} ms  ({target}: {v})')
-    body = ['Imu stamp -> elevons JointState arrival at the plant (this script), controller '
-            'node in its own process (`trigger: imu`, reliable QoS, DSMC + Kalman), Fast DDS '
-            'on loopback; `python bench/ros_latency.py`.', '',
-            '| rate | samples | p50 [ms] | p99 [ms] | max [ms] | target | verdict |',
+        runs = []
+        for _ in range(args.repeats):
+            ms = measure(rate, n, domain)
+            runs.append((ms.size, np.percentile(ms, 50), np.percentile(ms, 99), ms.max()))
+            load = max(load, os.getloadavg()[0])
+            print(f'{rate:5g} Hz: {ms.size} samples, p50 {runs[-1][1]:.3f} ms, p99 '
+                  f'{runs[-1][2]:.3f} ms, max {runs[-1][3]:.3f} ms', flush=True)
+        rows.append((rate, np.array(runs)))
+    print(f'load average (1 min) up to {load:.2f} during the runs')
+    body = ['Imu stamp (set by the plant, this script, when it publishes the state) -> '
+            "elevons JointState arrival in the plant's subscription callback; controller "
+            'node in its own process (`trigger: imu`, reliable QoS, DSMC + Kalman), both on '
+            "rclpy's events executor, Fast DDS on loopback (shared memory); "
+            f'`python bench/ros_latency.py`. Median of {args.repeats} runs, each with a '
+            f'fresh controller process (range in brackets); load average up to {load:.2f} '
+            '(the machine is shared).', '',
+            '| rate | samples per run | p50 [ms] | p99 [ms] | max [ms] | target | verdict |',
             '| --- | --- | --- | --- | --- | --- | --- |']
-    for rate, n, p50, p99, mx in rows:
+    for rate, runs in rows:
+        n = int(runs[0, 0])
+        med = np.median(runs, axis=0)
+        lo, hi = runs.min(axis=0), runs.max(axis=0)
         five = rate == 5.0
-        body.append(f'| {rate:g} Hz | {n} | {p50:.3f} | {p99:.3f} | {mx:.3f} | '
-                    f'{"p99 <= 2 ms" if five else "—"} | '
-                    f'{verdict(p99 <= TARGET_P99_MS) if five else "—"} |')
+        ok = med[2] <= TARGET_P99_MS
+        body.append(f'| {rate:g} Hz | {n} | {med[1]:.3f} ({lo[1]:.3f}-{hi[1]:.3f}) | '
+                    f'{med[2]:.3f} ({lo[2]:.3f}-{hi[2]:.3f}) | {med[3]:.3f} | '
+                    f'{"p99 <= 2 ms" if five else "—"} | {verdict(ok) if five else "—"} |')
+        if five:
+            print(f'5 Hz median p99 {med[2]:.3f} ms (target <= {TARGET_P99_MS:g} ms: '
+                  f'{verdict(ok)})')
     update_results('(c) ROS closed-loop latency', '\n'.join(body))
 
 

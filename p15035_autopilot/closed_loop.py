@@ -165,11 +165,7 @@ def _controller_matched_reference(recorder) -> bool:
 
 def _last_step_published(recorder, steps: int, tail_topics: tuple[str, ...]) -> bool:
     """Every per-step output of the controller for k = steps - 1 has been recorded."""
-    if any(recorder.count(t) < steps for t in tail_topics):
-        return False
-    msg = recorder.last_message('/diagnostics')
-    return msg is not None and adapters.stamp_to_ns(msg.header.stamp) >= (
-        steps - 1) * round(TAU_S * 1e9)
+    return all(recorder.count(t) >= steps for t in tail_topics)
 
 
 def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
@@ -259,12 +255,17 @@ class Recording:
 
 
 def load_recording(path: Path, steps: int) -> Recording:
-    """Decode imu, elevons, references, surface and diagnostics from the MCAP file."""
+    """Decode imu, elevons, references and surfaces from the MCAP file.
+
+    The roll command of step k is the reference's answer to the /clock tick of step
+    k: the reference answers every tick, so its last ``steps`` messages are the steps'
+    (those before are its answers to plant_sim's start-up ticks at t = 0).
+    """
     from .recording import read_topics
     tau_ns = round(TAU_S * 1e9)
     nan = np.full(steps, math.nan)
-    phi, psi, left, right, command = nan.copy(), nan.copy(), nan.copy(), nan.copy(), nan.copy()
-    model, sigma = [], []
+    phi, psi, left, right = nan.copy(), nan.copy(), nan.copy(), nan.copy()
+    command, model, sigma = [], [], []
     counts: dict[str, int] = {}
     for topic, _, msg in read_topics(path):
         counts[topic] = counts.get(topic, 0) + 1
@@ -276,18 +277,22 @@ def load_recording(path: Path, steps: int) -> Recording:
             k = adapters.stamp_to_ns(msg.header.stamp) // tau_ns
             if k < steps:
                 left[k], right[k] = adapters.joint_state_to_elevons(msg)
-        elif topic == '/diagnostics':
-            k = adapters.stamp_to_ns(msg.header.stamp) // tau_ns
-            values = adapters.diagnostic_values(msg)
-            if k < steps and 'roll_reference_deg' in values:
-                command[k] = float(values['roll_reference_deg'])
+        elif topic == '/roll_reference':
+            command.append(math.degrees(msg.data))
         elif topic == '/reference_model_roll':
             model.append(math.degrees(msg.data))
         elif topic == '/sliding_surface':
             sigma.append(msg.data)
     psi = np.unwrap(np.radians(psi), period=2 * math.pi)
-    return Recording(np.arange(steps), phi, np.degrees(psi), left - right, left, right, command,
-                     _pad(model, steps), _pad(sigma, steps), counts)
+    return Recording(np.arange(steps), phi, np.degrees(psi), left - right, left, right,
+                     _last(command, steps), _pad(model, steps), _pad(sigma, steps), counts)
+
+
+def _last(values: list[float], steps: int) -> np.ndarray:
+    out = np.full(steps, math.nan)
+    tail = values[-steps:]
+    out[steps - len(tail):] = tail
+    return out
 
 
 def _pad(values: list[float], steps: int) -> np.ndarray:

@@ -94,3 +94,30 @@ def test_diagnostic_array_levels_and_values():
     assert arr.status[0].level == a.LEVELS['ERROR']
     assert a.diagnostic_values(arr) == {'law': 'mrsmc', 'saturated': 'False'}
     assert np.isclose(a.stamp_to_ns(arr.header.stamp), 7)
+
+
+def test_closed_form_quaternions_equal_scipy():
+    """The per-message closed forms are scipy's Z-Y-X conversions, to rounding."""
+    from scipy.spatial.transform import Rotation
+    rng = np.random.default_rng(3)
+    for roll, psi, pitch in zip(rng.uniform(-180, 180, 200), rng.uniform(-360, 360, 200),
+                                rng.uniform(-80, 80, 200)):
+        q = a.attitude_to_quaternion(roll, psi, pitch)
+        yaw = a.psi_deg_to_enu_yaw(psi)
+        ref = Rotation.from_euler('ZYX', [yaw, math.radians(pitch), math.radians(roll)])
+        same = ref.as_quat()
+        assert np.allclose(q, same, atol=1e-14) or np.allclose(q, -same, atol=1e-14)
+        q_other = Rotation.from_euler('ZYX', rng.uniform(-3, 3, 3) * [1, 0.45, 1]).as_quat()
+        yaw_ref, _, roll_ref = Rotation.from_quat(q_other).as_euler('ZYX')
+        phi, psi_back = a.quaternion_to_attitude(q_other)
+        assert phi == pytest.approx(math.degrees(roll_ref), abs=1e-10)
+        assert a.wrap_180(psi_back - a.enu_yaw_to_psi_deg(yaw_ref)) == pytest.approx(0, abs=1e-10)
+
+
+def test_imu_message_is_refilled_in_place():
+    msg = a.attitude_to_imu(5.0, 10.0, 1, frame_id='imu_link')
+    again = a.attitude_to_imu(-7.0, 20.0, 2_000_000_000, msg=msg)
+    assert again is msg and msg.header.frame_id == 'imu_link'
+    assert a.stamp_to_ns(msg.header.stamp) == 2_000_000_000
+    assert a.imu_to_attitude(msg) == (pytest.approx(-7.0), pytest.approx(20.0))
+    assert msg.angular_velocity_covariance[0] == -1.0

@@ -156,10 +156,14 @@ class Recorder:
                              *adapters.joint_state_to_elevons(msg)))
 
     def _on_diag(self, msg):
-        values = adapters.diagnostic_values(msg)
-        if 'dD_deg' in values:  # a step's diagnostics (not a heartbeat or a match report)
-            self.diags.append((adapters.stamp_to_ns(msg.header.stamp) * 1e-9,
-                               msg.status[0].level, values))
+        # Sent on each change of failsafe state, reason or law (and about once a second).
+        self.diags.append((adapters.stamp_to_ns(msg.header.stamp) * 1e-9, msg.status[0].level,
+                           adapters.diagnostic_values(msg)))
+
+    def dD_before(self, t_s):
+        """Return the last command dD [deg] stamped before ``t_s``."""
+        return next(left - right for stamp, left, right in reversed(self.elevons)
+                    if stamp < t_s)
 
     def state(self):
         return self.diags[-1][2]['failsafe_state'] if self.diags else None
@@ -203,8 +207,7 @@ def test_controller_failsafe_recovery_and_validated_parameters(cleanup):
     cleanup.append(ctl)
     probe.wait_until(lambda: rec.state() == 'OK', 20, 'controller OK')
     probe.spin_for(1.0)
-    last_ok = [d for d in rec.diags if d[2]['failsafe_state'] == 'OK'][-1][2]['dD_deg']
-    assert float(last_ok) < -0.1  # rolled right by 5 deg: the law rolls back left
+    assert rec.dD_before(math.inf) < -0.1  # rolled right by 5 deg: the law rolls back left
 
     # Stale state: hold the last good command, then neutral.
     mode['imu'] = 'off'
@@ -214,10 +217,12 @@ def test_controller_failsafe_recovery_and_validated_parameters(cleanup):
     t_neutral = rec.first('NEUTRAL', t_off)
     assert t_hold[0] - t_off <= timeout_s + 2 * TAU + 0.05
     assert hold_s <= t_neutral[0] - t_hold[0] <= hold_s + 2 * TAU
-    held = [d for d in rec.diags if t_hold[0] <= d[0] < t_neutral[0]]
-    last_ok = [d for d in rec.diags if d[0] < t_hold[0]][-1][2]['dD_deg']
-    assert held and all(d[2]['dD_deg'] == last_ok for d in held)
-    assert all(d[1] == adapters.LEVELS['ERROR'] and 'old' in d[2]['reason'] for d in held)
+    held = [left - right for stamp, left, right in rec.elevons
+            if t_hold[0] <= stamp < t_neutral[0]]
+    assert len(held) >= 2 and all(dD == rec.dD_before(t_hold[0]) for dD in held)
+    held_diags = [d for d in rec.diags if t_hold[0] <= d[0] < t_neutral[0]]
+    assert held_diags and all(d[1] == adapters.LEVELS['ERROR'] and 'old' in d[2]['reason']
+                              for d in held_diags)
     assert t_neutral[1] == adapters.LEVELS['ERROR'] and float(t_neutral[2]['dD_deg']) == 0.0
     n = len(rec.elevons)
     probe.wait_until(lambda: len(rec.elevons) >= n + 2, 5, 'neutral commands')
@@ -253,8 +258,8 @@ def test_controller_failsafe_recovery_and_validated_parameters(cleanup):
                      ({'elevon_limit_deg': 500.0}, 'range'), ({'law': 'pid-xyz'}, 'law')):
         result = _set(probe, client, **bad)
         assert not result.successful and why in result.reason.lower(), (bad, result.reason)
-    n = len(rec.diags)
-    probe.wait_until(lambda: len(rec.diags) >= n + 3, 5, 'still running')
+    n = len(rec.elevons)
+    probe.wait_until(lambda: len(rec.elevons) >= n + 3, 5, 'still running')
     assert rec.diags[-1][2]['law'] == 'dsmc' and rec.state() == 'OK' and ctl.alive()
     accepted = _set(probe, client, law='mrsmc')
     assert accepted.successful

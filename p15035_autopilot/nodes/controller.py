@@ -4,7 +4,10 @@ Subscribes ``imu`` (sensor_msgs/Imu), ``roll_reference`` and ``heading_reference
 (std_msgs/Float64, rad); publishes ``elevon_difference`` (Float64, rad), ``elevons``
 (JointState left_elevon/right_elevon, rad; stamped with the Imu stamp it was computed
 from), ``sliding_surface`` (Float64), ``reference_model_roll`` (Float64, rad; MR-SMC's
-reference-model roll) and ``/diagnostics``. All math is the core's
+reference-model roll) and ``/diagnostics`` (law, estimator, input age, the publishers
+matched on each input, failsafe state and reason, the last step's values; sent when
+the failsafe state, its reason or the law change, when an input's publishers change,
+and otherwise about once a second). All math is the core's
 :class:`~p15035_autopilot.autopilot.LateralAutopilot`, the same code path as
 ``p15035 simulate``.
 """
@@ -13,6 +16,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
+import time
 
 from diagnostic_msgs.msg import DiagnosticArray
 from msg_adapters import ros as adapters
@@ -108,7 +112,10 @@ class Controller(Node):
         self.trigger_imu = self._p('trigger') == 'imu'
         self.publishers_matched = dict.fromkeys(INPUTS, 0)
         self._last_log_ns = -10**18
-        self._last_diagnostics_ns = -10**18
+        self._last_diagnostics_ns = -10**18  # steady clock
+        self._diagnosed: tuple = ()  # (failsafe state, reason, law) last published
+        self._step_values: tuple = ()  # the last step's values for the diagnostics
+        self._elevons_msg: JointState | None = None
         self._cache_parameters([])
 
         self.add_on_set_parameters_callback(self._on_set_parameters)
@@ -129,8 +136,8 @@ class Controller(Node):
                                  event_callbacks=self._matched_events('imu'))
         self.timer = self.create_timer(self._p('tau_s'), self._on_timer)
         # Diagnostics also when no step runs (waiting for inputs, or the sim clock stopped).
-        self.wall = Clock(clock_type=ClockType.STEADY_TIME)
-        self.create_timer(DIAGNOSTICS_PERIOD_S, self._on_diagnostics_timer, clock=self.wall)
+        self.create_timer(DIAGNOSTICS_PERIOD_S, self._on_diagnostics_timer,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     # --- parameters ---------------------------------------------------------------------
 
@@ -217,7 +224,7 @@ class Controller(Node):
             self._control(now, now)
 
     def _on_diagnostics_timer(self) -> None:
-        if self.wall.now().nanoseconds - self._last_diagnostics_ns >= DIAGNOSTICS_PERIOD_S * 1e9:
+        if time.monotonic_ns() - self._last_diagnostics_ns >= DIAGNOSTICS_PERIOD_S * 1e9:
             self._publish_diagnostics(self._now_ns())
 
     # --- the step -----------------------------------------------------------------------
@@ -291,29 +298,43 @@ class Controller(Node):
         return command if ok else self.autopilot.mixer.neutral()
 
     def _publish(self, command, result, stamp_ns: int, now_ns: int, ref: float) -> None:
-        """Elevons first (the plant waits for them), then the surfaces and diagnostics."""
+        """Elevons first (the plant waits for them), then the surfaces and diagnostics.
+
+        Diagnostics go out when the failsafe state, its reason or the law changed,
+        else at most once per DIAGNOSTICS_PERIOD_S (ROS convention, about 1 Hz).
+        """
         command = self._safe(command)
-        self.pub_elevons.publish(adapters.elevons_to_joint_state(
-            command.left_deg, command.right_deg, stamp_ns))
+        self._elevons_msg = adapters.elevons_to_joint_state(
+            command.left_deg, command.right_deg, stamp_ns, self._elevons_msg)
+        self.pub_elevons.publish(self._elevons_msg)
         self.pub_dd.publish(adapters.deg_to_float64(command.dD_deg))
         if result is not None and math.isfinite(result.sigma):
             self.pub_sigma.publish(Float64(data=float(result.sigma)))
             roll_model = float(result.reference_outputs[0])
             if self.autopilot.config.law == 'mrsmc' and math.isfinite(roll_model):
                 self.pub_ref_model.publish(adapters.deg_to_float64(roll_model))
-        self._publish_diagnostics(now_ns, (
-            ('saturated', command.saturated), ('roll_reference_deg', f'{ref:.6g}'),
-            ('dD_deg', f'{command.dD_deg:.6g}')))
+        self._step_values = (command.saturated, ref, command.dD_deg)
+        if (self._diagnosed != (self.failsafe.state, self.failsafe.reason,
+                                self.autopilot.config.law)
+                or time.monotonic_ns() - self._last_diagnostics_ns
+                >= DIAGNOSTICS_PERIOD_S * 1e9):
+            self._publish_diagnostics(now_ns)
 
-    def _publish_diagnostics(self, now_ns: int, step_values=()) -> None:
-        """Diagnostics: law, estimator, input age and publishers, failsafe; step values."""
-        self._last_diagnostics_ns = self.wall.now().nanoseconds
+    def _publish_diagnostics(self, now_ns: int) -> None:
+        """Diagnostics: law, estimator, input age and publishers, failsafe, last step."""
         fs = self.failsafe
+        cfg = self.autopilot.config
+        self._last_diagnostics_ns = time.monotonic_ns()
+        self._diagnosed = (fs.state, fs.reason, cfg.law)
         level = {OK: 'OK', WAITING: 'WARN', HOLD: 'ERROR', NEUTRAL: 'ERROR'}[fs.state]
         age = (now_ns - self.sample.received_ns) * 1e-9 if self.sample else math.inf
         message = 'ok' if fs.state == OK else f'{fs.state.lower()}: {fs.reason}'
-        cfg = self.autopilot.config
         matched = self.publishers_matched
+        step = ()
+        if self._step_values:
+            saturated, ref, dD = self._step_values
+            step = (('saturated', saturated), ('roll_reference_deg', f'{ref:.6g}'),
+                    ('dD_deg', f'{dD:.6g}'))
         self.pub_diag.publish(adapters.diagnostic_array(
             now_ns, f'{self.get_name()}: lateral autopilot', self.get_fully_qualified_name(),
             level, message, [
@@ -321,8 +342,7 @@ class Controller(Node):
                 ('failsafe_state', fs.state), ('reason', fs.reason),
                 ('imu_publishers', matched['imu']),
                 ('roll_reference_publishers', matched['roll_reference']),
-                ('heading_reference_publishers', matched['heading_reference']),
-                *step_values]))
+                ('heading_reference_publishers', matched['heading_reference']), *step]))
 
 
 def main(args=None) -> int:

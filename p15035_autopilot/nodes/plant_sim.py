@@ -26,6 +26,7 @@ is the step order of ``simulate``, sample for sample.
 from __future__ import annotations
 
 import math
+import time
 
 from msg_adapters import ros as adapters
 from rclpy.clock import Clock as NodeClock
@@ -123,6 +124,8 @@ class PlantSim(Node):
         self.timeouts = 0
         self._last_log_ns = -10**18
         self.wall = NodeClock(clock_type=ClockType.STEADY_TIME)
+        self._imu_msg: Imu | None = None
+        self._clock_msg = Clock()
 
         self.pub_imu = self.create_publisher(Imu, 'imu', RELIABLE)
         self.sub_elevons = self.create_subscription(JointState, 'elevons', self._on_elevons,
@@ -147,8 +150,9 @@ class PlantSim(Node):
         self.command_timeout_s = float(self._p('command_timeout_s'))
         self.lockstep_timeout_ns = int(self._p('lockstep_timeout_s') * 1e9)
 
-    def _wall_ns(self) -> int:
-        return self.wall.now().nanoseconds
+    @staticmethod
+    def _wall_ns() -> int:
+        return time.monotonic_ns()  # the steady clock of the wall timers
 
     def _warn(self, text: str) -> None:
         now = self._wall_ns()
@@ -206,7 +210,8 @@ class PlantSim(Node):
     # --- lockstep -----------------------------------------------------------------------
 
     def _publish_clock(self) -> None:
-        self.pub_clock.publish(Clock(clock=adapters.ns_to_stamp(self.k * self.tau_ns)))
+        self._clock_msg.clock = adapters.ns_to_stamp(self.k * self.tau_ns)
+        self.pub_clock.publish(self._clock_msg)
 
     def _ready(self) -> bool:
         """Start condition: this node's own readers and writers of the loop have matched.
@@ -280,8 +285,9 @@ class PlantSim(Node):
 
     def _publish_state(self, stamp_ns: int) -> None:
         phi, psi = self.sim.measure()
-        self.pub_imu.publish(adapters.attitude_to_imu(
-            float(phi), float(psi), stamp_ns, self.frame_id, self.yaw_origin_rad))
+        self._imu_msg = adapters.attitude_to_imu(float(phi), float(psi), stamp_ns, self.frame_id,
+                                                 self.yaw_origin_rad, self._imu_msg)
+        self.pub_imu.publish(self._imu_msg)
 
 
 def main(args=None) -> int:

@@ -18,6 +18,7 @@ terminal's process group, then launch itself) is ignored.
 
 from __future__ import annotations
 
+import gc
 import os
 import signal
 import sys
@@ -58,8 +59,20 @@ def make_executor(context) -> Executor:
     return EventsExecutor(context=context)
 
 
+def freeze_heap() -> None:
+    """Move every object made so far out of the garbage collector's reach.
+
+    A full collection over rclpy, numpy and scipy's objects takes tens of ms (46 ms
+    measured here); after ``gc.freeze()`` the collector only walks what the callbacks
+    allocate, so no step stalls behind it.
+    """
+    gc.collect()
+    gc.freeze()
+
+
 def spin(node: Node, stop: StopFlag, wake_s: float = WAKE_S) -> None:
     """Spin ``node`` until ``stop`` is set or its context shuts down."""
+    freeze_heap()
     executor = make_executor(node.context)
     executor.add_node(node)
     try:
