@@ -27,11 +27,11 @@ setup(
     entry_points={
         'console_scripts': [
             'p15035 = p15035_autopilot.cli:main',
-            'controller = p15035_autopilot.nodes.controller:main',
-            'plant_sim = p15035_autopilot.nodes.plant_sim:main',
-            'reference = p15035_autopilot.nodes.reference:main',
-            'mavlink_bridge = p15035_autopilot.nodes.mavlink_bridge:main',
-            'sim_vehicle = p15035_autopilot.nodes.sim_vehicle:main',
+            'controller = p15035_autopilot.entry:controller',
+            'plant_sim = p15035_autopilot.entry:plant_sim',
+            'reference = p15035_autopilot.entry:reference',
+            'mavlink_bridge = p15035_autopilot.entry:mavlink_bridge',
+            'sim_vehicle = p15035_autopilot.entry:sim_vehicle',
         ],
     },
 )

@@ -19,7 +19,14 @@ Conventions (REP 103), fixed here once for every node:
 - Elevons: positive deflection is trailing edge down; JointState positions and
   the ``elevon_difference`` topic carry radians; dD = dL - dR.
 - Time stamps: builtin_interfaces/Time <-> integer nanoseconds, so that a
-  stamp survives the round trip exactly (the lockstep loop matches on it).
+  stamp survives the round trip exactly (the lockstep loop matches on it). A Time
+  is valid when ``0 <= sec <= 2**31 - 1`` and ``0 <= nanosec < 1e9``; every stamp
+  made here is valid, and :func:`check_stamp` refuses an incoming one that is not,
+  or that is zero, far in the future or going backwards.
+- Incoming attitudes: a quaternion is judged by its direction (normalised with a
+  scaled norm, so components near the float limits do not overflow), and refused
+  when it is non-finite, zero, or when its norm is further than
+  ``QUATERNION_NORM_TOLERANCE`` from 1 (a corrupt sample, not a rotation).
 """
 
 from __future__ import annotations
@@ -42,9 +49,35 @@ ELEVON_NAMES = ('left_elevon', 'right_elevon')
 QUATERNION_MIN_NORM = 1e-6
 """A quaternion shorter than this cannot be normalised."""
 
+QUATERNION_NORM_TOLERANCE = 0.1
+"""An incoming quaternion's norm must be within 1 +- this (REP 103: unit quaternions)."""
+
+STAMP_SEC_MAX = 2**31 - 1
+"""Largest ``sec`` of a builtin_interfaces/Time (int32)."""
+
+STAMP_NS_MAX = STAMP_SEC_MAX * 1_000_000_000 + 999_999_999
+"""Largest stamp [ns] a builtin_interfaces/Time can carry."""
+
+STAMP_MAX_AHEAD_S = 1.0
+"""An incoming stamp further ahead of the receiver's clock than this is refused [s]."""
+
+STAMP_MAX_BEHIND_S = 60.0
+"""An incoming stamp further behind the receiver's clock than this is refused [s]."""
+
+REFERENCE_MAX_ABS_RAD = 1e6
+"""A reference [rad] larger than this in magnitude is refused as corrupt (not a limit)."""
+
 
 class InvalidAttitude(ValueError):
     """An Imu orientation that gives no usable roll and yaw."""
+
+
+class InvalidStamp(ValueError):
+    """A header stamp that is not a valid, plausible time for the receiver."""
+
+
+class InvalidReference(ValueError):
+    """A reference value that is not finite or not plausible."""
 
 
 class InvalidCommand(ValueError):
@@ -71,16 +104,86 @@ def unwrap_deg(previous_deg: float | None, new_deg: float) -> float:
 # --- time -------------------------------------------------------------------------------
 
 def stamp_to_ns(stamp: Time) -> int:
-    """builtin_interfaces/Time as integer nanoseconds."""
+    """builtin_interfaces/Time as integer nanoseconds (not checked: see check_stamp)."""
     return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
-def ns_to_stamp(ns: int) -> Time:
-    """Integer nanoseconds (>= 0) as builtin_interfaces/Time."""
-    if ns < 0:
-        raise ValueError(f'stamp >= 0 failed (ns = {ns})')
+def ns_to_stamp(ns: int, into: Time | None = None) -> Time:
+    """Integer nanoseconds in [0, STAMP_NS_MAX] as builtin_interfaces/Time.
+
+    ``into``: a Time to refill in place (a reused message's stamp).
+
+    Raises
+    ------
+    ValueError
+        ``ns`` is negative or beyond the int32 seconds of a Time (it would wrap).
+    """
+    if not 0 <= ns <= STAMP_NS_MAX:
+        raise ValueError(f'stamp 0 <= ns <= {STAMP_NS_MAX} failed (ns = {ns})')
     sec, nanosec = divmod(int(ns), 1_000_000_000)
-    return Time(sec=sec, nanosec=nanosec)
+    if into is None:
+        return Time(sec=sec, nanosec=nanosec)
+    into.sec, into.nanosec = sec, nanosec
+    return into
+
+
+def valid_stamp_ns(ns: int, fallback_ns: int) -> int:
+    """``ns`` if a Time can carry it, else ``fallback_ns`` clipped into the valid range.
+
+    For outgoing stamps: whatever the inputs, a published stamp is a valid Time.
+    """
+    if 0 <= ns <= STAMP_NS_MAX:
+        return ns
+    return min(max(int(fallback_ns), 0), STAMP_NS_MAX)
+
+
+def check_stamp(stamp: Time, now_ns: int, last_ns: int | None = None, *,
+                clock_known: bool = True, max_ahead_s: float = STAMP_MAX_AHEAD_S,
+                max_behind_s: float = STAMP_MAX_BEHIND_S) -> int:
+    """Integer nanoseconds of an incoming stamp, after checking it is usable.
+
+    Parameters
+    ----------
+    stamp : builtin_interfaces/Time
+        The header stamp received.
+    now_ns : int
+        The receiver's clock [ns] (sim time under ``use_sim_time``).
+    last_ns : int or None
+        The last stamp accepted from this input [ns]; a stamp before it is refused
+        (equal is accepted: a repeated sample). None: no order check.
+    clock_known : bool
+        False while the receiver's clock has no time yet (sim time before the first
+        ``/clock``): the future and past checks are skipped.
+    max_ahead_s, max_behind_s : float
+        Window around ``now_ns`` the stamp must lie in [s].
+
+    Raises
+    ------
+    InvalidStamp
+        Naming the failed condition: sec >= 0, nanosec < 1e9, not zero (an unset
+        header), not far in the future or the past, not going backwards.
+    """
+    sec, nanosec = int(stamp.sec), int(stamp.nanosec)
+    if sec < 0:
+        raise InvalidStamp(f'stamp sec >= 0 failed (sec = {sec})')
+    if not 0 <= nanosec < 1_000_000_000:
+        raise InvalidStamp(f'stamp 0 <= nanosec < 1e9 failed (nanosec = {nanosec})')
+    if sec > STAMP_SEC_MAX:
+        raise InvalidStamp(f'stamp sec <= {STAMP_SEC_MAX} failed (sec = {sec})')
+    ns = sec * 1_000_000_000 + nanosec
+    if clock_known:
+        if ns == 0 and now_ns > max_behind_s * 1e9:
+            raise InvalidStamp('stamp is zero (header stamp not set)')
+        if ns > now_ns + max_ahead_s * 1e9:
+            raise InvalidStamp(f'stamp {(ns - now_ns) * 1e-9:.3g} s ahead of the clock '
+                               f'(max {max_ahead_s} s)')
+        if ns < now_ns - max_behind_s * 1e9:
+            raise InvalidStamp(f'stamp {(now_ns - ns) * 1e-9:.3g} s behind the clock '
+                               f'(max {max_behind_s} s)')
+    if last_ns is not None and ns < last_ns:
+        raise InvalidStamp(f'stamp going backwards ({(last_ns - ns) * 1e-9:.3g} s before '
+                           'the last one)')
+    return ns
 
 
 # --- attitude ---------------------------------------------------------------------------
@@ -143,35 +246,77 @@ def _attitude_quaternion(roll_deg: float, psi_deg: float, pitch_deg: float,
 
 
 def quaternion_to_attitude(xyzw: Sequence[float],
-                           yaw_origin_rad: float = DEFAULT_YAW_ORIGIN_RAD
+                           yaw_origin_rad: float = DEFAULT_YAW_ORIGIN_RAD,
+                           norm_tolerance: float | None = QUATERNION_NORM_TOLERANCE
                            ) -> tuple[float, float]:
     """Model (roll phi, heading psi) [deg] of a FLU-in-ENU quaternion (x, y, z, w).
 
     Raises
     ------
     InvalidAttitude
-        The quaternion has a non-finite component or is too short to normalise.
+        The quaternion has a non-finite component, is too short to normalise or
+        its norm is not within 1 +- ``norm_tolerance`` (see normalised_quaternion).
     """
     q = np.asarray(xyzw, dtype=float)
     if q.shape != (4,):
         raise InvalidAttitude(f'quaternion must have 4 finite components, got {q.tolist()}')
-    return _attitude(*(float(v) for v in q), yaw_origin_rad)
+    return _attitude(*(float(v) for v in q), yaw_origin_rad, norm_tolerance)
 
 
-def _attitude(x: float, y: float, z: float, w: float, yaw_origin_rad: float
-              ) -> tuple[float, float]:
+def normalised_quaternion(x: float, y: float, z: float, w: float,
+                          norm_tolerance: float | None = QUATERNION_NORM_TOLERANCE
+                          ) -> tuple[float, float, float, float]:
+    """Unit quaternion (x, y, z, w) of the same direction, with a scaled norm.
+
+    The components are divided by the largest magnitude before squaring, so a
+    finite quaternion never overflows (or underflows) to a wrong direction:
+    (1e308, 0, 0, 0) is (1, 0, 0, 0), a 180 deg roll.
+
+    Parameters
+    ----------
+    norm_tolerance : float or None
+        Refuse a norm further than this from 1; None accepts any norm above
+        ``QUATERNION_MIN_NORM`` (direction only).
+
+    Raises
+    ------
+    InvalidAttitude
+        A component is not finite, the norm is below ``QUATERNION_MIN_NORM``, or
+        it is further than ``norm_tolerance`` from 1.
+    """
     if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z) and math.isfinite(w)):
         raise InvalidAttitude(f'quaternion must have 4 finite components, got {[x, y, z, w]}')
-    norm = math.sqrt(x * x + y * y + z * z + w * w)
+    scale = max(abs(x), abs(y), abs(z), abs(w))
+    if scale == 0.0:
+        raise InvalidAttitude('quaternion cannot be normalised (norm = 0)')
+    sx, sy, sz, sw = x / scale, y / scale, z / scale, w / scale
+    scaled_norm = math.sqrt(sx * sx + sy * sy + sz * sz + sw * sw)  # in [1, 2]
+    norm = scale * scaled_norm  # may be inf for huge components: only compared
     if norm < QUATERNION_MIN_NORM:
         raise InvalidAttitude(f'quaternion cannot be normalised (norm = {norm:.3g})')
-    yaw, _pitch, roll = _quaternion_to_euler_zyx(x / norm, y / norm, z / norm, w / norm)
+    if norm_tolerance is not None and not abs(norm - 1.0) <= norm_tolerance:
+        raise InvalidAttitude(f'quaternion norm {norm:.6g} not within 1 +- {norm_tolerance} '
+                              '(not a unit quaternion)')
+    return sx / scaled_norm, sy / scaled_norm, sz / scaled_norm, sw / scaled_norm
+
+
+def _attitude(x: float, y: float, z: float, w: float, yaw_origin_rad: float,
+              norm_tolerance: float | None = QUATERNION_NORM_TOLERANCE
+              ) -> tuple[float, float]:
+    yaw, _pitch, roll = _quaternion_to_euler_zyx(
+        *normalised_quaternion(x, y, z, w, norm_tolerance))
     return math.degrees(roll), enu_yaw_to_psi_deg(yaw, yaw_origin_rad)
 
 
 def imu_to_attitude(msg: Imu, yaw_origin_rad: float = DEFAULT_YAW_ORIGIN_RAD
                     ) -> tuple[float, float]:
-    """Model (roll phi, heading psi) [deg] from sensor_msgs/Imu orientation."""
+    """Model (roll phi, heading psi) [deg] from sensor_msgs/Imu orientation.
+
+    Raises
+    ------
+    InvalidAttitude
+        As :func:`quaternion_to_attitude` (the norm within 1 +- 0.1).
+    """
     o = msg.orientation
     return _attitude(o.x, o.y, o.z, o.w, yaw_origin_rad)
 
@@ -190,7 +335,7 @@ def attitude_to_imu(roll_deg: float, psi_deg: float, stamp_ns: int, frame_id: st
         msg.angular_velocity_covariance[0] = -1.0
         msg.linear_acceleration_covariance[0] = -1.0
     q = _attitude_quaternion(roll_deg, psi_deg, 0.0, yaw_origin_rad)
-    msg.header.stamp = ns_to_stamp(stamp_ns)
+    ns_to_stamp(stamp_ns, msg.header.stamp)
     o = msg.orientation
     o.x, o.y, o.z, o.w = q
     return msg
@@ -210,6 +355,24 @@ def float64_to_deg(msg: Float64) -> float:
     return math.degrees(msg.data)
 
 
+def reference_rad(msg: Float64) -> float:
+    """The value [rad] of a reference message, checked to be finite and plausible.
+
+    Raises
+    ------
+    InvalidReference
+        The value is not finite or its magnitude exceeds ``REFERENCE_MAX_ABS_RAD``
+        (corrupt: limits such as max_roll_reference_deg are the receiver's check).
+    """
+    value = float(msg.data)
+    if not math.isfinite(value):
+        raise InvalidReference(f'reference is not finite ({value})')
+    if abs(value) > REFERENCE_MAX_ABS_RAD:
+        raise InvalidReference(f'|reference| <= {REFERENCE_MAX_ABS_RAD:g} rad failed '
+                               f'({value:.6g})')
+    return value
+
+
 def elevons_to_joint_state(left_deg: float, right_deg: float, stamp_ns: int,
                            msg: JointState | None = None) -> JointState:
     """sensor_msgs/JointState with the left and right elevon positions [rad].
@@ -221,7 +384,7 @@ def elevons_to_joint_state(left_deg: float, right_deg: float, stamp_ns: int,
     if msg is None:
         msg = JointState()
         msg.name = list(ELEVON_NAMES)
-    msg.header.stamp = ns_to_stamp(stamp_ns)
+    ns_to_stamp(stamp_ns, msg.header.stamp)
     msg.position = [math.radians(left_deg), math.radians(right_deg)]
     return msg
 

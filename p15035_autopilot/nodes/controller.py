@@ -5,9 +5,18 @@ Subscribes ``imu`` (sensor_msgs/Imu), ``roll_reference`` and ``heading_reference
 (JointState left_elevon/right_elevon, rad; stamped with the Imu stamp it was computed
 from), ``sliding_surface`` (Float64), ``reference_model_roll`` (Float64, rad; MR-SMC's
 reference-model roll) and ``/diagnostics`` (law, estimator, input age, the publishers
-matched on each input, failsafe state and reason, the last step's values; sent when
-the failsafe state, its reason or the law change, when an input's publishers change,
-and otherwise about once a second). All math is the core's
+matched on each input, failsafe state and reason, the last step's values, the
+messages dropped on each input and why the last one was, the callback errors; sent
+when the failsafe state, its reason or the law change, when an input's publishers
+change, and otherwise about once a second).
+
+Every field of an input is checked before use. An Imu whose stamp is invalid (sec < 0,
+nanosec >= 1e9, zero, more than 1 s ahead of or 60 s behind the node clock, before the
+last accepted stamp) is dropped: no step, no state update. An Imu whose orientation is
+not a usable unit quaternion (non-finite, zero, norm not within 1 +- 0.1) is counted
+too and its error becomes the state, so the failsafe holds and names it. A reference
+that is not finite or larger than 1e6 rad is dropped (the previous one stays). The
+published stamps are always valid builtin_interfaces/Time. All math is the core's
 :class:`~p15035_autopilot.autopilot.LateralAutopilot`, the same code path as
 ``p15035 simulate``.
 """
@@ -116,6 +125,11 @@ class Controller(Node):
         self._diagnosed: tuple = ()  # (failsafe state, reason, law) last published
         self._step_values: tuple = ()  # the last step's values for the diagnostics
         self._elevons_msg: JointState | None = None
+        self.dropped = dict.fromkeys(INPUTS, 0)  # messages refused, per input
+        self.drop_reason = ''  # why the last one was
+        self._last_drop_log_ns = -10**18
+        self.callback_errors = 0  # counted by spin.spin
+        self._last_imu: tuple[int, int] | None = None  # (stamp, received) accepted [ns]
         self._cache_parameters([])
 
         self.add_on_set_parameters_callback(self._on_set_parameters)
@@ -191,13 +205,29 @@ class Controller(Node):
     def _now_ns(self) -> int:
         return self.get_clock().now().nanoseconds
 
+    def _drop(self, topic: str, reason: str) -> None:
+        """Count a refused message of ``topic`` (shown on /diagnostics) and log it."""
+        self.dropped[topic] += 1
+        self.drop_reason = f'{topic}: {reason}'
+        now = time.monotonic_ns()
+        if now - self._last_drop_log_ns >= LOG_THROTTLE_S * 1e9:
+            self._last_drop_log_ns = now
+            self.get_logger().warning(f'dropped {self.drop_reason} '
+                                      f'({self.dropped[topic]} dropped on {topic})')
+
     def _on_roll_reference(self, msg: Float64) -> None:
-        self.roll_ref_deg = adapters.float64_to_deg(msg)
+        try:
+            self.roll_ref_deg = math.degrees(adapters.reference_rad(msg))
+        except adapters.InvalidReference as exc:
+            self._drop('roll_reference', str(exc))
 
     def _on_heading_reference(self, msg: Float64) -> None:
-        value = msg.data
-        self.heading_ref_deg = (adapters.enu_yaw_to_psi_deg(value, self.yaw_origin_rad)
-                                if math.isfinite(value) else math.nan)
+        try:
+            value = adapters.reference_rad(msg)
+        except adapters.InvalidReference as exc:
+            self._drop('heading_reference', str(exc))
+            return
+        self.heading_ref_deg = adapters.enu_yaw_to_psi_deg(value, self.yaw_origin_rad)
 
     def _matched_events(self, topic: str) -> SubscriptionEventCallbacks:
         def on_matched(info) -> None:
@@ -205,12 +235,32 @@ class Controller(Node):
             self._publish_diagnostics(self._now_ns())
         return SubscriptionEventCallbacks(matched=on_matched)
 
+    def _imu_stamp(self, msg: Imu, now: int) -> int:
+        """The checked stamp [ns] of an Imu (InvalidStamp if it is not usable).
+
+        The order check restarts when the source was silent for state_timeout_s or
+        the node clock went back (a restarted simulation).
+        """
+        last = None
+        if self._last_imu is not None:
+            last_stamp, last_received = self._last_imu
+            if last_received <= now <= last_received + self.state_timeout_s * 1e9:
+                last = last_stamp
+        stamp = adapters.check_stamp(msg.header.stamp, now, last, clock_known=now > 0)
+        self._last_imu = (stamp, now)
+        return stamp
+
     def _on_imu(self, msg: Imu) -> None:
         now = self._now_ns()
-        stamp = adapters.stamp_to_ns(msg.header.stamp)
+        try:
+            stamp = self._imu_stamp(msg, now)
+        except adapters.InvalidStamp as exc:
+            self._drop('imu', str(exc))
+            return
         try:
             phi, psi = adapters.imu_to_attitude(msg, self.yaw_origin_rad)
         except adapters.InvalidAttitude as exc:
+            self._drop('imu', str(exc))
             self.sample = Sample(now, stamp, error=str(exc))
         else:
             previous = self.sample.psi_deg if self.sample and not self.sample.error else None
@@ -305,7 +355,8 @@ class Controller(Node):
         """
         command = self._safe(command)
         self._elevons_msg = adapters.elevons_to_joint_state(
-            command.left_deg, command.right_deg, stamp_ns, self._elevons_msg)
+            command.left_deg, command.right_deg, adapters.valid_stamp_ns(stamp_ns, now_ns),
+            self._elevons_msg)
         self.pub_elevons.publish(self._elevons_msg)
         self.pub_dd.publish(adapters.deg_to_float64(command.dD_deg))
         if result is not None and math.isfinite(result.sigma):
@@ -335,14 +386,21 @@ class Controller(Node):
             saturated, ref, dD = self._step_values
             step = (('saturated', saturated), ('roll_reference_deg', f'{ref:.6g}'),
                     ('dD_deg', f'{dD:.6g}'))
+        dropped = self.dropped
         self.pub_diag.publish(adapters.diagnostic_array(
-            now_ns, f'{self.get_name()}: lateral autopilot', self.get_fully_qualified_name(),
+            adapters.valid_stamp_ns(now_ns, 0), f'{self.get_name()}: lateral autopilot',
+            self.get_fully_qualified_name(),
             level, message, [
                 ('law', cfg.law), ('estimator', cfg.estimator), ('input_age_s', f'{age:.3f}'),
                 ('failsafe_state', fs.state), ('reason', fs.reason),
                 ('imu_publishers', matched['imu']),
                 ('roll_reference_publishers', matched['roll_reference']),
-                ('heading_reference_publishers', matched['heading_reference']), *step]))
+                ('heading_reference_publishers', matched['heading_reference']),
+                ('imu_dropped', dropped['imu']),
+                ('roll_reference_dropped', dropped['roll_reference']),
+                ('heading_reference_dropped', dropped['heading_reference']),
+                ('last_drop', self.drop_reason), ('callback_errors', self.callback_errors),
+                *step]))
 
 
 def main(args=None) -> int:

@@ -182,9 +182,14 @@ class PlantSim(Node):
                 dD = self._applied_dD(msg)
                 self._advance(0.0 if dD is None else dD)
             return
+        try:
+            stamp = adapters.check_stamp(msg.header.stamp, 0, clock_known=False)
+        except adapters.InvalidStamp as exc:
+            self._warn(f'command not applied: {exc}')
+            return
         dD = self._applied_dD(msg)
         if dD is not None:
-            self.command = (self._wall_ns(), adapters.stamp_to_ns(msg.header.stamp), dD)
+            self.command = (self._wall_ns(), stamp, dD)
 
     # --- real time ----------------------------------------------------------------------
 

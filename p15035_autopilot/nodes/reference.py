@@ -92,7 +92,11 @@ class ReferenceNode(Node):
         self._publish((now - self._start_ns) * 1e-9)
 
     def _on_clock(self, msg: Clock) -> None:
-        t = adapters.stamp_to_ns(msg.clock) * 1e-9
+        try:
+            t = adapters.check_stamp(msg.clock, 0, clock_known=False) * 1e-9
+        except adapters.InvalidStamp as exc:
+            self.get_logger().warning(f'/clock dropped: {exc}', throttle_duration_sec=5.0)
+            return
         last = self._last_t_s
         if last is None or t == last or t >= last + 1.0 / self._p('rate_hz') - 1e-9:
             self._last_t_s = t

@@ -6,7 +6,9 @@ entity (parameter services, timers, subscriptions) in Python on each wake-up as 
 ``SingleThreadedExecutor`` does. ``P15035_EXECUTOR=single`` selects the
 ``SingleThreadedExecutor`` instead (for comparisons).
 
-Signals: rclpy's own handlers are not installed. Theirs shut the context down from
+Signals: the stop flag (:mod:`p15035_autopilot.stop`) is installed first, by the
+console script before any import of rclpy, else by :func:`run_node`; rclpy's own
+handlers are not installed. Theirs shut the context down from
 another thread while the executor runs, and raise KeyboardInterrupt wherever the main
 thread is, also inside a callback that the C++ executor is running; with the events
 executor that occasionally left a node hanging on SIGINT. Here SIGINT and SIGTERM only
@@ -14,14 +16,23 @@ set a flag, checked between callbacks; the executor waits at most ``WAKE_S`` at 
 so a node stops within that time, tears down in order in the main thread and exits 0.
 A second SIGINT during the teardown (``ros2 launch`` + Ctrl-C signals twice: the
 terminal's process group, then launch itself) is ignored.
+
+Callback exceptions: an exception raised by a callback propagates out of
+``spin_once``; :func:`spin` logs it (one line, throttled, with the count), counts it
+on the node (``callback_errors``) and goes on spinning. Only the node's making,
+i.e. its start-up configuration, can end the process with status 1.
 """
 
 from __future__ import annotations
 
 import gc
+import math
 import os
+from pathlib import Path
 import signal
 import sys
+import time
+import traceback
 from typing import Callable
 
 import rclpy
@@ -29,26 +40,12 @@ from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedE
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
+from ..stop import install as install_stop_flag
+from ..stop import StopFlag, STOP_SIGNALS  # noqa: F401 (re-exported)
+
 WAKE_S = 0.1
 EXECUTOR_ENV = 'P15035_EXECUTOR'
-STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
-
-
-class StopFlag:
-    """Set by SIGINT or SIGTERM (a Python handler: runs between callbacks, never in one)."""
-
-    def __init__(self) -> None:
-        self.signal: int | None = None
-
-    def install(self) -> None:
-        for sig in STOP_SIGNALS:
-            signal.signal(sig, self._on_signal)
-
-    def _on_signal(self, signum, _frame) -> None:
-        self.signal = signum
-
-    def __bool__(self) -> bool:
-        return self.signal is not None
+ERROR_LOG_THROTTLE_S = 5.0
 
 
 def make_executor(context) -> Executor:
@@ -71,13 +68,32 @@ def freeze_heap() -> None:
 
 
 def spin(node: Node, stop: StopFlag, wake_s: float = WAKE_S) -> None:
-    """Spin ``node`` until ``stop`` is set or its context shuts down."""
+    """Spin ``node`` until ``stop`` is set or its context shuts down.
+
+    An exception from a callback is reported and counted (``node.callback_errors``),
+    never the end of the node.
+    """
     freeze_heap()
     executor = make_executor(node.context)
     executor.add_node(node)
+    if not hasattr(node, 'callback_errors'):
+        node.callback_errors = 0
+    last_report = -math.inf
     try:
         while not stop and node.context.ok():
-            executor.spin_once(timeout_sec=wake_s)
+            try:
+                executor.spin_once(timeout_sec=wake_s)
+            except (KeyboardInterrupt, ExternalShutdownException):
+                raise
+            except Exception as exc:  # noqa: B902 (any callback error: report, go on)
+                node.callback_errors += 1
+                now = time.monotonic()
+                if now - last_report >= ERROR_LOG_THROTTLE_S:
+                    last_report = now
+                    where = traceback.extract_tb(exc.__traceback__)[-1]
+                    print(f'{node.get_name()}: callback error #{node.callback_errors} '
+                          f'(ignored): {type(exc).__name__}: {exc} '
+                          f'[{Path(where.filename).name}:{where.lineno}]', file=sys.stderr)
     finally:
         executor.remove_node(node)
         executor.shutdown()
@@ -91,8 +107,9 @@ def run_node(make_node: Callable[[], Node], name: str, args=None, *,
     while the node is being made), 1 when the node refuses its configuration (one of
     ``config_errors``, printed without a traceback).
     """
-    stop = StopFlag()
-    stop.install()
+    stop = install_stop_flag()  # already installed by the console script, if any
+    if stop:
+        return 0  # stopped during the imports
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None
     status = 0
