@@ -1,8 +1,29 @@
-"""Shared fixtures for the core tests."""
+"""Shared fixtures: core models, and the session reaper of every process the tests start."""
+
+import sys
+import warnings
 
 import numpy as np
 from p15035_autopilot.plant import factored_model, printed_model
 import pytest
+import reaper
+
+
+@pytest.fixture(scope='session', autouse=True)
+def reap_every_child():
+    """Leave no process behind, whatever the tests did or how they failed.
+
+    This test process is the subreaper of all it starts (orphans come back to it);
+    at the end of the session every descendant still alive is stopped (SIGINT, then
+    SIGTERM, then SIGKILL) and reaped, and named on stderr.
+    """
+    reaper.become_subreaper()
+    yield
+    left = reaper.stop_all()
+    if left:
+        print(f'\nreaper: stopped {len(left)} process(es) the tests left running:',
+              *left, sep='\n  ', file=sys.stderr)
+        warnings.warn(f'tests left {len(left)} process(es) running: {left}')
 
 
 def pytest_configure(config):

@@ -33,6 +33,7 @@ from msg_adapters.signing import SigningGuard
 from p15035_autopilot.mavlink_link import load_signing_key, SigningKeyError
 from p15035_autopilot.plant import TAU_S
 from p15035_autopilot.simulation import PlantOptions
+from p15035_autopilot.stop import install as install_stop_flag
 from scipy.spatial.transform import Rotation
 import yaml
 
@@ -319,6 +320,8 @@ class SimVehicle:
 
 
 def main(args=None) -> int:
+    """Run the vehicle until SIGINT or SIGTERM (exit 0); a bad argument exits 2."""
+    stopping = install_stop_flag()  # first: whatever disposition was inherited
     logging.basicConfig(level=logging.INFO, format='[sim_vehicle] %(message)s')
     logging.getLogger('pymavlink').setLevel(logging.WARNING)
     parser = build_parser()
@@ -341,13 +344,10 @@ def main(args=None) -> int:
     log.info('%s fixed wing, sysid %d, on %s, plant %s at %.1f Hz (x%g), signing %s',
              opts.autopilot, opts.system_id, opts.url, opts.model, 1 / TAU_S,
              opts.speedup, 'ON' if key is not None else 'OFF (no --signing-key-file)')
-    stopping = []
-    signal.signal(signal.SIGTERM, lambda *_: stopping.append(True))
     try:
         vehicle.run(lambda: bool(stopping))
-    except KeyboardInterrupt:
-        pass
     finally:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
         vehicle.close()
     return 0
 
