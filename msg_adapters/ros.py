@@ -266,7 +266,7 @@ def quaternion_to_attitude(xyzw: Sequence[float],
 def normalised_quaternion(x: float, y: float, z: float, w: float,
                           norm_tolerance: float | None = QUATERNION_NORM_TOLERANCE
                           ) -> tuple[float, float, float, float]:
-    """Unit quaternion (x, y, z, w) of the same direction, with a scaled norm.
+    """Return the unit quaternion (x, y, z, w) of the same direction (scaled norm).
 
     The components are divided by the largest magnitude before squaring, so a
     finite quaternion never overflows (or underflows) to a wrong direction:
@@ -274,6 +274,8 @@ def normalised_quaternion(x: float, y: float, z: float, w: float,
 
     Parameters
     ----------
+    x, y, z, w : float
+        The quaternion's components (any scale).
     norm_tolerance : float or None
         Refuse a norm further than this from 1; None accepts any norm above
         ``QUATERNION_MIN_NORM`` (direction only).
@@ -356,7 +358,7 @@ def float64_to_deg(msg: Float64) -> float:
 
 
 def reference_rad(msg: Float64) -> float:
-    """The value [rad] of a reference message, checked to be finite and plausible.
+    """Return the value [rad] of a reference message, checked finite and plausible.
 
     Raises
     ------

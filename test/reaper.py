@@ -56,7 +56,7 @@ def descendants(root: int | None = None) -> dict[int, bool]:
 
 
 def command_line(pid: int) -> str:
-    """The command line of ``pid`` ('' if it is gone)."""
+    """Return the command line of ``pid`` ('' if it is gone)."""
     try:
         return Path(f'/proc/{pid}/cmdline').read_bytes().replace(b'\0', b' ').decode().strip()
     except OSError:

@@ -13,7 +13,7 @@ hypothesis = pytest.importorskip('hypothesis', reason='hypothesis not installed'
 
 from builtin_interfaces.msg import Time  # noqa: E402, I100
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
-from hypothesis import HealthCheck, given, seed, settings, strategies as st  # noqa: E402
+from hypothesis import given, HealthCheck, seed, settings, strategies as st  # noqa: E402
 from msg_adapters import ros as adapters  # noqa: E402
 from rcl_interfaces.msg import Parameter as ParameterMsg  # noqa: E402
 from rcl_interfaces.srv import SetParameters  # noqa: E402
@@ -66,7 +66,7 @@ class Watch:
         return self.diags[-1][1].get(key, default) if self.diags else default
 
     def matched(self, *inputs):
-        """The controller has matched our writer on each input (its reader's side)."""
+        """Tell whether the controller matched our writer on each input (reader side)."""
         return all(int(self.value(f'{i}_publishers', 0)) >= 1 for i in inputs)
 
     def good_imu(self, roll_deg=3.0, stamp_ns=None):
@@ -99,7 +99,7 @@ def _finite_within_limits(elevons):
 
 
 def test_hostile_stamps_leave_the_imu_triggered_controller_running(cleanup):
-    """sec = -5, then (2**31 - 1, 2**32 - 1), then valid samples: one finite command each."""
+    """Stamp sec = -5, then (2**31 - 1, 2**32 - 1), then valid samples: one command each."""
     probe, watch, ctl = _start(cleanup, 70, trigger='imu', imu_qos='reliable')
     for sec, nanosec in ((-5, 0), (INT32_MAX, UINT32_MAX), (0, 0), (INT32_MAX, 0)):
         msg = adapters.attitude_to_imu(2.0, 0.0, 0)
@@ -193,7 +193,7 @@ uint32 = st.integers(0, UINT32_MAX)
 
 @st.composite
 def hostile_imu(draw, now_ns):
-    """An Imu: hostile stamp and/or orientation, or (a quarter of the time) a good one."""
+    """Draw an Imu: hostile stamp and/or orientation, or (a quarter of the time) a good one."""
     kind = draw(st.sampled_from(['good', 'stamp', 'quaternion', 'both']))
     roll = draw(st.floats(-60.0, 60.0))
     msg = adapters.attitude_to_imu(roll, draw(st.floats(-180.0, 180.0)), now_ns())

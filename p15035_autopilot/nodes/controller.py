@@ -236,7 +236,7 @@ class Controller(Node):
         return SubscriptionEventCallbacks(matched=on_matched)
 
     def _imu_stamp(self, msg: Imu, now: int) -> int:
-        """The checked stamp [ns] of an Imu (InvalidStamp if it is not usable).
+        """Return the checked stamp [ns] of an Imu (InvalidStamp if it is not usable).
 
         The order check restarts when the source was silent for state_timeout_s or
         the node clock went back (a restarted simulation).

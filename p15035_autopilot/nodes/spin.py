@@ -41,7 +41,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from ..stop import install as install_stop_flag
-from ..stop import StopFlag, STOP_SIGNALS  # noqa: F401 (re-exported)
+from ..stop import STOP_SIGNALS, StopFlag  # noqa: F401 (re-exported)
 
 WAKE_S = 0.1
 EXECUTOR_ENV = 'P15035_EXECUTOR'
