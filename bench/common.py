@@ -14,7 +14,7 @@ import re
 import sys
 
 RESULTS = Path(__file__).resolve().parent / 'RESULTS.md'
-ORDER = ('(a)', '(b)', '(c)', '(d)', '(e)')
+ORDER = ('(a)', '(b)', '(c)', '(d)', '(e)', '(f)', '(g)', '(h)')
 
 
 def machine() -> str:

@@ -20,7 +20,9 @@ from dataclasses import dataclass, field, replace
 import warnings
 
 import numpy as np
-import scipy.signal
+
+# scipy.signal is imported where it is used: it pulls in scipy.stats (1.5-3 s here), and
+# a node that flies the printed model (5) never needs it (issue 9: restart time).
 
 TAU_S = 0.2
 """Sample period of the paper's discrete model [s]."""
@@ -94,6 +96,7 @@ class LateralModel:
 
     def transfer_functions(self) -> tuple[np.ndarray, np.ndarray]:
         """Numerators (2, n+1) and common denominator (n+1,), positive powers of z."""
+        import scipy.signal
         num, den = scipy.signal.ss2tf(self.A, self.b[:, None], self.C, np.zeros((2, 1)))
         return num, den
 
@@ -122,6 +125,7 @@ def printed_model() -> LateralModel:
 
 def factored_model() -> LateralModel:
     """State space of the factored transfer functions (3)-(4), by scipy.signal.tf2ss."""
+    import scipy.signal
     num, den = factored_polynomials()
     # tf2ss warns that the leading zero coefficient is "badly conditioned": it is exact.
     with warnings.catch_warnings():
