@@ -1,13 +1,17 @@
-"""(d) Lockstep closed-loop steps per second over DDS.
+"""(d) Lockstep closed-loop steps per second over DDS, against a bare rclpy floor.
 
-    .venv/bin/python bench/lockstep.py [--steps N]
+    .venv/bin/python bench/lockstep.py [--steps N] [--repeats R]
 
-plant_sim (``lockstep: true``, drives /clock) and the controller (``use_sim_time``,
-``trigger: imu``) run as separate processes in domain 92, loopback only; this script only
-listens to ``imu`` (the sample k is stamped k*tau) and times the wall clock between the
-first and the last sample. Each step is /clock -> imu -> controller -> elevons -> plant
-advance, all over DDS. ``--repeats`` runs (fresh processes each); the table gives the
-median and the range. Target: >= 1000 steps/s.
+The main job's three processes: plant_sim (``lockstep: true``, drives /clock, waits for
+``roll_reference``), reference (``use_sim_time``, answers each tick) and the controller
+(``use_sim_time``, ``trigger: imu``), in domain 92, loopback only; this script only
+listens to ``imu`` (the sample k is stamped k*tau) and times the wall clock between
+the first and the last sample. Each step is /clock -> reference -> plant -> imu ->
+controller -> elevons -> plant advance, all over DDS. The floor, in the same run: the
+same handshake between three bare rclpy processes (bench/ros_floor.py ``driver``,
+``echo-clock``, ``relay``: same QoS, executor and spin loop, no plant, law or
+parameters). ``--repeats`` runs of each, alternating, fresh processes each; the table
+gives the median and the range. Targets: >= 1000 steps/s; >= 0.7 x the floor.
 """
 
 from __future__ import annotations
@@ -18,13 +22,15 @@ import statistics
 import time
 
 from common import update_results, verdict
-from ros_common import ros_env, Spinner, start_node, stop_node, wait_for
+from ros_common import ros_env, Spinner, start_floor, start_node, stop_node, wait_for
 
 TARGET = 1000.0
+TARGET_RATIO = 0.7
 TAU_NS = 200_000_000
 
 
-def measure(steps: int, domain_id: int = 92) -> tuple[int, float, int]:
+def measure(steps: int, domain_id: int = 92, floor: bool = False) -> tuple[int, float, int]:
+    """(steps seen, wall time [s], timeout warnings) of one lockstep run."""
     env = ros_env(domain_id)
     os.environ.update(ROS_DOMAIN_ID=env['ROS_DOMAIN_ID'],
                       ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
@@ -43,10 +49,16 @@ def measure(steps: int, domain_id: int = 92) -> tuple[int, float, int]:
 
     node.create_subscription(Imu, 'imu', on_imu,
                              QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
-    controller = start_node('controller', {'law': 'dsmc', 'trigger': 'imu',
-                                           'imu_qos': 'reliable', 'use_sim_time': True}, env)
-    plant = start_node('plant_sim', {'lockstep': True, 'max_steps': steps,
-                                     'min_imu_subscribers': 2, 'lockstep_timeout_s': 2.0}, env)
+    if floor:
+        others = [start_floor('relay', env), start_floor('echo-clock', env)]
+        plant = start_floor('driver', env, str(steps))
+    else:
+        others = [start_node('controller', {'law': 'dsmc', 'trigger': 'imu',
+                                            'imu_qos': 'reliable', 'use_sim_time': True}, env),
+                  start_node('reference', {'use_sim_time': True, 'target': 'roll'}, env)]
+        plant = start_node('plant_sim', {'lockstep': True, 'max_steps': steps,
+                                         'min_imu_subscribers': 2, 'lockstep_timeout_s': 2.0,
+                                         'lockstep_sync_topics': '[roll_reference]'}, env)
     spin = Spinner(node)
     try:
         wait_for(lambda: (steps - 1) in arrivals, 60.0 + steps / 50.0, spin)
@@ -55,7 +67,8 @@ def measure(steps: int, domain_id: int = 92) -> tuple[int, float, int]:
         node.destroy_node()
         rclpy.shutdown()
         plant_log = stop_node(plant)
-        stop_node(controller)
+        for proc in others:
+            stop_node(proc)
     if len(arrivals) < 10:
         raise RuntimeError(f'lockstep produced {len(arrivals)} samples; plant_sim said:\n'
                            f'{plant_log[-2000:]}')
@@ -69,32 +82,44 @@ def main() -> None:
     p.add_argument('--steps', type=int, default=3000)
     p.add_argument('--repeats', type=int, default=3)
     args = p.parse_args()
-    runs = []
+    runs = {'ours': [], 'floor': []}
     load = os.getloadavg()[0]
     for _ in range(args.repeats):
-        n, wall_s, timeouts = measure(args.steps)
-        runs.append((n, wall_s, n / wall_s, timeouts))
-        load = max(load, os.getloadavg()[0])
-        print(f'{n} lockstep steps in {wall_s:.2f} s: {n / wall_s:.0f} steps/s; timeout '
-              f'warnings: {timeouts}', flush=True)
-    n = runs[0][0]
-    wall = statistics.median(r[1] for r in runs)
-    rates = [r[2] for r in runs]
-    rate = statistics.median(rates)
-    timeouts = sum(r[3] for r in runs)
-    print(f'median {rate:.0f} steps/s (target >= {TARGET:g}: {verdict(rate >= TARGET)}); load '
-          f'average (1 min) up to {load:.2f}')
-    body = ['plant_sim (lockstep, drives /clock) + controller (use_sim_time, trigger imu) as '
-            "two processes over Fast DDS on loopback (shared memory), both on rclpy's events "
+        for who in runs:  # alternate: both see the same moment of the machine
+            n, wall_s, timeouts = measure(args.steps, floor=who == 'floor')
+            runs[who].append((n, wall_s, n / wall_s, timeouts))
+            load = max(load, os.getloadavg()[0])
+            print(f'{who}: {n} lockstep steps in {wall_s:.2f} s: {n / wall_s:.0f} steps/s; '
+                  f'timeout warnings: {timeouts}', flush=True)
+    med = {who: statistics.median(r[2] for r in rs) for who, rs in runs.items()}
+    ratio = med['ours'] / med['floor']
+    ok = med['ours'] >= TARGET and ratio >= TARGET_RATIO
+    timeouts = sum(r[3] for r in runs['ours'])
+    print(f'median: ours {med["ours"]:.0f} steps/s, bare floor {med["floor"]:.0f} steps/s, '
+          f'ratio {ratio:.2f} (targets >= {TARGET:g} steps/s and >= {TARGET_RATIO} x floor: '
+          f'{verdict(ok)}); load average (1 min) up to {load:.2f}')
+    body = ['The main job\'s three processes: plant_sim (lockstep, drives /clock, waits for '
+            'roll_reference), reference (use_sim_time) and controller (use_sim_time, trigger '
+            'imu), over Fast DDS on loopback (shared memory), all on rclpy\'s events '
             'executor; wall time between the first and the last Imu sample seen by an '
-            f'observer; `python bench/lockstep.py --steps {args.steps}`. Median of '
-            f'{args.repeats} runs, fresh processes each (range in brackets); lockstep '
-            f'timeouts in all runs: {timeouts}; load average up to {load:.2f} (the machine '
-            'is shared).', '',
-            '| steps | wall time [s] | steps/s | target | verdict |',
-            '| --- | --- | --- | --- | --- |',
-            f'| {n} | {wall:.2f} | {rate:.0f} ({min(rates):.0f}-{max(rates):.0f}) | '
-            f'>= {TARGET:g} | {verdict(rate >= TARGET)} |']
+            'observer. The floor: the same handshake between three bare rclpy processes '
+            '(bench/ros_floor.py: same QoS, executor and spin loop; no plant, law, '
+            f'parameters). `python bench/lockstep.py --steps {args.steps}`; median of '
+            f'{args.repeats} runs each, alternating, fresh processes (range in brackets); '
+            f'lockstep timeouts in our runs: {timeouts}; load average up to {load:.2f} '
+            '(the machine is shared).', '',
+            '| processes | steps | wall time [s] | steps/s | ratio to the floor | target | '
+            'verdict |', '| --- | --- | --- | --- | --- | --- | --- |']
+    for who, label in (('ours', 'plant_sim + reference + controller'),
+                       ('floor', 'bare driver + echo + relay (floor)')):
+        rs = runs[who]
+        rates = [r[2] for r in rs]
+        wall = statistics.median(r[1] for r in rs)
+        mine = who == 'ours'
+        body.append(f'| {label} | {rs[0][0]} | {wall:.2f} | {med[who]:.0f} ({min(rates):.0f}-'
+                    f'{max(rates):.0f}) | {ratio if mine else 1:.2f} | '
+                    f'{f">= {TARGET:g}, >= {TARGET_RATIO} x floor" if mine else "—"} | '
+                    f'{verdict(ok) if mine else "—"} |')
     update_results('(d) Lockstep closed loop over DDS', '\n'.join(body))
 
 

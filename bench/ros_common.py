@@ -37,6 +37,13 @@ def start_node(executable: str, params: dict, env: dict) -> subprocess.Popen:
                             text=True)
 
 
+def start_floor(kind: str, env: dict, *args: str) -> subprocess.Popen:
+    """Start a bare rclpy process of bench/ros_floor.py (``relay``, ``echo-clock``...)."""
+    script = Path(__file__).resolve().parent / 'ros_floor.py'
+    return subprocess.Popen([sys.executable, str(script), kind, *args], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+
+
 def stop_node(proc: subprocess.Popen, timeout_s: float = 10.0) -> str:
     """SIGINT, wait, kill if needed; returns the node's output."""
     if proc.poll() is None:

@@ -10,7 +10,11 @@ the system clock at 5 Hz and at 200 Hz and, for every elevons JointState that ar
 executor and stamps the sample before it builds and publishes the message. Each rate
 runs ``--repeats`` times, each with a fresh controller process; the table gives the
 median over the runs and the range. Domains 90 (5 Hz) and 91 (200 Hz), loopback only.
-Target: p99 <= 2 ms at 5 Hz.
+
+The floor, in the same run: a bare rclpy relay (bench/ros_floor.py ``relay``: subscribe
+Imu, publish JointState with its stamp; same QoS, executor and spin loop; no law)
+measured the same way, alternating with the controller run by run. Targets: p99 <=
+2 ms at 5 Hz, and p99 within 1.2 x the bare relay's.
 """
 
 from __future__ import annotations
@@ -21,14 +25,18 @@ import time
 
 from common import update_results, verdict
 import numpy as np
-from ros_common import ros_env, Spinner, start_node, stop_node, wait_for
+from ros_common import ros_env, Spinner, start_floor, start_node, stop_node, wait_for
 
 TARGET_P99_MS = 2.0
+TARGET_RATIO = 1.2
 WARMUP = 5
 
 
-def measure(rate_hz: float, samples: int, domain_id: int) -> np.ndarray:
-    """Latencies [ms] of ``samples`` commands at ``rate_hz`` (after WARMUP ones)."""
+def measure(rate_hz: float, samples: int, domain_id: int, floor: bool = False) -> np.ndarray:
+    """Latencies [ms] of ``samples`` commands at ``rate_hz`` (after WARMUP ones).
+
+    ``floor``: against the bare relay instead of the controller node.
+    """
     env = ros_env(domain_id)
     os.environ.update(ROS_DOMAIN_ID=env['ROS_DOMAIN_ID'],
                       ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
@@ -38,8 +46,9 @@ def measure(rate_hz: float, samples: int, domain_id: int) -> np.ndarray:
 
     from msg_adapters import ros as adapters
 
-    controller = start_node('controller', {'law': 'dsmc', 'trigger': 'imu',
-                                           'imu_qos': 'reliable'}, env)
+    controller = (start_floor('relay', env) if floor else
+                  start_node('controller', {'law': 'dsmc', 'trigger': 'imu',
+                                            'imu_qos': 'reliable'}, env))
     rclpy.init()
     node = rclpy.create_node('bench_latency_plant')
     qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -75,6 +84,13 @@ def measure(rate_hz: float, samples: int, domain_id: int) -> np.ndarray:
     return np.array(latencies[WARMUP:WARMUP + samples])
 
 
+def _row(runs: np.ndarray) -> tuple[np.ndarray, str]:
+    med = np.median(runs, axis=0)
+    lo, hi = runs.min(axis=0), runs.max(axis=0)
+    return med, (f'{med[1]:.3f} ({lo[1]:.3f}-{hi[1]:.3f}) | {med[2]:.3f} ({lo[2]:.3f}-'
+                 f'{hi[2]:.3f}) | {med[3]:.3f}')
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument('--samples-5hz', type=int, default=150)
@@ -84,36 +100,43 @@ def main() -> None:
     rows = []
     load = os.getloadavg()[0]
     for rate, n, domain in ((5.0, args.samples_5hz, 90), (200.0, args.samples_200hz, 91)):
-        runs = []
+        runs = {'controller': [], 'bare relay': []}
         for _ in range(args.repeats):
-            ms = measure(rate, n, domain)
-            runs.append((ms.size, np.percentile(ms, 50), np.percentile(ms, 99), ms.max()))
-            load = max(load, os.getloadavg()[0])
-            print(f'{rate:5g} Hz: {ms.size} samples, p50 {runs[-1][1]:.3f} ms, p99 '
-                  f'{runs[-1][2]:.3f} ms, max {runs[-1][3]:.3f} ms', flush=True)
-        rows.append((rate, np.array(runs)))
+            for who in runs:  # alternate: both see the same moment of the machine
+                ms = measure(rate, n, domain, floor=who == 'bare relay')
+                r = (ms.size, np.percentile(ms, 50), np.percentile(ms, 99), ms.max())
+                runs[who].append(r)
+                load = max(load, os.getloadavg()[0])
+                print(f'{rate:5g} Hz {who}: {ms.size} samples, p50 {r[1]:.3f} ms, p99 '
+                      f'{r[2]:.3f} ms, max {r[3]:.3f} ms', flush=True)
+        rows.append((rate, np.array(runs['controller']), np.array(runs['bare relay'])))
     print(f'load average (1 min) up to {load:.2f} during the runs')
     body = ['Imu stamp (set by the plant, this script, when it publishes the state) -> '
             "elevons JointState arrival in the plant's subscription callback; controller "
             'node in its own process (`trigger: imu`, reliable QoS, DSMC + Kalman), both on '
             "rclpy's events executor, Fast DDS on loopback (shared memory); "
-            f'`python bench/ros_latency.py`. Median of {args.repeats} runs, each with a '
-            f'fresh controller process (range in brackets); load average up to {load:.2f} '
-            '(the machine is shared).', '',
-            '| rate | samples per run | p50 [ms] | p99 [ms] | max [ms] | target | verdict |',
-            '| --- | --- | --- | --- | --- | --- | --- |']
-    for rate, runs in rows:
-        n = int(runs[0, 0])
-        med = np.median(runs, axis=0)
-        lo, hi = runs.min(axis=0), runs.max(axis=0)
+            '`python bench/ros_latency.py`. The floor: a bare rclpy relay '
+            '(bench/ros_floor.py: Imu in, JointState with its stamp out; same QoS, executor '
+            'and spin loop, no law), run alternately with the controller. Median of '
+            f'{args.repeats} runs each, fresh processes (range in brackets); load average up '
+            f'to {load:.2f} (the machine is shared).', '',
+            '| rate | process | samples per run | p50 [ms] | p99 [ms] | max [ms] | '
+            'p99 ratio to the relay | target | verdict |',
+            '| --- | --- | --- | --- | --- | --- | --- | --- | --- |']
+    for rate, ours, bare in rows:
+        n = int(ours[0, 0])
+        med, text = _row(ours)
+        bmed, btext = _row(bare)
+        ratio = med[2] / bmed[2]
         five = rate == 5.0
-        ok = med[2] <= TARGET_P99_MS
-        body.append(f'| {rate:g} Hz | {n} | {med[1]:.3f} ({lo[1]:.3f}-{hi[1]:.3f}) | '
-                    f'{med[2]:.3f} ({lo[2]:.3f}-{hi[2]:.3f}) | {med[3]:.3f} | '
-                    f'{"p99 <= 2 ms" if five else "—"} | {verdict(ok) if five else "—"} |')
-        if five:
-            print(f'5 Hz median p99 {med[2]:.3f} ms (target <= {TARGET_P99_MS:g} ms: '
-                  f'{verdict(ok)})')
+        ok = ratio <= TARGET_RATIO and (med[2] <= TARGET_P99_MS or not five)
+        target = (f'p99 <= 2 ms, <= {TARGET_RATIO} x relay' if five
+                  else f'<= {TARGET_RATIO} x relay')
+        body.append(f'| {rate:g} Hz | controller | {n} | {text} | {ratio:.2f} | {target} | '
+                    f'{verdict(ok)} |')
+        body.append(f'| {rate:g} Hz | bare relay (floor) | {n} | {btext} | 1 | — | — |')
+        print(f'{rate:g} Hz median p99: controller {med[2]:.3f} ms, bare relay {bmed[2]:.3f} '
+              f'ms, ratio {ratio:.2f} (target <= {TARGET_RATIO}: {verdict(ok)})')
     update_results('(c) ROS closed-loop latency', '\n'.join(body))
 
 
