@@ -55,16 +55,16 @@ def python_control_loop():
     ap = LateralAutopilot(CONFIG)
     est, law, model = ap.estimator, ap.law, ap.model
     A, b, C = model.A, model.b, model.C
-    L, Aa, ba, Ca, n = est.gain, est._A, est._b, est._C, model.n
+    L, Aa, ba, Ca, n = est.gain, est.A, est.b, est.C, model.n
     lim = CONFIG.elevon_limit_deg
     cA = law.c @ law.A
     rl = law.reaching
-    ss_phi = float(C[0] @ law._gain)
+    ss_phi = float(C[0] @ law.steady_state_gain)
 
     def command(x, prior, r):
         post = prior + L @ (C @ x - Ca @ prior)
         u_ss = r / ss_phi
-        e = post[:n] - law._gain * u_ss
+        e = post[:n] - law.steady_state_gain * u_ss
         s = law.c @ e
         u = u_ss - (cA @ e - s + rl.q * rl.tau_s * s + rl.eps * rl.tau_s * np.sign(s)) / law.cb
         left = min(max(0.5 * u, -lim), lim)
@@ -95,20 +95,22 @@ def python_control_loop_fused():
     ap = LateralAutopilot(CONFIG)
     est, law, model = ap.estimator, ap.law, ap.model
     A, b, C = model.A, model.b, model.C
-    L, Aa, ba, Ca, n = est.gain, est._A, est._b, est._C, model.n
+    L, Aa, ba, Ca, n = est.gain, est.A, est.b, est.C, model.n
     m = Aa.shape[0]
     lim = CONFIG.elevon_limit_deg
     # post = [L C, I - L Ca] z, then s and u_lin from post[:n] (see DSMC Notes).
     P = np.hstack([L @ C, np.eye(m) - L @ Ca])
-    rows = np.vstack([np.array(law._s_x) @ P[:n], np.array(law._u_x) @ P[:n],
-                      np.block([[A, np.zeros((n, m))], [Aa @ P]])])
+    lin = law.rows                       # [s, phi_ref, psi_ref, u_lin] over [x; r]
+    s_x, u_x = lin.block('x')[lin.index('sigma')], lin.block('x')[lin.index('u_linear')]
+    s_r, u_r = lin.block('r')[lin.index('sigma'), 0], lin.block('r')[lin.index('u_linear'), 0]
+    rows = np.vstack([s_x @ P[:n], u_x @ P[:n], np.block([[A, np.zeros((n, m))], [Aa @ P]])])
     q = np.concatenate([b, ba])
-    s_r, u_r, u_sgn = law._s_r, law._u_r, law._u_sgn
+    u_sgn = law.reaching.eps * law.reaching.tau_s / law.cb
 
     def update(t, z, u_in, params):
         r = u_in[0]
         w = rows @ z
-        s = w[0] - s_r * r
+        s = w[0] + s_r * r
         u = w[1] + u_r * r - u_sgn * np.sign(s)
         left = min(max(0.5 * u, -lim), lim)
         right = min(max(-0.5 * u, -lim), lim)

@@ -1,12 +1,13 @@
 """One lateral controller step: estimator -> law -> mixer, as run at 5 Hz.
 
 This is the single implementation shared by the offline simulator, the ROS
-controller node and the MAVLink loop, so that they agree sample for sample.
+controller node and the MAVLink loop, so that they agree sample for sample; the batch
+simulator runs the same laws and estimators (their rows) on many runs at once.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 import math
 from typing import Callable
 
@@ -14,12 +15,16 @@ import numpy as np
 
 from . import lqr as _lqr
 from . import pid as _pid
+from .affine import compile_floats
 from .dsmc import DisturbanceEstimatingDSMC, DSMC, GaoReachingLaw
-from .estimators import ESTIMATORS, make_estimator
+from .estimators import ESTIMATORS, make_estimator, SteadyStateKalman
+from .law import Estimator, FLOAT_OPS, Law
 from .mixer import ElevonCommand, ElevonMixer
 from .mrsmc import design_reference_model, MRSMC
 from .plant import get_model, LateralModel
-from .surface import lq_surface, place_surface, SurfaceDesignError
+from .surface import check_poles, lq_surface, place_surface, SurfaceDesignError
+
+SURFACES = ('place', 'lq')
 
 DEFAULT_SLIDING_POLES = (0.5, 0.5, 0.5)
 # One reference pole cancels the roll zero at 0.9044, so the roll reference is a
@@ -108,23 +113,25 @@ def design_surface(config: AutopilotConfig, model: LateralModel) -> np.ndarray:
     raise SurfaceDesignError(f"unknown surface design {config.surface!r}; choose 'place' or 'lq'")
 
 
-def _dsmc(config: AutopilotConfig, model: LateralModel):
-    reaching = GaoReachingLaw(config.q, config.eps, config.tau_s)
-    return DSMC(model.A, model.b, model.C, design_surface(config, model), reaching)
+def _reaching(config: AutopilotConfig) -> GaoReachingLaw:
+    return GaoReachingLaw(config.q, config.eps, config.tau_s)
 
 
-def _dsmc_de(config: AutopilotConfig, model: LateralModel):
-    reaching = GaoReachingLaw(config.q, config.eps, config.tau_s)
+def _dsmc(config: AutopilotConfig, model: LateralModel) -> DSMC:
+    return DSMC(model.A, model.b, model.C, design_surface(config, model), _reaching(config))
+
+
+def _dsmc_de(config: AutopilotConfig, model: LateralModel) -> DisturbanceEstimatingDSMC:
     return DisturbanceEstimatingDSMC(model.A, model.b, model.C, design_surface(config, model),
-                                     reaching, filter_pole=config.de_filter_pole)
+                                     _reaching(config), filter_pole=config.de_filter_pole)
 
 
-def _mrsmc(config: AutopilotConfig, model: LateralModel):
+def _mrsmc(config: AutopilotConfig, model: LateralModel) -> MRSMC:
     reference = design_reference_model(model.A, model.b, model.C, config.reference_poles)
     return MRSMC(model.A, model.b, design_surface(config, model), reference, config.phi_r)
 
 
-def _pid_law(config: AutopilotConfig, model: LateralModel):
+def _pid_law(config: AutopilotConfig, model: LateralModel) -> _pid.PIDRoll:
     return _pid.PIDRoll(model.A, model.b, model.C, config.tau_s,
                         time_constant_s=config.pid_time_constant_s, kp=config.pid_kp,
                         ki=config.pid_ki, kd=config.pid_kd, ff=config.pid_ff,
@@ -132,29 +139,67 @@ def _pid_law(config: AutopilotConfig, model: LateralModel):
                         max_rate_deg_s=config.pid_max_rate_deg_s)
 
 
-def _lqr_law(config: AutopilotConfig, model: LateralModel):
+def _lqr_law(config: AutopilotConfig, model: LateralModel) -> _lqr.LQRIntegral:
     return _lqr.LQRIntegral(model.A, model.b, model.C, config.tau_s, q_roll=config.lqr_q_roll,
                             q_int=config.lqr_q_int, q_state=config.lqr_q_state,
                             r_input=config.lqr_r_input)
 
 
-LAWS: dict[str, Callable[[AutopilotConfig, LateralModel], object]] = {
+LAWS: dict[str, Callable[[AutopilotConfig, LateralModel], Law]] = {
     'dsmc': _dsmc,
     'mrsmc': _mrsmc,
     'dsmc-de': _dsmc_de,
     'pid': _pid_law,
     'lqr': _lqr_law,
 }
-"""Law factories by name; each returns an object with reset/command/applied/sigma."""
+"""Law factories by name (the registry: a new law is a module and an entry here)."""
+
+_CHOICES = {'law': tuple(LAWS), 'estimator': ESTIMATORS, 'surface': SURFACES}
 
 
-def build_law(config: AutopilotConfig, model: LateralModel):
-    """Build the configured law on the design model (raises ValueError with the reason)."""
+def validate_config(config: AutopilotConfig) -> tuple[LateralModel, dict[str, Law]]:
+    """Check every field of ``config`` against its own conditions, whatever the law.
+
+    Every registered law is built from the configuration (and the Kalman filter, whatever
+    the estimator), so that a value accepted now can never make a later change of ``law``
+    or ``estimator`` fail. Returns the design model and the laws built. Raises ValueError
+    naming the first condition that fails.
+    """
+    for name, choices in _CHOICES.items():
+        value = getattr(config, name)
+        if value not in choices:
+            raise ValueError(f'unknown {name} {value!r}; choose one of {list(choices)}')
+    for f in fields(config):
+        value = getattr(config, f.name)
+        if f.type in ('float', float):
+            require_finite_or_inf(f.name, value, allow_inf=f.name == 'elevon_limit_deg')
+    model = get_model(config.model)
+    if not math.isclose(config.tau_s, model.tau_s):
+        raise ValueError(f'tau_s = {config.tau_s} must equal the model sample period '
+                         f'{model.tau_s} s')
+    check_poles(config.sliding_poles, model.n - 1, what='sliding')
+    laws = {name: factory(config, model) for name, factory in LAWS.items()}
+    _kalman(config, model)
+    ElevonMixer(config.elevon_limit_deg, config.trim_deg)
+    return model, laws
+
+
+def require_finite_or_inf(name: str, value, *, allow_inf: bool = False) -> None:
+    """Raise ValueError unless ``value`` is a real number, finite (or +inf if allowed)."""
     try:
-        factory = LAWS[config.law]
-    except KeyError:
-        raise ValueError(f'unknown law {config.law!r}; choose one of {sorted(LAWS)}') from None
-    return factory(config, model)
+        ok = not isinstance(value, bool) and (math.isfinite(value)
+                                              or (allow_inf and value == math.inf))
+    except TypeError:
+        ok = False
+    if not ok:
+        bound = 'finite or inf' if allow_inf else 'finite'
+        raise ValueError(f'{name} must be a {bound} number (got {value!r})')
+
+
+def _kalman(config: AutopilotConfig, model: LateralModel) -> SteadyStateKalman:
+    return SteadyStateKalman(model, process_var_deg2=config.process_var_deg2,
+                             measurement_var_deg2=config.measurement_var_deg2,
+                             disturbance_var_deg2=config.disturbance_var_deg2)
 
 
 class StepResult:
@@ -210,49 +255,125 @@ class StepResult:
                 f'x_hat={self.x_hat!r}, reference_outputs={self.reference_outputs!r})')
 
 
+def _names(prefix: str, count: int) -> list[str]:
+    return [f'{prefix}{i}' for i in range(count)]
+
+
 class LateralAutopilot:
     """Estimator, law and mixer of one lateral controller.
 
-    Construction validates the whole configuration: an invalid one raises
-    ValueError naming the condition that failed, before anything is replaced.
+    Construction validates the whole configuration (:func:`validate_config`): an invalid
+    one raises ValueError naming the condition that failed, before anything is replaced.
+    The estimator's and the law's rows are compiled into float arithmetic
+    (:func:`~p15035_autopilot.affine.compile_floats`); the step keeps only floats.
     """
 
     def __init__(self, config: AutopilotConfig):
-        if config.estimator not in ESTIMATORS:
-            raise ValueError(f'unknown estimator {config.estimator!r}; '
-                             f'choose one of {list(ESTIMATORS)}')
+        self.model, laws = validate_config(config)
         self.config = config
-        self.model = get_model(config.model)
-        if not math.isclose(config.tau_s, self.model.tau_s):
-            raise ValueError(f'tau_s = {config.tau_s} must equal the model sample period '
-                             f'{self.model.tau_s} s')
-        self.law = build_law(config, self.model)
-        self.estimator = make_estimator(
-            config.estimator, self.model, process_var_deg2=config.process_var_deg2,
-            measurement_var_deg2=config.measurement_var_deg2,
-            disturbance_var_deg2=config.disturbance_var_deg2)
+        self.law: Law = laws[config.law]
+        self.estimator: Estimator = (
+            _kalman(config, self.model) if config.estimator == 'kalman'
+            else make_estimator(config.estimator, self.model))
         self.mixer = ElevonMixer(config.elevon_limit_deg, config.trim_deg)
+        est, law = self.estimator, self.law
+        n = self.model.n
+        if not est.uses_true_state and np.any(est.rows.block('x_true')):
+            raise ValueError(f'estimator {est.name} reads x_true but does not declare it')
+        p, t = _names('p', est.size), _names('t', n)     # p: e(k-1), t: x_true(k)
+        e, x, m = _names('e', est.size), _names('x', n), _names('m', len(law.memory_names))
+        self._uses_true = est.uses_true_state
+        estimate = [('e', est.rows, p + ['u', 'y0', 'y1'] + t), ('x', est.output_rows, e)]
+        inputs = [p, 'u', 'y0', 'y1'] + ([t] if self._uses_true else [])
+        # The first sample after a reset needs x_hat before the law's memory exists
+        # (law.start); every other sample runs estimator and law rows in one function.
+        self._estimate = compile_floats(estimate, inputs, ('e', 'x'), 'estimate', total='e')
+        self._law_rows = compile_floats([('l', law.rows, x + m + ['r'])], [x, m, 'r'],
+                                        ('l',), 'law_rows')
+        self._fused = compile_floats(estimate + [('l', law.rows, x + m + ['r'])],
+                                     inputs + [m, 'r'], ('e', 'x', 'l'), 'estimate_law',
+                                     total='e')
+        self._n = n
+        self.reset()
 
     def reset(self) -> None:
         """Forget estimator and law history (after a failsafe, say)."""
-        self.estimator.reset()
-        self.law.reset()
+        self._e = (0.0,) * self.estimator.size
+        self._u = 0.0
+        self._memory: tuple | None = None
+        self._disturbance = 0.0
 
-    def step(self, y_deg: np.ndarray, roll_ref_deg: float = 0.0, *,
-             x_true: np.ndarray | None = None) -> StepResult:
+    @property
+    def disturbance_estimate(self) -> float:
+        """Return the estimator's matched-disturbance estimate on dD [deg] (last step)."""
+        return self._disturbance
+
+    @property
+    def law_memory(self) -> dict[str, float]:
+        """Return the law's memory after the last step, by name (empty before the first)."""
+        if self._memory is None:
+            return {}
+        return dict(zip(self.law.memory_names, self._memory))
+
+    def step(self, y_deg, roll_ref_deg: float = 0.0, *, x_true=None) -> StepResult:
         """One sample: measured [phi, psi] [deg] and roll reference [deg] in, elevons out.
 
-        The applied (post-limit) dD is fed back to the estimator and the law. Everything
-        runs on floats (see :meth:`~p15035_autopilot.estimators.SteadyStateKalman.
-        update_floats`); test/test_fastpath.py checks it against the formulas in numpy.
+        The applied (post-limit) dD is fed back to the estimator and the law. The step is
+        atomic: an input that is refused (not two finite outputs, a non-finite reference,
+        a missing or bad ``x_true`` for the ``true`` estimator) raises ValueError, and a
+        step whose result is not finite raises FloatingPointError, both leaving every
+        internal state as it was.
         """
-        estimator, law = self.estimator, self.law
-        x_hat = estimator.update_floats(y_deg, x_true=x_true)
-        demanded = float(law.command(x_hat, roll_ref_deg))
-        if not math.isfinite(demanded):
-            raise FloatingPointError('law produced a non-finite command')
+        try:
+            y0, y1 = y_deg.tolist() if y_deg.__class__ is np.ndarray else y_deg
+        except (TypeError, ValueError):
+            raise ValueError(f'y_deg must hold [phi, psi], got {y_deg!r}') from None
+        if not (y0.__class__ is float and y1.__class__ is float
+                and -_HUGE < y0 < _HUGE and -_HUGE < y1 < _HUGE):
+            y0, y1 = _finite_float(y0, 'phi'), _finite_float(y1, 'psi')
+        r = roll_ref_deg
+        if not (r.__class__ is float and -_HUGE < r < _HUGE):
+            r = _finite_float(r, 'roll_ref_deg')
+        true = (_vector(x_true, self._n, 'x_true'),) if self._uses_true else ()
+        law, memory = self.law, self._memory
+        if memory is None:
+            e, xd, total = self._estimate(self._e, self._u, y0, y1, *true)
+            memory = tuple(map(float, law.start(xd[:self._n])))
+            lin = self._law_rows(xd[:self._n], memory, r)
+        else:
+            e, xd, lin, total = self._fused(self._e, self._u, y0, y1, *true, memory, r)
+        demanded, pending = law.control(lin, memory, r, FLOAT_OPS)
+        # Finite inputs and rows can only give a non-finite value by overflow, which
+        # reaches the estimate, sigma or the command (the memory is made of them).
+        if not -_HUGE < demanded + total + lin[0] < _HUGE:
+            raise FloatingPointError('the estimate or the command overflowed; state left '
+                                     'unchanged')
         command = self.mixer.mix(demanded)
         applied = command.dD_deg
-        law.applied(x_hat, applied)
-        estimator.predict(applied)
-        return StepResult(command, float(law.sigma), x_hat, law.reference_outputs)
+        memory = law.advance(lin, memory, pending, demanded, applied, FLOAT_OPS)
+        self._e, self._u, self._memory, self._disturbance = e, applied, memory, xd[self._n]
+        return StepResult(command, lin[0], xd[:self._n], lin[1:3])
+
+
+_HUGE = math.inf
+"""Comparisons with +-inf reject inf and NaN in one test (NaN compares false)."""
+
+
+def _finite_float(value, name: str) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f'{name} must be a number (got {value!r})') from None
+    if not math.isfinite(v):
+        raise ValueError(f'{name} must be finite (got {v!r})')
+    return v
+
+
+def _vector(x, n: int, name: str) -> tuple:
+    if x is None:
+        raise ValueError(f'the "true" estimator needs {name}, the plant state '
+                         '(simulation only)')
+    v = np.asarray(x, dtype=float)
+    if v.shape != (n,) or not np.all(np.isfinite(v)):
+        raise ValueError(f'{name} must be {n} finite numbers (got {x!r})')
+    return tuple(v.tolist())

@@ -20,6 +20,7 @@ from typing import Sequence
 import numpy as np
 
 from .autopilot import AutopilotConfig, LateralAutopilot
+from .law import ARRAY_OPS, Estimator, Law
 from .plant import get_model, perturbed
 from .references import Reference
 from .simulation import PlantOptions
@@ -124,271 +125,92 @@ class BatchResult:
             raise AttributeError(name) from None
 
 
-# --- estimators ---------------------------------------------------------------------------
-# Layout: every per-run quantity is a row of R runs and states are (n, R), so each signal
-# is one contiguous row and a fixed linear map over stacked rows is one BLAS call.
-# Each estimator owns ``y``, the (2, R) buffer this step's measured outputs go into, and
-# ``u``, the (R,) buffer this step's applied dD goes into. ``update(x_true, r)`` returns
-# x_hat (n, R) and ``lin`` = law.rows @ x_hat + law.offsets(r), the fixed rows the law
-# needs (the Kalman filter folds them into its own product).
+# --- controller ---------------------------------------------------------------------------
+# Layout: every per-run quantity is a row of R runs and states are (rows, R), so each signal
+# is one contiguous row and the controller's linear part is one BLAS product per sample.
 
-class _KalmanBatch:
-    """The fused filter of SteadyStateKalman, x_hat(k|k) = [F | g | L] [x_hat(k-1|k-1); u; y].
+class _Controller:
+    """The estimator and law of ``LateralAutopilot`` on the rows of all runs.
 
-    Each of two buffers (used in turn) stacks the rows z = [1; u(k-1); y(k) (2);
-    x_hat(k-1|k-1) (5); lin (m)], and one product of the first nine rows,
+    Stacked input z = [u(k-1); y(k); x_true(k); m(k); r(k); e(k-1)] (x_true only for the
+    ``true`` estimator) and one product with the fused rows give everything linear:
 
-        [x_hat(k|k); lin] = [[0, g, L, F], [offsets(r), rows (g, L, F)_n]] z[:9],
+        [e(k); lin(k)] = M z,    M = [[E], [L_x O_x E | L_m | L_r]]
 
-    writes the next x_hat and the law's rows on it into the other buffer (the constant
-    row carries the law's reference offsets; (.)_n is the first n rows).
+    (E the estimator's rows, O_x its output rows, L the law's rows, columns reordered to
+    z). Two buffers are used in turn, and the product of one writes e(k) and lin(k)
+    straight below the inputs of the other, so nothing is copied; the law's ``control``
+    and ``advance`` run on rows with :data:`~p15035_autopilot.law.ARRAY_OPS`, exactly as
+    on floats.
     """
 
-    def __init__(self, est, law, R: int):
-        n, rows = est.n, law.rows
-        m = rows.shape[0]
-        kalman = np.array(est._rows)                      # [F | g | L], 5 states padded
-        M = np.zeros((5 + m, 9))
-        M[:5, 1] = kalman[:, 5]
-        M[:5, 2:4] = kalman[:, 6:8]
-        M[:5, 4:9] = kalman[:, :5]
-        M[5:] = rows @ M[:n]
-        self.M, self.law, self.r = M, law, None
-        z = [np.zeros((9 + m, R)), np.zeros((9 + m, R))]
-        for zi in z:
-            zi[0] = 1.0
-        # Views of step k in buffer i: (product input, output, x_hat, lin, y, u).
-        self.views = [(z[i][:9], z[1 - i][4:], z[1 - i][4:4 + n], z[1 - i][9:], z[i][2:4],
-                       z[1 - i][1]) for i in (0, 1)]
-        self._set(0)
+    def __init__(self, est: Estimator, law: Law, R: int):
+        self.law = law
+        m, n, p = est.size, est.n, len(law.memory_names)
+        nt = n if est.uses_true_state else 0
+        E = est.rows.matrix[:, :m + 3 + nt]                 # [e(k-1) | u | y | x_true]
+        E = np.hstack([E[:, m:], E[:, :m]])                 # -> [u | y | x_true | e(k-1)]
+        out_x, L = est.output_rows.matrix[:n], law.rows
+        k = L.matrix.shape[0]
+        width = 3 + nt + p + 1 + m
+        cols_e = [*range(3 + nt), *range(3 + nt + p + 1, width)]
+        M = np.zeros((m + k, width))
+        M[:m, cols_e] = E
+        M[m:, cols_e] = L.block('x') @ out_x @ E
+        M[m:, 3 + nt:3 + nt + p] = L.block('memory')
+        M[m:, 3 + nt + p] = L.block('r')[:, 0]
+        self.M = M
+        self.out_x = out_x
+        self.sizes = (m, n, p, nt, width)
+        self.buffers = [np.zeros((width + k, R)), np.zeros((width + k, R))]
+        self.last_r = [0.0, 0.0]
+        self.i = 0
+        self.started = False
+        self._views()
 
-    def _set(self, i: int) -> None:
-        self.i = i
-        self.src, self.out, self.x_hat, self.lin, self.y, self.u = self.views[i]
+    def _views(self) -> None:
+        m, n, p, nt, width = self.sizes
+        z, other = self.buffers[self.i], self.buffers[1 - self.i]
+        self.z = z[:width]
+        self.out = other[width - m:]                        # [e(k); lin(k)] of the other
+        self.u_next = other[0]
+        self.y = z[1:3]
+        self.x_true = z[3:3 + nt] if nt else None
+        self.memory, self.memory_next = z[3 + nt:3 + nt + p], other[3 + nt:3 + nt + p]
+        self.e_prev = z[width - m:width]
+        self.lin = z[width:]
 
-    def update(self, x_true, r):
-        if r != self.r:
-            self.M[5:, 0] = self.law.offsets(r)
-            self.r = r
-        np.matmul(self.M, self.src, out=self.out)
-        return self.x_hat, self.lin
-
-    def predict(self):
-        self._set(1 - self.i)
-
-
-class _LawRows:
-    """lin = law.rows @ x_hat + law.offsets(r) for the estimators without a product."""
-
-    def __init__(self, law, R: int):
-        self.law, self.rows = law, law.rows
-        self.lin = np.empty((law.rows.shape[0], R))
-
-    def __call__(self, x, r):
-        if self.rows.shape[0]:
-            np.matmul(self.rows, x, out=self.lin)
-            self.lin += np.array(self.law.offsets(r))[:, None]
+    def update(self, r: float) -> np.ndarray:
+        """lin(k) from the inputs already in place (y, x_true); written to the other buffer."""
+        if self.last_r[self.i] != r:
+            self.z[3 + self.sizes[3] + self.sizes[2]] = r
+            self.last_r[self.i] = r
+        if not self.started:            # m(0) = start(x_hat(0)): x_hat first
+            m = self.sizes[0]
+            x_hat = self.out_x @ (self.M[:m] @ self.z)
+            for row, value in zip(self.memory, self.law.start(x_hat)):
+                row[...] = value
+            self.started = True
+        np.matmul(self.M, self.z, out=self.out)
+        self.lin = self.out[self.sizes[0]:]
         return self.lin
 
+    def x_hat(self) -> np.ndarray:
+        """Return the state estimate (n, R) of the last update."""
+        return self.out_x @ self.out[:self.sizes[0]]
 
-class _ReconstructBatch:
-    """[C2^-1 y(k), C2^-1 y(k-2)], keeping C2^-1 y of the two previous samples."""
+    def control(self, r: float):
+        """Demanded dD (R,) and the law's pending values."""
+        return self.law.control(self.lin, self.memory, r, ARRAY_OPS)
 
-    def __init__(self, est, law, R: int):
-        self.inv = est._inv
-        self.y = np.zeros((2, R))
-        self.u = np.zeros(R)
-        self.v = [np.zeros((2, R)) for _ in range(3)]     # C2^-1 y(k), (k-1), (k-2)
-        self.x = np.zeros((4, R))
-        self.lin = _LawRows(law, R)
-
-    def update(self, x_true, r):
-        now, old, older = self.v
-        np.matmul(self.inv, self.y, out=now)
-        self.x[0:2] = now
-        self.x[2:4] = older
-        self.v = [older, now, old]
-        return self.x, self.lin(self.x, r)
-
-    def predict(self):
-        pass
-
-
-class _TrueBatch:
-    def __init__(self, est, law, R: int):
-        self.y = np.zeros((2, R))
-        self.u = np.zeros(R)
-        self.lin = _LawRows(law, R)
-
-    def update(self, x_true, r):
-        return x_true, self.lin(x_true, r)
-
-    def predict(self):
-        pass
-
-
-_ESTIMATORS = {'kalman': _KalmanBatch, 'reconstruct': _ReconstructBatch, 'true': _TrueBatch}
-
-
-# --- laws ---------------------------------------------------------------------------------
-# Vectorised twins of the laws with the single-run law's fused rows: ``rows`` (m, n) and
-# ``offsets(r)`` (m,) define lin = rows @ x_hat + offsets, computed by the estimator.
-# ``command(x_hat, r, lin)`` returns the demanded dD (R,); ``sigma`` is (R,);
-# ``reference_outputs`` is a pair of floats (the same for every run) or (2, R).
-
-class _DSMCBatch:
-    """lin = [s, k^T x + u_r r] (see the DSMC Notes); u = lin[1] - (eps tau / c^T b) sgn s."""
-
-    def __init__(self, law, R: int, extra_rows=()):
-        self.rows = np.array([law._s_x, law._u_x, *extra_rows])
-        self.tmp = np.empty(R)
-        self.demanded = np.empty(R)
-        self.s_r, self.u_r, self.u_sgn, self.ref_r = law._s_r, law._u_r, law._u_sgn, law._ref_r
-        self.extra = (0.0,) * len(extra_rows)
-
-    def offsets(self, r):
-        return (-self.s_r * r, self.u_r * r) + self.extra
-
-    def command(self, x, r, lin):
-        self.sigma = lin[0]
-        self.reference_outputs = (self.ref_r[0] * r, self.ref_r[1] * r)
-        np.sign(lin[0], out=self.tmp)
-        self.tmp *= self.u_sgn
-        return np.subtract(lin[1], self.tmp, out=self.demanded)
-
-    def applied(self, x, u):
-        pass
-
-
-class _DSMCDEBatch(_DSMCBatch):
-    """lin also holds (c^T b)^-1 c^T x and (c^T b)^-1 c^T A x for the disturbance estimate."""
-
-    def __init__(self, law, R: int):
-        super().__init__(law, R, extra_rows=(law._d_x, law._d_prev))
-        self.a = law.filter_pole
-        self.d_hat = np.zeros(R)
-        self.predicted = None
-
-    def command(self, x, r, lin):
-        u = super().command(x, r, lin)
-        if self.predicted is not None:
-            raw = lin[2] - self.predicted
-            self.d_hat = self.a * self.d_hat + (1 - self.a) * raw
-        u -= self.d_hat
-        self.lin = lin
-        return u
-
-    def applied(self, x, u):
-        self.predicted = self.lin[3] + u
-
-
-class _MRSMCBatch:
-    """(35) on [w; e]; the rows act on w and e, so nothing is asked of the estimator."""
-
-    rows = np.zeros((0, 4))
-
-    def __init__(self, law, R: int):
-        self.law = law
-        self.u_row = np.hstack([np.array([law._k_w]), np.array([law._k_e])])   # on [w; e]
-        self.S = np.array([law._S])
-        self.G = np.array([g[:4] for g in law._GH_rows])
-        self.H = np.array([g[4] for g in law._GH_rows])[:, None]
-        self.C = np.array(law._C_rows)
-        self.we = np.empty((8, R))                        # [w; e]
-        self.w_next = np.empty((4, R))
-        self.first = True
-
-    def offsets(self, r):
-        return ()
-
-    def command(self, x, r, lin):
-        law, we = self.law, self.we
-        if self.first:
-            we[0:4] = x
-            self.first = False
-        w = we[0:4]
-        np.subtract(x, w, out=we[4:8])
-        self.sigma = (self.S @ we[4:8])[0]
-        self.reference_outputs = self.C @ w
-        u = (self.u_row @ we)[0]
-        u += law._ff_r * r
-        np.matmul(self.G, w, out=self.w_next)
-        self.w_next += self.H * r
-        we[0:4] = self.w_next
-        return u
-
-    def applied(self, x, u):
-        pass
-
-
-class _PIDBatch:
-    """lin = [phi, (C_phi - w)^T x / tau]; the rest as PIDRoll, elementwise."""
-
-    def __init__(self, law, R: int):
-        self.law = law
-        self.rows = np.array([law._phi_x, law._rate_x])
-        self.integrator = np.zeros(R)
-        self.u_prev = np.zeros(R)
-        self.err_prev = None
-        self.sat_dir = np.zeros(R)
-        self.demanded = np.zeros(R)
-
-    def offsets(self, r):
-        return (0.0, 0.0)
-
-    def command(self, x, r, lin):
-        p = self.law
-        phi = lin[0]
-        rate = lin[1] + p._rate_u * self.u_prev
-        self.sigma = phi - r
-        self.reference_outputs = (p._ref_r[0] * r, p._ref_r[1] * r)
-        lim = p.max_rate_deg_s
-        rate_dem = np.minimum(np.maximum((r - phi) / p.time_constant_s, -lim), lim)
-        err = rate_dem - rate
-        d_int = p.ki * err * p.tau_s
-        ilim = p.integrator_limit_deg
-        self.integrator = np.where(self.sat_dir * d_int > 0, self.integrator,
-                                   np.minimum(np.maximum(self.integrator + d_int, -ilim), ilim))
-        deriv = 0.0 if self.err_prev is None else (err - self.err_prev) / p.tau_s
-        self.err_prev = err
-        self.demanded = p.ff * rate_dem + p.kp * err + self.integrator + p.kd * deriv
-        return self.demanded
-
-    def applied(self, x, u):
-        diff = self.demanded - u
-        self.sat_dir = np.where(np.abs(diff) <= 1e-12, 0.0, np.sign(diff))
-        self.u_prev = u.copy()
-
-
-class _LQRBatch:
-    """lin = [phi - r, u_r r - K_x^T x]; u = lin[1] - k_i xi."""
-
-    def __init__(self, law, R: int):
-        self.law = law
-        self.rows = np.array([law._phi_x, [-k for k in law._K_x]])
-        self.xi = np.zeros(R)
-        self.demanded = np.zeros(R)
-
-    def offsets(self, r):
-        return (-r, self.law._u_r * r)
-
-    def command(self, x, r, lin):
-        q = self.law
-        self.reference_outputs = (q._ref_r[0] * r, q._ref_r[1] * r)
-        self.sigma = lin[0].copy()
-        self.demanded = lin[1] - q.k_i * self.xi
-        return self.demanded
-
-    def applied(self, x, u):
-        diff = self.demanded - u
-        sat_dir = np.where(np.abs(diff) <= 1e-12, 0.0, np.sign(diff))
-        d_xi = self.law.tau_s * self.sigma
-        self.xi = np.where(sat_dir * (-self.law.k_i * d_xi) > 0, self.xi, self.xi + d_xi)
-
-
-BATCH_LAWS = {'dsmc': _DSMCBatch, 'dsmc-de': _DSMCDEBatch, 'mrsmc': _MRSMCBatch,
-              'pid': _PIDBatch, 'lqr': _LQRBatch}
-"""Vectorised twin of each law in :data:`p15035_autopilot.autopilot.LAWS`."""
+    def advance(self, pending, demanded, applied) -> None:
+        """Law memory for the next sample (``applied`` is already in place); swap buffers."""
+        memory = self.law.advance(self.lin, self.memory, pending, demanded, applied,
+                                  ARRAY_OPS)
+        for row, value in zip(self.memory_next, memory):
+            row[...] = value
+        self.i = 1 - self.i
+        self._views()
 
 
 # --- plant --------------------------------------------------------------------------------
@@ -484,14 +306,10 @@ def simulate_batch(config: AutopilotConfig, plant: BatchPlant, *, steps: int,
     unknown = set(record) - set(RECORDED)
     if unknown:
         raise ValueError(f'unknown signals {sorted(unknown)}; choose from {RECORDED}')
-    if config.law not in BATCH_LAWS:
-        raise ValueError(f'law {config.law!r} has no batch implementation; '
-                         f'choose one of {sorted(BATCH_LAWS)}')
     reference = reference or Reference()
     single = LateralAutopilot(config)
     R, n = plant.x0.shape
-    law = BATCH_LAWS[config.law](single.law, R)
-    est = _ESTIMATORS[config.estimator](single.estimator, law, R)
+    ctl = _Controller(single.estimator, single.law, R)
     lim, dA = single.mixer.limit_deg, single.mixer.trim_deg
     t = np.arange(steps) * config.tau_s
     r_all = np.array([reference(tk) for tk in t])
@@ -515,18 +333,20 @@ def simulate_batch(config: AutopilotConfig, plant: BatchPlant, *, steps: int,
             r = float(r_all[k])
             x = sim.x
             if noise is None:
-                np.matmul(C, x, out=est.y)
-                y_true = est.y
+                np.matmul(C, x, out=ctl.y)
+                y_true = ctl.y
             else:
                 np.matmul(C, x, out=y_true)
-                np.add(y_true, noise[k], out=est.y)
-            x_hat, lin = est.update(x, r)
-            demanded = law.command(x_hat, r, lin)
+                np.add(y_true, noise[k], out=ctl.y)
+            if ctl.x_true is not None:
+                ctl.x_true[...] = x
+            lin = ctl.update(r)
+            demanded, pending = ctl.control(r)
             # Mixer: per-surface limits after mixing; u is the applied difference.
             if dA == 0.0:
                 # Symmetric about zero: dL = -dR = clip(dD/2, lim) and u = 2 dL, which is
                 # clip(dD, 2 lim) bit for bit (halving and doubling are exact).
-                u = _clip(demanded, 2.0 * lim, est.u)
+                u = _clip(demanded, 2.0 * lim, ctl.u_next)
                 if 'dL' in rec or 'dR' in rec:
                     np.multiply(u, 0.5, out=left)
                     np.negative(left, out=right)
@@ -534,19 +354,15 @@ def simulate_batch(config: AutopilotConfig, plant: BatchPlant, *, steps: int,
                 np.multiply(demanded, 0.5, out=w)
                 _clip(np.add(w, dA, out=left), lim, left)
                 _clip(np.subtract(dA, w, out=right), lim, right)
-                u = np.subtract(left, right, out=est.u)
-            law.applied(x_hat, u)
-            for name, v in (('phi', y_true[0]), ('psi', y_true[1]), ('s', law.sigma),
-                            ('dD', u), ('dD_demanded', demanded), ('dL', left),
-                            ('dR', right)):
+                u = np.subtract(left, right, out=ctl.u_next)
+            for name, v in (('phi', y_true[0]), ('psi', y_true[1]), ('s', lin[0]),
+                            ('phi_ref', lin[1]), ('psi_ref', lin[2]), ('dD', u),
+                            ('dD_demanded', demanded), ('dL', left), ('dR', right)):
                 if name in rec:
                     rec[name][k] = v
-            for i, name in enumerate(('phi_ref', 'psi_ref')):
-                if name in rec:
-                    rec[name][k] = law.reference_outputs[i]
             if record_states:
-                xs[k], xhs[k] = x.T, x_hat.T
-            est.predict()
+                xs[k], xhs[k] = x.T, ctl.x_hat().T
+            ctl.advance(pending, demanded, u)
             # Actuator (delay, rate limit), then the plant.
             if queue:
                 queue.append(u.copy())

@@ -16,8 +16,13 @@ where the single input puts it (psi is not independently controllable).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
+import math
+from typing import ClassVar
 
 import numpy as np
+
+from .law import AffineLaw
 
 
 class ReachingLawError(ValueError):
@@ -75,14 +80,14 @@ class GaoReachingLaw:
         return -self.q * self.tau_s * s - self.eps * self.tau_s * np.sign(s)
 
 
-@dataclass
-class DSMC:
+@dataclass(frozen=True, eq=False)
+class DSMC(AffineLaw):
     """Gao DSMC (19) on surface s = c^T (x - x_ss(r)).
 
     Parameters
     ----------
     A, b : ndarray
-        Design model (the 4-state model (5)).
+        Design model.
     C : ndarray, shape (2, n)
         Output matrix, used for the roll setpoint and the reference outputs.
     c : ndarray
@@ -91,17 +96,13 @@ class DSMC:
 
     Notes
     -----
-    With e = x - x_ss(r), x_ss(r) = g u_ss, g = (I - A)^-1 b, u_ss = r / (C_phi g), the
-    control (19) is affine in x and r apart from the sgn term:
-
-        s = c^T e = c^T x - s_r r,                              s_r = c^T g / (C_phi g)
-        u = u_ss + k^T e - (eps tau / c^T b) sgn(s)
-          = k^T x + u_r r - (eps tau / c^T b) sgn(s),  k^T = -(c^T A - (1 - q tau) c^T) / c^T b,
-                                                        u_r = (1 - k^T g) / (C_phi g)
-
-    so :meth:`command` evaluates two fixed rows in floats; :meth:`equivalent_control`
-    keeps (19) as written.
+    The roll reference r moves the origin to x_ss(r) = g u_ss, g = (I - A)^-1 b,
+    u_ss = r / (C_phi g), and (19) acts on e = x - x_ss(r). Everything but the switching
+    term is linear (:meth:`linear`); :meth:`control` adds -(eps tau / c^T b) sgn(s).
     """
+
+    name: ClassVar[str] = 'dsmc'
+    outputs: ClassVar[tuple] = (('u_linear', None),)
 
     A: np.ndarray
     b: np.ndarray
@@ -110,54 +111,43 @@ class DSMC:
     reaching: GaoReachingLaw
 
     def __post_init__(self) -> None:
-        self.cb = float(self.c @ self.b)
         if abs(self.cb) < 1e-12:
             raise ValueError('c^T b = 0: the control law (19) is undefined')
-        if self.A.shape != (4, 4):
-            raise ValueError(f'the DSMC is written for the 4-state model, got A{self.A.shape}')
-        self._gain = np.linalg.solve(np.eye(self.A.shape[0]) - self.A, self.b)
-        rl = self.reaching
-        ss_phi = float(self.C[0] @ self._gain)
-        k = -(self.c @ self.A - (1 - rl.q * rl.tau_s) * self.c) / self.cb
-        self._s_x = tuple(self.c.tolist())
-        self._s_r = float(self.c @ self._gain) / ss_phi
-        self._u_x = tuple(k.tolist())
-        self._u_r = (1.0 - float(k @ self._gain)) / ss_phi
-        self._u_sgn = rl.eps * rl.tau_s / self.cb
-        self._ref_r = tuple((self.C @ self._gain / ss_phi).tolist())    # C x_ss(r) / r
-        self.reset()
+        self.rows      # derive now: a design that cannot be built fails here
 
-    def reset(self) -> None:
-        """Forget the step history."""
-        self.sigma = 0.0
-        self.reference_outputs = (0.0, 0.0)     # (phi, psi) of x_ss(r) [deg]
+    @cached_property
+    def cb(self) -> float:
+        """c^T b."""
+        return float(self.c @ self.b)
 
-    def equivalent_control(self, e: np.ndarray) -> float:
-        """Gao's control (19) for the error state e, as written (numpy)."""
-        s = float(self.c @ e)
-        rl = self.reaching
-        self.sigma = s
-        return -(self.c @ self.A @ e - s + rl.q * rl.tau_s * s
-                 + rl.eps * rl.tau_s * np.sign(s)) / self.cb
+    @cached_property
+    def steady_state_gain(self) -> np.ndarray:
+        """Return g = (I - A)^-1 b, the equilibrium state per unit of constant dD."""
+        return np.linalg.solve(np.eye(self.n) - self.A, self.b)
 
-    def command(self, x, roll_ref_deg: float = 0.0) -> float:
-        """Demanded dD [deg] for the state (estimate) x (4 floats) at this step."""
-        x0, x1, x2, x3 = x
-        r = roll_ref_deg
-        c0, c1, c2, c3 = self._s_x
-        k0, k1, k2, k3 = self._u_x
-        s = c0 * x0 + c1 * x1 + c2 * x2 + c3 * x3 - self._s_r * r
-        self.sigma = s
-        phi_r, psi_r = self._ref_r
-        self.reference_outputs = (phi_r * r, psi_r * r)
-        sgn = 1.0 if s > 0.0 else (-1.0 if s < 0.0 else 0.0)
-        return k0 * x0 + k1 * x1 + k2 * x2 + k3 * x3 + self._u_r * r - self._u_sgn * sgn
+    def linear(self, x, memory, r):
+        """s, C x_ss(r) and (19) without its switching term, as the paper writes it."""
+        g = self.steady_state_gain
+        u_ss = r / float(self.C[0] @ g)
+        x_ss = g * u_ss
+        e = x - x_ss
+        s = self.c @ e
+        q, tau = self.reaching.q, self.reaching.tau_s
+        u = u_ss - (self.c @ self.A @ e - s + q * tau * s) / self.cb            # (19)
+        phi_ref, psi_ref = self.C @ x_ss
+        return s, phi_ref, psi_ref, u
 
-    def applied(self, x, u_applied: float) -> None:
-        """Receive the elevon difference actually applied at this step (after limits)."""
+    @cached_property
+    def switching_gain(self) -> float:
+        """Return eps tau / c^T b, the weight of sgn(s) in (19)."""
+        return self.reaching.eps * self.reaching.tau_s / self.cb
+
+    def control(self, lin, memory, r, ops):
+        """(19): the linear part minus (eps tau / c^T b) sgn(s)."""
+        return lin[3] - self.switching_gain * ops.sign(lin[0]), None
 
 
-@dataclass
+@dataclass(frozen=True, eq=False)
 class DisturbanceEstimatingDSMC(DSMC):
     """Gao DSMC plus a one-step-delayed matched-disturbance estimate.
 
@@ -165,7 +155,7 @@ class DisturbanceEstimatingDSMC(DSMC):
     over the last sample (Su et al. 2000), low-pass filtered by
     d_f(k) = a d_f(k-1) + (1 - a) d_hat(k) when ``filter_pole`` a > 0 (Eun et al. 1999);
     u(k) = u_gao(k) - d_f(k). The model part (c^T b)^-1 c^T (A x(k-1) + b u(k-1)) is
-    formed when u(k-1) is applied.
+    formed when u(k-1) is applied; the first sample after a reset has no estimate.
 
     Parameters
     ----------
@@ -173,31 +163,32 @@ class DisturbanceEstimatingDSMC(DSMC):
         0 <= a < 1; 0 is the pure one-step-delayed estimate.
     """
 
+    name: ClassVar[str] = 'dsmc-de'
+    outputs: ClassVar[tuple] = (('u_linear', None), ('d_now', None), ('d_model', None))
+    memory: ClassVar[tuple] = (('d_hat', None), ('predicted', None), ('started', None))
+
     filter_pole: float = 0.0
 
     def __post_init__(self) -> None:
-        if not 0.0 <= self.filter_pole < 1.0:
-            raise ValueError(f'0 <= filter_pole < 1 failed (filter_pole = {self.filter_pole})')
+        a = self.filter_pole
+        if not (math.isfinite(a) and 0.0 <= a < 1.0):
+            raise ValueError(f'0 <= de_filter_pole < 1 failed (de_filter_pole = {a})')
         super().__post_init__()
-        self._d_x = tuple((self.c / self.cb).tolist())
-        self._d_prev = tuple((self.c @ self.A / self.cb).tolist())
 
-    def reset(self) -> None:
-        super().reset()
-        self.d_hat = 0.0
-        self._predicted: float | None = None   # (c^T b)^-1 c^T (A x(k-1) + b u(k-1))
+    def linear(self, x, memory, r):
+        """Gao's linear part, (c^T b)^-1 c^T x(k) and (c^T b)^-1 c^T A x(k)."""
+        return (*super().linear(x, memory, r), self.c @ x / self.cb,
+                self.c @ self.A @ x / self.cb)
 
-    def command(self, x, roll_ref_deg: float = 0.0) -> float:
-        if self._predicted is not None:
-            x0, x1, x2, x3 = x
-            c0, c1, c2, c3 = self._d_x
-            raw = c0 * x0 + c1 * x1 + c2 * x2 + c3 * x3 - self._predicted
-            a = self.filter_pole
-            self.d_hat = a * self.d_hat + (1 - a) * raw
-        return super().command(x, roll_ref_deg) - self.d_hat
+    def control(self, lin, memory, r, ops):
+        """u_gao(k) - d_f(k); the estimate is returned for :meth:`advance`."""
+        d_hat, predicted, started = memory[0], memory[1], memory[2]
+        raw = started * (lin[4] - predicted)
+        a = self.filter_pole
+        d_f = a * d_hat + (1 - a) * raw
+        u_gao, _ = super().control(lin, memory, r, ops)
+        return u_gao - d_f, d_f
 
-    def applied(self, x, u_applied: float) -> None:
-        x0, x1, x2, x3 = x
-        p0, p1, p2, p3 = self._d_prev
-        # c^T b / c^T b = 1: the input enters with unit weight.
-        self._predicted = p0 * x0 + p1 * x1 + p2 * x2 + p3 * x3 + float(u_applied)
+    def advance(self, lin, memory, pending, demanded, applied, ops):
+        """Remember d_f(k) and (c^T b)^-1 c^T (A x(k) + b u(k)) (c^T b / c^T b = 1)."""
+        return pending, lin[5] + applied, 1.0

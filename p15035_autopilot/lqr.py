@@ -29,11 +29,15 @@ integral weight trades against overshoot); gain x2: 9.2 s, 33.4 %; gain x0.5: 13
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from functools import cached_property
 import math
+from typing import ClassVar
 
 import numpy as np
 import scipy.linalg
+
+from .law import AffineLaw
 
 # Result of the tuning procedure above (see bench/tune_baselines.py).
 LQR_Q_ROLL = 1.0
@@ -68,8 +72,8 @@ def lqr_gain(A: np.ndarray, b: np.ndarray, C: np.ndarray, tau_s: float, *,
     return K
 
 
-@dataclass
-class LQRIntegral:
+@dataclass(frozen=True, eq=False)
+class LQRIntegral(AffineLaw):
     """LQR state feedback plus integral of the roll error.
 
     Parameters
@@ -83,6 +87,11 @@ class LQRIntegral:
         and dD [1/deg^2].
     """
 
+    name: ClassVar[str] = 'lqr'
+    sliding: ClassVar[bool] = False
+    outputs: ClassVar[tuple] = (('u', None),)
+    memory: ClassVar[tuple] = (('xi', None),)
+
     A: np.ndarray
     b: np.ndarray
     C: np.ndarray
@@ -91,31 +100,25 @@ class LQRIntegral:
     q_int: float = LQR_Q_INTEGRAL
     q_state: float = LQR_Q_STATE
     r_input: float = LQR_R_INPUT
-    sigma: float = field(init=False, default=0.0)
 
     def __post_init__(self) -> None:
-        K = lqr_gain(self.A, self.b, self.C, self.tau_s, q_roll=self.q_roll, q_int=self.q_int,
-                     q_state=self.q_state, r_input=self.r_input)
-        self.K_x, self.k_i = K[:-1], float(K[-1])
-        if self.K_x.shape != (4,):
-            raise ValueError(f'the LQR is written for the 4-state model, got n = {self.K_x.size}')
-        self.c_phi = np.asarray(self.C, dtype=float)[0]
-        self._ss_gain = np.linalg.solve(np.eye(np.asarray(self.A).shape[0]) - self.A, self.b)
-        self._ss_phi = float(self.c_phi @ self._ss_gain)
-        # u = u_ss - K_x (x - x_ss) - k_i xi = -K_x x + u_r r - k_i xi, in floats.
-        self._K_x = tuple(self.K_x.tolist())
-        self._u_r = (1.0 + float(self.K_x @ self._ss_gain)) / self._ss_phi
-        self._phi_x = tuple(self.c_phi.tolist())
-        self._ref_r = tuple((np.asarray(self.C) @ self._ss_gain / self._ss_phi).tolist())
-        self.reset()
+        self.rows      # derive now (solves the DARE): a design that cannot be built fails here
 
-    def reset(self) -> None:
-        """Zero the integral."""
-        self.xi = 0.0
-        self.sigma = 0.0
-        self.reference_outputs = (0.0, 0.0)     # (phi, psi) of x_ss(r) [deg]
-        self._demanded = 0.0
-        self._r = 0.0
+    @cached_property
+    def gain(self) -> np.ndarray:
+        """[K_x, k_i] of the integral-augmented model."""
+        return lqr_gain(self.A, self.b, self.C, self.tau_s, q_roll=self.q_roll,
+                        q_int=self.q_int, q_state=self.q_state, r_input=self.r_input)
+
+    @property
+    def K_x(self) -> np.ndarray:
+        """State gain."""
+        return self.gain[:-1]
+
+    @property
+    def k_i(self) -> float:
+        """Integral gain."""
+        return float(self.gain[-1])
 
     def closed_loop_poles(self) -> np.ndarray:
         """Eigenvalues of the full-state augmented closed loop."""
@@ -123,30 +126,30 @@ class LQRIntegral:
         n = A.shape[0]
         Aa = np.zeros((n + 1, n + 1))
         Aa[:n, :n] = A
-        Aa[n, :n] = self.tau_s * self.c_phi
+        Aa[n, :n] = self.tau_s * np.asarray(self.C, dtype=float)[0]
         Aa[n, n] = 1.0
         Ba = np.concatenate([self.b, [0.0]])
-        return np.linalg.eigvals(Aa - np.outer(Ba, np.concatenate([self.K_x, [self.k_i]])))
+        return np.linalg.eigvals(Aa - np.outer(Ba, self.gain))
 
-    def command(self, x, roll_ref_deg: float = 0.0) -> float:
-        """Demanded dD [deg] for the estimate x (4 floats) at this step."""
-        x0, x1, x2, x3 = x
-        r = roll_ref_deg
-        k0, k1, k2, k3 = self._K_x
-        c0, c1, c2, c3 = self._phi_x
-        phi_r, psi_r = self._ref_r
-        self.reference_outputs = (phi_r * r, psi_r * r)
-        self.sigma = c0 * x0 + c1 * x1 + c2 * x2 + c3 * x3 - r
-        self._r = r
-        self._demanded = (self._u_r * r - (k0 * x0 + k1 * x1 + k2 * x2 + k3 * x3)
-                          - self.k_i * self.xi)
-        return self._demanded
+    def linear(self, x, memory, r):
+        """Roll error, reference outputs and u = u_ss - K_x (x - x_ss) - k_i xi."""
+        c_phi = self.C[0]
+        g = np.linalg.solve(np.eye(self.n) - self.A, self.b)
+        u_ss = r / float(c_phi @ g)
+        x_ss = g * u_ss
+        phi_ref, psi_ref = self.C @ x_ss
+        u = u_ss - self.K_x @ (x - x_ss) - self.k_i * memory[0]
+        return c_phi @ x - r, phi_ref, psi_ref, u
 
-    def applied(self, x, u_applied: float) -> None:
-        """Advance the integral unless that pushes further into the limit."""
-        diff = self._demanded - u_applied
-        sat_dir = 0.0 if abs(diff) <= 1e-12 else math.copysign(1.0, diff)
-        d_xi = self.tau_s * self.sigma
+    def control(self, lin, memory, r, ops):
+        """Return the control row (the control is linear)."""
+        return lin[3], None
+
+    def advance(self, lin, memory, pending, demanded, applied, ops):
+        """Advance the integral unless that pushes u further into the limit."""
+        diff = demanded - applied
+        sat_dir = ops.where(ops.abs(diff) <= 1e-12, 0.0, ops.sign(diff))
+        d_xi = self.tau_s * lin[0]
         # u changes by -k_i d_xi: skip when that moves u further past the limit.
-        if not sat_dir * (-self.k_i * d_xi) > 0:
-            self.xi += d_xi
+        xi = memory[0]
+        return (ops.where(sat_dir * (-self.k_i * d_xi) > 0, xi, xi + d_xi),)

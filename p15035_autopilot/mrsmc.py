@@ -14,9 +14,12 @@ k placing the chosen reference poles, and H = b dH with unit DC gain from r to r
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
+from typing import ClassVar
 
 import numpy as np
 
+from .law import AffineLaw
 from .surface import _ackermann, check_controllable, check_poles, SurfaceDesignError
 
 
@@ -31,10 +34,6 @@ class ReferenceModel:
     G: np.ndarray
     H: np.ndarray
     C: np.ndarray
-
-    def step(self, w: np.ndarray, r: float) -> np.ndarray:
-        """Next reference state."""
-        return self.G @ w + self.H * r
 
     def dc_gains(self) -> np.ndarray:
         """Steady [phi_ref/r, psi_ref/r]."""
@@ -88,29 +87,26 @@ def matching_gains(A: np.ndarray, b: np.ndarray, G: np.ndarray,
     return dAG, dH
 
 
-@dataclass
-class MRSMC:
+@dataclass(frozen=True, eq=False)
+class MRSMC(AffineLaw):
     """State-based model-reference DSMC, control (35).
 
-    The reference state w starts at the first state the law sees after
-    :meth:`reset`, so tracking starts with zero error (x0 = w0, as Theorem 1 assumes).
+    The reference state w is the law's memory; it starts at the first state the law sees
+    after a reset, so tracking starts with zero error (x0 = w0, as Theorem 1 assumes), and
+    advances open loop, w(k+1) = G w(k) + H r(k).
 
     Parameters
     ----------
     A, b : ndarray
-        Design model (the 4-state model (5)).
+        Design model.
     S : ndarray
         Switching vector (designed like the DSMC surface).
     reference : ReferenceModel
     phi_r : float
         Linear reaching-law pole, 0 < phi_r < 1.
-
-    Notes
-    -----
-    With e = x - w, (35) is u = ff_w^T w + ff_r r + k_e^T e with the fixed rows
-    ff_w^T = S (G - A) / (S b), ff_r = S H / (S b), k_e^T = (phi_r S - S A) / (S b);
-    :meth:`command` evaluates them, sigma = S e, C w and w(k+1) = G w + H r in floats.
     """
+
+    name: ClassVar[str] = 'mrsmc'
 
     A: np.ndarray
     b: np.ndarray
@@ -122,70 +118,43 @@ class MRSMC:
         if not (np.isfinite(self.phi_r) and 0.0 < self.phi_r < 1.0):
             raise ValueError(f'0 < phi_r < 1 failed (phi_r = {self.phi_r})')
         matching_gains(self.A, self.b, self.reference.G, self.reference.H)
-        self.Sb = float(self.S @ self.b)
         if abs(self.Sb) < 1e-12:
             raise ValueError('S b = 0: the control law (35) is undefined')
-        if self.A.shape != (4, 4):
-            raise ValueError(f'the MR-SMC is written for the 4-state model, got A{self.A.shape}')
-        rm = self.reference
-        self._ff_w = self.S @ (rm.G - self.A) / self.Sb
-        self._ff_r = float(self.S @ rm.H) / self.Sb
-        self._fb_e = self.S @ self.A / self.Sb
-        self._S = tuple(self.S.tolist())
-        self._k_w = tuple(self._ff_w.tolist())
-        self._k_e = tuple((self.phi_r * self.S / self.Sb - self._fb_e).tolist())
-        self._C_rows = tuple(tuple(row) for row in rm.C.tolist())
-        self._GH_rows = tuple(tuple(g) + (h,) for g, h in zip(rm.G.tolist(), rm.H.tolist()))
-        self.reset()
-
-    def reset(self) -> None:
-        """Restart the reference model from the next state seen."""
-        self._w: tuple | None = None
-        self.sigma = 0.0
-        self.reference_outputs = (0.0, 0.0)     # (phi, psi) of C w(k) [deg]
+        self.rows      # derive now: a design that cannot be built fails here
 
     @property
-    def w(self) -> np.ndarray | None:
-        """Return the reference state (a copy); assigning restarts the reference model there.
-
-        This is w(k) of the reference model.
-        """
-        return None if self._w is None else np.array(self._w)
-
-    @w.setter
-    def w(self, value) -> None:
-        self._w = None if value is None else tuple(map(float, value))
+    def outputs(self) -> tuple:
+        """After sigma and the reference outputs: u and w(k+1)."""
+        return (('u', None), ('w_next', self.n))
 
     @property
-    def reference_state(self) -> np.ndarray | None:
-        """Return the current reference state w(k)."""
-        return self.w
+    def memory(self) -> tuple:
+        """Return the memory blocks: the reference state w(k)."""
+        return (('w', self.n),)
 
-    def command(self, x, roll_ref_deg: float = 0.0) -> float:
-        """Control (35) at this step for the state (estimate) x (4 floats); advances w."""
-        if self._w is None:
-            self._w = tuple(map(float, x))
-        w0, w1, w2, w3 = self._w
-        x0, x1, x2, x3 = x
-        r = roll_ref_deg
-        e0, e1, e2, e3 = x0 - w0, x1 - w1, x2 - w2, x3 - w3
-        s0, s1, s2, s3 = self._S
-        self.sigma = s0 * e0 + s1 * e1 + s2 * e2 + s3 * e3
-        (p0, p1, p2, p3), (q0, q1, q2, q3) = self._C_rows
-        self.reference_outputs = (p0 * w0 + p1 * w1 + p2 * w2 + p3 * w3,
-                                  q0 * w0 + q1 * w1 + q2 * w2 + q3 * w3)
-        f0, f1, f2, f3 = self._k_w
-        k0, k1, k2, k3 = self._k_e
-        u = (f0 * w0 + f1 * w1 + f2 * w2 + f3 * w3 + self._ff_r * r
-             + k0 * e0 + k1 * e1 + k2 * e2 + k3 * e3)
-        # w(k+1) = G w + H r, rows written out.
-        ((a0, a1, a2, a3, h0), (b0, b1, b2, b3, h1), (c0, c1, c2, c3, h2),
-         (d0, d1, d2, d3, h3)) = self._GH_rows
-        self._w = (a0 * w0 + a1 * w1 + a2 * w2 + a3 * w3 + h0 * r,
-                   b0 * w0 + b1 * w1 + b2 * w2 + b3 * w3 + h1 * r,
-                   c0 * w0 + c1 * w1 + c2 * w2 + c3 * w3 + h2 * r,
-                   d0 * w0 + d1 * w1 + d2 * w2 + d3 * w3 + h3 * r)
-        return u
+    @cached_property
+    def Sb(self) -> float:
+        """S b."""
+        return float(self.S @ self.b)
 
-    def applied(self, x, u_applied: float) -> None:
-        """Nothing to remember: the reference model runs open loop."""
+    def linear(self, x, w, r):
+        """Return sigma (31), C w, control (35) and the reference model (20), as written."""
+        G, H, C = self.reference.G, self.reference.H, self.reference.C
+        S, A, Sb = self.S, self.A, self.Sb
+        e = x - w
+        sigma = S @ e                                                             # (31)
+        u = (S @ (G - A) @ w + S @ H * r) / Sb + (self.phi_r * sigma - S @ A @ e) / Sb  # (35)
+        phi_ref, psi_ref = C @ w
+        return sigma, phi_ref, psi_ref, u, G @ w + H * r                          # (20)
+
+    def start(self, x_hat):
+        """w(0) = x_hat(0)."""
+        return x_hat
+
+    def control(self, lin, memory, r, ops):
+        """(35) is linear: the control is its row."""
+        return lin[3], None
+
+    def advance(self, lin, memory, pending, demanded, applied, ops):
+        """w(k+1), open loop."""
+        return lin[4:4 + self.n]

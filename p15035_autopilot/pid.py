@@ -38,10 +38,14 @@ default Kalman estimator, a 10 deg roll step, 300 samples, no noise or disturban
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from functools import cached_property
 import math
+from typing import ClassVar
 
 import numpy as np
+
+from .law import AffineLaw
 
 # Result of the tuning procedure above (see bench/tune_baselines.py).
 PID_TIME_CONSTANT_S = 0.6
@@ -53,8 +57,8 @@ PID_INTEGRATOR_LIMIT_DEG = 5.0
 PID_MAX_RATE_DEG_S = 60.0
 
 
-@dataclass
-class PIDRoll:
+@dataclass(frozen=True, eq=False)
+class PIDRoll(AffineLaw):
     """ArduPilot/PX4-style roll PID on the elevon difference dD [deg].
 
     Parameters
@@ -79,6 +83,12 @@ class PIDRoll:
         Rate-demand limit (ArduPilot RLL_RATE_MAX) [deg/s].
     """
 
+    name: ClassVar[str] = 'pid'
+    sliding: ClassVar[bool] = False
+    outputs: ClassVar[tuple] = (('phi', None), ('rate', None))
+    memory: ClassVar[tuple] = (('integrator', None), ('u_prev', None), ('err_prev', None),
+                               ('sat_dir', None), ('started', None))
+
     A: np.ndarray
     b: np.ndarray
     C: np.ndarray
@@ -90,77 +100,56 @@ class PIDRoll:
     ff: float = PID_FF
     integrator_limit_deg: float = PID_INTEGRATOR_LIMIT_DEG
     max_rate_deg_s: float = PID_MAX_RATE_DEG_S
-    sigma: float = field(init=False, default=0.0)
 
     def __post_init__(self) -> None:
         for name in ('tau_s', 'time_constant_s', 'integrator_limit_deg', 'max_rate_deg_s'):
             v = getattr(self, name)
-            if not v > 0:
-                raise ValueError(f'{name} > 0 failed ({name} = {v})')
+            if not (math.isfinite(v) and v > 0):
+                label = name if name == 'tau_s' else f'pid_{name}'
+                raise ValueError(f'0 < {label} < inf failed ({label} = {v})')
         for name in ('kp', 'ki', 'kd', 'ff'):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0):
-                raise ValueError(f'pid {name} >= 0 failed ({name} = {v})')
-        A = np.asarray(self.A, dtype=float)
-        if A.shape != (4, 4):
-            raise ValueError(f'the PID is written for the 4-state model, got A{A.shape}')
-        self.c_phi = np.asarray(self.C, dtype=float)[0]
-        # phi(k-1) = w x(k) - g u(k-1)
-        self.w_prev = self.c_phi @ np.linalg.inv(A)
-        self.g_prev = float(self.w_prev @ np.asarray(self.b, dtype=float))
-        self._ss_gain = np.linalg.solve(np.eye(A.shape[0]) - A, self.b)
-        self._ss_phi = float(self.c_phi @ self._ss_gain)
-        # Fixed rows, evaluated in floats: phi = C_phi x and
-        # p = (phi(k) - phi(k-1)) / tau = ((C_phi - w)^T x + g u(k-1)) / tau.
-        self._phi_x = tuple(self.c_phi.tolist())
-        self._rate_x = tuple(((self.c_phi - self.w_prev) / self.tau_s).tolist())
-        self._rate_u = self.g_prev / self.tau_s
-        self._ref_r = tuple((np.asarray(self.C) @ self._ss_gain / self._ss_phi).tolist())
-        self.reset()
+                raise ValueError(f'0 <= pid_{name} < inf failed (pid_{name} = {v})')
+        self.rows      # derive now: a design that cannot be built fails here
 
-    def reset(self) -> None:
-        """Zero the integrator and the rate history."""
-        self.integrator = 0.0
-        self.sigma = 0.0
-        self.reference_outputs = (0.0, 0.0)     # (phi, psi) of x_ss(r) [deg]
-        self._u_prev = 0.0
-        self._err_prev: float | None = None
-        self._demanded = 0.0
-        self._sat_dir = 0.0
+    @cached_property
+    def steady_state_gain(self) -> np.ndarray:
+        """Return g = (I - A)^-1 b, the equilibrium state per unit of constant dD."""
+        return np.linalg.solve(np.eye(self.n) - self.A, self.b)
 
-    def roll_rate(self, x) -> float:
-        """Estimated roll rate p(k) [deg/s] from the estimate x_hat(k) (4 floats)."""
-        x0, x1, x2, x3 = x
-        k0, k1, k2, k3 = self._rate_x
-        return k0 * x0 + k1 * x1 + k2 * x2 + k3 * x3 + self._rate_u * self._u_prev
+    def linear(self, x, memory, r):
+        """Roll error, reference outputs, roll and its backward difference from x_hat(k).
 
-    def command(self, x, roll_ref_deg: float = 0.0) -> float:
-        """Demanded dD [deg] for the estimate x (4 floats) at this step."""
-        x0, x1, x2, x3 = x
-        r = roll_ref_deg
-        c0, c1, c2, c3 = self._phi_x
-        phi = c0 * x0 + c1 * x1 + c2 * x2 + c3 * x3
-        k0, k1, k2, k3 = self._rate_x          # rate = roll_rate(x), written out
-        rate = k0 * x0 + k1 * x1 + k2 * x2 + k3 * x3 + self._rate_u * self._u_prev
-        self.sigma = phi - r
-        phi_r, psi_r = self._ref_r
-        self.reference_outputs = (phi_r * r, psi_r * r)
-        lim = self.max_rate_deg_s
-        rate_dem = (r - phi) / self.time_constant_s
-        rate_dem = -lim if rate_dem < -lim else (lim if rate_dem > lim else rate_dem)
+        phi(k-1|k) = C_phi A^-1 (x_hat(k) - b u(k-1)): the previous roll read from the
+        same estimate, so the rate is the backward difference of the estimated roll.
+        """
+        c_phi = self.C[0]
+        u_prev = memory[1]
+        phi = c_phi @ x
+        phi_prev = c_phi @ np.linalg.solve(self.A, x - self.b * u_prev)
+        rate = (phi - phi_prev) / self.tau_s
+        g = self.steady_state_gain
+        phi_ref, psi_ref = self.C @ (g * (r / float(c_phi @ g)))
+        return phi - r, phi_ref, psi_ref, phi, rate
+
+    def control(self, lin, memory, r, ops):
+        """Angle loop, rate loop P/I/D + FF, integrator frozen into a limit and clamped."""
+        integrator, err_prev, sat_dir, started = memory[0], memory[2], memory[3], memory[4]
+        phi, rate = lin[3], lin[4]
+        lim, ilim, tau = self.max_rate_deg_s, self.integrator_limit_deg, self.tau_s
+        rate_dem = ops.clip((r - phi) / self.time_constant_s, -lim, lim)
         err = rate_dem - rate
-        d_int = self.ki * err * self.tau_s
-        if not self._sat_dir * d_int > 0:
-            ilim = self.integrator_limit_deg
-            i = self.integrator + d_int
-            self.integrator = -ilim if i < -ilim else (ilim if i > ilim else i)
-        deriv = 0.0 if self._err_prev is None else (err - self._err_prev) / self.tau_s
-        self._err_prev = err
-        self._demanded = self.ff * rate_dem + self.kp * err + self.integrator + self.kd * deriv
-        return self._demanded
+        d_int = self.ki * err * tau
+        integrator = ops.where(sat_dir * d_int > 0, integrator,
+                               ops.clip(integrator + d_int, -ilim, ilim))
+        deriv = started * (err - err_prev) / tau       # no derivative on the first sample
+        u = self.ff * rate_dem + self.kp * err + integrator + self.kd * deriv
+        return u, (integrator, err)
 
-    def applied(self, x, u_applied: float) -> None:
-        """Record the post-limit dD: saturation direction and u(k-1) for the rate."""
-        diff = self._demanded - u_applied
-        self._sat_dir = 0.0 if abs(diff) <= 1e-12 else math.copysign(1.0, diff)
-        self._u_prev = float(u_applied)
+    def advance(self, lin, memory, pending, demanded, applied, ops):
+        """Record the saturation direction and u(k-1) for the rate."""
+        integrator, err = pending
+        diff = demanded - applied
+        sat_dir = ops.where(ops.abs(diff) <= 1e-12, 0.0, ops.sign(diff))
+        return integrator, applied, err, sat_dir, 1.0

@@ -1,10 +1,16 @@
 """The vectorised batch simulator agrees with the single-run simulate on every run."""
 
+from dataclasses import dataclass
 import math
+from pathlib import Path
+import re
+from typing import ClassVar
 
 import numpy as np
+from p15035_autopilot import autopilot, batch
 from p15035_autopilot.autopilot import AutopilotConfig, LAWS
-from p15035_autopilot.batch import BATCH_LAWS, BatchPlant, RECORDED, simulate_batch
+from p15035_autopilot.batch import BatchPlant, RECORDED, simulate_batch
+from p15035_autopilot.law import AffineLaw
 from p15035_autopilot.references import Reference
 from p15035_autopilot.simulation import Actuator, PlantOptions, simulate
 import pytest
@@ -36,8 +42,46 @@ def _worst_difference(config, options, steps=STEPS):
     return worst, saturated
 
 
-def test_every_law_has_a_batch_twin():
-    assert set(BATCH_LAWS) == set(LAWS)
+@dataclass(frozen=True, eq=False)
+class _LeakyIntegralRoll(AffineLaw):
+    """A law written only for this test: roll error, a leaky integral clamped at 2 deg."""
+
+    name: ClassVar[str] = 'leaky'
+    sliding: ClassVar[bool] = False
+    outputs: ClassVar[tuple] = (('u', None),)
+    memory: ClassVar[tuple] = (('integral', None),)
+    A: np.ndarray
+    C: np.ndarray
+
+    def linear(self, x, memory, r):
+        phi = self.C[0] @ x
+        return phi - r, r, 0.0 * r, 0.2 * (r - phi) - memory[0]
+
+    def control(self, lin, memory, r, ops):
+        return lin[3], None
+
+    def advance(self, lin, memory, pending, demanded, applied, ops):
+        return (ops.clip(0.9 * memory[0] + 0.05 * lin[0], -2.0, 2.0),)
+
+
+def test_a_new_law_is_one_class_and_a_registry_entry(monkeypatch):
+    """No batch code knows the law: single run and batch agree on a law they never saw."""
+    def factory(config, model):
+        return _LeakyIntegralRoll(model.A, model.C)
+
+    monkeypatch.setitem(LAWS, 'leaky', factory)
+    monkeypatch.setitem(autopilot._CHOICES, 'law', tuple(LAWS))
+    config = AutopilotConfig(law='leaky', elevon_limit_deg=2.0)
+    worst, saturated = _worst_difference(config, OPTIONS)
+    assert worst < 1e-9 and saturated > 0.02
+    plant = BatchPlant.from_options(OPTIONS, steps=STEPS, tau_s=0.2, x0=X0)
+    res = simulate_batch(config, plant, steps=STEPS, reference=REFERENCE)
+    assert np.all(np.isfinite(res.dD)) and np.max(np.abs(res.dD)) <= 4.0 + 1e-12
+
+
+def test_batch_reads_no_private_attribute_of_a_law_or_estimator():
+    source = Path(batch.__file__).read_text()
+    assert not re.findall(r'\b(law|est|estimator|self\.law|self\.est)\._[a-z]', source)
 
 
 @pytest.mark.parametrize('law', sorted(LAWS))

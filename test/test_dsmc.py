@@ -3,6 +3,7 @@
 import numpy as np
 from p15035_autopilot.autopilot import AutopilotConfig
 from p15035_autopilot.dsmc import DisturbanceEstimatingDSMC, DSMC, GaoReachingLaw, ReachingLawError
+from p15035_autopilot.law import LawStepper
 from p15035_autopilot.references import Reference
 from p15035_autopilot.simulation import PlantOptions, reaching_step, simulate
 from p15035_autopilot.surface import place_surface
@@ -89,15 +90,15 @@ def test_dsmc_de_removes_the_offset(estimator):
 
 def test_dsmc_de_estimate_converges_and_filter_is_validated(printed):
     c = place_surface(printed.A, printed.b, (0.5, 0.5, 0.5))
-    law = DisturbanceEstimatingDSMC(printed.A, printed.b, printed.C, c, GaoReachingLaw(),
-                                    filter_pole=0.5)
+    law = LawStepper(DisturbanceEstimatingDSMC(printed.A, printed.b, printed.C, c,
+                                               GaoReachingLaw(), filter_pole=0.5))
     x = np.array([3.0, 0, 0, 0])
     for _ in range(80):
         u = law.command(x)
-        law.applied(x, u)
+        law.applied(u)
         x = printed.step(x, u + 0.5)
-    assert law.d_hat == pytest.approx(0.5, abs=1e-9)
-    with pytest.raises(ValueError, match='filter_pole'):
+    assert law.state['d_hat'] == pytest.approx(0.5, abs=1e-9)
+    with pytest.raises(ValueError, match='de_filter_pole'):
         DisturbanceEstimatingDSMC(printed.A, printed.b, printed.C, c, GaoReachingLaw(),
                                   filter_pole=1.0)
 

@@ -3,6 +3,7 @@
 import numpy as np
 from p15035_autopilot.estimators import (
     make_estimator, SteadyStateKalman, TrueState, TwoSampleReconstructor)
+from p15035_autopilot.law import EstimatorStepper
 from p15035_autopilot.plant import LateralModel
 import pytest
 
@@ -10,6 +11,7 @@ import pytest
 def _open_loop(model, estimator, steps, *, x0, d=0.0, rng=None):
     """Run the plant under a known input and return the estimation errors."""
     x = np.array(x0, dtype=float)
+    estimator = EstimatorStepper(estimator)
     errors = []
     for k in range(steps):
         xh = estimator.update(model.output(x))
@@ -30,9 +32,16 @@ def test_kalman_converges_from_an_unknown_state(printed):
 
 def test_kalman_is_offset_free_under_a_matched_disturbance(printed):
     kf = SteadyStateKalman(printed)
+    run = EstimatorStepper(kf)
+    x = np.zeros(4)
+    for k in range(400):
+        run.update(printed.output(x))
+        u = 0.1 * np.sin(0.3 * k)
+        run.predict(u)
+        x = printed.step(x, u + 0.5)
     err = _open_loop(printed, kf, 400, x0=[0, 0, 0, 0], d=0.5)
     assert err[-1] < 1e-6
-    assert kf.disturbance_estimate == pytest.approx(0.5, abs=1e-6)
+    assert run.disturbance_estimate == pytest.approx(0.5, abs=1e-6)
     plain = SteadyStateKalman(printed, disturbance_var_deg2=0.0)
     err = _open_loop(printed, plain, 400, x0=[0, 0, 0, 0], d=0.5)
     assert err[-1] > 1e-2   # without the disturbance state the estimate is biased
@@ -67,6 +76,6 @@ def test_reconstruction_needs_the_shift_register(printed, rng):
 
 def test_true_state_needs_the_plant_state(printed):
     with pytest.raises(ValueError, match='simulation only'):
-        TrueState().update(np.zeros(2))
+        EstimatorStepper(TrueState(printed)).update(np.zeros(2))
     with pytest.raises(ValueError, match='unknown estimator'):
         make_estimator('luenberger', printed)

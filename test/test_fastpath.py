@@ -1,10 +1,11 @@
-"""The float fast path of LateralAutopilot.step agrees with the formulas as written.
+"""The float fast path of LateralAutopilot.step agrees with the laws as they are written.
 
-The estimator, the laws and the mixer run on plain floats with fused gains (see the Notes of
-each class). Here the same controller is written the straightforward way, in numpy, as the
-paper's equations read (the code the fast path replaced), and both run the same long closed
-loops: every law x every estimator, mismatched plants, disturbance, output noise and
-active surface limits. Every signal must agree to 1e-12 relative to its size (see
+LateralAutopilot runs the rows derived from each law's and estimator's ``linear`` part,
+compiled to float arithmetic. Here the same controller runs through the reference forms
+(:class:`~p15035_autopilot.law.LawStepper`, :class:`~p15035_autopilot.law.EstimatorStepper`:
+``linear`` evaluated in numpy every sample, as the paper's equations read), and both run the
+same long closed loops: every law x every estimator, mismatched plants, disturbance, output
+noise and active surface limits. Every signal must agree to 1e-12 relative to its size (see
 FROM_STATES for the few measured against the size of the states they are formed from).
 """
 
@@ -12,6 +13,7 @@ import math
 
 import numpy as np
 from p15035_autopilot.autopilot import AutopilotConfig, LateralAutopilot, LAWS
+from p15035_autopilot.law import EstimatorStepper, LawStepper
 from p15035_autopilot.mixer import ElevonCommand, ElevonMixer
 from p15035_autopilot.references import Reference
 from p15035_autopilot.simulation import PlantOptions
@@ -21,194 +23,7 @@ RTOL = 1e-12
 STEPS = 1500
 
 
-# --- the reference: formulas as written, numpy --------------------------------------------
-
-class KalmanReference:
-    """x_hat(k|k) = prior + L (y - C prior); prior(k+1) = A x_hat(k|k) + b u(k)."""
-
-    def __init__(self, est):
-        self.L, self.A, self.b, self.C, self.n = est.gain, est._A, est._b, est._C, est.n
-        self.augmented = est.augmented
-        self.prior = np.zeros(self.A.shape[0])
-        self.post = self.prior.copy()
-
-    def update(self, y, x_true):
-        self.post = self.prior + self.L @ (y - self.C @ self.prior)
-        return self.post[:self.n].copy()
-
-    def predict(self, u):
-        self.prior = self.A @ self.post + self.b * u
-
-    @property
-    def disturbance_estimate(self):
-        return float(self.post[self.n]) if self.augmented else 0.0
-
-
-class ReconstructReference:
-    """x(k) = [C2^-1 y(k), C2^-1 y(k-2)]."""
-
-    def __init__(self, est):
-        self.inv = est._inv
-        self.history = [np.zeros(2), np.zeros(2)]
-        self.disturbance_estimate = 0.0
-
-    def update(self, y, x_true):
-        older = self.history[0]
-        self.history = [self.history[1], np.asarray(y, dtype=float)]
-        return np.concatenate([self.inv @ y, self.inv @ older])
-
-    def predict(self, u):
-        pass
-
-
-class TrueReference:
-    disturbance_estimate = 0.0
-
-    def __init__(self, est):
-        pass
-
-    def update(self, y, x_true):
-        return np.array(x_true, dtype=float)
-
-    def predict(self, u):
-        pass
-
-
-class DSMCReference:
-    """(19) on e = x - x_ss(r): u = u_ss - (c^T A e - s + q tau s + eps tau sgn s) / c^T b."""
-
-    def __init__(self, law):
-        self.A, self.b, self.C, self.c = law.A, law.b, law.C, law.c
-        self.cb = float(self.c @ self.b)
-        self.g = np.linalg.solve(np.eye(4) - self.A, self.b)
-        rl = law.reaching
-        self.q, self.eps, self.tau = rl.q, rl.eps, rl.tau_s
-
-    def command(self, x, r):
-        u_ss = r / float(self.C[0] @ self.g)
-        x_ss = self.g * u_ss
-        self.reference_outputs = self.C @ x_ss
-        e = x - x_ss
-        s = float(self.c @ e)
-        self.sigma = s
-        return u_ss - (self.c @ self.A @ e - s + self.q * self.tau * s
-                       + self.eps * self.tau * np.sign(s)) / self.cb
-
-    def applied(self, x, u):
-        pass
-
-
-class DSMCDEReference(DSMCReference):
-    """d_hat(k) = (c^T b)^-1 c^T (x(k) - A x(k-1) - b u(k-1)), filtered; u = u_gao - d_f."""
-
-    def __init__(self, law):
-        super().__init__(law)
-        self.a = law.filter_pole
-        self.d_hat = 0.0
-        self.prev = None
-
-    def command(self, x, r):
-        if self.prev is not None:
-            x_prev, u_prev = self.prev
-            raw = float(self.c @ (x - self.A @ x_prev - self.b * u_prev)) / self.cb
-            self.d_hat = self.a * self.d_hat + (1 - self.a) * raw
-        return super().command(x, r) - self.d_hat
-
-    def applied(self, x, u):
-        self.prev = (np.array(x, dtype=float), float(u))
-
-
-class MRSMCReference:
-    """(35): u = (S b)^-1 (S (G - A) w + S H r) + (S b)^-1 (phi_r sigma - S A e)."""
-
-    def __init__(self, law):
-        self.A, self.b, self.S, self.phi_r = law.A, law.b, law.S, law.phi_r
-        rm = law.reference
-        self.G, self.H, self.C = rm.G, rm.H, rm.C
-        self.Sb = float(self.S @ self.b)
-        self.w = None
-
-    def command(self, x, r):
-        if self.w is None:
-            self.w = np.array(x, dtype=float)
-        w = self.w
-        e = x - w
-        self.sigma = float(self.S @ e)
-        self.reference_outputs = self.C @ w
-        u = (self.S @ (self.G - self.A) @ w + float(self.S @ self.H) * r) / self.Sb + (
-            self.phi_r * self.sigma - self.S @ self.A @ e) / self.Sb
-        self.w = self.G @ w + self.H * r
-        return float(u)
-
-    def applied(self, x, u):
-        pass
-
-
-class PIDReference:
-    """Angle loop, rate loop P/I/D + FF, integrator clamp, no integration into a limit."""
-
-    def __init__(self, law):
-        self.law = law
-        self.c_phi = np.asarray(law.C, dtype=float)[0]
-        self.w_prev = self.c_phi @ np.linalg.inv(law.A)
-        self.g_prev = float(self.w_prev @ law.b)
-        self.g = np.linalg.solve(np.eye(4) - law.A, law.b)
-        self.integrator, self.u_prev, self.err_prev, self.sat_dir = 0.0, 0.0, None, 0.0
-
-    def command(self, x, r):
-        p = self.law
-        phi = float(self.c_phi @ x)
-        rate = (phi - (float(self.w_prev @ x) - self.g_prev * self.u_prev)) / p.tau_s
-        self.sigma = phi - r
-        self.reference_outputs = p.C @ (self.g * (r / float(self.c_phi @ self.g)))
-        rate_dem = min(max((r - phi) / p.time_constant_s, -p.max_rate_deg_s), p.max_rate_deg_s)
-        err = rate_dem - rate
-        d_int = p.ki * err * p.tau_s
-        if not self.sat_dir * d_int > 0:
-            lim = p.integrator_limit_deg
-            self.integrator = min(max(self.integrator + d_int, -lim), lim)
-        deriv = 0.0 if self.err_prev is None else (err - self.err_prev) / p.tau_s
-        self.err_prev = err
-        self.demanded = p.ff * rate_dem + p.kp * err + self.integrator + p.kd * deriv
-        return self.demanded
-
-    def applied(self, x, u):
-        diff = self.demanded - u
-        self.sat_dir = 0.0 if abs(diff) <= 1e-12 else math.copysign(1.0, diff)
-        self.u_prev = float(u)
-
-
-class LQRReference:
-    """u = u_ss - K_x (x - x_ss) - k_i xi; xi += tau (phi - r) unless into a limit."""
-
-    def __init__(self, law):
-        self.law = law
-        self.c_phi = np.asarray(law.C, dtype=float)[0]
-        self.g = np.linalg.solve(np.eye(4) - law.A, law.b)
-        self.xi = 0.0
-
-    def command(self, x, r):
-        q = self.law
-        u_ss = r / float(self.c_phi @ self.g)
-        x_ss = self.g * u_ss
-        self.reference_outputs = q.C @ x_ss
-        self.sigma = float(self.c_phi @ x) - r
-        self.demanded = u_ss - float(q.K_x @ (x - x_ss)) - q.k_i * self.xi
-        return self.demanded
-
-    def applied(self, x, u):
-        diff = self.demanded - u
-        sat_dir = 0.0 if abs(diff) <= 1e-12 else math.copysign(1.0, diff)
-        d_xi = self.law.tau_s * self.sigma
-        if not sat_dir * (-self.law.k_i * d_xi) > 0:
-            self.xi += d_xi
-
-
-ESTIMATOR_REFERENCES = {'kalman': KalmanReference, 'reconstruct': ReconstructReference,
-                        'true': TrueReference}
-LAW_REFERENCES = {'dsmc': DSMCReference, 'dsmc-de': DSMCDEReference, 'mrsmc': MRSMCReference,
-                  'pid': PIDReference, 'lqr': LQRReference}
-
+# --- the reference: each law's and estimator's own readable form -------------------------
 
 def reference_step(est, law, lim, trim, y, r, x_true):
     """One step of the reference controller: (left, right, demanded, sigma, x_hat, ref)."""
@@ -216,7 +31,7 @@ def reference_step(est, law, lim, trim, y, r, x_true):
     demanded = float(law.command(x_hat, r))
     left = min(max(trim + 0.5 * demanded, -lim), lim)
     right = min(max(trim - 0.5 * demanded, -lim), lim)
-    law.applied(x_hat, left - right)
+    law.applied(left - right)
     est.predict(left - right)
     return left, right, demanded, float(law.sigma), x_hat, np.array(law.reference_outputs)
 
@@ -226,8 +41,8 @@ def reference_step(est, law, lim, trim, y, r, x_true):
 def _run_both(config, plant_options, steps=STEPS, x0=(2.0, 1.0, 0.0, -1.0)):
     """Close the loop with the fast path; feed the reference the same measurements."""
     fast = LateralAutopilot(config)
-    est = ESTIMATOR_REFERENCES[config.estimator](fast.estimator)
-    law = LAW_REFERENCES[config.law](fast.law)
+    est = EstimatorStepper(fast.estimator)
+    law = LawStepper(fast.law)
     lim, trim = fast.mixer.limit_deg, fast.mixer.trim_deg
     sim = plant_options.build(x0, config.tau_s)
     ref = Reference('square', 10.0, 24.0)
@@ -242,25 +57,15 @@ def _run_both(config, plant_options, steps=STEPS, x0=(2.0, 1.0, 0.0, -1.0)):
         c = out.command
         for n, v in zip(names, (c.left_deg, c.right_deg, c.demanded_dD_deg, out.sigma,
                                 out.x_hat, out.reference_outputs,
-                                fast.estimator.disturbance_estimate)):
+                                fast.disturbance_estimate)):
             a[n].append(v)
         for n, v in zip(names, reference_step(est, law, lim, trim, y, r, sim.x)
                         + (est.disturbance_estimate,)):
             b[n].append(v)
-        if config.law == 'dsmc-de':
-            extra_a.append(fast.law.d_hat)
-            extra_b.append(law.d_hat)
-        elif config.law == 'mrsmc':
-            extra_a.append(fast.law.w)
-            extra_b.append(law.w)
-        elif config.law == 'pid':
-            extra_a.append(fast.law.integrator)
-            extra_b.append(law.integrator)
-        elif config.law == 'lqr':
-            extra_a.append(fast.law.xi)
-            extra_b.append(law.xi)
+        extra_a.append(list(fast.law_memory.values()))
+        extra_b.append(list(law.state.values()))
         sim.advance(c.dD_deg)
-    if extra_a:
+    if fast.law.memory_names:
         a['law_state'], b['law_state'] = extra_a, extra_b
     return ({n: np.asarray(v, dtype=float) for n, v in a.items()},
             {n: np.asarray(v, dtype=float) for n, v in b.items()})
@@ -342,17 +147,60 @@ def test_step_result_and_command_types():
     assert ElevonMixer(2.0).mix(1.0) == ElevonCommand(0.5, -0.5, 1.0)
     assert hash(ElevonMixer(2.0).mix(1.0)) == hash(ElevonCommand(0.5, -0.5, 1.0))
     assert 'left_deg=0.5' in repr(ElevonCommand(0.5, -0.5, 1.0))
-    # The MR-SMC reference state reads as an array and can be set (restarting the model).
-    w = ap.law.w
-    assert isinstance(w, np.ndarray) and w.shape == (4,)
-    ap.law.w = np.zeros(4)
-    np.testing.assert_array_equal(ap.law.w, np.zeros(4))
+    # The MR-SMC memory is the reference state w, by name.
+    assert list(ap.law_memory) == ['w0', 'w1', 'w2', 'w3']
 
 
-def test_non_finite_input_never_reaches_the_surfaces():
-    ap = LateralAutopilot(AutopilotConfig(law='dsmc'))
-    with pytest.raises(FloatingPointError):
-        ap.step(np.array([math.nan, 0.0]), 0.0)
+BAD_INPUTS = [
+    ('y', np.array([math.nan, 0.0]), 'phi must be finite'),
+    ('y', np.array([0.0, math.inf]), 'psi must be finite'),
+    ('y', np.array([1.0, 2.0, 3.0]), r'must hold \[phi, psi\]'),
+    ('y', 'x', r'must hold \[phi, psi\]'),
+    ('y', [None, 1.0], 'phi must be a number'),
+    ('r', math.nan, 'roll_ref_deg must be finite'),
+    ('r', -math.inf, 'roll_ref_deg must be finite'),
+    ('r', 'ten', 'roll_ref_deg must be a number'),
+]
+
+
+@pytest.mark.parametrize('estimator', ['kalman', 'reconstruct', 'true'])
+@pytest.mark.parametrize('law', sorted(LAWS))
+def test_a_refused_step_changes_nothing(law, estimator):
+    """A refused call in the middle of a run: the run goes on as if it never happened."""
+    config = AutopilotConfig(law=law, estimator=estimator, elevon_limit_deg=4.0)
+    sim = PlantOptions(noise_deg=0.1, seed=2).build((2.0, 1.0, 0.0, -1.0), 0.2)
+    ref = Reference('square', 10.0, 8.0)
+    ys, xs = [], []
+    twin, probe = LateralAutopilot(config), LateralAutopilot(config)
+    outs_twin, outs_probe = [], []
+    for k in range(120):
+        y, x, r = sim.measure(), sim.x.copy(), ref(0.2 * k)
+        if k in (0, 37, 61, 90):        # the first sample too: before any memory exists
+            for what, bad, message in BAD_INPUTS:
+                args = (bad, r) if what == 'y' else (y, bad)
+                with pytest.raises(ValueError, match=message):
+                    probe.step(*args, x_true=x)
+            if estimator == 'true':
+                with pytest.raises(ValueError, match='x_true'):
+                    probe.step(y, r)
+                with pytest.raises(ValueError, match='x_true'):
+                    probe.step(y, r, x_true=np.full(4, math.nan))
+            huge = np.array([1e308, 1e308])           # finite, but the estimate overflows
+            with pytest.raises(FloatingPointError):
+                if estimator == 'true':
+                    probe.step(y, r, x_true=np.concatenate([huge, huge]))
+                else:
+                    probe.step(huge, r, x_true=x)
+        outs_twin.append(twin.step(y, r, x_true=x))
+        outs_probe.append(probe.step(y, r, x_true=x))
+        sim.advance(outs_twin[-1].command.dD_deg)
+        ys.append(y)
+        xs.append(x)
+    for p, q in zip(outs_twin, outs_probe):
+        assert p.command == q.command and p.sigma == q.sigma
+        np.testing.assert_array_equal(p.x_hat, q.x_hat)
+    assert twin.law_memory == probe.law_memory
+    assert twin.disturbance_estimate == probe.disturbance_estimate
 
 
 # --- the batch simulator's special paths --------------------------------------------------

@@ -5,6 +5,7 @@ import json
 import numpy as np
 from p15035_autopilot.autopilot import AutopilotConfig, LateralAutopilot
 from p15035_autopilot.cli import main
+from p15035_autopilot.law import LawStepper
 from p15035_autopilot.lqr import lqr_gain, LQRIntegral
 from p15035_autopilot.plant import printed_model
 from p15035_autopilot.references import Reference
@@ -45,14 +46,13 @@ def test_step_and_disturbance_rejection():
 
 def test_integral_frozen_in_the_saturated_direction():
     m = printed_model()
-    law = LQRIntegral(m.A, m.b, m.C, 0.2)
+    law = LawStepper(LQRIntegral(m.A, m.b, m.C, 0.2))
     x = np.zeros(4)
     u = law.command(x, 10.0)                 # roll below the command: u > 0, xi decreasing
-    law.applied(x, u - 1.0)                  # clamped: would push u further up
-    assert law.xi == 0.0
-    law.command(x, 10.0)
-    law.applied(x, law._demanded)            # not saturated: integrates
-    assert law.xi == pytest.approx(0.2 * -10.0)
+    law.applied(u - 1.0)                     # clamped: would push u further up
+    assert law.state['xi'] == 0.0
+    law.applied(law.command(x, 10.0))        # not saturated: integrates
+    assert law.state['xi'] == pytest.approx(0.2 * -10.0)
 
 
 def test_refuses_bad_weights():

@@ -2,6 +2,7 @@
 
 import numpy as np
 from p15035_autopilot.autopilot import AutopilotConfig, LateralAutopilot
+from p15035_autopilot.law import LawStepper
 from p15035_autopilot.mrsmc import design_reference_model, matching_gains, MatchingError, MRSMC
 from p15035_autopilot.references import Reference
 from p15035_autopilot.simulation import PlantOptions, simulate
@@ -57,13 +58,13 @@ def test_tracking_error_is_zero_once_sigma_is_zero(estimator):
 def test_linear_reaching_law_from_a_nonzero_error(printed):
     c = place_surface(printed.A, printed.b, (0.5, 0.5, 0.5))
     rm = design_reference_model(printed.A, printed.b, printed.C, POLES)
-    law = MRSMC(printed.A, printed.b, c, rm, phi_r=0.7)
+    law = LawStepper(MRSMC(printed.A, printed.b, c, rm, phi_r=0.7))
     x = np.array([5.0, 4.0, 3.0, 2.0])
-    law.command(np.zeros(4), 0.0)  # w starts at 0, the plant elsewhere
-    law.w = np.zeros(4)
+    law.memory = (0.0,) * 4        # w starts at 0, the plant elsewhere
     sig = []
     for k in range(40):
         u = law.command(x, 10.0)
+        law.applied(u)
         sig.append(law.sigma)
         x = printed.step(x, u)
     sig = np.array(sig)

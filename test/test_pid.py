@@ -5,6 +5,7 @@ import json
 import numpy as np
 from p15035_autopilot.autopilot import AutopilotConfig, LateralAutopilot
 from p15035_autopilot.cli import main
+from p15035_autopilot.law import LawStepper
 from p15035_autopilot.metrics import evaluate
 from p15035_autopilot.pid import PIDRoll
 from p15035_autopilot.plant import printed_model
@@ -41,35 +42,36 @@ def test_roll_rate_is_the_backward_difference_of_roll():
     r = simulate(AutopilotConfig(law='pid', estimator='true'), steps=60, reference=STEP,
                  x0=(1.0, 0.3, -0.2, 0.1), plant=PlantOptions(disturbance_deg=0.2))
     m = printed_model()
-    law = PIDRoll(m.A, m.b, m.C, 0.2)
+    law = LawStepper(PIDRoll(m.A, m.b, m.C, 0.2))
+    rate = law.law.rows.index('rate')
     for k in range(1, 60):
-        law._u_prev = r.dD[k - 1]
-        assert law.roll_rate(r.x[k]) == pytest.approx((r.phi[k] - r.phi[k - 1]) / 0.2,
-                                                      abs=1e-9)
+        law.memory = (0.0, r.dD[k - 1], 0.0, 0.0, 1.0)      # u(k-1) is what the rate needs
+        law.command(r.x[k], 10.0)
+        assert law.lin[rate] == pytest.approx((r.phi[k] - r.phi[k - 1]) / 0.2, abs=1e-9)
 
 
 def test_no_integration_in_the_saturated_direction():
     m = printed_model()
-    law = PIDRoll(m.A, m.b, m.C, 0.2, ki=1.0)
+    law = LawStepper(PIDRoll(m.A, m.b, m.C, 0.2, ki=1.0))
     x = np.zeros(4)
     u = law.command(x, 10.0)                    # large positive demand
-    law.applied(x, min(u, 0.5))                 # clamped high
-    i_before = law.integrator
+    law.applied(min(u, 0.5))                    # clamped high
+    i_before = law.state['integrator']
+    assert i_before > 0
     law.command(x, 10.0)                        # still pushing up: frozen
-    assert law.integrator == i_before
-    law.applied(x, 0.5)
-    law.command(x, -10.0)                       # pushing down: integrates again
-    assert law.integrator < i_before
+    law.applied(0.5)
+    assert law.state['integrator'] == i_before
+    law.applied(law.command(x, -10.0))          # pushing down: integrates again
+    assert law.state['integrator'] < i_before
 
 
 def test_integrator_is_clamped():
     m = printed_model()
-    law = PIDRoll(m.A, m.b, m.C, 0.2, ki=10.0, integrator_limit_deg=2.0)
+    law = LawStepper(PIDRoll(m.A, m.b, m.C, 0.2, ki=10.0, integrator_limit_deg=2.0))
     x = np.zeros(4)
     for _ in range(50):
-        u = law.command(x, 30.0)
-        law.applied(x, u)
-    assert law.integrator == pytest.approx(2.0)
+        law.applied(law.command(x, 30.0))
+    assert law.state['integrator'] == pytest.approx(2.0)
 
 
 def test_saturation_does_not_wind_up():
