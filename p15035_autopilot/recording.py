@@ -4,6 +4,13 @@ Schemas are the ``ros2msg`` concatenated message definitions that rosbag2 writes
 the type's .msg text, then each nested type's text after a separator line and
 ``MSG: pkg/Type``. The .msg files come from the interface packages' share
 directories (installed by the ros-*-msgs wheels or a ROS install).
+
+The recorder subscribes with ``raw=True`` and writes the serialized CDR it receives
+as it is, as rosbag2 does: no deserialisation, no conversion, no re-encoding in
+Python. That conversion used to cost the main job's runner as much CPU per step as
+the controller itself (1.2-1.5 ms per step of 7 messages, on a 2-core machine where
+the four processes share the cores; issue 9, part 8). Messages are decoded only when
+asked for (:meth:`Recorder.last_message`) or read back (:func:`read_topics`).
 """
 
 from __future__ import annotations
@@ -12,16 +19,19 @@ from collections import Counter
 import importlib
 from pathlib import Path
 import re
+import struct
 import sys
 import threading
 import time
 from typing import Iterator
 
 from mcap.reader import make_reader
+from mcap.well_known import MessageEncoding, SchemaEncoding
+from mcap.writer import CompressionType, Writer
 from mcap_ros2.decoder import DecoderFactory
-from mcap_ros2.writer import Writer
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 
 PRIMITIVES = {'bool', 'byte', 'char', 'float32', 'float64', 'int8', 'uint8', 'int16', 'uint16',
               'int32', 'uint32', 'int64', 'uint64', 'string', 'wstring'}
@@ -87,23 +97,19 @@ def message_class(datatype: str):
     return getattr(importlib.import_module(f'{package}.msg'), name)
 
 
-def to_plain(value):
-    """Convert a ROS message to nested dicts and lists (what the mcap_ros2 encoder takes)."""
-    fields = getattr(value, 'get_fields_and_field_types', None)
-    if fields is not None:
-        return {name: to_plain(getattr(value, name)) for name in fields()}
-    if isinstance(value, (list, tuple)) or hasattr(value, 'tolist'):
-        return [to_plain(v) for v in (value.tolist() if hasattr(value, 'tolist') else value)]
-    if isinstance(value, bytes) and len(value) == 1:  # a 'byte' field
-        return value[0]
-    return value
+def _has_header(cls) -> bool:
+    """Tell whether a message type starts with a std_msgs/Header (its stamp leads the CDR)."""
+    fields = list(cls.get_fields_and_field_types().items())
+    return bool(fields) and fields[0] == ('header', 'std_msgs/Header')
 
 
-def _stamp_ns(msg) -> int | None:
-    header = getattr(msg, 'header', None)
-    if header is None:
+def _cdr_stamp_ns(data: bytes) -> int | None:
+    """Return the header stamp [ns] of a serialized message that starts with a Header."""
+    if len(data) < 12:
         return None
-    return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
+    endian = '<' if data[1] & 1 else '>'  # CDR_LE (0x0001) or CDR_BE (0x0000)
+    sec, nanosec = struct.unpack_from(endian + 'iI', data, 4)
+    return sec * 1_000_000_000 + nanosec if sec >= 0 and nanosec < 1_000_000_000 else None
 
 
 class Recorder(Node):
@@ -121,10 +127,12 @@ class Recorder(Node):
         super().__init__('recorder', **node_kwargs)
         self._lock = threading.Lock()
         self._file = Path(path).open('wb')
-        self._writer = Writer(self._file)
-        self._schemas: dict[str, object] = {}
+        self._writer = Writer(self._file, compression=CompressionType.ZSTD)
+        self._writer.start(profile='ros2', library='p15035_autopilot recorder (raw CDR)')
+        self._schemas: dict[str, int] = {}
+        self._types: dict[str, type] = {}
         self.counts: Counter = Counter()
-        self.latest: dict[str, object] = {}
+        self.latest: dict[str, bytes] = {}
         self.errors: dict[str, str] = {}
         self._subs = {}
         for topic, datatype in topics.items():
@@ -137,36 +145,43 @@ class Recorder(Node):
             return
         try:
             cls = message_class(datatype)
-            schema = self._schemas.get(datatype) or self._writer.register_msgdef(
-                datatype, message_definition(datatype))
+            schema = self._schemas.get(datatype)
+            if schema is None:
+                schema = self._writer.register_schema(
+                    datatype, SchemaEncoding.ROS2, message_definition(datatype).encode())
         except (ImportError, AttributeError, OSError) as exc:
             self.get_logger().warning(f'not recording {name} ({datatype}): {exc}')
             self._subs[name] = None
             return
         self._schemas[datatype] = schema
+        self._types[name] = cls
+        with self._lock:
+            channel = self._writer.register_channel(name, MessageEncoding.CDR, schema)
+        stamped = _has_header(cls)
         self._subs[name] = self.create_subscription(
-            cls, name, lambda msg, t=name, s=schema: self._write(t, s, msg), RECORD_QOS)
+            cls, name, lambda data, t=name, c=channel, h=stamped: self._write(t, c, h, data),
+            RECORD_QOS, raw=True)
 
     def _discover(self) -> None:
         for topic, types in self.get_topic_names_and_types():
             if topic not in self._subs and types:
                 self._subscribe(topic, types[0])
 
-    def _write(self, topic: str, schema, msg) -> None:
+    def _write(self, topic: str, channel: int, stamped: bool, data: bytes) -> None:
         now = time.time_ns()
-        stamp = _stamp_ns(msg)
+        stamp = _cdr_stamp_ns(data) if stamped else None
         with self._lock:
             if self._file.closed:
                 return
             try:
-                self._writer.write_message(topic, schema, to_plain(msg), log_time=now,
-                                           publish_time=now if stamp is None else stamp,
-                                           sequence=self.counts[topic])
-            except (ValueError, TypeError, KeyError) as exc:
+                self._writer.add_message(channel, log_time=now,
+                                         publish_time=now if stamp is None else stamp,
+                                         data=data, sequence=self.counts[topic])
+            except (ValueError, TypeError, KeyError, struct.error) as exc:
                 self.errors[topic] = str(exc)
                 return
             self.counts[topic] += 1
-            self.latest[topic] = msg
+            self.latest[topic] = data
 
     def count(self, topic: str) -> int:
         """Messages written so far on a topic (full name)."""
@@ -174,9 +189,10 @@ class Recorder(Node):
             return self.counts[topic]
 
     def last_message(self, topic: str):
-        """Return the last message written on a topic (full name), None before the first."""
+        """Return the last message written on a topic (full name, decoded), None before."""
         with self._lock:
-            return self.latest.get(topic)
+            data = self.latest.get(topic)
+        return None if data is None else deserialize_message(data, self._types[topic])
 
     def publishers_matched(self, topic: str) -> int:
         """Writers matched by this recorder's reader of ``topic`` (0 if not subscribed)."""
