@@ -30,7 +30,7 @@ TAU_NS = 200_000_000
 
 
 def measure(steps: int, domain_id: int = 92, floor: bool = False) -> tuple[int, float, int]:
-    """(steps seen, wall time [s], timeout warnings) of one lockstep run."""
+    """Return (steps seen, wall time [s], timeout warnings) of one lockstep run."""
     env = ros_env(domain_id)
     os.environ.update(ROS_DOMAIN_ID=env['ROS_DOMAIN_ID'],
                       ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
@@ -98,9 +98,9 @@ def main() -> None:
     print(f'median: ours {med["ours"]:.0f} steps/s, bare floor {med["floor"]:.0f} steps/s, '
           f'ratio {ratio:.2f} (targets >= {TARGET:g} steps/s and >= {TARGET_RATIO} x floor: '
           f'{verdict(ok)}); load average (1 min) up to {load:.2f}')
-    body = ['The main job\'s three processes: plant_sim (lockstep, drives /clock, waits for '
+    body = ["The main job's three processes: plant_sim (lockstep, drives /clock, waits for "
             'roll_reference), reference (use_sim_time) and controller (use_sim_time, trigger '
-            'imu), over Fast DDS on loopback (shared memory), all on rclpy\'s events '
+            "imu), over Fast DDS on loopback (shared memory), all on rclpy's events "
             'executor; wall time between the first and the last Imu sample seen by an '
             'observer. The floor: the same handshake between three bare rclpy processes '
             '(bench/ros_floor.py: same QoS, executor and spin loop; no plant, law, '

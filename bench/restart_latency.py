@@ -27,7 +27,7 @@ from ros_common import ros_env, Spinner, start_node, wait_for
 
 TARGET_S = 2.0
 DOMAIN = 93
-SPLIT = '''
+SPLIT = """
 import time
 t0 = time.perf_counter()
 import rclpy
@@ -37,11 +37,11 @@ rclpy.init()
 node = controller.Controller()
 t2 = time.perf_counter()
 print(t1 - t0, t2 - t1)
-'''
+"""
 
 
 def split_start_up(env: dict) -> tuple[float, float]:
-    """(imports, node made) [s] of the controller in a fresh interpreter."""
+    """Return (imports, node made) [s] of the controller in a fresh interpreter."""
     out = subprocess.run([sys.executable, '-c', SPLIT], env=env, capture_output=True,
                          text=True, timeout=120, check=True)
     imports_s, make_s = (float(v) for v in out.stdout.split()[-2:])

@@ -112,7 +112,8 @@ def driver_node(steps: int):
         set_stamp(clock.clock, 0)
         pub_clock.publish(clock)
 
-    startup = node.create_timer(0.05, on_startup, clock=NodeClock(clock_type=ClockType.STEADY_TIME))
+    startup = node.create_timer(0.05, on_startup,
+                                clock=NodeClock(clock_type=ClockType.STEADY_TIME))
     return node
 
 
