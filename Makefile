@@ -21,7 +21,7 @@ test: setup
 demo: setup
 	$(VENV)/bin/p15035 figures --out $(OUT)/figures
 	$(VENV)/bin/p15035 simulate --law dsmc --estimator true --out $(OUT)/dsmc --json
-	$(PY) -m p15035_autopilot.closed_loop --out $(OUT)/closed_loop
+	$(PY) -m p15035_autopilot.runners.closed_loop --out $(OUT)/closed_loop
 
 figures: setup
 	$(VENV)/bin/p15035 figures --out $(OUT)/figures
@@ -33,4 +33,4 @@ clean:
 # <-> ROS 2 <-> controller + reference; report and CSV in $(OUT)/mavlink.
 .PHONY: mavlink-demo
 mavlink-demo: setup
-	$(PY) -m p15035_autopilot.mavlink_demo --duration-s 45 --out $(OUT)/mavlink
+	$(PY) -m p15035_autopilot.runners.mavlink_demo --duration-s 45 --out $(OUT)/mavlink

@@ -31,7 +31,7 @@ setup(
             'plant_sim = p15035_autopilot.nodes.plant_sim:main',
             'reference = p15035_autopilot.nodes.reference:main',
             'mavlink_bridge = p15035_autopilot.nodes.mavlink_bridge:main',
-            'sim_vehicle = p15035_autopilot.nodes.sim_vehicle:main',
+            'sim_vehicle = p15035_autopilot.mavlink.sim_vehicle:main',
         ],
     },
 )

@@ -6,7 +6,7 @@ defaults plus config/closed_loop.yaml::
     ros2 launch p15035_autopilot closed_loop.launch.py
     ros2 launch p15035_autopilot closed_loop.launch.py namespace:=wing1 max_steps:=0
 
-Without a ROS install, ``python -m p15035_autopilot.closed_loop`` runs the same
+Without a ROS install, ``python -m p15035_autopilot.runners.closed_loop`` runs the same
 three processes and also records and plots them.
 """
 

@@ -65,7 +65,7 @@ class Proc:
 
 def sim_vehicle(port: int, *extra: str, url: str | None = None) -> Proc:
     """sim_vehicle sending to 127.0.0.1:port (udpout)."""
-    return Proc([sys.executable, '-m', 'p15035_autopilot.nodes.sim_vehicle',
+    return Proc([sys.executable, '-m', 'p15035_autopilot.mavlink.sim_vehicle',
                  '--url', url or f'udpout:127.0.0.1:{port}', *extra], name='sim_vehicle')
 
 

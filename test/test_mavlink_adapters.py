@@ -12,7 +12,7 @@ os.environ.setdefault('MAVLINK20', '1')
 from mavlink_support import mavlink, raw_frame, write_key  # noqa: E402
 from msg_adapters import mavlink as m  # noqa: E402
 import numpy as np  # noqa: E402
-from p15035_autopilot.mavlink_link import (  # noqa: E402
+from p15035_autopilot.mavlink.link import (  # noqa: E402
     FreshCommand, LinkMonitor, load_signing_key, SigningKeyError, VehicleInfo)
 import pytest  # noqa: E402
 

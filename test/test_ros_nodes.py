@@ -38,7 +38,7 @@ def cleanup():
 def test_lockstep_main_job_matches_simulate_and_records_mcap(tmp_path):
     """Main job over 300 steps: MCAP, figures, equality <= 1e-9 deg, clean SIGINT exit."""
     from mcap.reader import make_reader
-    from p15035_autopilot import closed_loop
+    from p15035_autopilot.runners import closed_loop
 
     m = closed_loop.run(tmp_path, steps=300, domain_id=20, timeout_s=90.0)
     assert m['failed'] == []

@@ -3,7 +3,7 @@
 Subscribes ``elevons`` (sensor_msgs/JointState, left_elevon/right_elevon [rad]) and
 publishes ``imu`` (sensor_msgs/Imu, ENU/FLU, from ATTITUDE) and ``/diagnostics``.
 Frames, units and output encodings live in :mod:`msg_adapters.mavlink`; link state and
-key loading in :mod:`p15035_autopilot.mavlink_link`; signing in
+key loading in :mod:`p15035_autopilot.mavlink.link`; signing in
 :mod:`msg_adapters.signing`. The connection is polled non-blocking from a timer, so
 the executor never waits on MAVLink.
 """
@@ -17,7 +17,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from msg_adapters import mavlink as mavadapt
 from msg_adapters.ros import diagnostic_array, InvalidCommand, joint_state_to_elevons
 from msg_adapters.signing import SigningGuard
-from p15035_autopilot.mavlink_link import (AUTOPILOT_NAMES, FreshCommand, LinkMonitor,
+from p15035_autopilot.mavlink.link import (AUTOPILOT_NAMES, FreshCommand, LinkMonitor,
                                            load_signing_key, SigningKeyError, VehicleInfo)
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException

@@ -6,7 +6,7 @@ tracking figures from the recording, prints a metrics summary (including the
 sample-for-sample comparison with ``p15035 simulate``) and stops the three
 processes with SIGINT, checking that each exits 0 and none is left::
 
-    python -m p15035_autopilot.closed_loop --out out/closed_loop
+    python -m p15035_autopilot.runners.closed_loop --out out/closed_loop
 
 Exit status 0 when every check passes, 1 otherwise, 2 for bad arguments.
 """
@@ -28,9 +28,9 @@ import time
 from msg_adapters import ros as adapters
 import numpy as np
 
-from .plant import TAU_S
-from .references import Reference
-from .simulation import PlantOptions, simulate
+from ..plant import TAU_S
+from ..references import Reference
+from ..simulation import PlantOptions, simulate
 
 NODES = ('plant_sim', 'reference', 'controller')
 LOOP_TOPICS = {
@@ -109,7 +109,7 @@ class Processes:
 
 def scenario(config_dir: Path, steps: int):
     """(AutopilotConfig, x0, Reference, PlantOptions) of the closed-loop YAML scenario."""
-    from .nodes.params import autopilot_config, load_parameters
+    from ..nodes.params import autopilot_config, load_parameters
     scenario_file = config_dir / 'closed_loop.yaml'
 
     def params(node: str) -> dict:
@@ -180,8 +180,8 @@ def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
     """
     import rclpy
 
-    from .nodes.params import config_dir
-    from .nodes.spin import make_executor
+    from ..nodes.params import config_dir
+    from ..nodes.spin import make_executor
     from .recording import Recorder
 
     env = ros_environment(domain_id)
@@ -385,7 +385,7 @@ def checks(m: dict) -> list[str]:
 
 def run(out: Path, steps: int, domain_id: int, timeout_s: float = 120.0) -> dict:
     """Run the whole main job; return the metrics (with 'failed' checks)."""
-    from .nodes.params import config_dir
+    from ..nodes.params import config_dir
     out.mkdir(parents=True, exist_ok=True)
     config, x0, reference, options = scenario(config_dir(), steps)
     sim = simulate(config, steps=steps, x0=x0, reference=reference, plant=options)
@@ -402,7 +402,7 @@ def run(out: Path, steps: int, domain_id: int, timeout_s: float = 120.0) -> dict
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
-        prog='python -m p15035_autopilot.closed_loop',
+        prog='python -m p15035_autopilot.runners.closed_loop',
         description='Run plant_sim, reference and controller over DDS (MR-SMC, lockstep), '
                     'record MCAP, write figures and metrics.')
     parser.add_argument('--out', type=Path, default=Path('out/closed_loop'), metavar='DIR')

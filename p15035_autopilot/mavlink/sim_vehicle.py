@@ -30,7 +30,7 @@ import time
 
 from msg_adapters import mavlink as mavadapt
 from msg_adapters.signing import SigningGuard
-from p15035_autopilot.mavlink_link import load_signing_key, SigningKeyError
+from p15035_autopilot.mavlink.link import load_signing_key, SigningKeyError
 from p15035_autopilot.plant import TAU_S
 from p15035_autopilot.simulation import PlantOptions
 from scipy.spatial.transform import Rotation

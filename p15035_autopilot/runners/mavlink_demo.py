@@ -5,7 +5,7 @@ elevons) <-> controller (+ reference). This runner starts them, records the roll
 bridge publishes and the roll reference, stops everything with SIGINT and reports how
 well the roll tracks the square wave (JSON on stdout, CSV in ``--out``)::
 
-    python -m p15035_autopilot.mavlink_demo --duration-s 45 --out out/mavlink
+    python -m p15035_autopilot.runners.mavlink_demo --duration-s 45 --out out/mavlink
 """
 
 from __future__ import annotations
@@ -47,7 +47,7 @@ def commands(port: int, key: Path, out: Path, law: str, mode: str, reference: st
     py = sys.executable
     shape, amplitude, period = (reference.split(':') + ['10', '20'])[:3]
     return {
-        'sim_vehicle': [py, '-m', 'p15035_autopilot.nodes.sim_vehicle',
+        'sim_vehicle': [py, '-m', 'p15035_autopilot.mavlink.sim_vehicle',
                         '--url', f'udpout:127.0.0.1:{port}', '--signing-key-file', str(key),
                         '--log-csv', str(out / 'vehicle.csv')] + (['--x0', x0] if x0 else []),
         'mavlink_bridge': [py, '-m', 'p15035_autopilot.nodes.mavlink_bridge', '--ros-args',

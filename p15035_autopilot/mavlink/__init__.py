@@ -1,0 +1,1 @@
+"""MAVLink side without ROS: link state, signing key files, the simulated vehicle."""

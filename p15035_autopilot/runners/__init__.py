@@ -1,0 +1,1 @@
+"""Runners: multi-process jobs around the nodes (rclpy, subprocesses, recordings)."""
