@@ -30,6 +30,7 @@ from typing import Iterable, Sequence
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 import numpy as np
+from p15035_autopilot.angles import unwrap_deg, wrap_180, wrap_pi  # noqa: F401 (re-exported)
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64
 
@@ -50,25 +51,6 @@ class InvalidAttitude(ValueError):
 class InvalidCommand(ValueError):
     """A JointState that gives no usable left and right elevon deflection."""
 
-
-def wrap_pi(angle_rad: float) -> float:
-    """Angle wrapped to [-pi, pi) [rad]."""
-    return (angle_rad + math.pi) % (2 * math.pi) - math.pi
-
-
-def wrap_180(angle_deg: float) -> float:
-    """Angle wrapped to [-180, 180) [deg]."""
-    return (angle_deg + 180.0) % 360.0 - 180.0
-
-
-def unwrap_deg(previous_deg: float | None, new_deg: float) -> float:
-    """``new_deg`` shifted by whole turns to lie within 180 deg of ``previous_deg``."""
-    if previous_deg is None:
-        return new_deg
-    return previous_deg + wrap_180(new_deg - previous_deg)
-
-
-# --- time -------------------------------------------------------------------------------
 
 def stamp_to_ns(stamp: Time) -> int:
     """builtin_interfaces/Time as integer nanoseconds."""

@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 
-from msg_adapters.ros import wrap_180
+from .angles import wrap_180
 
 
 @dataclass
