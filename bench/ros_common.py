@@ -1,52 +1,32 @@
-"""Process helpers of the ROS benchmarks: start nodes in an isolated domain, stop them."""
+"""Process helpers of the ROS benchmarks: start nodes in an isolated domain, stop them.
+
+Thin wrappers around :mod:`p15035_autopilot.runners.processes` (the one process runner
+of the runners, benchmarks and tests), with the benchmarks' domain range.
+"""
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
-import signal
-import subprocess
-import sys
-import time
-
-BIN = Path(sys.executable).parent
+from p15035_autopilot.runners import processes
 
 
 def ros_env(domain_id: int) -> dict:
     """Environment of the bench processes: own domain, loopback discovery only."""
     if not 90 <= domain_id <= 101:
         raise ValueError('bench ROS_DOMAIN_ID must be in 90..101')
-    env = dict(os.environ)
-    env.update(ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
-               PYTHONUNBUFFERED='1')
-    return env
+    return processes.ros_environment(domain_id)
 
 
-def start_node(executable: str, params: dict, env: dict) -> subprocess.Popen:
+def start_node(executable: str, params: dict, env: dict) -> processes.Child:
     """Start ``executable --ros-args -p k:=v ...`` from the venv's bin (raise if missing)."""
-    exe = BIN / executable
-    if not exe.exists():
-        raise FileNotFoundError(f'{exe} not found: run `make setup` (the ROS nodes of issue 3 '
-                                'must be installed)')
-    args = [str(exe), '--ros-args']
-    for k, v in params.items():
-        if isinstance(v, bool):
-            v = 'true' if v else 'false'
-        args += ['-p', f'{k}:={v}']
-    return subprocess.Popen(args, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            text=True)
+    return processes.Child([processes.executable(executable), *processes.ros_arguments(params)],
+                           name=executable, env=env)
 
 
-def stop_node(proc: subprocess.Popen, timeout_s: float = 10.0) -> str:
-    """SIGINT, wait, kill if needed; returns the node's output."""
-    if proc.poll() is None:
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(timeout=timeout_s)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-    out = proc.stdout.read() if proc.stdout else ''
+def stop_node(proc: processes.Child, timeout_s: float = 10.0) -> str:
+    """Stop (SIGINT, SIGTERM, SIGKILL), reap; returns the node's output (its log is removed)."""
+    proc.stop(timeout_s)
+    out = proc.output()
+    proc.log.unlink(missing_ok=True)
     return out
 
 
@@ -74,9 +54,4 @@ class Spinner:
 
 def wait_for(condition, timeout_s: float, spin) -> bool:
     """Spin until condition() or the deadline."""
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        spin(0.05)
-    return condition()
+    return processes.wait_for(condition, timeout_s, poll=lambda: spin(0.05))

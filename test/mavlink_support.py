@@ -2,16 +2,14 @@
 
 from __future__ import annotations
 
-import contextlib
 import os
 from pathlib import Path
-import signal
 import socket
-import subprocess
 import sys
 import time
 
 os.environ.setdefault('MAVLINK20', '1')
+from p15035_autopilot.runners.processes import Child, ros_environment  # noqa: E402
 from pymavlink import mavutil  # noqa: E402
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
@@ -26,41 +24,15 @@ def free_udp_port() -> int:
 
 
 def ros_env(domain_id: int) -> dict:
-    env = dict(os.environ)
-    env.update(ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
-               MAVLINK20='1', PYTHONUNBUFFERED='1')
-    return env
+    """Environment of an isolated loopback graph, MAVLink 2."""
+    return ros_environment(domain_id, MAVLINK20='1')
 
 
-class Proc:
-    """A child process that is always stopped (SIGINT, then SIGKILL) on exit."""
+class Proc(Child):
+    """A child process run from the repository, always stopped (SIGINT, SIGTERM, SIGKILL)."""
 
     def __init__(self, args: list[str], env: dict | None = None, name: str = '') -> None:
-        self.name = name or Path(args[1] if args[0] == sys.executable else args[0]).name
-        self.log = open(f'/tmp/pytest_mavlink_{self.name}_{os.getpid()}_{id(self)}.log', 'w+')
-        self.p = subprocess.Popen(args, env=env, cwd=REPO, stdout=self.log,
-                                  stderr=subprocess.STDOUT, start_new_session=True)
-
-    def output(self) -> str:
-        self.log.flush()
-        self.log.seek(0)
-        return self.log.read()
-
-    def alive(self) -> bool:
-        return self.p.poll() is None
-
-    def stop(self, timeout_s: float = 10.0) -> int:
-        if self.p.poll() is None:
-            with contextlib.suppress(ProcessLookupError):
-                os.kill(self.p.pid, signal.SIGCONT)
-                os.kill(self.p.pid, signal.SIGINT)
-            try:
-                self.p.wait(timeout_s)
-            except subprocess.TimeoutExpired:
-                self.p.kill()
-                self.p.wait(5)
-        self.log.close()
-        return self.p.returncode
+        super().__init__(args, name=name, env=env, cwd=REPO)
 
 
 def sim_vehicle(port: int, *extra: str, url: str | None = None) -> Proc:

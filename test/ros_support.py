@@ -4,63 +4,31 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-import signal
-import subprocess
-import sys
 import time
 
+from p15035_autopilot.runners.processes import Child, executable, ros_arguments, ros_environment
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
-BIN = Path(sys.executable).parent
-
 
 def ros_env(domain_id: int) -> dict:
     """Environment of an isolated loopback graph."""
-    env = dict(os.environ)
-    env.update(ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
-               RMW_IMPLEMENTATION='rmw_fastrtps_cpp', PYTHONUNBUFFERED='1')
-    return env
+    return ros_environment(domain_id)
 
 
-class NodeProcess:
-    """A node executable from the venv, stopped with SIGINT."""
+class NodeProcess(Child):
+    """A node executable from the venv with its log in ``log_dir`` (default: a temp file)."""
 
     def __init__(self, name: str, domain_id: int, params: dict | None = None,
                  params_file: Path | None = None, log_dir: Path | None = None):
-        args = [str(BIN / name), '--ros-args']
-        if params_file is not None:
-            args += ['--params-file', str(params_file)]
-        for key, value in (params or {}).items():
-            if isinstance(value, bool):
-                value = str(value).lower()
-            elif isinstance(value, (list, tuple)):
-                value = '[' + ','.join(repr(float(v)) for v in value) + ']'
-            args += ['-p', f'{key}:={value}']
-        self.log = (log_dir or Path('/tmp')) / f'{name}-{domain_id}-{os.getpid()}.log'
-        self._log_file = self.log.open('wb')
-        self.proc = subprocess.Popen(args, env=ros_env(domain_id), stdout=self._log_file,
-                                     stderr=subprocess.STDOUT)
+        log = None if log_dir is None else Path(log_dir) / f'{name}-{domain_id}.log'
+        super().__init__([executable(name), *ros_arguments(params, params_file)], name=name,
+                         log=log, env=ros_env(domain_id))
 
-    def alive(self) -> bool:
-        return self.proc.poll() is None
-
-    def sigint(self, timeout_s: float = 10.0) -> int | None:
-        """SIGINT and wait; the exit code (None if it had to be killed)."""
-        if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGINT)
-        try:
-            return self.proc.wait(timeout=timeout_s)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            self.proc.wait()
-            return None
-        finally:
-            self._log_file.close()
-
-    def output(self) -> str:
-        return self.log.read_text(errors='replace')
+    def sigint(self, timeout_s: float = 10.0) -> int:
+        """Stop (SIGINT first, SIGTERM and SIGKILL if needed); the exit code."""
+        return self.stop(timeout_s)
 
 
 class Probe:

@@ -8,13 +8,13 @@ import csv
 import math
 from pathlib import Path
 import shutil
-import subprocess
 import sys
 import time
 
 from mavlink_ros import Probe
 from mavlink_support import bridge, free_udp_port, sim_vehicle, write_key
 from msg_adapters.ros import imu_to_attitude
+from p15035_autopilot.runners.processes import Child
 import pytest
 
 DOMAIN_ID = 62
@@ -28,11 +28,10 @@ def test_bridge_and_sim_vehicle_through_mavproxy(tmp_path):
         pytest.skip('mavproxy.py not installed beside this python')
     a, b = free_udp_port(), free_udp_port()
     key = write_key(tmp_path / 'key', KEY)
-    router = subprocess.Popen(
+    router = Child(
         [mavproxy, f'--master=udpin:127.0.0.1:{a}', f'--out=udpout:127.0.0.1:{b}',
          '--daemon', '--non-interactive', '--default-modules=', f'--state-basedir={tmp_path}'],
-        cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-        start_new_session=True)
+        name='mavproxy', log=tmp_path / 'mavproxy.log', cwd=tmp_path)
     vehicle = sim_vehicle(a, '--signing-key-file', str(key))
     link = bridge(b, DOMAIN_ID, 'output_mode:=do_set_actuator', f'signing_key_file:={key}')
     probe = Probe(DOMAIN_ID)
@@ -53,10 +52,9 @@ def test_bridge_and_sim_vehicle_through_mavproxy(tmp_path):
         assert imu_to_attitude(probe.imus[-1][1])[0] > 1.0  # the plant rolled right
     finally:
         probe.close()
-        assert link.stop() == 0
-        assert vehicle.stop() == 0
-        router.terminate()
-        router.wait(10)
+        codes = (link.stop(), vehicle.stop())
+        router.stop(timeout_s=2.0)  # MAVProxy's exit code is not ours to check
+    assert codes == (0, 0), (link.output(), vehicle.output())
 
 
 def test_mavsdk_reads_sim_vehicle_attitude_in_agreement_with_the_plant(tmp_path):

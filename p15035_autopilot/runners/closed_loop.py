@@ -14,13 +14,11 @@ Exit status 0 when every check passes, 1 otherwise, 2 for bad arguments.
 from __future__ import annotations
 
 import argparse
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 import json
 import math
 import os
 from pathlib import Path
-import signal
-import subprocess
 import sys
 import threading
 import time
@@ -28,6 +26,7 @@ import time
 from msg_adapters import ros as adapters
 import numpy as np
 
+from .processes import Children, executable, ros_environment, wait_for
 from ..plant import TAU_S
 from ..references import Reference
 from ..simulation import PlantOptions, simulate
@@ -55,56 +54,6 @@ PUBLISHED_BY = {
 EQUALITY_TOLERANCE_DEG = 1e-9
 DEFAULT_DOMAIN_ID = 42
 POLL_S = 0.01
-
-
-def ros_environment(domain_id: int) -> dict[str, str]:
-    """Environment for an isolated loopback-only ROS 2 graph."""
-    env = dict(os.environ)
-    env.update(ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
-               RMW_IMPLEMENTATION='rmw_fastrtps_cpp', PYTHONUNBUFFERED='1')
-    env.pop('ROS_STATIC_PEERS', None)
-    return env
-
-
-def executable(name: str) -> str:
-    """Return the installed node executable beside this Python (the venv's bin)."""
-    path = Path(sys.executable).parent / name
-    if not path.exists():
-        raise FileNotFoundError(f'{path} not found: run `make setup` (pip install -e .)')
-    return str(path)
-
-
-@dataclass
-class Processes:
-    """Child node processes, stopped with SIGINT."""
-
-    procs: dict[str, subprocess.Popen] = field(default_factory=dict)
-    logs: dict[str, Path] = field(default_factory=dict)
-
-    def start(self, name: str, args: list[str], env: dict, log_dir: Path) -> None:
-        log = log_dir / f'{name}.log'
-        self.logs[name] = log
-        with log.open('wb') as f:
-            self.procs[name] = subprocess.Popen([executable(name), *args], env=env, stdout=f,
-                                                stderr=subprocess.STDOUT)
-
-    def alive(self) -> list[str]:
-        return [n for n, p in self.procs.items() if p.poll() is None]
-
-    def stop(self, timeout_s: float = 10.0) -> dict[str, int | None]:
-        """SIGINT every child, wait, SIGKILL stragglers; exit codes (None if killed)."""
-        for p in self.procs.values():
-            if p.poll() is None:
-                p.send_signal(signal.SIGINT)
-        codes = {}
-        for name, p in self.procs.items():
-            try:
-                codes[name] = p.wait(timeout=timeout_s)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait()
-                codes[name] = None
-        return codes
 
 
 def scenario(config_dir: Path, steps: int):
@@ -145,15 +94,6 @@ def node_arguments(scenario_file: Path, steps: int, extra: dict[str, list[str]] 
             a += ['-p', f'max_steps:={steps}', '-p', 'min_imu_subscribers:=2']
         args[name] = a + extra.get(name, [])
     return args
-
-
-def _wait(condition, deadline: float, procs: Processes, expected: int) -> bool:
-    """Poll ``condition()`` until it holds (True), a node dies or the deadline passes."""
-    while not condition():
-        if time.monotonic() > deadline or len(procs.alive()) < expected:
-            return False
-        time.sleep(POLL_S)
-    return True
 
 
 def _controller_matched_reference(recorder) -> bool:
@@ -201,28 +141,32 @@ def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
 
     spinner = threading.Thread(target=spin, daemon=True)
     spinner.start()
-    procs = Processes()
+    procs = Children()
     t0 = time.monotonic()
     deadline = t0 + timeout_s
+
+    def wait(condition, until: float) -> bool:
+        return wait_for(condition, until - time.monotonic(), period_s=POLL_S, watch=procs)
     complete, error, loop_s = False, '', math.nan
     try:
         args = node_arguments(config_dir() / 'closed_loop.yaml', steps)
         for name in PUBLISHED_BY:
-            procs.start(name, args[name], env, out)
+            procs.start(name, [executable(name), *args[name]], out, env=env)
         topics = [t for name in PUBLISHED_BY for t in PUBLISHED_BY[name]]
-        if not _wait(lambda: all(recorder.publishers_matched(t) >= 1 for t in topics)
-                     and _controller_matched_reference(recorder), deadline, procs, 2):
+        if not wait(lambda: all(recorder.publishers_matched(t) >= 1 for t in topics)
+                    and _controller_matched_reference(recorder), deadline):
             unmatched = [t for t in topics if recorder.publishers_matched(t) < 1]
             error = (f'reference and controller not matched before the deadline (recorder '
                      f'unmatched: {unmatched}; controller matched the reference: '
                      f'{_controller_matched_reference(recorder)})')
         else:
-            procs.start('plant_sim', args['plant_sim'], env, out)
-            complete = _wait(lambda: recorder.count('/elevons') >= steps
-                             and recorder.count('/imu') >= steps, deadline, procs, len(NODES))
+            procs.start('plant_sim', [executable('plant_sim'), *args['plant_sim']], out,
+                        env=env)
+            complete = wait(lambda: recorder.count('/elevons') >= steps
+                            and recorder.count('/imu') >= steps, deadline)
             loop_s = time.monotonic() - t0
-            if complete and not _wait(lambda: _last_step_published(recorder, steps, tail_topics),
-                                      min(deadline, time.monotonic() + 10.0), procs, len(NODES)):
+            if complete and not wait(lambda: _last_step_published(recorder, steps, tail_topics),
+                                     min(deadline, time.monotonic() + 10.0)):
                 error = 'the outputs of the last step were not all recorded'
     finally:
         codes = procs.stop()

@@ -17,11 +17,11 @@ import math
 import os
 from pathlib import Path
 import secrets
-import signal
 import socket
-import subprocess
 import sys
 import time
+
+from .processes import Children, ros_environment
 
 SETTLE_S = 2.5
 """Samples this soon after a reference edge are not counted as tracking [s]."""
@@ -94,10 +94,9 @@ def run(duration_s: float, out: Path, law: str = 'mrsmc', mode: str = 'rc_overri
 
     out.mkdir(parents=True, exist_ok=True)
     key = _key_file(out / 'signing.key')
-    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', PYTHONUNBUFFERED='1')
-    if domain_id is not None:
-        env['ROS_DOMAIN_ID'] = str(domain_id)
-    env.setdefault('ROS_DOMAIN_ID', '43')  # not the default 0: stay off other ROS graphs
+    # Not the default domain 0 unless asked: stay off other ROS graphs.
+    env = ros_environment(domain_id if domain_id is not None
+                          else int(os.environ.get('ROS_DOMAIN_ID', '43')))
     os.environ.update({k: env[k] for k in ('ROS_AUTOMATIC_DISCOVERY_RANGE',)})
     context = Context()
     rclpy.init(context=context, domain_id=int(env.get('ROS_DOMAIN_ID', '0')))
@@ -118,32 +117,19 @@ def run(duration_s: float, out: Path, law: str = 'mrsmc', mode: str = 'rc_overri
     from rclpy.qos import qos_profile_sensor_data
     node.create_subscription(Float64, 'roll_reference', on_ref, 10)
     node.create_subscription(Imu, 'imu', on_imu, qos_profile_sensor_data)
-    procs, logs = {}, {}
+    procs = Children()
     try:
         lines = commands(_free_port(), key, out, law, mode, reference, x0)
         for name, cmd in lines.items():
-            logs[name] = open(out / f'{name}.log', 'w')
-            procs[name] = subprocess.Popen(cmd, env=env, stdout=logs[name],
-                                           stderr=subprocess.STDOUT)
+            procs.start(name, cmd, out, env=env)
         end = time.monotonic() + duration_s
         while time.monotonic() < end:
             executor.spin_once(timeout_sec=0.05)
-            dead = [n for n, p in procs.items() if p.poll() is not None]
+            dead = procs.dead()
             if dead:
                 raise RuntimeError(f'{dead} exited early; see {out}/<name>.log')
     finally:
-        codes = {}
-        for name, p in procs.items():
-            if p.poll() is None:
-                p.send_signal(signal.SIGINT)
-        for name, p in procs.items():
-            try:
-                codes[name] = p.wait(10)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                codes[name] = p.wait(5)
-        for f in logs.values():
-            f.close()
+        codes = procs.stop()
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown(context=context)
