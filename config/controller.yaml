@@ -1,7 +1,7 @@
 # Defaults of the controller node (p15035_autopilot controller). Units in the names.
 controller:
   ros__parameters:
-    law: dsmc                 # dsmc | mrsmc | dsmc-de
+    law: dsmc                 # dsmc | mrsmc | dsmc-de | pid | lqr
     model: printed            # design model: printed (5) | factored (3)-(4)
     estimator: kalman         # kalman | reconstruct
     q_per_s: 0.4              # Gao reaching rate q [1/s]; 1 - q*tau_s > 0
@@ -17,6 +17,17 @@ controller:
     disturbance_var_deg2: 0.001
     elevon_limit_deg: 25.0    # per-surface deflection limit [deg]
     trim_deg: 0.0             # elevon average dA held for pitch trim [deg]
+    pid_time_constant_s: 0.6  # pid: roll-angle loop time constant [s]
+    pid_kp_s: 0.1             # pid: rate P gain [deg dD per deg/s]
+    pid_ki: 0.3               # pid: rate I gain [deg dD per deg]
+    pid_kd_s2: 0.0            # pid: rate D gain [deg dD per deg/s^2]
+    pid_ff_s: 0.4             # pid: rate feed-forward [deg dD per deg/s]
+    pid_integrator_limit_deg: 5.0
+    pid_max_rate_deg_s: 60.0
+    lqr_q_roll: 1.0           # lqr weights: roll error, its integral, model state, input
+    lqr_q_int: 0.03
+    lqr_q_state: 1.0e-06
+    lqr_r_input: 1.0
     trigger: timer            # timer (5 Hz on the node clock) | imu (one step per imu sample)
     imu_qos: sensor_data      # sensor_data (best effort, MAVROS) | reliable
     state_timeout_s: 0.5      # older state is stale

@@ -28,9 +28,9 @@ import numpy as np
 
 os.environ.setdefault('MAVLINK20', '1')
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402, I100
+from p15035_autopilot.parameters import OUTPUT_MODES, output_parameters  # noqa: E402, I100
 from scipy.spatial.transform import Rotation  # noqa: E402, I100
 
-OUTPUT_MODES = ('rc_override', 'do_set_actuator', 'actuator_control_target', 'servo')
 
 RC_IGNORE = 65535
 """RC_CHANNELS_OVERRIDE: UINT16_MAX ignores a channel (ch1-18)."""
@@ -414,36 +414,9 @@ def connect(url: str, *, source_system: int, source_component: int, baud: int = 
 
 
 # ----------------------------------------------------------------------------- parameters
-OUTPUT_PARAMS = {
-    'output_mode': 'rc_override',
-    'elevon_limit_deg': 25.0,
-    'surface_full_scale_deg': 25.0,
-    'left_reversed': False,
-    'right_reversed': False,
-    'left_trim_deg': 0.0,
-    'right_trim_deg': 0.0,
-    'pwm_min_us': 1000,
-    'pwm_trim_us': 1500,
-    'pwm_max_us': 2000,
-    'rc_roll_channel': 1,
-    'rc_pitch_channel': 2,
-    'rc_roll_full_stick_deg': 50.0,
-    'rc_pitch_full_stick_deg': 25.0,
-    'rc_roll_reversed': False,
-    'rc_pitch_reversed': True,
-    'rc_roll_trim_deg': 0.0,
-    'rc_pitch_trim_deg': 0.0,
-    'actuator_set_index': 0,
-    'actuator_left': 1,
-    'actuator_right': 2,
-    'control_group': 0,
-    'control_left': 0,
-    'control_right': 1,
-    'servo_left': 1,
-    'servo_right': 2,
-}
+OUTPUT_PARAMS = output_parameters()
 """Flat parameter names (shared by the bridge's ROS parameters and sim_vehicle's
-``--config``) with their defaults."""
+``--config``) with their defaults, from the bridge's parameter table."""
 
 
 def output_config(params: dict) -> OutputConfig:

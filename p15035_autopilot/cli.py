@@ -11,8 +11,9 @@ import math
 from pathlib import Path
 import sys
 
-from .autopilot import AutopilotConfig, DEFAULT_SLIDING_POLES, LAWS
+from .autopilot import AutopilotConfig, LAWS
 from .estimators import ESTIMATORS
+from .parameters import CONTROLLER, PLANT_SIM, SURFACES
 from .plant import MODELS
 from .references import parse_reference
 from .simulation import DEFAULT_STEPS, DEFAULT_X0, PlantOptions, simulate, summary
@@ -62,30 +63,39 @@ def _finite(text: str) -> float:
     return value
 
 
+def _default(name: str):
+    """Return the default of a controller parameter (the node's table) for the CLI."""
+    value = CONTROLLER[name].default
+    return tuple(value) if isinstance(value, list) else value
+
+
 def add_controller_arguments(p: argparse.ArgumentParser) -> None:
-    """Options that define the controller and the simulated plant."""
-    p.add_argument('--law', choices=sorted(LAWS), default='dsmc', help='control law')
-    p.add_argument('--estimator', choices=ESTIMATORS, default='kalman',
+    """Options that define the controller and the simulated plant (defaults: the tables)."""
+    p.add_argument('--law', choices=sorted(LAWS), default=_default('law'), help='control law')
+    p.add_argument('--estimator', choices=ESTIMATORS, default=_default('estimator'),
                    help='state estimate the law runs on (true = full state)')
-    p.add_argument('--model', choices=sorted(MODELS), default='printed',
+    p.add_argument('--model', choices=sorted(MODELS), default=_default('model'),
                    help='design and plant model')
-    p.add_argument('--poles', type=_floats(3), default=DEFAULT_SLIDING_POLES,
-                   metavar='P1,P2,P3', help='sliding poles (default 0.5,0.5,0.5)')
-    p.add_argument('--surface', choices=('place', 'lq'), default='place',
+    p.add_argument('--poles', type=_floats(3), default=_default('sliding_poles'),
+                   metavar='P1,P2,P3', help='sliding poles (default %(default)s)')
+    p.add_argument('--surface', choices=SURFACES, default=_default('surface'),
                    help='sliding-surface design (pole placement or LQ-optimal)')
-    p.add_argument('--q', type=_finite, default=0.4, help='reaching rate q [1/s]')
-    p.add_argument('--eps', type=_finite, default=0.3, help='switching gain eps')
-    p.add_argument('--phi-r', type=_finite, default=0.5, help='MR-SMC reaching pole')
+    p.add_argument('--q', type=_finite, default=_default('q_per_s'),
+                   help='reaching rate q [1/s] (controller parameter q_per_s)')
+    p.add_argument('--eps', type=_finite, default=_default('eps'), help='switching gain eps')
+    p.add_argument('--phi-r', type=_finite, default=_default('phi_r'),
+                   help='MR-SMC reaching pole')
+    # Offline studies run without a deflection limit unless asked (the node's is 25 deg).
     p.add_argument('--limit-deg', type=_finite, default=math.inf,
                    help='per-elevon deflection limit [deg] (default none)')
-    p.add_argument('--disturbance', type=_finite, default=0.0, metavar='DEG',
-                   help='constant matched disturbance on dD [deg]')
-    p.add_argument('--noise', type=_finite, default=0.0, metavar='DEG',
-                   help='output noise standard deviation on phi and psi [deg]')
-    p.add_argument('--seed', type=int, default=0, help='noise seed')
-    p.add_argument('--gain-scale', type=_finite, default=1.0,
+    p.add_argument('--disturbance', type=_finite, default=PLANT_SIM['disturbance_deg'].default,
+                   metavar='DEG', help='constant matched disturbance on dD [deg]')
+    p.add_argument('--noise', type=_finite, default=PLANT_SIM['noise_deg'].default,
+                   metavar='DEG', help='output noise standard deviation on phi and psi [deg]')
+    p.add_argument('--seed', type=int, default=PLANT_SIM['seed'].default, help='noise seed')
+    p.add_argument('--gain-scale', type=_finite, default=PLANT_SIM['gain_scale'].default,
                    help='plant mismatch: elevon effectiveness multiplier')
-    p.add_argument('--pole-scale', type=_finite, default=1.0,
+    p.add_argument('--pole-scale', type=_finite, default=PLANT_SIM['pole_scale'].default,
                    help='plant mismatch: continuous-equivalent pole multiplier')
 
 

@@ -72,20 +72,3 @@ def test_heading_loop_bank_limit_caps_the_reachable_heading():
     rolls, psis = _heading_run(20.0, 20.0)
     assert np.max(np.abs(rolls)) <= 20.0 + 1e-6
     assert psis[-1] == pytest.approx(20.0 * 140.0 / 170.0, abs=0.05)
-
-
-def test_yaml_defaults_build_valid_designs():
-    pytest.importorskip('rcl_interfaces', reason='ROS 2 interfaces missing')
-    from p15035_autopilot.nodes.params import (autopilot_config, config_dir,
-                                               default_parameters, load_parameters)
-    ctl = default_parameters('controller')
-    LateralAutopilot(autopilot_config(ctl))
-    scenario = dict(ctl, **load_parameters(config_dir() / 'closed_loop.yaml', 'controller'))
-    assert autopilot_config(scenario).law == 'mrsmc'
-    for node in ('plant_sim', 'reference'):
-        assert default_parameters(node)
-    with pytest.raises(ValueError, match='1 - q'):
-        LateralAutopilot(autopilot_config(dict(ctl, q_per_s=10.0)))
-    with pytest.raises(ValueError, match='finite'):
-        autopilot_config(dict(ctl, elevon_limit_deg=math.inf))
-    assert np.isfinite(autopilot_config(ctl).elevon_limit_deg)

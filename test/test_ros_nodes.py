@@ -71,18 +71,11 @@ def test_lockstep_main_job_matches_simulate_and_records_mcap(tmp_path):
 
 def _nominal_simulation(steps, x0):
     """``p15035 simulate`` with the controller's and plant_sim's default parameters."""
-    from p15035_autopilot.nodes.params import autopilot_config, default_parameters
-    from p15035_autopilot.simulation import PlantOptions, simulate
+    from p15035_autopilot.parameters import autopilot_config, defaults, plant_options
+    from p15035_autopilot.simulation import simulate
 
-    plant = default_parameters('plant_sim')
-    options = PlantOptions(
-        model=plant['model'], gain_scale=plant['gain_scale'], pole_scale=plant['pole_scale'],
-        disturbance_deg=plant['disturbance_deg'],
-        disturbance_sine_deg=plant['disturbance_sine_deg'],
-        disturbance_period_s=plant['disturbance_period_s'], noise_deg=plant['noise_deg'],
-        seed=plant['seed'])
-    config = autopilot_config(default_parameters('controller'))
-    return simulate(config, steps=steps, x0=x0, plant=options)
+    config = autopilot_config(defaults('controller'))
+    return simulate(config, steps=steps, x0=x0, plant=plant_options(defaults('plant_sim')))
 
 
 def test_real_time_regulation_applies_each_command_within_the_sample(cleanup):
@@ -261,6 +254,14 @@ def test_controller_failsafe_recovery_and_validated_parameters(cleanup):
     n = len(rec.elevons)
     probe.wait_until(lambda: len(rec.elevons) >= n + 3, 5, 'still running')
     assert rec.diags[-1][2]['law'] == 'dsmc' and rec.state() == 'OK' and ctl.alive()
+    unknown = _set(probe, client, no_such_param_deg=1.0)
+    assert not unknown.successful and 'no_such_param_deg' in unknown.reason, unknown.reason
+    # Every law of the table can be selected and tuned at run time (pid, lqr too).
+    assert _set(probe, client, law='pid').successful
+    probe.wait_until(lambda: rec.diags[-1][2]['law'] == 'pid', 5, 're-design to pid')
+    assert _set(probe, client, pid_kp_s=0.12).successful
+    refused = _set(probe, client, pid_time_constant_s=0.0)
+    assert not refused.successful and refused.reason, refused.reason
     accepted = _set(probe, client, law='mrsmc')
     assert accepted.successful
     probe.wait_until(lambda: rec.diags[-1][2]['law'] == 'mrsmc', 5, 're-design')

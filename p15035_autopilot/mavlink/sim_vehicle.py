@@ -31,8 +31,8 @@ import time
 from msg_adapters import mavlink as mavadapt
 from msg_adapters.signing import SigningGuard
 from p15035_autopilot.mavlink.link import load_signing_key, SigningKeyError
+from p15035_autopilot.parameters import plant_options
 from p15035_autopilot.plant import TAU_S
-from p15035_autopilot.simulation import PlantOptions
 from scipy.spatial.transform import Rotation
 import yaml
 
@@ -119,8 +119,8 @@ class SimVehicle:
         self.conn = mavadapt.connect(args.url, source_system=args.system_id,
                                      source_component=args.component_id)
         self.guard = SigningGuard(self.conn, key) if key is not None else None
-        options = PlantOptions(model=args.model, disturbance_deg=args.disturbance_deg,
-                               noise_deg=args.noise_deg, seed=args.seed)
+        options = plant_options({'model': args.model, 'disturbance_deg': args.disturbance_deg,
+                                 'noise_deg': args.noise_deg, 'seed': args.seed})
         self.plant = options.build(args.x0, TAU_S)
         self.period_s = TAU_S / args.speedup
         self.intervals_s = {mid: (1.0 / args.attitude_rate_hz if args.attitude_rate_hz

@@ -21,7 +21,6 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray
 from msg_adapters import ros as adapters
 import numpy as np
-from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
@@ -29,11 +28,11 @@ from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64
 
-from .params import autopilot_config, default_parameters, describe, DOUBLE_ARRAY
+from .params import declare, on_set_validator
 from .spin import run_node
 from ..autopilot import LateralAutopilot
 from ..failsafe import Failsafe, HOLD, NEUTRAL, OK, WAITING
-from ..heading import HeadingLoop
+from ..parameters import autopilot_config, CONTROLLER, heading_loop
 
 LOG_THROTTLE_S = 1.0
 DIAGNOSTICS_PERIOD_S = 1.0
@@ -51,61 +50,16 @@ class Sample:
     error: str = ''
 
 
-def controller_descriptors() -> dict:
-    """Descriptor of every controller parameter."""
-    d = describe
-    return {
-        'law': d('control law: dsmc, mrsmc or dsmc-de'),
-        'model': d('design model: printed (5) or factored (3)-(4)'),
-        'estimator': d('state estimate the law runs on: kalman or reconstruct'),
-        'q_per_s': d('Gao reaching rate q [1/s]; 1 - q*tau_s > 0', lo=0.0, hi=50.0),
-        'eps': d('Gao switching gain eps (> 0)', lo=0.0, hi=10.0),
-        'tau_s': d('sample period [s]; must be the model period', lo=0.01, hi=10.0,
-                   read_only=True),
-        'sliding_poles': d('sliding-mode poles (3, inside the unit circle)',
-                           array_type=DOUBLE_ARRAY),
-        'surface': d('sliding-surface design: place or lq'),
-        'reference_poles': d('MR-SMC reference-model poles (4, inside the unit circle)',
-                             array_type=DOUBLE_ARRAY),
-        'phi_r': d('MR-SMC linear reaching pole, 0 < phi_r < 1', lo=0.0, hi=1.0),
-        'de_filter_pole': d('dsmc-de disturbance-estimate filter pole, 0 <= a < 1',
-                            lo=0.0, hi=1.0),
-        'process_var_deg2': d('Kalman process variance [deg^2]', lo=0.0, hi=1e6),
-        'measurement_var_deg2': d('Kalman measurement variance [deg^2]', lo=0.0, hi=1e6),
-        'disturbance_var_deg2': d('Kalman disturbance variance [deg^2]', lo=0.0, hi=1e6),
-        'elevon_limit_deg': d('per-surface deflection limit [deg]', lo=0.5, hi=90.0),
-        'trim_deg': d('elevon average dA held for pitch trim [deg]', lo=-45.0, hi=45.0),
-        'trigger': d('timer: step at 1/tau_s on the node clock; imu: step on each imu '
-                     'sample (simulated loops, lockstep)', read_only=True),
-        'imu_qos': d('imu subscription QoS: sensor_data (best effort) or reliable',
-                     read_only=True),
-        'state_timeout_s': d('a state older than this is stale [s]', lo=0.01, hi=60.0),
-        'hold_s': d('hold the last good command at most this long, then neutral [s]',
-                    lo=0.0, hi=60.0),
-        'max_roll_deg': d('|roll| beyond this is out of range [deg]', lo=1.0, hi=180.0),
-        'max_roll_reference_deg': d('|roll reference| beyond this is refused [deg]',
-                                    lo=0.0, hi=90.0),
-        'heading_loop': d('steer heading_reference through a bank-limited roll reference'),
-        'heading_gain': d('heading loop roll reference per heading error [deg/deg]',
-                          lo=0.0, hi=20.0),
-        'heading_integral_gain_per_s': d('heading loop integral gain [1/s]', lo=0.0, hi=10.0),
-        'heading_bank_limit_deg': d('heading loop bank limit [deg]', lo=0.0, hi=60.0),
-        'yaw_origin_rad': d('ENU yaw of psi = 0 [rad] (pi/2: north, psi = heading)',
-                            lo=-2 * math.pi, hi=2 * math.pi),
-    }
-
-
 class Controller(Node):
     """Lateral DSMC / MR-SMC controller with input failsafes and validated parameters."""
 
     def __init__(self) -> None:
-        super().__init__('controller')
-        defaults = default_parameters('controller')
-        for name, descriptor in controller_descriptors().items():
-            self.declare_parameter(name, defaults[name], descriptor)
-        self.autopilot = LateralAutopilot(autopilot_config(self._values()))
-        self.failsafe: Failsafe = Failsafe(self._p('hold_s'))
-        self.heading = self._heading_loop(self._values())
+        # Undeclared names reach the on-set validator, which refuses them naming the name.
+        super().__init__('controller', allow_undeclared_parameters=True)
+        values = declare(self, 'controller')
+        self.autopilot = LateralAutopilot(autopilot_config(values))
+        self.failsafe: Failsafe = Failsafe(values['hold_s'])
+        self.heading = heading_loop(values)
         self.sample: Sample | None = None
         self.roll_ref_deg = 0.0
         self.heading_ref_deg: float | None = None
@@ -118,8 +72,9 @@ class Controller(Node):
         self._elevons_msg: JointState | None = None
         self._cache_parameters([])
 
-        self.add_on_set_parameters_callback(self._on_set_parameters)
-        self.add_post_set_parameters_callback(self._cache_parameters)
+        self.add_on_set_parameters_callback(on_set_validator(
+            'controller', self._values, self._candidate, self.get_logger().warning))
+        self.add_post_set_parameters_callback(self._on_parameters_set)
         self.pub_elevons = self.create_publisher(JointState, 'elevons', 10)
         self.pub_dd = self.create_publisher(Float64, 'elevon_difference', 10)
         self.pub_sigma = self.create_publisher(Float64, 'sliding_surface', 10)
@@ -145,7 +100,7 @@ class Controller(Node):
         return self.get_parameter(name).value
 
     def _values(self) -> dict:
-        return {name: self._p(name) for name in controller_descriptors()}
+        return {name: self._p(name) for name in CONTROLLER}
 
     def _cache_parameters(self, _parameters) -> None:
         """Copy the parameters the step reads into attributes (after a set is accepted)."""
@@ -155,36 +110,35 @@ class Controller(Node):
         self.heading_loop_on = bool(self._p('heading_loop'))
         self.yaw_origin_rad = float(self._p('yaw_origin_rad'))
 
-    @staticmethod
-    def _heading_loop(values: dict) -> HeadingLoop:
-        return HeadingLoop(values['heading_gain'], values['heading_integral_gain_per_s'],
-                           values['heading_bank_limit_deg'], values['tau_s'])
+    def _candidate(self, values: dict) -> None:
+        """Build what a set of ``values`` would fly (raise with the reason if refused)."""
+        config = autopilot_config(values)
+        if config != self.autopilot.config:
+            LateralAutopilot(config)
+        if config.law != 'mrsmc' and (config.reference_poles, config.phi_r) != (
+                self.autopilot.config.reference_poles, self.autopilot.config.phi_r):
+            # Check the reference model now, so a later switch to mrsmc cannot fail.
+            LateralAutopilot(config.with_changes(law='mrsmc'))
+        heading_loop(values)
 
-    def _on_set_parameters(self, parameters) -> SetParametersResult:
-        """Refuse a set that the core refuses; re-design the law when it is valid."""
+    def _on_parameters_set(self, parameters) -> None:
+        """Apply an accepted set: re-design the law, the heading loop, the failsafe hold."""
         values = self._values()
-        values.update({p.name: p.value for p in parameters})
         try:
             config = autopilot_config(values)
-            candidate = LateralAutopilot(config) if config != self.autopilot.config else None
-            if config.law != 'mrsmc' and {'reference_poles', 'phi_r'} & {
-                    p.name for p in parameters}:
-                # Check the reference model now, so a later switch to mrsmc cannot fail.
-                LateralAutopilot(config.with_changes(law='mrsmc'))
-            heading = self._heading_loop(values)
-        except (ValueError, TypeError) as exc:
-            self.get_logger().warning(f'refused parameter change: {exc}')
-            return SetParametersResult(successful=False, reason=str(exc))
-        if candidate is not None:
-            # A held command of the old design is re-checked against the new limits.
-            self.autopilot = candidate
-            self.get_logger().info(f're-designed the law: {config}')
-        if (heading.gain, heading.integral_gain_per_s, heading.bank_limit_deg) != (
-                self.heading.gain, self.heading.integral_gain_per_s,
-                self.heading.bank_limit_deg):
-            self.heading = heading
+            if config != self.autopilot.config:
+                self.autopilot = LateralAutopilot(config)
+                self.get_logger().info(f're-designed the law: {config}')
+            heading = heading_loop(values)
+        except (ValueError, TypeError) as exc:  # validated in on-set: not expected
+            self.get_logger().error(f'parameter change not applied: {exc}')
+        else:
+            if (heading.gain, heading.integral_gain_per_s, heading.bank_limit_deg) != (
+                    self.heading.gain, self.heading.integral_gain_per_s,
+                    self.heading.bank_limit_deg):
+                self.heading = heading
         self.failsafe.hold_s = float(values['hold_s'])
-        return SetParametersResult(successful=True)
+        self._cache_parameters(parameters)
 
     # --- inputs -------------------------------------------------------------------------
 

@@ -19,87 +19,22 @@ from msg_adapters.ros import diagnostic_array, InvalidCommand, joint_state_to_el
 from msg_adapters.signing import SigningGuard
 from p15035_autopilot.mavlink.link import (AUTOPILOT_NAMES, FreshCommand, LinkMonitor,
                                            load_signing_key, SigningKeyError, VehicleInfo)
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
 
+from .params import declare, on_set_validator
 from .spin import run_node
 
 mavlink = mavadapt.mavlink
-
-BRIDGE_PARAMS = {
-    # name: (default, description, range or choices)
-    'connection_url': ('udpin:127.0.0.1:14550', 'udpin:/udpout:/tcp:HOST:PORT or '
-                       'serial:DEVICE:BAUD', None),
-    'baud': (57600, 'serial baud rate when the URL gives none', (1200, 3000000)),
-    'system_id': (1, 'our MAVLink system id (ArduPilot rc_override: = SYSID_MYGCS)', (1, 255)),
-    'component_id': (191, 'our component id (MAV_COMP_ID_ONBOARD_COMPUTER)', (1, 255)),
-    'vehicle_system_id': (0, 'vehicle system id; 0 locks on the first autopilot heard',
-                          (0, 255)),
-    'attitude_rate_hz': (5.0, 'ATTITUDE rate asked with MAV_CMD_SET_MESSAGE_INTERVAL',
-                         (0.1, 200.0)),
-    'link_timeout_s': (3.0, 'no vehicle heartbeat for this long = link lost', (0.2, 60.0)),
-    'command_timeout_s': (0.5, 'an elevons command older than this is not sent', (0.05, 10.0)),
-    'command_rate_hz': (10.0, 're-send rate of the latest command (RC_OVERRIDE_TIME)',
-                        (0.5, 100.0)),
-    'poll_rate_hz': (100.0, 'rate at which the connection is polled', (10.0, 1000.0)),
-    'signing': ('required', "'required' (key file needed) or 'disabled'",
-                ('required', 'disabled')),
-    'signing_key_file': ('', '32-byte key file (raw or 64 hex digits), mode 600', None),
-    'signing_link_id': (0, 'MAVLink 2 signing link id of our frames', (0, 255)),
-}
-OUTPUT_DESCRIPTIONS = {
-    'output_mode': ('rc_override | do_set_actuator | actuator_control_target | servo',
-                    mavadapt.OUTPUT_MODES),
-    'elevon_limit_deg': ('surface limit applied before encoding [deg]', (0.1, 90.0)),
-    'surface_full_scale_deg': ('surface deflection at normalised 1 / PWM max [deg]',
-                               (0.1, 90.0)),
-    'left_reversed': ('left output reversed (normalised value negated)', None),
-    'right_reversed': ('right output reversed (normalised value negated)', None),
-    'left_trim_deg': ('left deflection at normalised 0 / PWM trim [deg]', (-45.0, 45.0)),
-    'right_trim_deg': ('right deflection at normalised 0 / PWM trim [deg]', (-45.0, 45.0)),
-    'rc_roll_reversed': ('roll channel reversed (default: high PWM = dD > 0 = roll right)',
-                         None),
-    'rc_pitch_reversed': ('pitch channel reversed (default true: high PWM = stick back = '
-                          'dA < 0, the ArduPilot convention)', None),
-    'rc_roll_trim_deg': ('dD at roll trim PWM [deg]', (-45.0, 45.0)),
-    'rc_pitch_trim_deg': ('dA at pitch trim PWM [deg]', (-45.0, 45.0)),
-    'pwm_min_us': ('PWM at normalised -1 [us]', (500, 2500)),
-    'pwm_trim_us': ('PWM at normalised 0 [us]', (500, 2500)),
-    'pwm_max_us': ('PWM at normalised +1 [us]', (500, 2500)),
-    'rc_roll_channel': ('RC channel carrying dD (1..18)', (1, 18)),
-    'rc_pitch_channel': ('RC channel carrying dA (1..18)', (1, 18)),
-    'rc_roll_full_stick_deg': ('dD at full roll stick [deg]', (0.1, 180.0)),
-    'rc_pitch_full_stick_deg': ('dA at full pitch stick [deg]', (0.1, 90.0)),
-    'actuator_set_index': ('DO_SET_ACTUATOR param7 (0: Actuator Set 1..6)', (0, 255)),
-    'actuator_left': ('actuator 1..6 of the set driving the left elevon', (1, 6)),
-    'actuator_right': ('actuator 1..6 of the set driving the right elevon', (1, 6)),
-    'control_group': ('SET_ACTUATOR_CONTROL_TARGET group_mlx', (0, 255)),
-    'control_left': ('control index 0..7 of the left elevon', (0, 7)),
-    'control_right': ('control index 0..7 of the right elevon', (0, 7)),
-    'servo_left': ('DO_SET_SERVO output of the left elevon', (1, 32)),
-    'servo_right': ('DO_SET_SERVO output of the right elevon', (1, 32)),
-}
-
-
-def _descriptor(description: str, limits) -> ParameterDescriptor:
-    d = ParameterDescriptor(description=description, read_only=True)
-    if isinstance(limits, tuple) and limits and isinstance(limits[0], str):
-        d.additional_constraints = 'one of ' + ', '.join(limits)
-    elif isinstance(limits, tuple) and isinstance(limits[0], int):
-        d.integer_range = [IntegerRange(from_value=limits[0], to_value=limits[1], step=1)]
-    elif isinstance(limits, tuple):
-        d.floating_point_range = [FloatingPointRange(
-            from_value=float(limits[0]), to_value=float(limits[1]), step=0.0)]
-    return d
 
 
 class MavlinkBridge(Node):
     """ROS <-> MAVLink bridge node (see the module docstring)."""
 
     def __init__(self) -> None:
-        super().__init__('mavlink_bridge')
+        # Undeclared names reach the on-set validator, which refuses them naming the name.
+        super().__init__('mavlink_bridge', allow_undeclared_parameters=True)
         p = self._declare_all()
         self.output = mavadapt.output_config({k: p[k] for k in mavadapt.OUTPUT_PARAMS})
         self.p = p
@@ -130,17 +65,10 @@ class MavlinkBridge(Node):
 
     # -- parameters ---------------------------------------------------------------------
     def _declare_all(self) -> dict:
-        values = {}
-        for name, (default, text, limits) in BRIDGE_PARAMS.items():
-            values[name] = self.declare_parameter(name, default,
-                                                  _descriptor(text, limits)).value
-        for name, default in mavadapt.OUTPUT_PARAMS.items():
-            text, limits = OUTPUT_DESCRIPTIONS.get(name, (name.replace('_', ' '), None))
-            values[name] = self.declare_parameter(name, default,
-                                                  _descriptor(text, limits)).value
-        if values['signing'] not in ('required', 'disabled'):
-            raise ValueError(f"signing must be 'required' or 'disabled', "
-                             f"got {values['signing']!r}")
+        """Declare the table's parameters (all read only); refuse a bad value at start-up."""
+        values = declare(self, 'mavlink_bridge')
+        self.add_on_set_parameters_callback(on_set_validator(
+            'mavlink_bridge', lambda: values, log=self.get_logger().warning))
         return values
 
     def _signing_key(self) -> bytes | None:

@@ -1,82 +1,46 @@
-"""Parameter plumbing shared by the nodes: YAML defaults, descriptors, core configs.
+"""ROS side of the parameter tables: descriptors, declaration and set validation.
 
-The default YAML of a node is ``config/<node>.yaml``; it is found in the installed
-share directory (colcon, via ament_index), beside the Python prefix (pip) or in
-the source tree, in that order. Values given with ``--ros-args --params-file`` or
-``-p`` still win: the YAML only supplies the declared defaults.
+The tables themselves (names, types, defaults, units, ranges, what each sets) are
+:mod:`p15035_autopilot.parameters`; the nodes declare every parameter of their table
+with its default and a descriptor built here. ``config/<node>.yaml`` holds the same
+defaults (a test keeps them equal) for ``--params-file`` users; values given with
+``--params-file`` or ``-p`` override the defaults as usual.
+
+Parameter changes follow the ros2/demos ``set_parameters_callback.py`` pattern: the
+on-set callback only validates (:func:`refusal`, then the node builds a candidate from
+the would-be values and refuses with the reason); the post-set callback applies.
 """
 
 from __future__ import annotations
 
-import math
-from pathlib import Path
-import sys
-from typing import Any
+from typing import Any, Callable, Iterable
 
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                ParameterType)
-import yaml
+                                ParameterType, SetParametersResult)
 
-from ..autopilot import AutopilotConfig
+from ..parameters import (autopilot_config, check_values, config_dir, defaults,  # noqa: F401
+                          load_parameters, Parameter, table)
 
-PACKAGE = 'p15035_autopilot'
-
-CONTROLLER_CONFIG_FIELDS = {
-    # parameter name: AutopilotConfig field
-    'law': 'law', 'model': 'model', 'estimator': 'estimator', 'q_per_s': 'q', 'eps': 'eps',
-    'tau_s': 'tau_s', 'sliding_poles': 'sliding_poles', 'surface': 'surface',
-    'reference_poles': 'reference_poles', 'phi_r': 'phi_r', 'de_filter_pole': 'de_filter_pole',
-    'process_var_deg2': 'process_var_deg2', 'measurement_var_deg2': 'measurement_var_deg2',
-    'disturbance_var_deg2': 'disturbance_var_deg2', 'elevon_limit_deg': 'elevon_limit_deg',
-    'trim_deg': 'trim_deg',
+ROS_TYPES = {
+    'bool': ParameterType.PARAMETER_BOOL,
+    'int': ParameterType.PARAMETER_INTEGER,
+    'float': ParameterType.PARAMETER_DOUBLE,
+    'str': ParameterType.PARAMETER_STRING,
+    'float[]': ParameterType.PARAMETER_DOUBLE_ARRAY,
+    'str[]': ParameterType.PARAMETER_STRING_ARRAY,
 }
-"""Controller parameters that define the control law (a change re-designs it)."""
+"""ROS parameter type of each table type."""
 
 
-def config_dir() -> Path:
-    """Directory holding the installed (or source-tree) YAML parameter files."""
-    candidates = []
-    try:
-        from ament_index_python.packages import get_package_share_directory
-        candidates.append(Path(get_package_share_directory(PACKAGE)) / 'config')
-    except (KeyError, LookupError, OSError, ValueError):
-        pass
-    candidates.append(Path(sys.prefix) / 'share' / PACKAGE / 'config')
-    candidates.append(Path(__file__).resolve().parents[2] / 'config')
-    for path in candidates:
-        if path.is_dir():
-            return path
-    raise FileNotFoundError(f'no config directory among {[str(p) for p in candidates]}')
-
-
-def config_file(name: str) -> Path:
-    """Path of ``config/<name>``."""
-    return config_dir() / name
-
-
-def load_parameters(path: str | Path, node_name: str) -> dict[str, Any]:
-    """Return the ``ros__parameters`` of ``node_name`` (or ``/**``) in a ROS 2 params file."""
-    data = yaml.safe_load(Path(path).read_text()) or {}
-    section = {}
-    for key in ('/**', node_name, '/' + node_name):
-        section.update((data.get(key) or {}).get('ros__parameters', {}))
-    return section
-
-
-def default_parameters(node_name: str) -> dict[str, Any]:
-    """Defaults of a node from its installed ``config/<node_name>.yaml``."""
-    return load_parameters(config_file(node_name + '.yaml'), node_name)
-
-
-def describe(description: str, *, lo: float | None = None, hi: float | None = None,
-             integer: bool = False, read_only: bool = False,
-             array_type: int | None = None) -> ParameterDescriptor:
-    """Build a ParameterDescriptor with an optional inclusive range."""
-    d = ParameterDescriptor(description=description, read_only=read_only)
-    if array_type is not None:
-        d.type = array_type
-    if lo is not None:
-        if integer:
+def descriptor(param: Parameter) -> ParameterDescriptor:
+    """ROS ParameterDescriptor of a table entry (unit in the description, ranges, choices)."""
+    text = param.description + (f' [{param.unit}]' if param.unit else '')
+    d = ParameterDescriptor(name=param.name, type=ROS_TYPES[param.kind], description=text,
+                            read_only=param.read_only,
+                            additional_constraints=param.constraints())
+    if param.bounds is not None:
+        lo, hi = param.bounds
+        if param.kind == 'int':
             d.integer_range = [IntegerRange(from_value=int(lo), to_value=int(hi), step=1)]
         else:
             d.floating_point_range = [FloatingPointRange(from_value=float(lo),
@@ -84,22 +48,61 @@ def describe(description: str, *, lo: float | None = None, hi: float | None = No
     return d
 
 
-STRING_ARRAY = ParameterType.PARAMETER_STRING_ARRAY
-DOUBLE_ARRAY = ParameterType.PARAMETER_DOUBLE_ARRAY
+def descriptors(node: str) -> dict[str, ParameterDescriptor]:
+    """Descriptor of every parameter of ``node``'s table."""
+    return {name: descriptor(p) for name, p in table(node).items()}
 
 
-def autopilot_config(values: dict[str, Any]) -> AutopilotConfig:
-    """Build the AutopilotConfig of controller parameter values (not yet validated)."""
-    kwargs = {}
-    for name, field in CONTROLLER_CONFIG_FIELDS.items():
-        if name in values:
-            value = values[name]
-            if field in ('sliding_poles', 'reference_poles'):
-                value = tuple(float(v) for v in value)
-            elif isinstance(value, (int, float)) and not isinstance(value, bool):
-                value = float(value)
-            kwargs[field] = value
-    config = AutopilotConfig(**kwargs)
-    if not math.isfinite(config.elevon_limit_deg):
-        raise ValueError('elevon_limit_deg must be finite on a real aircraft')
-    return config
+def declare(node, name: str) -> dict[str, Any]:
+    """Declare every parameter of table ``name`` on rclpy ``node``; the values in effect.
+
+    A start-up value the table refuses (e.g. a law that does not exist) raises
+    ValueError naming it: a bad configuration ends the node at start-up, with one line.
+    """
+    values = {}
+    for pname, param in table(name).items():
+        values[pname] = node.declare_parameter(pname, defaults(name)[pname],
+                                               descriptor(param)).value
+    check_values(name, values)
+    return values
+
+
+def refusal(name: str, parameters: Iterable) -> str:
+    """Reason to refuse a set of rclpy Parameters on node ``name`` ('' if the table allows it)."""
+    try:
+        check_values(name, {p.name: p.value for p in parameters})
+    except ValueError as exc:
+        return str(exc)
+    return ''
+
+
+def on_set_validator(name: str, values: Callable[[], dict],
+                     candidate: Callable[[dict], object] | None = None,
+                     log: Callable[[str], None] | None = None):
+    """Build an on-set callback that only validates: table checks, then ``candidate``.
+
+    Parameters
+    ----------
+    name : str
+        Node name (its table).
+    values : callable
+        Current parameter values of the node, by name.
+    candidate : callable, optional
+        Builds whatever the node would build from the would-be values (raising
+        ValueError or TypeError with the reason if the core refuses them); not kept.
+    log : callable, optional
+        Gets a line for each refused set.
+    """
+    def callback(parameters) -> SetParametersResult:
+        reason = refusal(name, parameters)
+        if not reason and candidate is not None:
+            would_be = dict(values())
+            would_be.update({p.name: p.value for p in parameters})
+            try:
+                candidate(would_be)
+            except (ValueError, TypeError) as exc:
+                reason = str(exc)
+        if reason and log is not None:
+            log(f'refused parameter change: {reason}')
+        return SetParametersResult(successful=not reason, reason=reason)
+    return callback

@@ -25,7 +25,6 @@ is the step order of ``simulate``, sample for sample.
 
 from __future__ import annotations
 
-import math
 import time
 
 from msg_adapters import ros as adapters
@@ -37,10 +36,10 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64
 
-from .params import default_parameters, describe, DOUBLE_ARRAY, STRING_ARRAY
+from .params import declare, on_set_validator
 from .spin import run_node
+from ..parameters import initial_state, plant_options, PLANT_SIM
 from ..plant import TAU_S
-from ..simulation import PlantOptions
 
 LOG_THROTTLE_S = 1.0
 STARTUP_CLOCK_PERIOD_S = 0.05
@@ -49,59 +48,17 @@ WATCHDOG_S = 0.05
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
 
-def plant_descriptors() -> dict:
-    """Descriptor of every plant_sim parameter (plant changes need a restart)."""
-    d = describe
-    return {
-        'lockstep': d('drive /clock and step only when the command arrived', read_only=True),
-        'rate_hz': d('real-time sample rate [Hz]', lo=0.1, hi=1000.0, read_only=True),
-        'max_steps': d('stop after this many samples (0: never)', lo=0, hi=10**9, integer=True,
-                       read_only=True),
-        'model': d('plant model: printed or factored', read_only=True),
-        'gain_scale': d('model mismatch: input gain scale', lo=0.0, hi=10.0, read_only=True),
-        'pole_scale': d('model mismatch: pole scale', lo=0.0, hi=1.5, read_only=True),
-        'x0': d('initial state', array_type=DOUBLE_ARRAY, read_only=True),
-        'disturbance_deg': d('constant matched disturbance on dD [deg]', lo=-90.0, hi=90.0,
-                             read_only=True),
-        'disturbance_sine_deg': d('sinusoidal matched disturbance amplitude [deg]',
-                                  lo=-90.0, hi=90.0, read_only=True),
-        'disturbance_period_s': d('sinusoidal disturbance period [s]', lo=0.2, hi=1e4,
-                                  read_only=True),
-        'noise_deg': d('output noise standard deviation [deg]', lo=0.0, hi=90.0,
-                       read_only=True),
-        'seed': d('noise seed', lo=0, hi=2**31 - 1, integer=True, read_only=True),
-        'elevon_limit_deg': d('actuator limit per surface [deg]', lo=0.5, hi=90.0),
-        'command_timeout_s': d('an older command is not applied [s]', lo=0.01, hi=60.0),
-        'lockstep_timeout_s': d('wall time to wait per lockstep phase [s]', lo=0.01, hi=600.0),
-        'lockstep_sync_topics': d("reference topics answering each /clock tick ('' none)",
-                                  array_type=STRING_ARRAY, read_only=True),
-        'min_imu_subscribers': d('sampling (real time or lockstep) starts when this many '
-                                 'imu readers have matched', lo=0, hi=100, integer=True,
-                                 read_only=True),
-        'frame_id': d('Imu header frame_id', read_only=True),
-        'yaw_origin_rad': d('ENU yaw of psi = 0 [rad]', lo=-2 * math.pi, hi=2 * math.pi,
-                            read_only=True),
-    }
-
-
 class PlantSim(Node):
     """The simulated P15035 lateral plant."""
 
     def __init__(self) -> None:
-        super().__init__('plant_sim')
-        defaults = default_parameters('plant_sim')
-        for name, descriptor in plant_descriptors().items():
-            self.declare_parameter(name, defaults[name], descriptor)
+        # Undeclared names reach the on-set validator, which refuses them naming the name.
+        super().__init__('plant_sim', allow_undeclared_parameters=True)
+        values = declare(self, 'plant_sim')
         if self.get_parameter('use_sim_time').value:
             raise ValueError('plant_sim drives the clock itself: do not set use_sim_time')
         p = self._p
-        options = PlantOptions(
-            model=p('model'), gain_scale=p('gain_scale'), pole_scale=p('pole_scale'),
-            disturbance_deg=p('disturbance_deg'), disturbance_sine_deg=p('disturbance_sine_deg'),
-            disturbance_period_s=p('disturbance_period_s'), noise_deg=p('noise_deg'),
-            seed=p('seed'))
-        x0 = list(p('x0'))
-        self.sim = options.build(x0 if any(x0) else None, TAU_S)
+        self.sim = plant_options(values).build(initial_state(values), TAU_S)
         # Read-only parameters, and the run-time ones kept current by _on_parameters_set.
         self.lockstep = bool(p('lockstep'))
         self.max_steps = int(p('max_steps'))
@@ -111,6 +68,8 @@ class PlantSim(Node):
         self.tau_ns = round(TAU_S * 1e9)
         self.elevon_limit_deg = self.command_timeout_s = self.lockstep_timeout_ns = 0.0
         self._on_parameters_set([])
+        self.add_on_set_parameters_callback(on_set_validator('plant_sim', self._values,
+                                                             log=self.get_logger().warning))
         self.add_post_set_parameters_callback(self._on_parameters_set)
 
         self.k = 0
@@ -143,6 +102,9 @@ class PlantSim(Node):
 
     def _p(self, name: str):
         return self.get_parameter(name).value
+
+    def _values(self) -> dict:
+        return {name: self._p(name) for name in PLANT_SIM}
 
     def _on_parameters_set(self, _parameters) -> None:
         """Refresh the cached run-time parameters (after a set was accepted)."""

@@ -13,50 +13,32 @@ reference per sample.
 
 from __future__ import annotations
 
-import math
 
 from msg_adapters import ros as adapters
-from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 
-from .params import default_parameters, describe
+from .params import declare, on_set_validator
 from .spin import run_node
-from ..references import Reference, SHAPES
-
-
-def reference_descriptors() -> dict:
-    """Descriptor of every reference parameter."""
-    return {
-        'target': describe('roll (roll_reference) or heading (heading_reference)',
-                           read_only=True),
-        'shape': describe(f'signal shape: one of {", ".join(SHAPES)}'),
-        'amplitude_deg': describe('amplitude [deg]', lo=-180.0, hi=180.0),
-        'period_s': describe('square/sine period, doublet half width [s]', lo=0.2, hi=3600.0),
-        'start_s': describe('time the signal starts [s]', lo=0.0, hi=1e6),
-        'rate_hz': describe('publishing rate [Hz]', lo=0.1, hi=1000.0, read_only=True),
-        'yaw_origin_rad': describe('ENU yaw of psi = 0 [rad] (heading target)',
-                                   lo=-2 * math.pi, hi=2 * math.pi),
-    }
+from ..parameters import REFERENCE, reference_signal
 
 
 class ReferenceNode(Node):
     """Publishes one reference signal."""
 
     def __init__(self) -> None:
-        super().__init__('reference')
-        defaults = default_parameters('reference')
-        for name, descriptor in reference_descriptors().items():
-            self.declare_parameter(name, defaults[name], descriptor)
-        self.signal = self._signal(self._values())
+        # Undeclared names reach the on-set validator, which refuses them naming the name.
+        super().__init__('reference', allow_undeclared_parameters=True)
+        values = declare(self, 'reference')  # refuses a target other than roll or heading
+        self.signal = reference_signal(values)
         self._start_ns: int | None = None
         self._last_t_s: float | None = None
-        self.add_on_set_parameters_callback(self._on_set_parameters)
-        target = self._p('target')
-        if target not in ('roll', 'heading'):
-            raise ValueError(f"target must be 'roll' or 'heading', got {target!r}")
+        self.add_on_set_parameters_callback(on_set_validator(
+            'reference', self._values, reference_signal, self.get_logger().warning))
+        self.add_post_set_parameters_callback(self._on_parameters_set)
+        target = values['target']
         self.pub = self.create_publisher(Float64, f'{target}_reference', 10)
         if self.get_parameter('use_sim_time').value:
             self.create_subscription(Clock, '/clock', self._on_clock,
@@ -68,22 +50,11 @@ class ReferenceNode(Node):
         return self.get_parameter(name).value
 
     def _values(self) -> dict:
-        return {name: self._p(name) for name in reference_descriptors()}
+        return {name: self._p(name) for name in REFERENCE}
 
-    @staticmethod
-    def _signal(values: dict) -> Reference:
-        return Reference(values['shape'], float(values['amplitude_deg']),
-                         float(values['period_s']), float(values['start_s']))
-
-    def _on_set_parameters(self, parameters) -> SetParametersResult:
-        """Refuse a signal the core refuses."""
-        values = self._values()
-        values.update({p.name: p.value for p in parameters})
-        try:
-            self.signal = self._signal(values)
-        except ValueError as exc:
-            return SetParametersResult(successful=False, reason=str(exc))
-        return SetParametersResult(successful=True)
+    def _on_parameters_set(self, _parameters) -> None:
+        """Apply an accepted set: the new signal (validated in the on-set callback)."""
+        self.signal = reference_signal(self._values())
 
     def _on_timer(self) -> None:
         now = self.get_clock().now().nanoseconds

@@ -27,9 +27,9 @@ from msg_adapters import ros as adapters
 import numpy as np
 
 from .processes import Children, executable, ros_environment, wait_for
+from .. import parameters
 from ..plant import TAU_S
-from ..references import Reference
-from ..simulation import PlantOptions, simulate
+from ..simulation import simulate
 
 NODES = ('plant_sim', 'reference', 'controller')
 LOOP_TOPICS = {
@@ -57,29 +57,23 @@ POLL_S = 0.01
 
 
 def scenario(config_dir: Path, steps: int):
-    """(AutopilotConfig, x0, Reference, PlantOptions) of the closed-loop YAML scenario."""
-    from ..nodes.params import autopilot_config, load_parameters
+    """(AutopilotConfig, x0, Reference, PlantOptions) of the closed-loop YAML scenario.
+
+    Each node's values are its table's defaults overridden by ``closed_loop.yaml``.
+    """
     scenario_file = config_dir / 'closed_loop.yaml'
 
     def params(node: str) -> dict:
-        values = load_parameters(config_dir / f'{node}.yaml', node)
-        values.update(load_parameters(scenario_file, node))
+        values = parameters.defaults(node)
+        values.update(parameters.load_parameters(scenario_file, node))
+        values.pop('use_sim_time', None)
         return values
 
     ctl, plant, ref = params('controller'), params('plant_sim'), params('reference')
-    config = autopilot_config(ctl)
-    options = PlantOptions(
-        model=plant['model'], gain_scale=plant['gain_scale'], pole_scale=plant['pole_scale'],
-        disturbance_deg=plant['disturbance_deg'],
-        disturbance_sine_deg=plant['disturbance_sine_deg'],
-        disturbance_period_s=plant['disturbance_period_s'], noise_deg=plant['noise_deg'],
-        seed=plant['seed'])
-    x0 = [float(v) for v in plant['x0']]
-    reference = Reference(ref['shape'], float(ref['amplitude_deg']), float(ref['period_s']),
-                          float(ref['start_s']))
     if ref['target'] != 'roll':
         raise ValueError('the closed-loop comparison needs a roll reference')
-    return config, (x0 if any(x0) else None), reference, options
+    return (parameters.autopilot_config(ctl), parameters.initial_state(plant),
+            parameters.reference_signal(ref), parameters.plant_options(plant))
 
 
 def node_arguments(scenario_file: Path, steps: int, extra: dict[str, list[str]] | None = None
@@ -120,7 +114,7 @@ def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
     """
     import rclpy
 
-    from ..nodes.params import config_dir
+    from ..parameters import config_dir
     from ..nodes.spin import make_executor
     from .recording import Recorder
 
@@ -329,7 +323,7 @@ def checks(m: dict) -> list[str]:
 
 def run(out: Path, steps: int, domain_id: int, timeout_s: float = 120.0) -> dict:
     """Run the whole main job; return the metrics (with 'failed' checks)."""
-    from ..nodes.params import config_dir
+    from ..parameters import config_dir
     out.mkdir(parents=True, exist_ok=True)
     config, x0, reference, options = scenario(config_dir(), steps)
     sim = simulate(config, steps=steps, x0=x0, reference=reference, plant=options)
