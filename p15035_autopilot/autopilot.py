@@ -9,22 +9,19 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
 import math
-from typing import Callable
 
 import numpy as np
 
 from . import lqr as _lqr
 from . import pid as _pid
 from .affine import compile_floats
-from .dsmc import DisturbanceEstimatingDSMC, DSMC, GaoReachingLaw
+from .dsmc import DisturbanceEstimatingDSMC, DSMC
 from .estimators import ESTIMATORS, make_estimator, SteadyStateKalman
 from .law import Estimator, FLOAT_OPS, Law
 from .mixer import ElevonCommand, ElevonMixer
-from .mrsmc import design_reference_model, MRSMC
+from .mrsmc import MRSMC
 from .plant import get_model, LateralModel
-from .surface import check_poles, lq_surface, place_surface, SurfaceDesignError
-
-SURFACES = ('place', 'lq')
+from .surface import check_poles, SURFACES
 
 DEFAULT_SLIDING_POLES = (0.5, 0.5, 0.5)
 # One reference pole cancels the roll zero at 0.9044, so the roll reference is a
@@ -104,55 +101,18 @@ class AutopilotConfig:
         return replace(self, **changes)
 
 
-def design_surface(config: AutopilotConfig, model: LateralModel) -> np.ndarray:
-    """Switching vector of the configured surface design."""
-    if config.surface == 'place':
-        return place_surface(model.A, model.b, config.sliding_poles)
-    if config.surface == 'lq':
-        return lq_surface(model.A, model.b)
-    raise SurfaceDesignError(f"unknown surface design {config.surface!r}; choose 'place' or 'lq'")
-
-
-def _reaching(config: AutopilotConfig) -> GaoReachingLaw:
-    return GaoReachingLaw(config.q, config.eps, config.tau_s)
-
-
-def _dsmc(config: AutopilotConfig, model: LateralModel) -> DSMC:
-    return DSMC(model.A, model.b, model.C, design_surface(config, model), _reaching(config))
-
-
-def _dsmc_de(config: AutopilotConfig, model: LateralModel) -> DisturbanceEstimatingDSMC:
-    return DisturbanceEstimatingDSMC(model.A, model.b, model.C, design_surface(config, model),
-                                     _reaching(config), filter_pole=config.de_filter_pole)
-
-
-def _mrsmc(config: AutopilotConfig, model: LateralModel) -> MRSMC:
-    reference = design_reference_model(model.A, model.b, model.C, config.reference_poles)
-    return MRSMC(model.A, model.b, design_surface(config, model), reference, config.phi_r)
-
-
-def _pid_law(config: AutopilotConfig, model: LateralModel) -> _pid.PIDRoll:
-    return _pid.PIDRoll(model.A, model.b, model.C, config.tau_s,
-                        time_constant_s=config.pid_time_constant_s, kp=config.pid_kp,
-                        ki=config.pid_ki, kd=config.pid_kd, ff=config.pid_ff,
-                        integrator_limit_deg=config.pid_integrator_limit_deg,
-                        max_rate_deg_s=config.pid_max_rate_deg_s)
-
-
-def _lqr_law(config: AutopilotConfig, model: LateralModel) -> _lqr.LQRIntegral:
-    return _lqr.LQRIntegral(model.A, model.b, model.C, config.tau_s, q_roll=config.lqr_q_roll,
-                            q_int=config.lqr_q_int, q_state=config.lqr_q_state,
-                            r_input=config.lqr_r_input)
-
-
-LAWS: dict[str, Callable[[AutopilotConfig, LateralModel], Law]] = {
-    'dsmc': _dsmc,
-    'mrsmc': _mrsmc,
-    'dsmc-de': _dsmc_de,
-    'pid': _pid_law,
-    'lqr': _lqr_law,
+LAWS: dict[str, type] = {
+    'dsmc': DSMC,
+    'mrsmc': MRSMC,
+    'dsmc-de': DisturbanceEstimatingDSMC,
+    'pid': _pid.PIDRoll,
+    'lqr': _lqr.LQRIntegral,
 }
-"""Law factories by name (the registry: a new law is a module and an entry here)."""
+"""The registry: law classes by name, each with ``from_config(config, model)``. A new law
+is one module (a :class:`~p15035_autopilot.law.AffineLaw`) and an entry here."""
+
+SLIDING_LAWS = tuple(name for name, law in LAWS.items() if law.sliding)
+"""Laws whose sigma is a sliding variable (for the others it is the roll error)."""
 
 _CHOICES = {'law': tuple(LAWS), 'estimator': ESTIMATORS, 'surface': SURFACES}
 
@@ -178,7 +138,7 @@ def validate_config(config: AutopilotConfig) -> tuple[LateralModel, dict[str, La
         raise ValueError(f'tau_s = {config.tau_s} must equal the model sample period '
                          f'{model.tau_s} s')
     check_poles(config.sliding_poles, model.n - 1, what='sliding')
-    laws = {name: factory(config, model) for name, factory in LAWS.items()}
+    laws = {name: law.from_config(config, model) for name, law in LAWS.items()}
     _kalman(config, model)
     ElevonMixer(config.elevon_limit_deg, config.trim_deg)
     return model, laws

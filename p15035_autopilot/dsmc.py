@@ -23,6 +23,7 @@ from typing import ClassVar
 import numpy as np
 
 from .law import AffineLaw
+from .surface import design_surface
 
 
 class ReachingLawError(ValueError):
@@ -110,6 +111,13 @@ class DSMC(AffineLaw):
     c: np.ndarray
     reaching: GaoReachingLaw
 
+    @classmethod
+    def from_config(cls, config, model) -> 'DSMC':
+        """Build from an AutopilotConfig (q, eps, tau_s, surface, sliding_poles)."""
+        return cls(model.A, model.b, model.C,
+                   design_surface(config.surface, model.A, model.b, config.sliding_poles),
+                   GaoReachingLaw(config.q, config.eps, config.tau_s))
+
     def __post_init__(self) -> None:
         if abs(self.cb) < 1e-12:
             raise ValueError('c^T b = 0: the control law (19) is undefined')
@@ -168,6 +176,12 @@ class DisturbanceEstimatingDSMC(DSMC):
     memory: ClassVar[tuple] = (('d_hat', None), ('predicted', None), ('started', None))
 
     filter_pole: float = 0.0
+
+    @classmethod
+    def from_config(cls, config, model) -> 'DisturbanceEstimatingDSMC':
+        """Build from an AutopilotConfig (Gao's fields and de_filter_pole)."""
+        gao = DSMC.from_config(config, model)
+        return cls(gao.A, gao.b, gao.C, gao.c, gao.reaching, filter_pole=config.de_filter_pole)
 
     def __post_init__(self) -> None:
         a = self.filter_pole

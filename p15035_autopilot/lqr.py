@@ -101,6 +101,13 @@ class LQRIntegral(AffineLaw):
     q_state: float = LQR_Q_STATE
     r_input: float = LQR_R_INPUT
 
+    @classmethod
+    def from_config(cls, config, model) -> 'LQRIntegral':
+        """Build from an AutopilotConfig (tau_s and the lqr_* fields)."""
+        return cls(model.A, model.b, model.C, config.tau_s, q_roll=config.lqr_q_roll,
+                   q_int=config.lqr_q_int, q_state=config.lqr_q_state,
+                   r_input=config.lqr_r_input)
+
     def __post_init__(self) -> None:
         self.rows      # derive now (solves the DARE): a design that cannot be built fails here
 

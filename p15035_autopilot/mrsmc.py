@@ -20,7 +20,8 @@ from typing import ClassVar
 import numpy as np
 
 from .law import AffineLaw
-from .surface import _ackermann, check_controllable, check_poles, SurfaceDesignError
+from .surface import (_ackermann, check_controllable, check_poles, design_surface,
+                      SurfaceDesignError)
 
 
 class MatchingError(ValueError):
@@ -113,6 +114,13 @@ class MRSMC(AffineLaw):
     S: np.ndarray
     reference: ReferenceModel
     phi_r: float = 0.5
+
+    @classmethod
+    def from_config(cls, config, model) -> 'MRSMC':
+        """Build from an AutopilotConfig (reference_poles, phi_r, surface, sliding_poles)."""
+        reference = design_reference_model(model.A, model.b, model.C, config.reference_poles)
+        S = design_surface(config.surface, model.A, model.b, config.sliding_poles)
+        return cls(model.A, model.b, S, reference, config.phi_r)
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.phi_r) and 0.0 < self.phi_r < 1.0):

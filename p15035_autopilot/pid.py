@@ -101,6 +101,15 @@ class PIDRoll(AffineLaw):
     integrator_limit_deg: float = PID_INTEGRATOR_LIMIT_DEG
     max_rate_deg_s: float = PID_MAX_RATE_DEG_S
 
+    @classmethod
+    def from_config(cls, config, model) -> 'PIDRoll':
+        """Build from an AutopilotConfig (tau_s and the pid_* fields)."""
+        return cls(model.A, model.b, model.C, config.tau_s,
+                   time_constant_s=config.pid_time_constant_s, kp=config.pid_kp,
+                   ki=config.pid_ki, kd=config.pid_kd, ff=config.pid_ff,
+                   integrator_limit_deg=config.pid_integrator_limit_deg,
+                   max_rate_deg_s=config.pid_max_rate_deg_s)
+
     def __post_init__(self) -> None:
         for name in ('tau_s', 'time_constant_s', 'integrator_limit_deg', 'max_rate_deg_s'):
             v = getattr(self, name)

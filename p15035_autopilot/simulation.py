@@ -13,8 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .autopilot import AutopilotConfig, LateralAutopilot
-from .dsmc import GaoReachingLaw
+from .autopilot import AutopilotConfig, LateralAutopilot, LAWS, SLIDING_LAWS
+from .dsmc import DSMC, GaoReachingLaw
 from .plant import get_model, perturbed, PlantSimulator
 from .references import Reference
 
@@ -22,9 +22,8 @@ DEFAULT_STEPS = 400
 DEFAULT_X0 = (10.0, 0.0, 0.0, 0.0)
 """Default initial state for regulation runs: a unit pulse in the internal signal v."""
 
-GAO_LAWS = ('dsmc', 'dsmc-de')
-SLIDING_LAWS = ('dsmc', 'dsmc-de', 'mrsmc')
-"""Laws whose sigma is a sliding variable (for pid and lqr it is the roll error)."""
+GAO_LAWS = tuple(name for name, law in LAWS.items() if issubclass(law, DSMC))
+"""Laws on Gao's reaching law (17), whose band facts the summary reports."""
 
 CSV_COLUMNS = ('k', 't', 'phi', 'psi', 'phi_ref', 'psi_ref', 'roll_command', 's',
                'dD', 'dL', 'dR')

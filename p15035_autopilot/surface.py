@@ -145,3 +145,16 @@ def check_surface(A: np.ndarray, b: np.ndarray, c: np.ndarray) -> None:
     poles = sliding_poles(A, b, c)
     if np.any(np.abs(poles) >= 1.0):
         raise SurfaceDesignError(f'sliding mode of this surface is unstable: poles {poles}')
+
+
+SURFACES = ('place', 'lq')
+"""Surface designs a configuration can name."""
+
+
+def design_surface(kind: str, A: np.ndarray, b: np.ndarray, sliding_poles) -> np.ndarray:
+    """Switching vector of a surface design: ``place`` (pole placement) or ``lq``."""
+    if kind == 'place':
+        return place_surface(A, b, sliding_poles)
+    if kind == 'lq':
+        return lq_surface(A, b)
+    raise SurfaceDesignError(f'unknown surface design {kind!r}; choose one of {list(SURFACES)}')

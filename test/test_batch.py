@@ -53,6 +53,10 @@ class _LeakyIntegralRoll(AffineLaw):
     A: np.ndarray
     C: np.ndarray
 
+    @classmethod
+    def from_config(cls, config, model):
+        return cls(model.A, model.C)
+
     def linear(self, x, memory, r):
         phi = self.C[0] @ x
         return phi - r, r, 0.0 * r, 0.2 * (r - phi) - memory[0]
@@ -66,10 +70,7 @@ class _LeakyIntegralRoll(AffineLaw):
 
 def test_a_new_law_is_one_class_and_a_registry_entry(monkeypatch):
     """No batch code knows the law: single run and batch agree on a law they never saw."""
-    def factory(config, model):
-        return _LeakyIntegralRoll(model.A, model.C)
-
-    monkeypatch.setitem(LAWS, 'leaky', factory)
+    monkeypatch.setitem(LAWS, 'leaky', _LeakyIntegralRoll)
     monkeypatch.setitem(autopilot._CHOICES, 'law', tuple(LAWS))
     config = AutopilotConfig(law='leaky', elevon_limit_deg=2.0)
     worst, saturated = _worst_difference(config, OPTIONS)
