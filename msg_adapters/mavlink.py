@@ -1,4 +1,4 @@
-"""MAVLink <-> model conversions: frames, units, output encodings (DESIGN section 5).
+"""MAVLink <-> model conversions: frames, units, output encodings.
 
 The only place that converts MAVLink's NED/FRD attitude to ROS's ENU/FLU, and elevon
 deflections [deg] to what each autopilot output mode carries:

@@ -25,7 +25,6 @@ import math
 from typing import Generic, TypeVar
 
 WAITING, OK, HOLD, NEUTRAL = 'WAITING', 'OK', 'HOLD', 'NEUTRAL'
-STATES = (WAITING, OK, HOLD, NEUTRAL)
 
 C = TypeVar('C')
 

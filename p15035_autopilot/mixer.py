@@ -1,4 +1,4 @@
-"""Elevon mixing (DESIGN section 3).
+"""Elevon mixing.
 
 dA = (dL + dR)/2 is the average (pitch, held at trim here), dD = dL - dR the
 difference, so dL = dA + dD/2 and dR = dA - dD/2. Positive deflection is trailing

@@ -28,14 +28,12 @@ from .heading import HeadingLoop
 from .plant import MODELS
 from .references import Reference, SHAPES
 from .simulation import PlantOptions
+from .surface import SURFACES
 
 PACKAGE = 'p15035_autopilot'
 
 TYPES = ('bool', 'int', 'float', 'str', 'float[]', 'str[]')
 """Parameter types (ROS: bool, integer, double, string, double array, string array)."""
-
-SURFACES = ('place', 'lq')
-"""Sliding-surface designs of :func:`p15035_autopilot.autopilot.design_surface`."""
 
 NODE_ESTIMATORS = ('kalman', 'reconstruct')
 """Estimators a node may run (``true``, the plant's own state, exists only offline)."""

@@ -9,10 +9,10 @@ import random
 import socket
 import time
 
-from mavlink_ros import Probe
-from mavlink_support import bridge, free_udp_port, mavlink, mavutil, raw_frame, write_key
 from msg_adapters.mavlink import attitude_problem
 import pytest
+from support.mavlink import bridge, free_udp_port, mavlink, mavutil, raw_frame, write_key
+from support.mavlink_ros import Probe
 
 DOMAIN_ID = 60
 KEY = bytes(range(7, 39))

@@ -11,11 +11,11 @@ import shutil
 import sys
 import time
 
-from mavlink_ros import Probe
-from mavlink_support import bridge, free_udp_port, sim_vehicle, write_key
 from msg_adapters.ros import imu_to_attitude
 from p15035_autopilot.runners.processes import Child
 import pytest
+from support.mavlink import bridge, free_udp_port, sim_vehicle, write_key
+from support.mavlink_ros import Probe
 
 DOMAIN_ID = 62
 KEY = bytes(range(50, 82))

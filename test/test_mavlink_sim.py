@@ -11,9 +11,9 @@ import subprocess
 import sys
 import time
 
-from mavlink_support import (
-    free_udp_port, gcs, mavlink, raw_frame, REPO, sim_vehicle, wait_for, write_key)
 import pytest
+from support.mavlink import (
+    free_udp_port, gcs, mavlink, raw_frame, REPO, sim_vehicle, wait_for, write_key)
 
 KEY = bytes(range(100, 132))
 WRONG_KEY = bytes(range(32))

@@ -1,4 +1,4 @@
-"""The P15035 models against the paper's printed numbers, (3)-(4) and DESIGN facts."""
+"""The P15035 models against the paper's printed numbers, (3)-(4) and design facts."""
 
 import numpy as np
 from p15035_autopilot.plant import factored_polynomials, get_model, perturbed, PlantSimulator

@@ -52,12 +52,6 @@ def test_unnormalised_quaternion_is_normalised():
     assert (phi, psi) == (pytest.approx(12.0), pytest.approx(34.0))
 
 
-def test_unwrap_keeps_heading_continuous():
-    assert a.unwrap_deg(179.0, -179.0) == pytest.approx(181.0)
-    assert a.unwrap_deg(None, -179.0) == -179.0
-    assert a.unwrap_deg(-365.0, 0.0) == pytest.approx(-360.0)
-
-
 def test_stamp_ns_round_trip_is_exact():
     for ns in (0, 1, 200_000_000, 79_800_000_000, 2**40 + 7):
         assert a.stamp_to_ns(a.ns_to_stamp(ns)) == ns

@@ -13,7 +13,9 @@ from p15035_autopilot.runners.processes import Child, ros_environment  # noqa: E
 from pymavlink import mavutil  # noqa: E402
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402
 
-REPO = Path(__file__).resolve().parents[1]
+from .files import write_key  # noqa: E402, F401 (shared with the pure tests)
+
+REPO = Path(__file__).resolve().parents[2]
 
 
 def free_udp_port() -> int:
@@ -72,12 +74,6 @@ def wait_for(predicate, timeout_s: float, poll=None, period_s: float = 0.02):
         if value:
             return value
     return predicate()
-
-
-def write_key(path: Path, key: bytes, mode: int = 0o600) -> Path:
-    path.write_bytes(key)
-    path.chmod(mode)
-    return path
 
 
 def raw_frame(msg, system_id: int = 1, component_id: int = 1, key: bytes | None = None,

@@ -10,7 +10,7 @@ no noise or disturbance: grid search minimising ITAE subject to
   <= 0.02 deg by the end of the run.
 Prints the best point of each law and its metrics.
 
-    .venv/bin/python bench/tune_baselines.py
+    .venv/bin/python tools/tune_baselines.py
 """
 
 from __future__ import annotations
