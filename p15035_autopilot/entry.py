@@ -41,5 +41,5 @@ def mavlink_bridge() -> int:
 def sim_vehicle() -> int:
     """Console script ``sim_vehicle``."""
     install()
-    from .nodes.sim_vehicle import main
+    from .mavlink.sim_vehicle import main
     return main()

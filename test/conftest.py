@@ -6,7 +6,7 @@ import warnings
 import numpy as np
 from p15035_autopilot.plant import factored_model, printed_model
 import pytest
-import reaper
+from support import reaper
 
 
 @pytest.fixture(scope='session', autouse=True)

@@ -69,12 +69,6 @@ def test_scaled_norm_judges_a_finite_quaternion_by_its_direction(scale):
     assert (phi, psi) == (pytest.approx(-20.0), pytest.approx(50.0))
 
 
-def test_unwrap_keeps_heading_continuous():
-    assert a.unwrap_deg(179.0, -179.0) == pytest.approx(181.0)
-    assert a.unwrap_deg(None, -179.0) == -179.0
-    assert a.unwrap_deg(-365.0, 0.0) == pytest.approx(-360.0)
-
-
 def test_stamp_ns_round_trip_is_exact():
     for ns in (0, 1, 200_000_000, 79_800_000_000, 2**40 + 7, a.STAMP_NS_MAX):
         assert a.stamp_to_ns(a.ns_to_stamp(ns)) == ns

@@ -19,12 +19,12 @@ import sys
 import time
 
 import pytest
-import reaper
+from support import reaper
 
 pytest.importorskip('rclpy', reason='rclpy (ros-rclpy) not installed')
 
-from mavlink_support import free_udp_port  # noqa: E402, I100
-from ros_support import ros_env  # noqa: E402
+from support.mavlink import free_udp_port  # noqa: E402, I100
+from support.ros import ros_env  # noqa: E402
 
 BIN = Path(sys.executable).parent
 STOP_WITHIN_S = 2.0  # issue 9: exit 0 within 2 s of SIGINT or SIGTERM
@@ -103,7 +103,7 @@ def _is_up(name: str, up_text: str, log: Path, probe) -> bool:
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
 def test_executable_started_in_background_stops_on_signal(tmp_path, name, sig):
     """Up and running, SIGINT ignored at start: exit 0 within 2 s of the signal."""
-    from ros_support import Probe
+    from support.ros import Probe
     domain = 80 + ['controller', 'plant_sim', 'reference', 'mavlink_bridge',
                    'sim_vehicle'].index(name)
     argv, up_text = _executables(free_udp_port())[name]
