@@ -16,13 +16,18 @@ gives the median and the range. Targets: >= 1000 steps/s; >= 0.7 x the floor.
 
 from __future__ import annotations
 
+if __name__ == '__main__':  # first act: the stop flag (issue 9)
+    from p15035_autopilot.stop import install
+    install()
+
 import argparse
 import os
 import statistics
+import sys
 import time
 
 from common import update_results, verdict
-from ros_common import ros_env, Spinner, start_floor, start_node, stop_node, wait_for
+from ros_common import ros_env, run_main, Spinner, start_floor, start_node, stop_node, wait_for
 
 TARGET = 1000.0
 TARGET_RATIO = 0.7
@@ -124,4 +129,4 @@ def main() -> None:
 
 
 if __name__ == '__main__':
-    main()
+    sys.exit(run_main(main))

@@ -14,6 +14,10 @@ making (the law's design). Target: first command < 2 s after the start.
 
 from __future__ import annotations
 
+if __name__ == '__main__':  # first act: the stop flag (issue 9)
+    from p15035_autopilot.stop import install
+    install()
+
 import argparse
 import os
 import signal
@@ -23,7 +27,7 @@ import sys
 import time
 
 from common import update_results, verdict
-from ros_common import ros_env, Spinner, start_node, wait_for
+from ros_common import ros_env, run_main, Spinner, start_node, wait_for
 
 TARGET_S = 2.0
 DOMAIN = 93
@@ -80,14 +84,16 @@ def measure(repeats: int) -> list[tuple[float, float, float]]:
             commands.clear()
             t0 = time.monotonic()
             proc = start_node('controller', {'trigger': 'imu', 'imu_qos': 'reliable'}, env)
-            wait_for(lambda: 'controller' in node.get_node_names(), 60.0, spin)
-            t_graph = time.monotonic() - t0
-            wait_for(lambda: pub.get_subscription_count() >= 1, 60.0, spin)
-            t_matched = time.monotonic() - t0
-            wait_for(lambda: bool(commands), 60.0, spin)
-            t_first = (commands[0] - t0) if commands else float('nan')
-            proc.send_signal(signal.SIGKILL)  # as in the issue: kill -9, then restart
-            proc.wait()
+            try:
+                wait_for(lambda: 'controller' in node.get_node_names(), 60.0, spin)
+                t_graph = time.monotonic() - t0
+                wait_for(lambda: pub.get_subscription_count() >= 1, 60.0, spin)
+                t_matched = time.monotonic() - t0
+                wait_for(lambda: bool(commands), 60.0, spin)
+                t_first = (commands[0] - t0) if commands else float('nan')
+                proc.signal(signal.SIGKILL)  # as in the issue: kill -9, then restart
+            finally:
+                proc.stop()
             wait_for(lambda: pub.get_subscription_count() == 0, 30.0, spin)
             rows.append((t_graph, t_matched, t_first))
             print(f'start: in graph {t_graph:.2f} s, imu matched {t_matched:.2f} s, first '
@@ -128,4 +134,4 @@ def main() -> None:
 
 
 if __name__ == '__main__':
-    main()
+    sys.exit(run_main(main))

@@ -2,6 +2,11 @@
 
 Thin wrappers around :mod:`p15035_autopilot.runners.processes` (the one process runner
 of the runners, benchmarks and tests), with the benchmarks' domain range.
+
+Signals: a bench script installs the stop flag first (``if __name__ == '__main__':
+install()`` above its imports) and runs ``sys.exit(run_main(main))``; on SIGINT or
+SIGTERM :func:`wait_for` raises :class:`Stopped`, the scripts' ``finally`` blocks stop
+and reap their nodes, and the script exits 0.
 """
 
 from __future__ import annotations
@@ -10,6 +15,20 @@ from pathlib import Path
 import sys
 
 from p15035_autopilot.runners import processes
+from p15035_autopilot.stop import STOP
+
+
+class Stopped(Exception):
+    """SIGINT or SIGTERM arrived: unwind (the nodes are stopped in ``finally``), exit 0."""
+
+
+def run_main(main) -> int:
+    """Call ``main()``; exit status 0, also when stopped by a signal."""
+    try:
+        main()
+    except Stopped:
+        print('stopped by a signal: nodes stopped', file=sys.stderr)
+    return 0
 
 
 def ros_env(domain_id: int) -> dict:
@@ -63,5 +82,9 @@ class Spinner:
 
 
 def wait_for(condition, timeout_s: float, spin) -> bool:
-    """Spin until condition() or the deadline."""
-    return processes.wait_for(condition, timeout_s, poll=lambda: spin(0.05))
+    """Spin until condition() or the deadline (raise Stopped on SIGINT or SIGTERM)."""
+    done = processes.wait_for(lambda: condition() or bool(STOP), timeout_s,
+                              poll=lambda: spin(0.05))
+    if STOP:
+        raise Stopped()
+    return done

@@ -19,13 +19,18 @@ measured the same way, alternating with the controller run by run. Targets: p99 
 
 from __future__ import annotations
 
+if __name__ == '__main__':  # first act: the stop flag (issue 9)
+    from p15035_autopilot.stop import install
+    install()
+
 import argparse
 import os
+import sys
 import time
 
 from common import update_results, verdict
 import numpy as np
-from ros_common import ros_env, Spinner, start_floor, start_node, stop_node, wait_for
+from ros_common import ros_env, run_main, Spinner, start_floor, start_node, stop_node, wait_for
 
 TARGET_P99_MS = 2.0
 TARGET_RATIO = 1.2
@@ -141,4 +146,4 @@ def main() -> None:
 
 
 if __name__ == '__main__':
-    main()
+    sys.exit(run_main(main))

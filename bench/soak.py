@@ -13,13 +13,18 @@ timeouts, the steps/s. Target: growth <= 5 MB for every process.
 
 from __future__ import annotations
 
+if __name__ == '__main__':  # first act: the stop flag (issue 9)
+    from p15035_autopilot.stop import install
+    install()
+
 import argparse
 import os
 from pathlib import Path
+import sys
 import time
 
 from common import update_results, verdict
-from ros_common import ros_env, Spinner, start_node, stop_node, wait_for
+from ros_common import ros_env, run_main, Spinner, start_node, stop_node, wait_for
 
 TARGET_MB = 5.0
 TAU_NS = 200_000_000
@@ -121,4 +126,4 @@ def main() -> None:
 
 
 if __name__ == '__main__':
-    main()
+    sys.exit(run_main(main))

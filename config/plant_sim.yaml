@@ -18,5 +18,6 @@ plant_sim:
     lockstep_timeout_s: 2.0   # wall time to wait for a command (or reference) per step
     lockstep_sync_topics: ['']  # reference topics to wait for after each /clock tick ('' none)
     min_imu_subscribers: 1    # lockstep starts when this many imu readers match
+    start_topic: ''           # lockstep: step 0 also waits for std_msgs/Empty here ('' none)
     frame_id: base_link
     yaw_origin_rad: 1.5707963267948966

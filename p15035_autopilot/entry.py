@@ -3,9 +3,15 @@
 Each function installs :data:`p15035_autopilot.stop.STOP` for SIGINT and SIGTERM
 before it imports its node (rclpy, numpy, scipy: hundreds of ms), so the program
 exits 0 on a signal at any point after the interpreter started.
+
+Without an install step (the runners start their children so)::
+
+    python -m p15035_autopilot.entry controller --ros-args -p law:=mrsmc
 """
 
 from __future__ import annotations
+
+import sys
 
 from .stop import install
 
@@ -43,3 +49,23 @@ def sim_vehicle() -> int:
     install()
     from .mavlink.sim_vehicle import main
     return main()
+
+
+PROGRAMS = {'controller': controller, 'plant_sim': plant_sim, 'reference': reference,
+            'mavlink_bridge': mavlink_bridge, 'sim_vehicle': sim_vehicle}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run ``argv[1]`` (one of PROGRAMS) with the arguments after it."""
+    argv = sys.argv if argv is None else argv
+    if len(argv) < 2 or argv[1] not in PROGRAMS:
+        print(f'usage: python -m p15035_autopilot.entry {{{",".join(PROGRAMS)}}} [ARGS...]',
+              file=sys.stderr)
+        return 2
+    name = argv.pop(1)  # the program parses the arguments after its name
+    return PROGRAMS[name]()
+
+
+if __name__ == '__main__':
+    install()
+    sys.exit(main())

@@ -275,6 +275,9 @@ PLANT_SIM = _table(
       "tick ('' none)", read_only=True),
     P('min_imu_subscribers', 'int', 1, '', 'sampling (real time or lockstep) starts when '
       'this many imu readers have matched', bounds=(0, 100), read_only=True),
+    P('start_topic', 'str', '', '', 'lockstep: step 0 also waits for a std_msgs/Empty on '
+      "this topic (transient local), sent by a runner once its readers matched ('' none)",
+      read_only=True),
     P('frame_id', 'str', 'base_link', '', 'Imu header frame_id', read_only=True),
     P('yaw_origin_rad', 'float', math.pi / 2, 'rad', 'ENU yaw of psi = 0',
       bounds=(-2 * math.pi, 2 * math.pi), read_only=True),

@@ -154,3 +154,39 @@ def test_signal_during_start_up_still_exits_zero(tmp_path, name, sig):
         assert 'Traceback' not in text
     finally:
         kill(pid)
+
+
+RUNNER_NODES = ('plant_sim', 'reference', 'controller')
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
+def test_closed_loop_stopped_mid_run_leaves_no_process(tmp_path, sig):
+    """The main job in the background, signalled mid-run: exit 0, its nodes reaped, MCAP done."""
+    from mcap.reader import make_reader
+    out = tmp_path / 'run'
+    argv = [sys.executable, '-m', 'p15035_autopilot.runners.closed_loop', '--steps', '200000',
+            '--domain-id', '89', '--out', str(out)]
+    log = tmp_path / 'closed_loop.log'
+    pid = start_in_background(argv, dict(os.environ), log)
+    plant_log = out / 'plant_sim.log'
+    try:
+        end = time.monotonic() + UP_TIMEOUT_S
+        while not (plant_log.exists() and 'start received' in plant_log.read_text()):
+            assert time.monotonic() < end and wait_exit(pid, 0) is None, log.read_text()
+            time.sleep(0.05)
+        nodes = {p: reaper.command_line(p) for p in reaper.descendants(pid)}
+        assert sum(any(n in cmd for n in RUNNER_NODES) for cmd in nodes.values()) == 3, nodes
+        os.kill(pid, sig)
+        code = wait_exit(pid, STOP_WITHIN_S)
+        text = log.read_text(errors='replace')
+        assert code == 0, (code, text[-2000:])
+        assert 'stopped by' in text and 'Traceback' not in text, text[-2000:]
+        left = [p for p in nodes if Path(f'/proc/{p}').exists() and not
+                reaper.descendants().get(p, False)]
+        assert left == [], [nodes[p] for p in left]
+        with open(out / 'closed_loop.mcap', 'rb') as f:  # finished: summary and index
+            summary = make_reader(f).get_summary()
+        assert summary is not None and summary.statistics.message_count >= 10
+    finally:
+        kill(pid)
+        reaper.stop_all(grace_s=1.0)

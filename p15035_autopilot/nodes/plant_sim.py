@@ -14,8 +14,12 @@ next sample is published.
 Lockstep (``lockstep: true``): plant_sim drives ``/clock``. It first ticks
 ``/clock`` = 0 until its own endpoints have matched (``min_imu_subscribers`` imu
 readers, an ``elevons`` writer, a writer on each ``lockstep_sync_topics``) and the
-references answered two ticks. Sample k: publish ``/clock`` = k*tau; wait for one
-message on each ``lockstep_sync_topics`` (the reference answering that tick);
+references answered two ticks, and, with ``start_topic`` set, a std_msgs/Empty
+arrived on it: a runner sends it once its own readers (a recorder's) have matched
+every writer of the loop, so that no sample is published before every reader of it
+can receive it (a writer that matched a reader does not mean the reader has matched
+the writer yet; a sample sent in between is lost to it). Sample k: publish
+``/clock`` = k*tau; wait for one message on each ``lockstep_sync_topics`` (the reference answering that tick);
 publish imu(k) stamped k*tau; wait for the ``elevons`` command stamped k*tau (the
 controller copies the Imu stamp); apply it as u(k) and advance. Every step is
 driven by the arrival of the message it waits for; a watchdog timer moves on when a
@@ -31,10 +35,10 @@ from msg_adapters import ros as adapters
 from rclpy.clock import Clock as NodeClock
 from rclpy.clock import ClockType
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
-from std_msgs.msg import Float64
+from std_msgs.msg import Empty, Float64
 
 from .params import declare, on_set_validator
 from .spin import run_node
@@ -46,6 +50,9 @@ STARTUP_CLOCK_PERIOD_S = 0.05
 STARTUP_QUIET_TICKS = 2
 WATCHDOG_S = 0.05
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+START_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+"""QoS of ``start_topic``: a start sent before this reader matched still arrives."""
 
 
 class PlantSim(Node):
@@ -94,6 +101,10 @@ class PlantSim(Node):
             self.sync_subs = [
                 self.create_subscription(Float64, topic, lambda m, t=topic: self._on_sync(t),
                                          RELIABLE) for topic in self.sync_topics]
+            start_topic = str(p('start_topic'))
+            self.started = not start_topic
+            if start_topic:
+                self.create_subscription(Empty, start_topic, self._on_start, START_QOS)
             self.startup_timer = self.create_timer(STARTUP_CLOCK_PERIOD_S, self._on_startup,
                                                    clock=self.wall)
             self.create_timer(WATCHDOG_S, self._on_watchdog, clock=self.wall)
@@ -186,10 +197,16 @@ class PlantSim(Node):
         Matched counts, not the graph: a node in the graph is not yet an endpoint
         that receives what is published (DDS matches each pair on its own).
         """
-        if not self._imu_readers_matched() or self.sub_elevons.get_publisher_count() < 1:
+        if (not self.started or not self._imu_readers_matched()
+                or self.sub_elevons.get_publisher_count() < 1):
             return False
         return all(sub.get_publisher_count() >= 1 and self.count_subscribers(topic) >= 2
                    for topic, sub in zip(self.sync_topics, self.sync_subs))
+
+    def _on_start(self, _msg: Empty) -> None:
+        if not self.started:
+            self.started = True
+            self.get_logger().info('start received: stepping once the loop has matched')
 
     def _on_sync(self, topic: str) -> None:
         if self.phase == 'startup':

@@ -9,9 +9,18 @@ processes with SIGINT, checking that each exits 0 and none is left::
     python -m p15035_autopilot.runners.closed_loop --out out/closed_loop
 
 Exit status 0 when every check passes, 1 otherwise, 2 for bad arguments.
+
+Signals: SIGINT and SIGTERM (whatever disposition was inherited) stop the run: the
+three processes are stopped and reaped, the MCAP file is finished, and the runner
+exits 0 (the checks and figures of an interrupted run are skipped). The handlers
+are installed before anything else is imported.
 """
 
 from __future__ import annotations
+
+if __name__ == '__main__':  # first act of the program: the stop flag (issue 9)
+    from p15035_autopilot.stop import install
+    install()
 
 import argparse
 from dataclasses import dataclass
@@ -30,6 +39,7 @@ from .processes import Children, executable, ros_environment, wait_for
 from .. import parameters
 from ..plant import TAU_S
 from ..simulation import simulate
+from ..stop import STOP
 
 NODES = ('plant_sim', 'reference', 'controller')
 LOOP_TOPICS = {
@@ -47,10 +57,13 @@ LOOP_TOPICS = {
 }
 # Recorded topics each node publishes: the recorder must have matched them before step 0.
 PUBLISHED_BY = {
+    'plant_sim': ('/clock', '/imu'),
     'reference': ('/roll_reference',),
     'controller': ('/elevons', '/elevon_difference', '/sliding_surface',
                    '/reference_model_roll', '/diagnostics'),
 }
+START_TOPIC = '/closed_loop/start'
+"""std_msgs/Empty that releases plant_sim's step 0 (its ``start_topic``)."""
 EQUALITY_TOLERANCE_DEG = 1e-9
 DEFAULT_DOMAIN_ID = 42
 POLL_S = 0.01
@@ -84,17 +97,22 @@ def node_arguments(scenario_file: Path, steps: int, extra: dict[str, list[str]] 
     for name in NODES:
         a = ['--ros-args', '--params-file', str(scenario_file)]
         if name == 'plant_sim':
-            # The recorder reads imu too: start stepping only once it has matched.
-            a += ['-p', f'max_steps:={steps}', '-p', 'min_imu_subscribers:=2']
+            # Step 0 waits for the runner's start (its recorder has matched every writer).
+            a += ['-p', f'max_steps:={steps}', '-p', 'min_imu_subscribers:=2',
+                  '-p', f'start_topic:={START_TOPIC}']
         args[name] = a + extra.get(name, [])
     return args
 
 
-def _controller_matched_reference(recorder) -> bool:
-    """Tell whether the controller's latest diagnostics report a matched roll_reference writer."""
+def _controller_matched_inputs(recorder) -> bool:
+    """Tell whether the controller's latest diagnostics report matched imu and reference writers.
+
+    Its readers' side of the match: the writers' subscription counts do not tell.
+    """
     msg = recorder.last_message('/diagnostics')
     values = adapters.diagnostic_values(msg) if msg is not None else {}
-    return int(values.get('roll_reference_publishers', 0)) >= 1
+    return (int(values.get('roll_reference_publishers', 0)) >= 1
+            and int(values.get('imu_publishers', 0)) >= 1)
 
 
 def _last_step_published(recorder, steps: int, tail_topics: tuple[str, ...]) -> bool:
@@ -106,11 +124,13 @@ def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
              tail_topics: tuple[str, ...] = ('/elevon_difference', '/sliding_surface')) -> dict:
     """Start recorder and nodes, wait for ``steps`` commands, stop; run facts.
 
-    Start order, each step waiting for matched endpoints (not for a fixed time):
-    the recorder; reference and controller, until the recorder has matched every
-    topic they publish and the controller reports (diagnostics) that it has matched
-    the reference; then plant_sim, which starts stepping once its own readers and
-    writers (the controller and the recorder on imu, the reference) have matched.
+    No sample can be lost at the start: the three nodes start together, plant_sim
+    holding step 0 until the runner's start message (``start_topic``). The runner
+    sends it once every reader of the loop has matched every writer it reads, on the
+    reader's side: the recorder's subscriptions report a matched writer on every topic
+    the nodes publish, and the controller's diagnostics report matched imu and
+    roll_reference writers. plant_sim then also waits for its own endpoints (and the
+    reference's answers to its start-up ticks) before step 0.
     """
     import rclpy
 
@@ -140,28 +160,31 @@ def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
     deadline = t0 + timeout_s
 
     def wait(condition, until: float) -> bool:
-        return wait_for(condition, until - time.monotonic(), period_s=POLL_S, watch=procs)
+        """Poll ``condition()``: False at the deadline, when a node died or on a signal."""
+        return wait_for(lambda: condition() or bool(STOP), until - time.monotonic(),
+                        period_s=POLL_S, watch=procs) and not STOP
     complete, error, loop_s = False, '', math.nan
     try:
         args = node_arguments(config_dir() / 'closed_loop.yaml', steps)
-        for name in PUBLISHED_BY:
+        for name in NODES:
             procs.start(name, [executable(name), *args[name]], out, env=env)
         topics = [t for name in PUBLISHED_BY for t in PUBLISHED_BY[name]]
         if not wait(lambda: all(recorder.publishers_matched(t) >= 1 for t in topics)
-                    and _controller_matched_reference(recorder), deadline):
+                    and _controller_matched_inputs(recorder), deadline):
             unmatched = [t for t in topics if recorder.publishers_matched(t) < 1]
-            error = (f'reference and controller not matched before the deadline (recorder '
-                     f'unmatched: {unmatched}; controller matched the reference: '
-                     f'{_controller_matched_reference(recorder)})')
+            error = (f'the nodes were not matched before the deadline (recorder unmatched: '
+                     f'{unmatched}; controller matched imu and reference: '
+                     f'{_controller_matched_inputs(recorder)})')
         else:
-            procs.start('plant_sim', [executable('plant_sim'), *args['plant_sim']], out,
-                        env=env)
+            recorder.release(START_TOPIC)
             complete = wait(lambda: recorder.count('/elevons') >= steps
                             and recorder.count('/imu') >= steps, deadline)
             loop_s = time.monotonic() - t0
             if complete and not wait(lambda: _last_step_published(recorder, steps, tail_topics),
                                      min(deadline, time.monotonic() + 10.0)):
                 error = 'the outputs of the last step were not all recorded'
+        if STOP:
+            error = f'stopped by {signal_name(STOP.signal)}'
     finally:
         codes = procs.stop()
         stop.set()
@@ -173,7 +196,13 @@ def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
         rclpy.try_shutdown(context=context)
     return {'mcap': str(mcap_path), 'complete': complete, 'error': error, 'wall_time_s': loop_s,
             'exit_codes': codes, 'left_running': procs.alive(),
-            'logs': {k: str(v) for k, v in procs.logs.items()}}
+            'logs': {k: str(v) for k, v in procs.logs.items()}, 'stopped': bool(STOP)}
+
+
+def signal_name(signum: int | None) -> str:
+    """SIGINT, SIGTERM... of a signal number ('' for None)."""
+    import signal
+    return signal.Signals(signum).name if signum is not None else ''
 
 
 @dataclass
@@ -330,6 +359,9 @@ def run(out: Path, steps: int, domain_id: int, timeout_s: float = 120.0) -> dict
     tail = ('/elevon_difference', '/sliding_surface') + (
         ('/reference_model_roll',) if config.law == 'mrsmc' else ())
     facts = run_loop(out, steps, domain_id, timeout_s, tail)
+    if facts['stopped']:
+        return {'stopped': facts['error'], 'mcap': facts['mcap'],
+                'exit_codes': facts['exit_codes'], 'left_running': facts['left_running']}
     rec = load_recording(Path(facts['mcap']), steps)
     m = metrics(rec, sim, facts)
     m['figures'] = [str(p) for p in write_figures(rec, sim, out)]
@@ -359,6 +391,10 @@ def main(argv: list[str] | None = None) -> int:
     except (OSError, ValueError) as exc:
         print(f'closed-loop: {exc}', file=sys.stderr)
         return 1
+    if 'stopped' in m:
+        print(f'closed-loop: {m["stopped"]}; nodes stopped (exit codes {m["exit_codes"]}, '
+              f'left running: {m["left_running"]}); recording finished in {m["mcap"]}')
+        return 0
     shown = {k: v for k, v in m.items() if k != 'messages_recorded'}
     for key, value in shown.items():
         print(f'{key:38s} {value}')

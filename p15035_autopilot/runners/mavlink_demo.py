@@ -6,9 +6,17 @@ bridge publishes and the roll reference, stops everything with SIGINT and report
 well the roll tracks the square wave (JSON on stdout, CSV in ``--out``)::
 
     python -m p15035_autopilot.runners.mavlink_demo --duration-s 45 --out out/mavlink
+
+Signals: SIGINT and SIGTERM (whatever disposition was inherited) end the run early:
+the four processes are stopped and reaped, the CSV and the report of what was
+recorded are written, exit 0. The handlers are installed before anything else.
 """
 
 from __future__ import annotations
+
+if __name__ == '__main__':  # first act of the program: the stop flag (issue 9)
+    from p15035_autopilot.stop import install
+    install()
 
 import argparse
 import csv
@@ -22,6 +30,7 @@ import sys
 import time
 
 from .processes import Children, ros_environment
+from ..stop import STOP
 
 SETTLE_S = 2.5
 """Samples this soon after a reference edge are not counted as tracking [s]."""
@@ -43,20 +52,24 @@ def _key_file(path: Path) -> Path:
 
 def commands(port: int, key: Path, out: Path, law: str, mode: str, reference: str,
              x0: str | None = None) -> dict:
-    """Return the four command lines (python -m: no install step needed)."""
-    py = sys.executable
+    """Return the four command lines (python -m: no install step needed).
+
+    Each starts through :mod:`p15035_autopilot.entry`, which installs the stop handlers
+    before the heavy imports (a SIGINT during a child's start-up is not lost).
+    """
+    py = [sys.executable, '-m', 'p15035_autopilot.entry']
     shape, amplitude, period = (reference.split(':') + ['10', '20'])[:3]
     return {
-        'sim_vehicle': [py, '-m', 'p15035_autopilot.mavlink.sim_vehicle',
+        'sim_vehicle': [*py, 'sim_vehicle',
                         '--url', f'udpout:127.0.0.1:{port}', '--signing-key-file', str(key),
                         '--log-csv', str(out / 'vehicle.csv')] + (['--x0', x0] if x0 else []),
-        'mavlink_bridge': [py, '-m', 'p15035_autopilot.nodes.mavlink_bridge', '--ros-args',
+        'mavlink_bridge': [*py, 'mavlink_bridge', '--ros-args',
                            '-p', f'connection_url:=udpin:127.0.0.1:{port}',
                            '-p', f'signing_key_file:={key}', '-p', f'output_mode:={mode}'],
-        'reference': [py, '-m', 'p15035_autopilot.nodes.reference', '--ros-args',
+        'reference': [*py, 'reference', '--ros-args',
                       '-p', f'shape:={shape}', '-p', f'amplitude_deg:={float(amplitude)}',
                       '-p', f'period_s:={float(period)}'],
-        'controller': [py, '-m', 'p15035_autopilot.nodes.controller', '--ros-args',
+        'controller': [*py, 'controller', '--ros-args',
                        '-p', f'law:={law}', '-p', 'trigger:=imu'],
     }
 
@@ -123,7 +136,7 @@ def run(duration_s: float, out: Path, law: str = 'mrsmc', mode: str = 'rc_overri
         for name, cmd in lines.items():
             procs.start(name, cmd, out, env=env)
         end = time.monotonic() + duration_s
-        while time.monotonic() < end:
+        while time.monotonic() < end and not STOP:
             executor.spin_once(timeout_sec=0.05)
             dead = procs.dead()
             if dead:
@@ -139,6 +152,8 @@ def run(duration_s: float, out: Path, law: str = 'mrsmc', mode: str = 'rc_overri
         w.writerows(rows)
     report = {'law': law, 'output_mode': mode, 'reference': reference,
               'duration_s': duration_s, 'exit_codes': codes, **tracking(rows)}
+    if STOP:
+        report['stopped_after_s'] = round(time.monotonic() - t0, 3)
     (out / 'report.json').write_text(json.dumps(report, indent=2) + '\n')
     return report
 
@@ -159,8 +174,6 @@ def main(args=None) -> int:
     try:
         report = run(opts.duration_s, opts.out, opts.law, opts.output_mode, opts.reference,
                      x0=opts.x0)
-    except KeyboardInterrupt:
-        return 0
     except RuntimeError as exc:
         print(f'mavlink_demo: {exc}', file=sys.stderr)
         return 1

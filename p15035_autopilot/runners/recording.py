@@ -135,6 +135,7 @@ class Recorder(Node):
         self.latest: dict[str, bytes] = {}
         self.errors: dict[str, str] = {}
         self._subs = {}
+        self._release = {}
         for topic, datatype in topics.items():
             self._subscribe(topic, datatype)
         self.create_timer(0.2, self._discover)
@@ -193,6 +194,19 @@ class Recorder(Node):
         with self._lock:
             data = self.latest.get(topic)
         return None if data is None else deserialize_message(data, self._types[topic])
+
+    def release(self, topic: str) -> None:
+        """Publish one std_msgs/Empty on ``topic``, e.g. plant_sim's ``start_topic``.
+
+        Reliable and transient local: kept for a reader that matches later.
+        """
+        from rclpy.qos import DurabilityPolicy
+        from std_msgs.msg import Empty
+        qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        if topic not in self._release:
+            self._release[topic] = self.create_publisher(Empty, topic, qos)
+        self._release[topic].publish(Empty())
 
     def publishers_matched(self, topic: str) -> int:
         """Writers matched by this recorder's reader of ``topic`` (0 if not subscribed)."""
