@@ -6,9 +6,10 @@ The main job's three processes: plant_sim (``lockstep: true``, drives /clock, wa
 ``roll_reference``), reference (``use_sim_time``, answers each tick) and the controller
 (``use_sim_time``, ``trigger: imu``), in domain 92, loopback only; this script only
 listens to ``imu`` (the sample k is stamped k*tau) and times the wall clock between
-the first and the last sample. Each step is /clock -> reference -> plant -> imu ->
-controller -> elevons -> plant advance, all over DDS. The floor, in the same run: the
-same handshake between three bare rclpy processes (bench/ros_floor.py ``driver``,
+the first and the last sample. Each step is /clock -> reference -> controller (ack)
+-> plant -> imu -> controller -> elevons -> plant advance, all over DDS (the main job's
+handshake: the state goes out once the controller has the step's reference). The
+floor, in the same run: the same handshake between three bare rclpy processes (bench/ros_floor.py ``driver``,
 ``echo-clock``, ``relay``: same QoS, executor and spin loop, no plant, law or
 parameters). ``--repeats`` runs of each, alternating, fresh processes each; the table
 gives the median and the range. Targets: >= 1000 steps/s; >= 0.7 x the floor.
@@ -59,11 +60,12 @@ def measure(steps: int, domain_id: int = 92, floor: bool = False) -> tuple[int, 
         plant = start_floor('driver', env, str(steps))
     else:
         others = [start_node('controller', {'law': 'dsmc', 'trigger': 'imu',
-                                            'imu_qos': 'reliable', 'use_sim_time': True}, env),
+                                            'imu_qos': 'reliable', 'use_sim_time': True,
+                                            'reference_ack_topic': 'roll_reference_ack'}, env),
                   start_node('reference', {'use_sim_time': True, 'target': 'roll'}, env)]
         plant = start_node('plant_sim', {'lockstep': True, 'max_steps': steps,
                                          'min_imu_subscribers': 2, 'lockstep_timeout_s': 2.0,
-                                         'lockstep_sync_topics': '[roll_reference]'}, env)
+                                         'lockstep_sync_topics': '[roll_reference_ack]'}, env)
     spin = Spinner(node)
     try:
         wait_for(lambda: (steps - 1) in arrivals, 60.0 + steps / 50.0, spin)
@@ -104,8 +106,9 @@ def main() -> None:
           f'ratio {ratio:.2f} (targets >= {TARGET:g} steps/s and >= {TARGET_RATIO} x floor: '
           f'{verdict(ok)}); load average (1 min) up to {load:.2f}')
     body = ["The main job's three processes: plant_sim (lockstep, drives /clock, waits for "
-            'roll_reference), reference (use_sim_time) and controller (use_sim_time, trigger '
-            "imu), over Fast DDS on loopback (shared memory), all on rclpy's events "
+            "the controller's roll_reference_ack), reference (use_sim_time) and controller "
+            '(use_sim_time, trigger imu), over Fast DDS on loopback (shared memory), all on '
+            "rclpy's events "
             'executor; wall time between the first and the last Imu sample seen by an '
             'observer. The floor: the same handshake between three bare rclpy processes '
             '(bench/ros_floor.py: same QoS, executor and spin loop; no plant, law, '

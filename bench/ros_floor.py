@@ -1,6 +1,6 @@
 """Bare rclpy processes: the floor our nodes are measured against (bench (c) and (d)).
 
-    python bench/ros_floor.py relay       # imu -> elevons, the Imu stamp copied, no law
+    python bench/ros_floor.py relay       # imu -> elevons (stamp copied), reference -> ack
     python bench/ros_floor.py echo-clock  # /clock -> roll_reference (a reference's answer)
     python bench/ros_floor.py driver N    # plant_sim's lockstep handshake, N steps
 
@@ -9,8 +9,9 @@ Same QoS (reliable, depth 10), same executor and spin loop as the nodes
 ``gc.freeze`` after start-up), same message types; nothing else: no parameters, no
 law, no adapters, no diagnostics. ``driver`` does what plant_sim does in lockstep:
 tick ``/clock`` = 0 until the echo and the relay have matched and answered, then per
-step publish ``/clock`` = k*tau, wait for one ``roll_reference``, publish ``imu``
-stamped k*tau, wait for the ``elevons`` stamped k*tau, advance.
+step publish ``/clock`` = k*tau, wait for one ``roll_reference_ack`` (the relay's
+echo of the reference), publish ``imu`` stamped k*tau, wait for the ``elevons``
+stamped k*tau, advance: the main job's handshake.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ def relay_node():
     from rclpy.node import Node
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from sensor_msgs.msg import Imu, JointState
+    from std_msgs.msg import Float64
 
     qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
     node = Node('controller')  # the name the benches wait for
@@ -37,6 +39,8 @@ def relay_node():
         pub.publish(out)
 
     node.create_subscription(Imu, 'imu', on_imu, qos)
+    ack = node.create_publisher(Float64, 'roll_reference_ack', qos)
+    node.create_subscription(Float64, 'roll_reference', ack.publish, qos)
     return node
 
 
@@ -95,7 +99,7 @@ def driver_node(steps: int):
             state['k'] += 1
             begin()
 
-    ref_sub = node.create_subscription(Float64, 'roll_reference', on_reference, qos)
+    ref_sub = node.create_subscription(Float64, 'roll_reference_ack', on_reference, qos)
     elevons_sub = node.create_subscription(JointState, 'elevons', on_elevons, qos)
 
     def on_startup():

@@ -70,7 +70,8 @@ def main() -> None:
                              QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
     procs = {
         'controller': start_node('controller', {'law': 'mrsmc', 'trigger': 'imu',
-                                                'imu_qos': 'reliable', 'use_sim_time': True},
+                                                'imu_qos': 'reliable', 'use_sim_time': True,
+                                                'reference_ack_topic': 'roll_reference_ack'},
                                  env),
         'reference': start_node('reference', {'use_sim_time': True, 'target': 'roll',
                                               'shape': 'square', 'amplitude_deg': 10.0,
@@ -78,7 +79,7 @@ def main() -> None:
         'plant_sim': start_node('plant_sim', {'lockstep': True, 'max_steps': args.steps,
                                               'min_imu_subscribers': 2,
                                               'lockstep_timeout_s': 2.0,
-                                              'lockstep_sync_topics': '[roll_reference]'},
+                                              'lockstep_sync_topics': '[roll_reference_ack]'},
                                 env),
     }
     spin = Spinner(node)

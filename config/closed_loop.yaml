@@ -6,11 +6,14 @@ controller:
     law: mrsmc
     trigger: imu
     imu_qos: reliable
+    # plant_sim publishes the state of step k once the controller has the reference of
+    # step k (the reference and the state come from two processes: no order between them).
+    reference_ack_topic: roll_reference_ack
 plant_sim:
   ros__parameters:
     lockstep: true
     max_steps: 400
-    lockstep_sync_topics: [roll_reference]
+    lockstep_sync_topics: [roll_reference_ack]
 reference:
   ros__parameters:
     use_sim_time: true

@@ -30,6 +30,7 @@ controller:
     lqr_r_input: 1.0
     trigger: timer            # timer (5 Hz on the node clock) | imu (one step per imu sample)
     imu_qos: sensor_data      # sensor_data (best effort, MAVROS) | reliable
+    reference_ack_topic: ''   # echo each reference here for a lockstep plant_sim ('' none)
     state_timeout_s: 0.5      # older state is stale
     hold_s: 1.0               # hold the last good command this long, then neutral
     max_roll_deg: 60.0        # |roll| beyond this is out of range

@@ -219,6 +219,8 @@ CONTROLLER = _table(
       read_only=True),
     P('imu_qos', 'str', 'sensor_data', '', 'imu subscription QoS: sensor_data (best effort, '
       'MAVROS) or reliable', choices=('sensor_data', 'reliable'), read_only=True),
+    P('reference_ack_topic', 'str', '', '', 'echo each reference received (std_msgs/Float64) '
+      "on this topic: a lockstep plant_sim syncs on it ('' none)", read_only=True),
     P('state_timeout_s', 'float', 0.5, 's', 'a state older than this is stale',
       bounds=(0.01, 60.0)),
     P('hold_s', 'float', 1.0, 's', 'hold the last good command at most this long, then '

@@ -94,6 +94,10 @@ class Controller(Node):
         self.pub_sigma = self.create_publisher(Float64, 'sliding_surface', 10)
         self.pub_ref_model = self.create_publisher(Float64, 'reference_model_roll', 10)
         self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        ack_topic = str(self._p('reference_ack_topic'))
+        # Lockstep: plant_sim publishes the state once this node has the step's reference
+        # (the reference and the state come from two writers: no order between them).
+        self.pub_ack = self.create_publisher(Float64, ack_topic, 10) if ack_topic else None
         # References first: when both are ready the executor takes them before imu.
         self.create_subscription(Float64, 'roll_reference', self._on_roll_reference, 10,
                                  event_callbacks=self._matched_events('roll_reference'))
@@ -174,14 +178,18 @@ class Controller(Node):
             self.roll_ref_deg = math.degrees(adapters.reference_rad(msg))
         except adapters.InvalidReference as exc:
             self._drop('roll_reference', str(exc))
+        if self.pub_ack is not None:
+            self.pub_ack.publish(msg)
 
     def _on_heading_reference(self, msg: Float64) -> None:
         try:
             value = adapters.reference_rad(msg)
         except adapters.InvalidReference as exc:
             self._drop('heading_reference', str(exc))
-            return
-        self.heading_ref_deg = adapters.enu_yaw_to_psi_deg(value, self.yaw_origin_rad)
+        else:
+            self.heading_ref_deg = adapters.enu_yaw_to_psi_deg(value, self.yaw_origin_rad)
+        if self.pub_ack is not None:
+            self.pub_ack.publish(msg)
 
     def _matched_events(self, topic: str) -> SubscriptionEventCallbacks:
         def on_matched(info) -> None:

@@ -201,8 +201,7 @@ class PlantSim(Node):
         if (not self.started or not self._imu_readers_matched()
                 or self.sub_elevons.get_publisher_count() < 1):
             return False
-        return all(sub.get_publisher_count() >= 1 and self.count_subscribers(topic) >= 2
-                   for topic, sub in zip(self.sync_topics, self.sync_subs))
+        return all(sub.get_publisher_count() >= 1 for sub in self.sync_subs)
 
     def _on_start(self, _msg: Empty) -> None:
         if not self.started:

@@ -46,6 +46,7 @@ LOOP_TOPICS = {
     '/clock': 'rosgraph_msgs/msg/Clock',
     '/imu': 'sensor_msgs/msg/Imu',
     '/roll_reference': 'std_msgs/msg/Float64',
+    '/roll_reference_ack': 'std_msgs/msg/Float64',
     '/heading_reference': 'std_msgs/msg/Float64',
     '/elevons': 'sensor_msgs/msg/JointState',
     '/elevon_difference': 'std_msgs/msg/Float64',
@@ -60,7 +61,7 @@ PUBLISHED_BY = {
     'plant_sim': ('/clock', '/imu'),
     'reference': ('/roll_reference',),
     'controller': ('/elevons', '/elevon_difference', '/sliding_surface',
-                   '/reference_model_roll', '/diagnostics'),
+                   '/reference_model_roll', '/diagnostics', '/roll_reference_ack'),
 }
 START_TOPIC = '/closed_loop/start'
 """std_msgs/Empty that releases plant_sim's step 0 (its ``start_topic``)."""
