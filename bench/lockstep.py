@@ -9,9 +9,9 @@ listens to ``imu`` (the sample k is stamped k*tau) and times the wall clock betw
 the first and the last sample. Each step is /clock -> reference -> controller (ack)
 -> plant -> imu -> controller -> elevons -> plant advance, all over DDS (the main job's
 handshake: the state goes out once the controller has the step's reference). The
-floor, in the same run: the same handshake between three bare rclpy processes (bench/ros_floor.py ``driver``,
-``echo-clock``, ``relay``: same QoS, executor and spin loop, no plant, law or
-parameters). ``--repeats`` runs of each, alternating, fresh processes each; the table
+floor, in the same run: the same handshake between three bare rclpy processes
+(bench/ros_floor.py ``driver``, ``echo-clock``, ``relay``: same QoS, executor and spin
+loop, no plant, law or parameters). ``--repeats`` runs of each, alternating, fresh processes each; the table
 gives the median and the range. Targets: >= 1000 steps/s; >= 0.7 x the floor.
 """
 
