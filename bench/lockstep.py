@@ -2,17 +2,18 @@
 
     .venv/bin/python bench/lockstep.py [--steps N] [--repeats R]
 
-The main job's three processes: plant_sim (``lockstep: true``, drives /clock, waits for
-``roll_reference``), reference (``use_sim_time``, answers each tick) and the controller
-(``use_sim_time``, ``trigger: imu``), in domain 92, loopback only; this script only
-listens to ``imu`` (the sample k is stamped k*tau) and times the wall clock between
-the first and the last sample. Each step is /clock -> reference -> controller (ack)
--> plant -> imu -> controller -> elevons -> plant advance, all over DDS (the main job's
-handshake: the state goes out once the controller has the step's reference). The
-floor, in the same run: the same handshake between three bare rclpy processes
-(bench/ros_floor.py ``driver``, ``echo-clock``, ``relay``: same QoS, executor and spin
-loop, no plant, law or parameters). ``--repeats`` runs of each, alternating, fresh processes each; the table
-gives the median and the range. Targets: >= 1000 steps/s; >= 0.7 x the floor.
+The main job's three processes: plant_sim (``lockstep: true``, drives /clock), reference
+(``use_sim_time``, answers each tick) and the controller (``use_sim_time``, ``trigger:
+imu``, echoes each reference on ``roll_reference_ack``), in domain 92, loopback only;
+this script only listens to ``imu`` (the sample k is stamped k*tau) and times the wall
+clock between the first and the last sample. Each step is /clock -> reference ->
+controller (ack) -> plant -> imu -> controller -> elevons -> plant advance, all over
+DDS: the main job's handshake (the state goes out once the controller has the step's
+reference). The floor, in the same run: the same handshake between three bare rclpy
+processes (bench/ros_floor.py ``driver``, ``echo-clock``, ``relay``: same QoS,
+executor and spin loop; no plant, law or parameters). ``--repeats`` runs of each,
+alternating, fresh processes each; the table gives the median and the range.
+Targets: >= 1000 steps/s; >= 0.7 x the floor.
 """
 
 from __future__ import annotations
