@@ -13,40 +13,40 @@ from __future__ import annotations
 
 import sys
 
-from .stop import install
+from .stop import install, NODE_EXIT_AFTER_S
 
 
 def controller() -> int:
     """Console script ``controller``."""
-    install()
+    install(NODE_EXIT_AFTER_S)
     from .nodes.controller import main
     return main()
 
 
 def plant_sim() -> int:
     """Console script ``plant_sim``."""
-    install()
+    install(NODE_EXIT_AFTER_S)
     from .nodes.plant_sim import main
     return main()
 
 
 def reference() -> int:
     """Console script ``reference``."""
-    install()
+    install(NODE_EXIT_AFTER_S)
     from .nodes.reference import main
     return main()
 
 
 def mavlink_bridge() -> int:
     """Console script ``mavlink_bridge``."""
-    install()
+    install(NODE_EXIT_AFTER_S)
     from .nodes.mavlink_bridge import main
     return main()
 
 
 def sim_vehicle() -> int:
     """Console script ``sim_vehicle``."""
-    install()
+    install(NODE_EXIT_AFTER_S)
     from .mavlink.sim_vehicle import main
     return main()
 
@@ -67,5 +67,5 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == '__main__':
-    install()
+    install(NODE_EXIT_AFTER_S)
     sys.exit(main())

@@ -33,7 +33,7 @@ from msg_adapters.signing import SigningGuard
 from p15035_autopilot.mavlink.link import load_signing_key, SigningKeyError
 from p15035_autopilot.parameters import plant_options
 from p15035_autopilot.plant import TAU_S
-from p15035_autopilot.stop import install as install_stop_flag
+from p15035_autopilot.stop import install as install_stop_flag, NODE_EXIT_AFTER_S
 from scipy.spatial.transform import Rotation
 import yaml
 
@@ -321,7 +321,7 @@ class SimVehicle:
 
 def main(args=None) -> int:
     """Run the vehicle until SIGINT or SIGTERM (exit 0); a bad argument exits 2."""
-    stopping = install_stop_flag()  # first: whatever disposition was inherited
+    stopping = install_stop_flag(NODE_EXIT_AFTER_S)  # first, whatever was inherited
     logging.basicConfig(level=logging.INFO, format='[sim_vehicle] %(message)s')
     logging.getLogger('pymavlink').setLevel(logging.WARNING)
     parser = build_parser()

@@ -38,6 +38,7 @@ from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64
 
 from .params import declare, on_set_validator
+from .qos import LOOP_WRITER
 from .spin import run_node
 from ..autopilot import LateralAutopilot
 from ..failsafe import Failsafe, HOLD, NEUTRAL, OK, WAITING
@@ -89,15 +90,16 @@ class Controller(Node):
         self.add_on_set_parameters_callback(on_set_validator(
             'controller', self._values, self._candidate, self.get_logger().warning))
         self.add_post_set_parameters_callback(self._on_parameters_set)
-        self.pub_elevons = self.create_publisher(JointState, 'elevons', 10)
-        self.pub_dd = self.create_publisher(Float64, 'elevon_difference', 10)
-        self.pub_sigma = self.create_publisher(Float64, 'sliding_surface', 10)
-        self.pub_ref_model = self.create_publisher(Float64, 'reference_model_roll', 10)
+        self.pub_elevons = self.create_publisher(JointState, 'elevons', LOOP_WRITER)
+        self.pub_dd = self.create_publisher(Float64, 'elevon_difference', LOOP_WRITER)
+        self.pub_sigma = self.create_publisher(Float64, 'sliding_surface', LOOP_WRITER)
+        self.pub_ref_model = self.create_publisher(Float64, 'reference_model_roll', LOOP_WRITER)
         self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         ack_topic = str(self._p('reference_ack_topic'))
         # Lockstep: plant_sim publishes the state once this node has the step's reference
         # (the reference and the state come from two writers: no order between them).
-        self.pub_ack = self.create_publisher(Float64, ack_topic, 10) if ack_topic else None
+        self.pub_ack = (self.create_publisher(Float64, ack_topic, LOOP_WRITER) if ack_topic
+                        else None)
         # References first: when both are ready the executor takes them before imu.
         self.create_subscription(Float64, 'roll_reference', self._on_roll_reference, 10,
                                  event_callbacks=self._matched_events('roll_reference'))

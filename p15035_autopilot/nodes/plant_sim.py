@@ -42,6 +42,7 @@ from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Empty, Float64
 
 from .params import declare, on_set_validator
+from .qos import LOOP_WRITER
 from .spin import run_node
 from ..parameters import initial_state, plant_options, PLANT_SIM
 from ..plant import TAU_S
@@ -94,11 +95,11 @@ class PlantSim(Node):
         self._imu_msg: Imu | None = None
         self._clock_msg = Clock()
 
-        self.pub_imu = self.create_publisher(Imu, 'imu', RELIABLE)
+        self.pub_imu = self.create_publisher(Imu, 'imu', LOOP_WRITER)
         self.sub_elevons = self.create_subscription(JointState, 'elevons', self._on_elevons,
                                                     RELIABLE)
         if self.lockstep:
-            self.pub_clock = self.create_publisher(Clock, '/clock', RELIABLE)
+            self.pub_clock = self.create_publisher(Clock, '/clock', LOOP_WRITER)
             self.sync_subs = [
                 self.create_subscription(Float64, topic, lambda m, t=topic: self._on_sync(t),
                                          RELIABLE) for topic in self.sync_topics]

@@ -21,6 +21,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 
 from .params import declare, on_set_validator
+from .qos import LOOP_WRITER
 from .spin import run_node
 from ..parameters import REFERENCE, reference_signal
 
@@ -39,7 +40,7 @@ class ReferenceNode(Node):
             'reference', self._values, reference_signal, self.get_logger().warning))
         self.add_post_set_parameters_callback(self._on_parameters_set)
         target = values['target']
-        self.pub = self.create_publisher(Float64, f'{target}_reference', 10)
+        self.pub = self.create_publisher(Float64, f'{target}_reference', LOOP_WRITER)
         if self.get_parameter('use_sim_time').value:
             self.create_subscription(Clock, '/clock', self._on_clock,
                                      QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))

@@ -41,7 +41,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from ..stop import install as install_stop_flag
-from ..stop import STOP_SIGNALS, StopFlag  # noqa: F401 (re-exported)
+from ..stop import NODE_EXIT_AFTER_S, STOP_SIGNALS, StopFlag  # noqa: F401 (re-exported)
 
 WAKE_S = 0.1
 EXECUTOR_ENV = 'P15035_EXECUTOR'
@@ -107,7 +107,7 @@ def run_node(make_node: Callable[[], Node], name: str, args=None, *,
     while the node is being made), 1 when the node refuses its configuration (one of
     ``config_errors``, printed without a traceback).
     """
-    stop = install_stop_flag()  # already installed by the console script, if any
+    stop = install_stop_flag(NODE_EXIT_AFTER_S)  # the console script installed it first
     if stop:
         return 0  # stopped during the imports
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)

@@ -28,6 +28,7 @@ import json
 import math
 import os
 from pathlib import Path
+import signal
 import sys
 import threading
 import time
@@ -187,7 +188,9 @@ def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
         if STOP:
             error = f'stopped by {signal_name(STOP.signal)}'
     finally:
-        codes = procs.stop()
+        # SIGINT to the nodes first, so that they tear down while the recorder does.
+        for child in procs:
+            child.signal(signal.SIGINT)
         stop.set()
         spinner.join(timeout=5)
         executor.remove_node(recorder)
@@ -195,6 +198,7 @@ def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
         recorder.close()
         recorder.destroy_node()
         rclpy.try_shutdown(context=context)
+        codes = procs.stop()
     return {'mcap': str(mcap_path), 'complete': complete, 'error': error, 'wall_time_s': loop_s,
             'exit_codes': codes, 'left_running': procs.alive(),
             'logs': {k: str(v) for k, v in procs.logs.items()}, 'stopped': bool(STOP)}
@@ -202,7 +206,6 @@ def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
 
 def signal_name(signum: int | None) -> str:
     """SIGINT, SIGTERM... of a signal number ('' for None)."""
-    import signal
     return signal.Signals(signum).name if signum is not None else ''
 
 
@@ -404,5 +407,16 @@ def main(argv: list[str] | None = None) -> int:
     return 1 if m['failed'] else 0
 
 
+def exit_now(status: int) -> None:
+    """Flush stdout and stderr and end the process (every file is closed by now).
+
+    Skips the interpreter's teardown of rclpy, numpy, scipy... (0.1-2 s on a loaded
+    machine), so that a stop on SIGINT or SIGTERM ends within its 2 s.
+    """
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(status)
+
+
 if __name__ == '__main__':
-    sys.exit(main())
+    exit_now(main())

@@ -181,5 +181,16 @@ def main(args=None) -> int:
     return 0
 
 
+def exit_now(status: int) -> None:
+    """Flush stdout and stderr and end the process (every file is closed by now).
+
+    Skips the interpreter's teardown of rclpy, numpy, scipy... (0.1-2 s on a loaded
+    machine), so that a stop on SIGINT or SIGTERM ends within its 2 s.
+    """
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(status)
+
+
 if __name__ == '__main__':
-    sys.exit(main())
+    exit_now(main())
