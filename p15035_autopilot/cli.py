@@ -62,6 +62,25 @@ def _finite(text: str) -> float:
     return value
 
 
+def _nonneg_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'{text!r} is not an integer')
+    if value < 0:
+        raise argparse.ArgumentTypeError('must be >= 0')
+    return value
+
+
+def add_dask_arguments(p: argparse.ArgumentParser) -> None:
+    """--workers and --scheduler (dask.distributed)."""
+    p.add_argument('--workers', type=_positive_int, default=1, metavar='N',
+                   help='Dask workers on this machine (a LocalCluster when N > 1; default 1: '
+                        'in this process, no Dask)')
+    p.add_argument('--scheduler', default=None, metavar='ADDRESS',
+                   help='run on an existing Dask cluster (tcp://host:port); overrides --workers')
+
+
 def add_controller_arguments(p: argparse.ArgumentParser) -> None:
     """Options that define the controller and the simulated plant."""
     p.add_argument('--law', choices=sorted(LAWS), default='dsmc', help='control law')
@@ -125,8 +144,19 @@ def build_parser() -> argparse.ArgumentParser:
     mc.add_argument('--runs', type=_positive_int, default=200, help='runs (default 200)')
     mc.add_argument('--laws', default='dsmc,mrsmc,dsmc-de,pid,lqr', metavar='LAW,LAW',
                     help=f'comma-separated laws from {sorted(LAWS)}')
+    mc.add_argument('--seed', type=_nonneg_int, default=None,
+                    help="seed of the draws (default: the scenario's; use another one for "
+                         'held-out evaluation of tuned parameters)')
+    mc.add_argument('--params', type=Path, default=None, metavar='FILE|DIR',
+                    help='tuned parameters: one YAML file, or a directory of LAW.yaml files '
+                         '(laws without a file fly the scenario defaults)')
     mc.add_argument('--out', type=Path, required=True, metavar='DIR',
-                    help='write DIR/runs.csv, DIR/summary.md and box plots')
+                    help='write DIR/runs.csv and DIR/summary.md (and the figures)')
+    add_dask_arguments(mc)
+    mc.add_argument('--chunk-runs', type=_positive_int, default=None, metavar='N',
+                    help='runs simulated together (default 1000; memory grows with it)')
+    mc.add_argument('--figures', action='store_true',
+                    help='also draw DIR/boxplots.png and DIR/pareto.png (about 1 s)')
     mc.add_argument('--json', action='store_true', help='print the report as JSON on stdout')
     return parser
 
@@ -164,24 +194,41 @@ def run_figures(args: argparse.Namespace) -> int:
 
 
 def run_montecarlo(args: argparse.Namespace) -> int:
-    from .montecarlo import montecarlo, parse_laws, terminal_stream
+    from .montecarlo import (close_client, DEFAULT_CHUNK_RUNS, montecarlo, open_client,
+                             parse_laws)
     from .scenarios import load_scenario
+    from .tuned import load_params
     laws = parse_laws(args.laws)
     scenario = load_scenario(args.scenario)
-    result = montecarlo(scenario, args.runs, laws, args.out, progress=terminal_stream())
+    if args.seed is not None:
+        scenario = scenario.with_seed(args.seed)
+    params, sources = load_params(args.params, laws) if args.params else ({}, {})
+    client = None
+    if args.scheduler or args.workers > 1:
+        client = open_client(args.workers, args.scheduler)
+    try:
+        result = montecarlo(scenario, args.runs, laws, args.out, params=params,
+                            sources=sources, figures=args.figures,
+                            chunk_runs=args.chunk_runs or DEFAULT_CHUNK_RUNS, client=client,
+                            progress=sys.stderr.isatty())
+    finally:
+        close_client(client)
     if args.json:
         json.dump(result, sys.stdout, indent=2, allow_nan=False)
         sys.stdout.write('\n')
     else:
-        print(f'{"law":8s} {"success":>8s}  ' + '  '.join(
-            f'{m + " p50/p95":>30s}' for m in ('rms_tracking_error_deg', 'settling_time_s')))
+        print(f'{"law":10s} {"success [95 % CI]":>24s}  ' + '  '.join(
+            f'{m + " p50/p95":>30s}' for m in ('rms_tracking_error_deg', 'total_variation_deg')))
         for law, entry in result['laws'].items():
             cells = []
-            for m in ('rms_tracking_error_deg', 'settling_time_s'):
+            for m in ('rms_tracking_error_deg', 'total_variation_deg'):
                 q = entry[m]
                 cells.append(f'{_fmt_opt(q["p50"]):>14s}/{_fmt_opt(q["p95"]):<15s}')
-            print(f'{law:8s} {entry["success_rate"]:8.1%}  ' + '  '.join(cells))
-        print(f'wrote {args.out / "runs.csv"}, {args.out / "summary.md"} and box plots')
+            lo, hi = entry['success_ci95']
+            print(f'{law:10s} {entry["success_rate"]:7.1%} [{lo:6.1%}, {hi:6.1%}]  '
+                  + '  '.join(cells))
+        print(f'wrote {args.out / "runs.csv"}, {args.out / "summary.md"}'
+              + (', boxplots.png and pareto.png' if args.figures else ''))
     return 0
 
 
@@ -201,6 +248,13 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as exc:
         # A design the core refuses (poles outside the unit circle, 1 - q*tau <= 0, ...).
         parser.error(str(exc))
+    except RuntimeError as exc:
+        # A Dask scheduler that cannot be reached (SchedulerError): one line, exit 2.
+        from .montecarlo import SchedulerError
+        if not isinstance(exc, SchedulerError):
+            raise
+        print(f'{parser.prog}: error: {exc}', file=sys.stderr)
+        return 2
 
 
 if __name__ == '__main__':

@@ -20,7 +20,6 @@ from dataclasses import dataclass, field, replace
 import warnings
 
 import numpy as np
-import scipy.signal
 
 TAU_S = 0.2
 """Sample period of the paper's discrete model [s]."""
@@ -94,6 +93,7 @@ class LateralModel:
 
     def transfer_functions(self) -> tuple[np.ndarray, np.ndarray]:
         """Numerators (2, n+1) and common denominator (n+1,), positive powers of z."""
+        import scipy.signal  # lazily: its import costs about 0.6 s
         num, den = scipy.signal.ss2tf(self.A, self.b[:, None], self.C, np.zeros((2, 1)))
         return num, den
 
@@ -124,6 +124,7 @@ def factored_model() -> LateralModel:
     """State space of the factored transfer functions (3)-(4), by scipy.signal.tf2ss."""
     num, den = factored_polynomials()
     # tf2ss warns that the leading zero coefficient is "badly conditioned": it is exact.
+    import scipy.signal  # lazily: its import costs about 0.6 s
     with warnings.catch_warnings():
         warnings.simplefilter('ignore', scipy.signal.BadCoefficients)
         A, B, C, _ = scipy.signal.tf2ss(num, den)

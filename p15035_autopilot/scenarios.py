@@ -20,15 +20,16 @@ success::
     spec:                         # p15035_autopilot.metrics.Spec fields
       settling_time_s: 10
 
-Draws: ``rng = numpy.random.default_rng(seed)``; for each uniform field in the order of
-:class:`PlantOptions` fields, ``rng.uniform(low, high, runs)``; then the per-run noise seeds
-``rng.integers(0, 2**31 - 1, runs)``. Run i is therefore reproducible on its own with
-``simulate(config, plant=plants[i])``.
+Draws: run i has its own generator ``rng = numpy.random.default_rng((seed, i))``; for each
+uniform field in the order of :class:`PlantOptions` fields, ``rng.uniform(low, high)``;
+then the run's noise seed ``rng.integers(0, 2**31 - 1)``. Run i's draws therefore depend
+only on (seed, i), not on how many runs a study has or how it is chunked, and run i is
+reproducible on its own with ``simulate(config, plant=plants[i])``.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 import math
 from pathlib import Path
 
@@ -79,20 +80,32 @@ class Scenario:
         """Return the controller of ``law`` with this scenario's options."""
         return AutopilotConfig(law=law, **self.controller)
 
-    def sample_plants(self, runs: int) -> list[PlantOptions]:
-        """Draw the plants of ``runs`` runs, reproducibly from ``seed``."""
+    def sample_plants(self, runs: int, start: int = 0) -> list[PlantOptions]:
+        """Draw the plants of runs ``start`` .. ``start + runs - 1``, reproducibly from ``seed``.
+
+        Run i's draws depend only on (seed, i) (see the module docstring), so any chunk of
+        a study draws exactly the runs the whole study would.
+        """
         if runs < 1:
             raise ScenarioError(f'runs >= 1 failed (runs = {runs})')
-        rng = np.random.default_rng(self.seed)
-        columns: dict[str, np.ndarray] = {}
-        for key in _PLANT_KEYS:
-            v = self.plant.get(key)
-            if isinstance(v, Uniform):
-                columns[key] = rng.uniform(v.low, v.high, runs)
-        seeds = rng.integers(0, 2 ** 31 - 1, runs)
+        if start < 0:
+            raise ScenarioError(f'start >= 0 failed (start = {start})')
         fixed = {k: v for k, v in self.plant.items() if not isinstance(v, Uniform)}
-        return [PlantOptions(**fixed, **{k: float(c[i]) for k, c in columns.items()},
-                             seed=int(seeds[i])) for i in range(runs)]
+        drawn = [(k, v) for k in _PLANT_KEYS
+                 if isinstance(v := self.plant.get(k), Uniform)]
+        plants = []
+        for i in range(start, start + runs):
+            rng = np.random.default_rng((self.seed, i))
+            values = {k: float(rng.uniform(u.low, u.high)) for k, u in drawn}
+            plants.append(PlantOptions(**fixed, **values,
+                                       seed=int(rng.integers(0, 2 ** 31 - 1))))
+        return plants
+
+    def with_seed(self, seed: int) -> 'Scenario':
+        """Return this scenario drawing from another seed (held-out or training draws)."""
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            raise ScenarioError(f'seed >= 0 (integer) failed (seed = {seed!r})')
+        return replace(self, seed=seed)
 
 
 def _number(where: str, v, *, positive: bool = False, nonneg: bool = False) -> float:

@@ -9,7 +9,7 @@ import sys
 import numpy as np
 from p15035_autopilot.cli import main
 from p15035_autopilot.metrics import evaluate
-from p15035_autopilot.montecarlo import HEADLINE, run_study
+from p15035_autopilot.montecarlo import HEADLINE, run_study, wilson_interval
 from p15035_autopilot.scenarios import load_scenario
 from p15035_autopilot.simulation import simulate
 import pytest
@@ -38,9 +38,13 @@ def test_montecarlo_json_and_files(tmp_path, capsys):
         rows = list(csv.DictReader(f))
     assert len(rows) == 12 * 5
     assert (out / 'summary.md').read_text().startswith('# Monte Carlo: robust')
-    for metric in HEADLINE:
-        png = out / f'box_{metric}.png'
-        assert png.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+    assert not (out / 'boxplots.png').exists()          # figures only on request
+    for law, entry in report['laws'].items():
+        lo, hi = entry['success_ci95']
+        assert 0.0 <= lo <= entry['success_rate'] <= hi <= 1.0
+        assert entry['successes'] == sum(int(r['success']) for r in rows if r['law'] == law)
+        for metric in HEADLINE:
+            assert set(entry[metric]) == {'p50', 'p95', 'worst'}
     # Without a constant-disturbance remedy Gao's DSMC keeps a steady offset (~0.75 deg).
     dsmc = [float(r['steady_error_deg']) for r in rows if r['law'] == 'dsmc']
     dsmc_de = [float(r['steady_error_deg']) for r in rows if r['law'] == 'dsmc-de']
@@ -83,3 +87,61 @@ def test_no_progress_bar_without_terminal_and_usage_errors(tmp_path):
                              capture_output=True, text=True, timeout=120)
         assert bad.returncode == 2
         assert message in bad.stderr and 'Traceback' not in bad.stderr
+
+
+def test_figures_on_request(tmp_path):
+    out = tmp_path / 'fig'
+    assert main(['montecarlo', '--scenario', str(ROBUST), '--runs', '6', '--laws', 'pid,dsmc',
+                 '--out', str(out), '--figures']) == 0
+    for name in ('boxplots.png', 'pareto.png'):
+        assert (out / name).read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+
+
+def test_wilson_interval_matches_scipy():
+    stats = pytest.importorskip('scipy.stats', reason='reference implementation')
+    for k, n in ((0, 10), (3, 10), (10, 10), (990, 1000), (1, 1), (57, 200), (999, 1000)):
+        ci = stats.binomtest(k, n).proportion_ci(confidence_level=0.95, method='wilson')
+        assert wilson_interval(k, n) == pytest.approx((ci.low, ci.high), abs=1e-12)
+    with pytest.raises(ValueError, match='successes <= runs'):
+        wilson_interval(11, 10)
+
+
+def test_runs_depend_only_on_seed_and_index():
+    sc = load_scenario(ROBUST)
+    whole = sc.sample_plants(20)
+    assert sc.sample_plants(5, 15) == whole[15:]
+    assert sc.with_seed(4242).sample_plants(5) != whole[:5]
+
+
+def _csv(tmp_path, name, *extra):
+    out = tmp_path / name
+    assert main(['montecarlo', '--scenario', str(ROBUST), '--runs', '23', '--laws',
+                 'dsmc-de,pid', '--seed', '4242', '--out', str(out), *extra]) == 0
+    return (out / 'runs.csv').read_bytes()
+
+
+def test_runs_csv_identical_whatever_the_chunks(tmp_path, capsys):
+    whole = _csv(tmp_path, 'whole')
+    assert _csv(tmp_path, 'chunks5', '--chunk-runs', '5') == whole
+    assert _csv(tmp_path, 'chunks1', '--chunk-runs', '1') == whole
+    lines = whole.decode().splitlines()
+    assert len(lines) == 1 + 23 * 2
+    head = [ln.split(',')[:2] for ln in lines[1:5]]
+    assert head == [['0', 'dsmc-de'], ['0', 'pid'], ['1', 'dsmc-de'], ['1', 'pid']]
+
+
+def test_runs_csv_identical_on_dask_workers(tmp_path, capsys):
+    pytest.importorskip('distributed', reason='dask.distributed runs the chunks')
+    one = _csv(tmp_path, 'w1', '--workers', '1', '--chunk-runs', '4')
+    assert _csv(tmp_path, 'w2', '--workers', '2', '--chunk-runs', '4') == one
+
+
+def test_unreachable_scheduler_is_one_line_exit_2(tmp_path):
+    pytest.importorskip('distributed', reason='dask.distributed client')
+    bad = subprocess.run([sys.executable, '-m', 'p15035_autopilot.cli', 'montecarlo',
+                          '--scenario', str(ROBUST), '--runs', '2', '--laws', 'pid',
+                          '--out', str(tmp_path / 'x'), '--scheduler', 'tcp://127.0.0.1:9'],
+                         capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2
+    assert 'cannot reach the Dask scheduler at tcp://127.0.0.1:9' in bad.stderr
+    assert 'Traceback' not in bad.stderr and len(bad.stderr.strip().splitlines()) == 1
