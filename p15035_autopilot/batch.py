@@ -47,6 +47,12 @@ class BatchPlant:
         Extra samples of delay (common).
     rate_limit_deg_s : float
         dD rate limit [deg/s] (common).
+    dead_band_deg : float
+        Servo dead band on dD [deg] (common).
+    output_disturbance_deg : ndarray, shape (runs, steps), optional
+        Unmatched roll-angle perturbation added to the true roll [deg]; None for none.
+    measurement_lags : ndarray, shape (runs, steps), optional
+        Age of the outputs the controller reads [samples]; None for the current sample.
     """
 
     A: np.ndarray
@@ -57,6 +63,9 @@ class BatchPlant:
     noise_deg: np.ndarray | None = None
     delay_steps: int = 0
     rate_limit_deg_s: float = math.inf
+    dead_band_deg: float = 0.0
+    output_disturbance_deg: np.ndarray | None = None
+    measurement_lags: np.ndarray | None = None
 
     @property
     def runs(self) -> int:
@@ -70,9 +79,11 @@ class BatchPlant:
             raise ValueError('need at least one run')
         first = options[0]
         for o in options:
-            if (o.model, o.delay_steps, o.rate_limit_deg_s) != (
-                    first.model, first.delay_steps, first.rate_limit_deg_s):
-                raise ValueError('all runs must share the plant model, delay and rate limit')
+            if (o.model, o.delay_steps, o.rate_limit_deg_s, o.dead_band_deg) != (
+                    first.model, first.delay_steps, first.rate_limit_deg_s,
+                    first.dead_band_deg):
+                raise ValueError('all runs must share the plant model, delay, rate limit '
+                                 'and dead band')
         nominal = get_model(first.model)
         n, R = nominal.n, len(options)
         A, b = np.zeros((R, n, n)), np.zeros((R, n))
@@ -82,16 +93,20 @@ class BatchPlant:
             if key not in cache:
                 cache[key] = perturbed(nominal, gain_scale=o.gain_scale, pole_scale=o.pole_scale)
             A[i], b[i] = cache[key].A, cache[key].b
-        k = np.arange(steps)
-        # Stored time-major (the simulator reads one sample of all runs at a time) and
-        # handed out as (runs, steps) and (runs, steps, 2) views.
-        d = np.empty((steps, R))
+        # The plant-side sequences of each run come from the PlantOptions methods that
+        # simulate() uses, so the two simulators see the same numbers.
+        d = np.empty((R, steps))
+        out_d = lags = None
         for i, o in enumerate(options):
-            if o.disturbance_sine_deg:
-                d[:, i] = o.disturbance_deg + o.disturbance_sine_deg * np.sin(
-                    2 * math.pi * k * tau_s / o.disturbance_period_s)
-            else:
-                d[:, i] = o.disturbance_deg
+            d[i] = o.matched_sequence(steps, tau_s)
+            od = o.output_sequence(steps, tau_s)
+            if od is not None:
+                out_d = np.zeros((R, steps)) if out_d is None else out_d
+                out_d[i] = od
+            lg = o.measurement_lags(steps, tau_s)
+            if lg is not None:
+                lags = np.zeros((R, steps)) if lags is None else lags
+                lags[i] = lg
         noise = None
         if any(o.noise_deg > 0 for o in options):
             noise = np.zeros((steps, 2, R))
@@ -101,8 +116,8 @@ class BatchPlant:
                                                                           size=(steps, 2))
         x0 = np.zeros(n) if x0 is None else np.asarray(x0, dtype=float)
         x0 = np.broadcast_to(x0, (R, n)).copy()
-        return cls(A, b, nominal.C, x0, d.T, None if noise is None else noise.transpose(2, 0, 1),
-                   first.delay_steps, first.rate_limit_deg_s)
+        return cls(A, b, nominal.C, x0, d, None if noise is None else noise.transpose(2, 0, 1),
+                   first.delay_steps, first.rate_limit_deg_s, first.dead_band_deg, out_d, lags)
 
 
 @dataclass(eq=False)
@@ -450,6 +465,75 @@ class _PlantBatch:
         self.x = self.windows[self.top]
 
 
+class _SensorBatch:
+    """True outputs y = C x (+ the unmatched roll perturbation) and what the controller reads.
+
+    ``measure(k, x, y_true, y_meas)`` fills y_true (2, R) and y_meas (2, R): the outputs
+    ``lag`` samples old (linear interpolation, the first sample held before the start)
+    plus this sample's noise, as :class:`p15035_autopilot.simulation.Sensor` does.
+    """
+
+    def __init__(self, plant: BatchPlant, steps: int):
+        R = plant.runs
+        self.C = plant.C
+        self.out = (None if plant.output_disturbance_deg is None
+                    else np.ascontiguousarray(plant.output_disturbance_deg[:, :steps].T))
+        self.noise = (None if plant.noise_deg is None
+                      else np.ascontiguousarray(plant.noise_deg[:, :steps].transpose(1, 2, 0)))
+        self.lags = None
+        if plant.measurement_lags is not None:
+            lags = plant.measurement_lags[:, :steps].T            # (steps, R)
+            whole = np.floor(lags)
+            self.frac = np.ascontiguousarray(lags - whole)
+            k = np.arange(steps)[:, None]
+            self.newer = np.maximum(k - whole, 0).astype(np.intp)
+            self.older = np.maximum(k - whole - 1, 0).astype(np.intp)
+            self.history = np.empty((steps, 2, R))
+            self.cols = np.arange(R)
+            self.lags = lags
+
+    def measure(self, k: int, x, y_true, y_meas) -> None:
+        np.matmul(self.C, x, out=y_true)
+        if self.out is not None:
+            y_true[0] += self.out[k]
+        if self.lags is None:
+            y_meas[:] = y_true
+        else:
+            h = self.history
+            h[k] = y_true
+            a = self.frac[k]
+            newer = h[self.newer[k], :, self.cols].T
+            older = h[self.older[k], :, self.cols].T
+            np.multiply(newer, 1.0 - a, out=y_meas)
+            y_meas += a * older
+        if self.noise is not None:
+            y_meas += self.noise[k]
+
+
+class _ActuatorBatch:
+    """Delay queue, dead band and rate limit, as :class:`~p15035_autopilot.simulation.Actuator`."""
+
+    def __init__(self, plant: BatchPlant, tau_s: float):
+        R = plant.runs
+        self.queue = [np.zeros(R) for _ in range(plant.delay_steps)]
+        self.max_step = plant.rate_limit_deg_s * tau_s
+        self.dead_band = plant.dead_band_deg
+        self.act = np.zeros(R)
+        self.active = bool(self.queue) or math.isfinite(self.max_step) or self.dead_band > 0
+
+    def apply(self, u):
+        """Return the dD reaching the plant for the mixer output u (R,)."""
+        if self.queue:
+            self.queue.append(u.copy())
+            u = self.queue.pop(0)
+        if self.dead_band > 0:
+            u = np.where(np.abs(u - self.act) <= self.dead_band, self.act, u)
+        if math.isfinite(self.max_step):
+            u = self.act + np.minimum(np.maximum(u - self.act, -self.max_step), self.max_step)
+        self.act = u
+        return u
+
+
 def _clip(v, lim, out):
     """min(max(v, -lim), lim) into out."""
     np.maximum(v, -lim, out=out)
@@ -499,27 +583,18 @@ def simulate_batch(config: AutopilotConfig, plant: BatchPlant, *, steps: int,
     xs = np.empty((steps, R, n)) if record_states else None
     xhs = np.empty((steps, R, n)) if record_states else None
     sim = _PlantBatch(plant)
-    C = plant.C
+    sensor = _SensorBatch(plant, steps)
+    actuator = _ActuatorBatch(plant, config.tau_s)
     # Time-major copies, so that each step reads contiguous rows.
     dist = np.ascontiguousarray(plant.disturbance_deg[:, :steps].T)
     disturbed = bool(np.any(dist))
-    noise = (None if plant.noise_deg is None
-             else np.ascontiguousarray(plant.noise_deg[:, :steps].transpose(1, 2, 0)))
     y_true = np.empty((2, R))
     left, right, w = np.empty(R), np.empty(R), np.empty(R)
-    queue = [np.zeros(R) for _ in range(plant.delay_steps)]
-    max_step = plant.rate_limit_deg_s * config.tau_s
-    act = np.zeros(R)
     with np.errstate(all='ignore'):
         for k in range(steps):
             r = float(r_all[k])
             x = sim.x
-            if noise is None:
-                np.matmul(C, x, out=est.y)
-                y_true = est.y
-            else:
-                np.matmul(C, x, out=y_true)
-                np.add(y_true, noise[k], out=est.y)
+            sensor.measure(k, x, y_true, est.y)
             x_hat, lin = est.update(x, r)
             demanded = law.command(x_hat, r, lin)
             # Mixer: per-surface limits after mixing; u is the applied difference.
@@ -547,13 +622,9 @@ def simulate_batch(config: AutopilotConfig, plant: BatchPlant, *, steps: int,
             if record_states:
                 xs[k], xhs[k] = x.T, x_hat.T
             est.predict()
-            # Actuator (delay, rate limit), then the plant.
-            if queue:
-                queue.append(u.copy())
-                u = queue.pop(0)
-            if math.isfinite(max_step):
-                u = act + np.minimum(np.maximum(u - act, -max_step), max_step)
-                act = u
+            # Actuator (delay, dead band, rate limit), then the plant.
+            if actuator.active:
+                u = actuator.apply(u)
             sim.advance(np.add(u, dist[k], out=w) if disturbed else u)
     # Recorded as (steps, runs) for contiguous writes; returned as (runs, steps) views.
     signals = {name: v.T for name, v in rec.items()}

@@ -133,6 +133,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help=f'roll reference (default none; {DEFAULT_MRSMC_REFERENCE} for mrsmc)')
     sim.add_argument('--out', type=Path, default=None, metavar='DIR',
                      help='write DIR/trajectory.csv')
+    sim.add_argument('--params', type=Path, default=None, metavar='FILE',
+                     help='tuned-parameter file (p15035 tune); its law replaces --law')
     sim.add_argument('--json', action='store_true', help='print the summary as JSON')
 
     fig = sub.add_parser('figures', help="reproduce the paper's Fig. 3-7")
@@ -158,11 +160,32 @@ def build_parser() -> argparse.ArgumentParser:
     mc.add_argument('--figures', action='store_true',
                     help='also draw DIR/boxplots.png and DIR/pareto.png (about 1 s)')
     mc.add_argument('--json', action='store_true', help='print the report as JSON on stdout')
+    tn = sub.add_parser('tune', help='tune laws by one procedure on training draws')
+    tn.add_argument('--scenario', type=Path, required=True, metavar='FILE',
+                    help='scenario YAML whose draws the laws are tuned on')
+    tn.add_argument('--laws', default='dsmc,mrsmc,dsmc-de,pid,lqr', metavar='LAW,LAW',
+                    help='comma-separated laws to tune')
+    tn.add_argument('--budget', type=_positive_int, default=200, metavar='N',
+                    help='objective evaluations per law (default 200)')
+    tn.add_argument('--train-runs', type=_positive_int, default=300, metavar='N',
+                    help='training runs per evaluation (default 300)')
+    tn.add_argument('--seed', type=_nonneg_int, default=None,
+                    help="training seed (default: the scenario's; keep it apart from the "
+                         'evaluation seed)')
+    tn.add_argument('--out', type=Path, required=True, metavar='DIR',
+                    help='write DIR/LAW.yaml per law and DIR/tune.json')
+    add_dask_arguments(tn)
+    tn.add_argument('--json', action='store_true', help='print the report as JSON on stdout')
     return parser
 
 
 def run_simulate(args: argparse.Namespace) -> int:
     config = config_from_args(args)
+    if args.params is not None:
+        from .tuned import read_params
+        law, changes = read_params(args.params)
+        config = config.with_changes(law=law, **changes)
+        args.law = law
     tracking = args.law == 'mrsmc'
     reference = args.reference or parse_reference(
         DEFAULT_MRSMC_REFERENCE if tracking else 'none')
@@ -232,6 +255,36 @@ def run_montecarlo(args: argparse.Namespace) -> int:
     return 0
 
 
+def run_tune(args: argparse.Namespace) -> int:
+    from .montecarlo import close_client, open_client, parse_laws
+    from .scenarios import load_scenario
+    from .tune import tune
+    laws = parse_laws(args.laws)
+    scenario = load_scenario(args.scenario)
+    if args.seed is not None:
+        scenario = scenario.with_seed(args.seed)
+    client = None
+    if args.scheduler or args.workers > 1:
+        client = open_client(args.workers, args.scheduler)
+    try:
+        report = tune(scenario, laws, args.out, budget=args.budget,
+                      train_runs=args.train_runs, client=client,
+                      scenario_path=str(args.scenario))
+    finally:
+        close_client(client)
+    if args.json:
+        json.dump(report, sys.stdout, indent=2, allow_nan=False)
+        sys.stdout.write('\n')
+    else:
+        for law, r in report['laws'].items():
+            t, s0 = r['training'], r['start']['training']
+            print(f'{law:10s} J {s0["objective"]:8.4g} -> {t["objective"]:8.4g}  success '
+                  f'{s0["success_rate"]:6.1%} -> {t["success_rate"]:6.1%}  '
+                  f'{r["evaluations"]} evaluations, {r["seconds"]:.1f} s  {r["file"]}')
+        print(f'total {report["seconds"]:.1f} s; wrote {args.out / "tune.json"}')
+    return 0
+
+
 def _fmt_opt(v) -> str:
     return 'inf' if v is None else f'{v:.4g}'
 
@@ -244,6 +297,8 @@ def main(argv: list[str] | None = None) -> int:
             return run_simulate(args)
         if args.command == 'montecarlo':
             return run_montecarlo(args)
+        if args.command == 'tune':
+            return run_tune(args)
         return run_figures(args)
     except ValueError as exc:
         # A design the core refuses (poles outside the unit circle, 1 - q*tau <= 0, ...).

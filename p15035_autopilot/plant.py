@@ -220,12 +220,15 @@ class PlantSimulator:
         """Noise-free [phi, psi] [deg]."""
         return self.model.output(self.x)
 
+    def noise(self) -> np.ndarray | float:
+        """Draw this sample's output noise on [phi, psi] [deg] (0.0 without noise)."""
+        if self.noise_deg > 0:
+            return self._rng.normal(0.0, self.noise_deg, size=2)
+        return 0.0
+
     def measure(self) -> np.ndarray:
         """Measured [phi, psi] [deg] with output noise."""
-        y = self.true_output()
-        if self.noise_deg > 0:
-            y = y + self._rng.normal(0.0, self.noise_deg, size=2)
-        return y
+        return self.true_output() + self.noise()
 
     def advance(self, dD_applied_deg: float) -> None:
         """Apply the (post-limit) elevon difference for one sample."""

@@ -121,10 +121,11 @@ def _number(where: str, v, *, positive: bool = False, nonneg: bool = False) -> f
 def _plant_value(key: str, v):
     where = f'plant.{key}'
     positive = key in ('gain_scale', 'pole_scale', 'disturbance_period_s', 'rate_limit_deg_s')
-    nonneg = key == 'noise_deg'
-    if key == 'model':
+    nonneg = key in ('noise_deg', 'dead_band_deg', 'measurement_delay_s',
+                     'measurement_jitter_s')
+    if key in ('model', 'turbulence', 'turbulence_channel'):
         if not isinstance(v, str):
-            raise ScenarioError(f'{where}: expected a model name, got {v!r}')
+            raise ScenarioError(f'{where}: expected a name, got {v!r}')
         return v
     if key == 'delay_steps':
         if isinstance(v, bool) or not isinstance(v, int) or v < 0:

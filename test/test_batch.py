@@ -100,3 +100,40 @@ def test_batch_refuses_bad_input():
     with pytest.raises(ValueError, match='share'):
         BatchPlant.from_options([PlantOptions(), PlantOptions(delay_steps=1)], steps=5,
                                 tau_s=0.2)
+
+
+HARDER = [PlantOptions(gain_scale=g, disturbance_deg=0.3, noise_deg=0.05, seed=s,
+                       rate_limit_deg_s=20.0, dead_band_deg=0.1, turbulence=level,
+                       turbulence_channel='both', measurement_delay_s=0.2,
+                       measurement_jitter_s=0.05)
+          for g, s, level in ((1.0, 3, 'light'), (0.7, 4, 'moderate'), (1.3, 5, 'light'))]
+
+
+@pytest.mark.parametrize('law', sorted(LAWS))
+def test_batch_matches_single_run_with_turbulence_dead_band_and_jitter(law):
+    config = AutopilotConfig(law=law, elevon_limit_deg=3.0)
+    worst, _ = _worst_difference(config, HARDER, steps=100)
+    assert worst < 1e-9
+
+
+def test_actuator_dead_band_holds_small_changes():
+    a = Actuator(dead_band_deg=0.5)
+    assert [a.apply(v) for v in (0.4, 0.6, 0.9, 1.2, 0.0)] == [0.0, 0.6, 0.6, 1.2, 0.0]
+    with pytest.raises(ValueError, match='dead_band_deg'):
+        Actuator(dead_band_deg=-0.1)
+
+
+def test_measurement_lag_reads_old_outputs():
+    """One sample of delay without jitter: the controller reads y(k-1) exactly."""
+    config = AutopilotConfig(law='pid')
+    lagged = PlantOptions(measurement_delay_s=0.2, seed=1)
+    lags = lagged.measurement_lags(10, 0.2)
+    np.testing.assert_allclose(lags, 1.0)
+    jittered = PlantOptions(measurement_delay_s=0.2, measurement_jitter_s=0.05, seed=1)
+    lags = jittered.measurement_lags(2000, 0.2)
+    assert 0.75 <= lags.min() < 0.76 and 1.24 < lags.max() <= 1.25
+    r0 = simulate(config, steps=50, x0=X0, reference=REFERENCE)
+    r1 = simulate(config, steps=50, x0=X0, reference=REFERENCE, plant=lagged)
+    assert np.max(np.abs(r0.phi - r1.phi)) > 0.1            # the delay changes the loop
+    with pytest.raises(ValueError, match='measurement_jitter_s <= measurement_delay_s'):
+        PlantOptions(measurement_delay_s=0.1, measurement_jitter_s=0.2)
