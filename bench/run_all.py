@@ -3,7 +3,8 @@
     .venv/bin/python bench/run_all.py
 
 (a) step latency, (b) batch throughput vs python-control, (c) ROS latency, (d) lockstep
-steps/s, (e) Monte Carlo wall time. A benchmark that cannot run (e.g. the ROS nodes are
+steps/s, (e) Monte Carlo wall time, (f) Monte Carlo scale and Dask, (h) tuning wall
+time. A benchmark that cannot run (e.g. the ROS nodes are
 not installed) is reported and the others still run.
 """
 
@@ -13,7 +14,7 @@ import sys
 
 HERE = Path(__file__).resolve().parent
 SCRIPTS = ('step_latency.py', 'batch_throughput.py', 'ros_latency.py', 'lockstep.py',
-           'montecarlo_wall.py')
+           'montecarlo_wall.py', 'montecarlo_scale.py', 'tune_wall.py')
 
 
 def main() -> int:
