@@ -17,6 +17,7 @@ from . import lqr as _lqr
 from . import pid as _pid
 from .affine import compile_floats
 from .dsmc import DisturbanceEstimatingDSMC, DSMC, GaoReachingLaw
+from .dsmc_kf import KalmanDisturbanceDSMC
 from .estimators import ESTIMATORS, make_estimator, SteadyStateKalman
 from .law import Estimator, FLOAT_OPS, Law
 from .mixer import ElevonCommand, ElevonMixer
@@ -54,6 +55,8 @@ class AutopilotConfig:
         MR-SMC linear reaching-law pole, 0 < phi_r < 1.
     de_filter_pole : float
         dsmc-de disturbance-estimate low-pass pole, 0 <= a < 1.
+    boundary_layer : float
+        dsmc-kf saturation width replacing sgn(s) [units of s], >= 0 (0: sgn).
     estimator : str
         ``kalman``, ``reconstruct`` or ``true`` (simulation only).
     process_var_deg2, measurement_var_deg2, disturbance_var_deg2 : float
@@ -81,6 +84,7 @@ class AutopilotConfig:
     reference_poles: tuple = DEFAULT_REFERENCE_POLES
     phi_r: float = 0.5
     de_filter_pole: float = 0.0
+    boundary_layer: float = 0.0
     estimator: str = 'kalman'
     process_var_deg2: float = 1e-2
     measurement_var_deg2: float = 4e-2
@@ -126,6 +130,11 @@ def _dsmc_de(config: AutopilotConfig, model: LateralModel) -> DisturbanceEstimat
                                      _reaching(config), filter_pole=config.de_filter_pole)
 
 
+def _dsmc_kf(config: AutopilotConfig, model: LateralModel) -> KalmanDisturbanceDSMC:
+    return KalmanDisturbanceDSMC(model.A, model.b, model.C, design_surface(config, model),
+                                 _reaching(config), boundary_layer=config.boundary_layer)
+
+
 def _mrsmc(config: AutopilotConfig, model: LateralModel) -> MRSMC:
     reference = design_reference_model(model.A, model.b, model.C, config.reference_poles)
     return MRSMC(model.A, model.b, design_surface(config, model), reference, config.phi_r)
@@ -151,6 +160,7 @@ LAWS: dict[str, Callable[[AutopilotConfig, LateralModel], Law]] = {
     'dsmc-de': _dsmc_de,
     'pid': _pid_law,
     'lqr': _lqr_law,
+    'dsmc-kf': _dsmc_kf,
 }
 """Law factories by name (the registry: a new law is a module and an entry here)."""
 
@@ -281,7 +291,9 @@ class LateralAutopilot:
         if not est.uses_true_state and np.any(est.rows.block('x_true')):
             raise ValueError(f'estimator {est.name} reads x_true but does not declare it')
         p, t = _names('p', est.size), _names('t', n)     # p: e(k-1), t: x_true(k)
-        e, x, m = _names('e', est.size), _names('x', n), _names('m', len(law.memory_names))
+        # A law that reads the disturbance estimate takes [x_hat; d_hat] (x0 .. xn).
+        nx = n + int(getattr(law, 'reads_disturbance', False))
+        e, x, m = _names('e', est.size), _names('x', nx), _names('m', len(law.memory_names))
         self._uses_true = est.uses_true_state
         estimate = [('e', est.rows, p + ['u', 'y0', 'y1'] + t), ('x', est.output_rows, e)]
         inputs = [p, 'u', 'y0', 'y1'] + ([t] if self._uses_true else [])
@@ -293,7 +305,7 @@ class LateralAutopilot:
         self._fused = compile_floats(estimate + [('l', law.rows, x + m + ['r'])],
                                      inputs + [m, 'r'], ('e', 'x', 'l'), 'estimate_law',
                                      total='e')
-        self._n = n
+        self._n, self._nx = n, nx
         self.reset()
 
     def reset(self) -> None:
@@ -339,7 +351,7 @@ class LateralAutopilot:
         if memory is None:
             e, xd, total = self._estimate(self._e, self._u, y0, y1, *true)
             memory = tuple(map(float, law.start(xd[:self._n])))
-            lin = self._law_rows(xd[:self._n], memory, r)
+            lin = self._law_rows(xd[:self._nx], memory, r)
         else:
             e, xd, lin, total = self._fused(self._e, self._u, y0, y1, *true, memory, r)
         demanded, pending = law.control(lin, memory, r, FLOAT_OPS)

@@ -166,12 +166,14 @@ class _Controller:
         E = est.rows.matrix[:, :m + 3 + nt]                 # [e(k-1) | u | y | x_true]
         E = np.hstack([E[:, m:], E[:, :m]])                 # -> [u | y | x_true | e(k-1)]
         out_x, L = est.output_rows.matrix[:n], law.rows
+        # A law that reads the disturbance estimate takes [x_hat; d_hat].
+        out_xd = est.output_rows.matrix[:n + int(getattr(law, 'reads_disturbance', False))]
         k = L.matrix.shape[0]
         width = 3 + nt + p + 1 + m
         cols_e = [*range(3 + nt), *range(3 + nt + p + 1, width)]
         M = np.zeros((m + k, width))
         M[:m, cols_e] = E
-        M[m:, cols_e] = L.block('x') @ out_x @ E
+        M[m:, cols_e] = L.block('x') @ out_xd @ E
         M[m:, 3 + nt:3 + nt + p] = L.block('memory')
         M[m:, 3 + nt + p] = L.block('r')[:, 0]
         self.M = M

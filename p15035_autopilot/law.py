@@ -8,6 +8,8 @@ x_hat(k) (n), the law's memory m(k) (p) and the roll reference r(k) [deg]:
     u(k), pending   = control(lin(k), m(k), r(k), ops)       (demanded dD [deg])
     m(k + 1)        = advance(lin(k), m(k), pending, u(k), u_applied(k), ops)
 
+A law that sets ``reads_disturbance = True`` receives x = [x_hat(k); d_hat(k)] (n + 1),
+the estimator's matched-disturbance estimate appended (0 for estimators without one).
 ``lin`` starts with sigma (the law's sliding variable, or its roll error) and the law's
 reference outputs phi_ref, psi_ref [deg]. m(0) = start(x_hat(0)) after every reset.
 ``linear`` is turned into :class:`~p15035_autopilot.affine.AffineRows` once, at
@@ -119,6 +121,7 @@ class AffineLaw:
 
     name: ClassVar[str]
     sliding: ClassVar[bool] = True
+    reads_disturbance: ClassVar[bool] = False
     outputs: ClassVar[tuple] = ()
     memory: ClassVar[tuple] = ()
 
@@ -136,7 +139,8 @@ class AffineLaw:
     def rows(self) -> AffineRows:
         """Return the rows of lin = rows @ [x_hat; memory; r], derived from linear()."""
         blocks = tuple((name, None) for name in LEAD_OUTPUTS) + tuple(self.outputs)
-        inputs = (('x', self.n), ('memory', len(self.memory_names)), ('r', None))
+        inputs = (('x', self.n + int(self.reads_disturbance)),
+                  ('memory', len(self.memory_names)), ('r', None))
         return AffineRows.derive(self.linear, inputs, _expand(blocks))
 
     def linear(self, x: np.ndarray, memory: np.ndarray, r: float) -> Sequence:
@@ -227,11 +231,13 @@ class LawStepper:
         """Return the memory by name."""
         return dict(zip(self.law.memory_names, self.memory or ()))
 
-    def command(self, x_hat, r: float = 0.0) -> float:
-        """Demanded dD [deg] for the estimate x_hat at this sample."""
+    def command(self, x_hat, r: float = 0.0, d_hat: float = 0.0) -> float:
+        """Demanded dD [deg] for the estimate x_hat (and d_hat, if the law reads it)."""
         x_hat = np.asarray(x_hat, dtype=float)
+        if self.law.reads_disturbance:
+            x_hat = np.append(x_hat, float(d_hat))
         if self.memory is None:
-            self.memory = tuple(map(float, self.law.start(x_hat)))
+            self.memory = tuple(map(float, self.law.start(x_hat[:self.law.n])))
         out = self.law.linear(x_hat, np.array(self.memory), float(r))
         self.lin = tuple(np.concatenate([np.atleast_1d(np.asarray(v, dtype=float)).ravel()
                                          for v in out]).tolist())

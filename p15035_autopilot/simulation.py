@@ -22,8 +22,8 @@ DEFAULT_STEPS = 400
 DEFAULT_X0 = (10.0, 0.0, 0.0, 0.0)
 """Default initial state for regulation runs: a unit pulse in the internal signal v."""
 
-GAO_LAWS = ('dsmc', 'dsmc-de')
-SLIDING_LAWS = ('dsmc', 'dsmc-de', 'mrsmc')
+GAO_LAWS = ('dsmc', 'dsmc-de', 'dsmc-kf')
+SLIDING_LAWS = ('dsmc', 'dsmc-de', 'mrsmc', 'dsmc-kf')
 """Laws whose sigma is a sliding variable (for pid and lqr it is the roll error)."""
 
 CSV_COLUMNS = ('k', 't', 'phi', 'psi', 'phi_ref', 'psi_ref', 'roll_command', 's',

@@ -67,8 +67,13 @@ SPACES: dict[str, tuple[Dim, ...]] = {
             Dim('pid_ki', 0.0, 1.5), Dim('pid_ff', 0.0, 1.0)),
     'lqr': (Dim('lqr_q_roll', 1e-2, 1e2, log=True), Dim('lqr_q_int', 1e-4, 1.0, log=True),
             Dim('lqr_q_state', 1e-9, 1e-2, log=True)),
+    'dsmc-kf': (Dim('q', 0.1, 4.5), Dim('eps', 0.01, 3.0), Dim('sliding_pole', 0.2, 0.95),
+                Dim('sliding_pole_2', 0.2, 0.95), Dim('boundary_layer', 0.0, 3.0),
+                Dim('disturbance_var_deg2', 1e-4, 1.0, log=True),
+                Dim('process_var_deg2', 1e-4, 1.0, log=True)),
 }
-"""Search space of each law. ``sliding_pole`` p sets the sliding poles (p, p, p);
+"""Search space of each law. ``sliding_pole`` p sets the sliding poles (p, p, p), or (p, p2, p2) with
+``sliding_pole_2`` p2;
 ``reference_pole`` r sets the MR-SMC reference poles (0.9044, r, r, r) (the first one
 cancels the roll zero, see :data:`p15035_autopilot.autopilot.DEFAULT_REFERENCE_POLES`)."""
 
@@ -80,6 +85,8 @@ def changes_of(law: str, x: Sequence[float]) -> dict:
         v = float(10.0 ** v) if dim.log else float(v)
         if dim.name == 'sliding_pole':
             out['sliding_poles'] = _poles3(v)
+        elif dim.name == 'sliding_pole_2':
+            out['sliding_poles'] = (out['sliding_poles'][0], v, v)
         elif dim.name == 'reference_pole':
             out['reference_poles'] = (0.9044, v, v, v)
         else:
@@ -92,7 +99,9 @@ def point_of(law: str, config: AutopilotConfig) -> np.ndarray:
     x = []
     for dim in SPACES[law]:
         if dim.name == 'sliding_pole':
-            v = float(np.mean(np.real(config.sliding_poles)))
+            v = float(np.real(config.sliding_poles[0]))
+        elif dim.name == 'sliding_pole_2':
+            v = float(np.mean(np.real(config.sliding_poles[1:])))
         elif dim.name == 'reference_pole':
             v = float(np.mean(config.reference_poles[1:]))
         else:
