@@ -48,6 +48,13 @@ class KalmanDisturbanceDSMC(DSMC):
 
     boundary_layer: float = 0.0
 
+    @classmethod
+    def from_config(cls, config, model) -> 'KalmanDisturbanceDSMC':
+        """Build from an AutopilotConfig (Gao's fields and boundary_layer)."""
+        gao = DSMC.from_config(config, model)
+        return cls(gao.A, gao.b, gao.C, gao.c, gao.reaching,
+                   boundary_layer=config.boundary_layer)
+
     def __post_init__(self) -> None:
         w = self.boundary_layer
         if not (isinstance(w, (int, float)) and math.isfinite(w) and w >= 0.0):

@@ -24,13 +24,14 @@ def _file(body: dict) -> dict:
 
 @pytest.mark.parametrize('body, message', [
     ({'law': 'pid', 'pid_kp_typo': 0.1}, "unknown key 'pid_kp_typo'"),
-    ({'law': 'pid', 'pid_kp': 'fast'}, 'pid_kp must be a number'),
-    ({'law': 'pid', 'pid_kp': -0.1}, 'pid_kp in [0, 10] failed'),
-    ({'law': 'dsmc', 'sliding_poles': [0.5, 0.5]}, 'sliding_poles must be a list of 3'),
-    ({'law': 'dsmc', 'sliding_poles': [0.5, 0.5, 1.2]}, 'sliding_poles entries in (-1, 1)'),
+    ({'law': 'pid', 'pid_kp_s': 'fast'}, 'pid_kp_s must be of type float'),
+    ({'law': 'pid', 'pid_kp_s': -0.1}, '0.0 <= pid_kp_s <= 100.0 failed'),
+    ({'law': 'pid', 'trigger': 'imu'}, "unknown key 'trigger'"),
+    ({'law': 'dsmc', 'sliding_poles': [0.5, 0.5]}, 'sliding_poles needs 3 values'),
+    ({'law': 'dsmc', 'sliding_poles': [0.5, 0.5, 1.2]}, 'inside the unit circle'),
     ({'law': 'dsmc', 'q_per_s': 6.0}, '1 - q*tau'),
-    ({'law': 'nope'}, "law 'nope' is not one of"),
-    ({'pid_kp': 0.1}, 'law is required'),
+    ({'law': 'nope'}, 'law must be one of'),
+    ({'pid_ki': 0.1}, 'law is required'),
 ])
 def test_bad_parameter_files_are_refused_naming_the_key(body, message):
     with pytest.raises(ParamsError, match=message.replace('(', r'\(').replace(')', r'\)')
@@ -39,8 +40,9 @@ def test_bad_parameter_files_are_refused_naming_the_key(body, message):
 
 
 def test_parameter_file_sections():
-    assert parse_params({'/**': {'ros__parameters': {'law': 'pid', 'pid_ki': 0.2}}}) == (
-        'pid', {'pid_ki': 0.2})
+    assert parse_params({'/**': {'ros__parameters': {'law': 'pid', 'pid_ki': 0.2,
+                                                      'pid_kp_s': 0.3}}}) == (
+        'pid', {'pid_ki': 0.2, 'pid_kp': 0.3})
     with pytest.raises(ParamsError, match='unknown node sections'):
         parse_params({'plant_sim': {'ros__parameters': {'law': 'pid'}}})
     with pytest.raises(ParamsError, match='exactly a ros__parameters mapping'):
