@@ -67,7 +67,7 @@ class KalmanDisturbanceDSMC(DSMC):
         return s, phi_ref, psi_ref, u - x[self.n]
 
     def control(self, lin, memory, r, ops):
-        """The linear part minus (eps tau / c^T b) sat(s / boundary_layer)."""
+        """Return the linear part minus (eps tau / c^T b) sat(s / boundary_layer)."""
         w = self.boundary_layer
         switch = ops.sign(lin[0]) if w == 0.0 else ops.clip(lin[0] / w, -1.0, 1.0)
         return lin[3] - self.switching_gain * switch, None

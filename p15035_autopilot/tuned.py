@@ -34,7 +34,7 @@ class ParamsError(ValueError):
 
 
 def _law_parameters() -> dict:
-    """The controller parameters that set an AutopilotConfig field (name -> Parameter)."""
+    """Return the controller parameters that set an AutopilotConfig field, by name."""
     from .parameters import CONTROLLER
     return {n: p for n, p in CONTROLLER.items() if p.sets.startswith('AutopilotConfig.')}
 
