@@ -28,7 +28,7 @@ STEPS = 1500
 def reference_step(est, law, lim, trim, y, r, x_true):
     """One step of the reference controller: (left, right, demanded, sigma, x_hat, ref)."""
     x_hat = est.update(y, x_true)
-    demanded = float(law.command(x_hat, r))
+    demanded = float(law.command(x_hat, r, est.disturbance_estimate))
     left = min(max(trim + 0.5 * demanded, -lim), lim)
     right = min(max(trim - 0.5 * demanded, -lim), lim)
     law.applied(left - right)
