@@ -107,10 +107,10 @@ def test_tune_writes_loadable_files_and_simulate_uses_them(tmp_path, capsys):
 
 
 def test_shipped_tuned_sets_load():
-    if not TUNED.is_dir():
-        pytest.skip('config/tuned/robust not generated yet')
-    params, _ = load_params(TUNED)
-    assert {'dsmc', 'mrsmc', 'dsmc-de', 'pid', 'lqr'} <= set(params)
+    params, sources = load_params(TUNED)
+    assert set(params) == {'dsmc', 'mrsmc', 'dsmc-de', 'pid', 'lqr', 'dsmc-kf'}
+    # Gao's switching gain must beat the 0.5 deg disturbance: tuning raised the paper's 0.3.
+    assert params['dsmc']['eps'] > 0.3
 
 
 def test_tuned_file_is_a_controller_parameter_file(tmp_path):

@@ -20,7 +20,7 @@ METRICS = (('rms_tracking_error_deg', 'RMS error [deg]'),
            ('overshoot_pct', 'overshoot [%]'),
            ('steady_error_deg', 'steady error [deg]'),
            ('total_variation_deg', 'TV of dD [deg]'),
-           ('max_abs_dD_deg', 'max |dD| [deg]'))
+           ('max_abs_dD_deg', r'max \|dD\| [deg]'))
 BASELINES = ('pid', 'lqr')
 
 
