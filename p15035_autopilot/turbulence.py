@@ -119,11 +119,13 @@ def filters(level: str, tau_s: float):
     return matched, unmatched
 
 
+@lru_cache(maxsize=4096)
 def gusts(level: str, seed: int, steps: int, tau_s: float) -> tuple[np.ndarray, np.ndarray]:
     """Draw the matched d_m [deg of dD] and unmatched d_u [deg of roll] gusts, (steps,) each.
 
     Both start in their stationary distribution; the draws are
-    ``default_rng((seed, 1)).standard_normal((steps + 1, 4))``.
+    ``default_rng((seed, 1)).standard_normal((steps + 1, 4))``. The result is cached (a
+    study asks for the same run's gusts once per channel and law) and read only.
     """
     (Pm, Lm, cm), (Pu, Lu, cu) = filters(level, tau_s)
     w = np.random.default_rng((int(seed), 1)).standard_normal((steps + 1, 4))
@@ -136,5 +138,6 @@ def gusts(level: str, seed: int, steps: int, tau_s: float) -> tuple[np.ndarray, 
         for k in range(steps):
             y[k] = c @ x
             x = Phi @ x + L @ w[k + 1, cols]
+        y.setflags(write=False)
         out.append(y)
     return out[0], out[1]
