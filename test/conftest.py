@@ -1,7 +1,8 @@
-"""Shared fixtures for the core tests."""
+"""Shared fixtures of the tests (helpers live in test/support/)."""
 
 import numpy as np
 from p15035_autopilot.plant import factored_model, printed_model
+from p15035_autopilot.runners import processes
 import pytest
 
 
@@ -10,6 +11,14 @@ def pytest_configure(config):
     # pytest plugins are not installed.
     for name in ('linter', 'flake8', 'pep257', 'xmllint'):
         config.addinivalue_line('markers', f'{name}: ament {name} check')
+
+
+@pytest.fixture(scope='session', autouse=True)
+def child_logs(tmp_path_factory):
+    """Send the logs of child processes started without a log path to pytest's temp tree."""
+    processes.LOG_DIR = tmp_path_factory.mktemp('child-logs')
+    yield processes.LOG_DIR
+    processes.LOG_DIR = None
 
 
 @pytest.fixture

@@ -23,6 +23,9 @@ from typing import Callable, Iterable, Mapping, Sequence
 BIN = Path(sys.executable).parent
 """The venv's bin: where ``pip install -e .`` put the node executables."""
 
+LOG_DIR: Path | None = None
+"""Directory of the log files of children started without one (None: the temp directory)."""
+
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGKILL)
 """The order in which :meth:`Child.stop` asks a child to end."""
 
@@ -87,7 +90,7 @@ class Child:
     name : str, optional
         Name in messages and in the default log file name (default: the program).
     log : path, optional
-        Log file (stdout and stderr, truncated); default a new file in the temp directory.
+        Log file (stdout and stderr, truncated); default a new file in :data:`LOG_DIR`.
     env : mapping, optional
         Environment of the child (default: this process's).
     cwd : path, optional
@@ -104,7 +107,8 @@ class Child:
         self.name = name or Path(self.args[2] if self.args[:2] == [sys.executable, '-m']
                                  else self.args[0]).name
         if log is None:
-            fd, log = tempfile.mkstemp(prefix=f'p15035_{self.name}_', suffix='.log')
+            fd, log = tempfile.mkstemp(prefix=f'p15035_{self.name}_', suffix='.log',
+                                       dir=LOG_DIR)
             os.close(fd)
         self.log = Path(log)
         self.stopped_by: str | None = None
