@@ -65,6 +65,10 @@ class AffineRows:
             start += _size(size)
         raise KeyError(name)
 
+    def take(self, start: int, stop: int) -> 'AffineRows':
+        """Return the rows start..stop-1 alone."""
+        return AffineRows(self.names[start:stop], self.inputs, self.matrix[start:stop].copy())
+
     @classmethod
     def derive(cls, function: Callable, inputs: Sequence[tuple[str, int]],
                names: Sequence[str], *, seed: int = 15035) -> 'AffineRows':

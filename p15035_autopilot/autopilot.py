@@ -243,15 +243,18 @@ class LateralAutopilot:
         p, t = _names('p', est.size), _names('t', n)     # p: e(k-1), t: x_true(k)
         e, x, m = _names('e', est.size), _names('x', n), _names('m', len(law.memory_names))
         self._uses_true = est.uses_true_state
-        estimate = [('e', est.rows, p + ['u', 'y0', 'y1'] + t), ('x', est.output_rows, e)]
-        inputs = [p, 'u', 'y0', 'y1'] + ([t] if self._uses_true else [])
+        out = est.output_rows
+        estimate = [('e', est.rows, p + ['u', 'y0', 'y1'] + t),
+                    ('x', out.take(0, n), e), ('d', out.take(n, n + 1), e)]
+        inputs = [p, 'u', 'y0', 'y1', t if self._uses_true else ()]
         # The first sample after a reset needs x_hat before the law's memory exists
         # (law.start); every other sample runs estimator and law rows in one function.
-        self._estimate = compile_floats(estimate, inputs, ('e', 'x'), 'estimate', total='e')
+        self._estimate = compile_floats(estimate, inputs, ('e', 'x', 'd'), 'estimate',
+                                        total='e')
         self._law_rows = compile_floats([('l', law.rows, x + m + ['r'])], [x, m, 'r'],
                                         ('l',), 'law_rows')
         self._fused = compile_floats(estimate + [('l', law.rows, x + m + ['r'])],
-                                     inputs + [m, 'r'], ('e', 'x', 'l'), 'estimate_law',
+                                     inputs + [m, 'r'], ('e', 'x', 'd', 'l'), 'estimate_law',
                                      total='e')
         self._n = n
         self.reset()
@@ -294,14 +297,14 @@ class LateralAutopilot:
         r = roll_ref_deg
         if not (r.__class__ is float and -_HUGE < r < _HUGE):
             r = _finite_float(r, 'roll_ref_deg')
-        true = (_vector(x_true, self._n, 'x_true'),) if self._uses_true else ()
+        true = _vector(x_true, self._n, 'x_true') if self._uses_true else ()
         law, memory = self.law, self._memory
         if memory is None:
-            e, xd, total = self._estimate(self._e, self._u, y0, y1, *true)
-            memory = tuple(map(float, law.start(xd[:self._n])))
-            lin = self._law_rows(xd[:self._n], memory, r)
+            e, x_hat, d, total = self._estimate(self._e, self._u, y0, y1, true)
+            memory = tuple(map(float, law.start(x_hat)))
+            lin = self._law_rows(x_hat, memory, r)
         else:
-            e, xd, lin, total = self._fused(self._e, self._u, y0, y1, *true, memory, r)
+            e, x_hat, d, lin, total = self._fused(self._e, self._u, y0, y1, true, memory, r)
         demanded, pending = law.control(lin, memory, r, FLOAT_OPS)
         # Finite inputs and rows can only give a non-finite value by overflow, which
         # reaches the estimate, sigma or the command (the memory is made of them).
@@ -311,8 +314,8 @@ class LateralAutopilot:
         command = self.mixer.mix(demanded)
         applied = command.dD_deg
         memory = law.advance(lin, memory, pending, demanded, applied, FLOAT_OPS)
-        self._e, self._u, self._memory, self._disturbance = e, applied, memory, xd[self._n]
-        return StepResult(command, lin[0], xd[:self._n], lin[1:3])
+        self._e, self._u, self._memory, self._disturbance = e, applied, memory, d[0]
+        return StepResult(command, lin[0], x_hat, lin[1:3])
 
 
 _HUGE = math.inf
