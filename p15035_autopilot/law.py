@@ -28,6 +28,7 @@ way.
 from __future__ import annotations
 
 from functools import cached_property
+from types import SimpleNamespace
 from typing import Any, ClassVar, Protocol, Sequence
 
 import numpy as np
@@ -72,8 +73,14 @@ class ArrayOps:
         return np.minimum(np.maximum(v, lo), hi)
 
 
-FLOAT_OPS = FloatOps()
-ARRAY_OPS = ArrayOps()
+def _namespace(cls) -> SimpleNamespace:
+    # The helpers as plain attributes of an instance: one dict lookup per use (a class's
+    # staticmethods cost a descriptor call each, which shows at 5 Hz x 5 helpers).
+    return SimpleNamespace(**{k: getattr(cls, k) for k in ('sign', 'clip', 'where', 'abs')})
+
+
+FLOAT_OPS = _namespace(FloatOps)
+ARRAY_OPS = _namespace(ArrayOps)
 
 
 def _expand(blocks: Sequence[tuple[str, int | None]]) -> tuple[str, ...]:

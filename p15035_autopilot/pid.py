@@ -144,17 +144,23 @@ class PIDRoll(AffineLaw):
 
     def control(self, lin, memory, r, ops):
         """Angle loop, rate loop P/I/D + FF, integrator frozen into a limit and clamped."""
-        integrator, err_prev, sat_dir, started = memory[0], memory[2], memory[3], memory[4]
+        integrator, _, err_prev, sat_dir, started = memory
         phi, rate = lin[3], lin[4]
-        lim, ilim, tau = self.max_rate_deg_s, self.integrator_limit_deg, self.tau_s
-        rate_dem = ops.clip((r - phi) / self.time_constant_s, -lim, lim)
+        tc, kp, ki, kd, ff, lim, ilim, tau = self.gains
+        rate_dem = ops.clip((r - phi) / tc, -lim, lim)
         err = rate_dem - rate
-        d_int = self.ki * err * tau
+        d_int = ki * err * tau
         integrator = ops.where(sat_dir * d_int > 0, integrator,
                                ops.clip(integrator + d_int, -ilim, ilim))
         deriv = started * (err - err_prev) / tau       # no derivative on the first sample
-        u = self.ff * rate_dem + self.kp * err + integrator + self.kd * deriv
+        u = ff * rate_dem + kp * err + integrator + kd * deriv
         return u, (integrator, err)
+
+    @cached_property
+    def gains(self) -> tuple:
+        """Return (time_constant_s, kp, ki, kd, ff, max_rate_deg_s, integrator_limit, tau)."""
+        return (self.time_constant_s, self.kp, self.ki, self.kd, self.ff, self.max_rate_deg_s,
+                self.integrator_limit_deg, self.tau_s)
 
     def advance(self, lin, memory, pending, demanded, applied, ops):
         """Record the saturation direction and u(k-1) for the rate."""
