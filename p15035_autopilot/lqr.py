@@ -15,7 +15,7 @@ The model states are not physical (a shift register of v, about 10000 v per deg 
 at steady state), so the state weight is put on the roll output, C_phi^T C_phi, plus a
 tiny q_state I for a well-posed Riccati equation.
 
-Tuning (procedure run by ``bench/tune_baselines.py``, nominal printed model, Kalman
+Tuning (procedure run by ``tools/tune_baselines.py``, nominal printed model, Kalman
 estimator, 10 deg roll step, 300 samples): r_u = 1 fixed; grid over q_roll (0.1..10),
 q_int (1e-3..0.1) and q_state (1e-9..1e-2) minimising ITAE subject to the same
 constraints as the PID: overshoot <= 10 %, max |dD| <= 10 deg, 6 dB gain margin (elevon
@@ -39,7 +39,7 @@ import scipy.linalg
 
 from .law import AffineLaw
 
-# Result of the tuning procedure above (see bench/tune_baselines.py).
+# Result of the tuning procedure above (see tools/tune_baselines.py).
 LQR_Q_ROLL = 1.0
 LQR_Q_INTEGRAL = 0.03
 LQR_Q_STATE = 1e-6

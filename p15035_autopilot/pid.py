@@ -18,7 +18,7 @@ drops out). It is the backward difference of the estimated roll, with no extra s
 Anti-windup as PX4: the integrator is frozen in the direction of the last saturation
 (the applied dD differed from the demanded one), and clamped to +-integrator_limit_deg.
 
-Tuning (procedure run by ``bench/tune_baselines.py``, on the nominal printed model, the
+Tuning (procedure run by ``tools/tune_baselines.py``, on the nominal printed model, the
 default Kalman estimator, a 10 deg roll step, 300 samples, no noise or disturbance):
 
 1. ff = 1 / (steady roll-rate gain of the plant) would cancel the rate loop's steady error;
@@ -47,7 +47,7 @@ import numpy as np
 
 from .law import AffineLaw
 
-# Result of the tuning procedure above (see bench/tune_baselines.py).
+# Result of the tuning procedure above (see tools/tune_baselines.py).
 PID_TIME_CONSTANT_S = 0.6
 PID_KP = 0.1
 PID_KI = 0.3
