@@ -1,13 +1,13 @@
-"""(f) Monte Carlo cost as the study grows, and (g) in-process against 2 Dask workers.
+"""(i) Monte Carlo cost as the study grows, and in-process against 2 Dask workers.
 
     .venv/bin/python bench/montecarlo_scale.py [--runs 1000,10000,100000,1000000]
                                                [--dask-runs 20000] [--law dsmc]
 
-(f) runs ``p15035 montecarlo`` of one law on the robust scenario as a child process for
+Runs ``p15035 montecarlo`` of one law on the robust scenario as a child process for
 each number of runs and reports its wall time and peak RSS (``ru_maxrss`` of the child,
 ``resource.getrusage(RUSAGE_CHILDREN)`` read after each run, so the largest study is run
 last). Targets: 10 runs in < 3 s, peak RSS < 1 GB per process whatever the runs.
-(g) runs the same study in this process and on a LocalCluster of 2 workers, one after the
+Then runs the same study in this process and on a LocalCluster of 2 workers, one after the
 other, and reports runs per second of each and whether runs.csv is byte-identical.
 """
 
@@ -75,11 +75,11 @@ def main() -> None:
         ok = wall < SMALL_TARGET_S if n <= 10 else rss < RSS_TARGET_MB
         body.append(f'| {n} | {wall:.2f} | {rss:.0f} | {csv_mb:.1f} | {target} | '
                     f'{verdict(ok)} |')
-    body += ['', f'(g) {args.dask_runs} runs in one command: in this process (`--workers 1`) '
+    body += ['', f'{args.dask_runs} runs in one command: in this process (`--workers 1`) '
              f'{dask[0][1]:.2f} s ({args.dask_runs / dask[0][1]:.0f} runs/s), on a LocalCluster '
              f'of 2 workers (`--workers 2`, start-up included) {dask[1][1]:.2f} s '
              f'({args.dask_runs / dask[1][1]:.0f} runs/s); runs.csv byte-identical: {same}.']
-    update_results('(f) Monte Carlo scale and Dask', '\n'.join(body))
+    update_results('(i) Monte Carlo scale and Dask', '\n'.join(body))
 
 
 if __name__ == '__main__':

@@ -3,9 +3,9 @@
     .venv/bin/python bench/run_all.py
 
 (a) step latency, (b) batch throughput vs python-control, (c) ROS latency, (d) lockstep
-steps/s, (e) Monte Carlo wall time, (f) Monte Carlo scale and Dask, (h) tuning wall
-time. A benchmark that cannot run (e.g. the ROS nodes are
-not installed) is reported and the others still run.
+steps/s, (e) Monte Carlo wall time, (i) Monte Carlo scale and Dask, (j) tuning wall
+time. A benchmark that cannot run (e.g. the ROS nodes are not installed) is reported and
+the others still run.
 """
 
 from pathlib import Path

@@ -1,4 +1,4 @@
-"""(h) Wall time of ``p15035 tune`` for every law at a budget on the robust scenario.
+"""(j) Wall time of ``p15035 tune`` for every law at a budget on the robust scenario.
 
     .venv/bin/python bench/tune_wall.py [--laws dsmc,mrsmc,dsmc-de,pid,lqr,...]
                                         [--budget 200] [--workers 1]
@@ -51,7 +51,7 @@ def main() -> None:
             '| --- | --- | --- | --- | --- |',
             f'| {n} | {args.budget} | {wall:.0f} | < {TARGET_S:.0f} s | '
             f'{verdict(wall < TARGET_S)} |', '', f'Per law: {per_law}.']
-    update_results('(h) Tuning wall time', '\n'.join(body))
+    update_results('(j) Tuning wall time', '\n'.join(body))
 
 
 if __name__ == '__main__':

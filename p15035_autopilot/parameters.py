@@ -28,14 +28,12 @@ from .heading import HeadingLoop
 from .plant import MODELS
 from .references import Reference, SHAPES
 from .simulation import PlantOptions
+from .surface import SURFACES
 
 PACKAGE = 'p15035_autopilot'
 
 TYPES = ('bool', 'int', 'float', 'str', 'float[]', 'str[]')
 """Parameter types (ROS: bool, integer, double, string, double array, string array)."""
-
-SURFACES = ('place', 'lq')
-"""Sliding-surface designs of :func:`p15035_autopilot.autopilot.design_surface`."""
 
 NODE_ESTIMATORS = ('kalman', 'reconstruct')
 """Estimators a node may run (``true``, the plant's own state, exists only offline)."""
@@ -280,6 +278,9 @@ PLANT_SIM = _table(
       "tick ('' none)", read_only=True),
     P('min_imu_subscribers', 'int', 1, '', 'sampling (real time or lockstep) starts when '
       'this many imu readers have matched', bounds=(0, 100), read_only=True),
+    P('start_topic', 'str', '', '', 'lockstep: step 0 also waits for a std_msgs/Empty on '
+      "this topic (transient local), sent by a runner once its readers matched ('' none)",
+      read_only=True),
     P('frame_id', 'str', 'base_link', '', 'Imu header frame_id', read_only=True),
     P('yaw_origin_rad', 'float', math.pi / 2, 'rad', 'ENU yaw of psi = 0',
       bounds=(-2 * math.pi, 2 * math.pi), read_only=True),

@@ -130,10 +130,20 @@ def test_runs_csv_identical_whatever_the_chunks(tmp_path, capsys):
     assert head == [['0', 'dsmc-de'], ['0', 'pid'], ['1', 'dsmc-de'], ['1', 'pid']]
 
 
-def test_runs_csv_identical_on_dask_workers(tmp_path, capsys):
+def test_runs_csv_identical_on_dask_workers(tmp_path):
+    """In a child process: the LocalCluster's helpers (resource tracker) end with it."""
     pytest.importorskip('distributed', reason='dask.distributed runs the chunks')
-    one = _csv(tmp_path, 'w1', '--workers', '1', '--chunk-runs', '4')
-    assert _csv(tmp_path, 'w2', '--workers', '2', '--chunk-runs', '4') == one
+    out = {}
+    for workers in (1, 2):
+        res = subprocess.run([sys.executable, '-m', 'p15035_autopilot.cli', 'montecarlo',
+                              '--scenario', str(ROBUST), '--runs', '23', '--laws',
+                              'dsmc-de,pid', '--seed', '4242', '--chunk-runs', '4',
+                              '--workers', str(workers), '--out', str(tmp_path / f'w{workers}')],
+                             capture_output=True, text=True, timeout=300)
+        assert res.returncode == 0, res.stderr
+        out[workers] = (tmp_path / f'w{workers}' / 'runs.csv').read_bytes()
+    assert out[1] == out[2]
+    assert out[1] == _csv(tmp_path, 'here')
 
 
 def test_unreachable_scheduler_is_one_line_exit_2(tmp_path):
