@@ -74,7 +74,8 @@ SPACES: dict[str, tuple[Dim, ...]] = {
 }
 """Search space of each law. ``sliding_pole`` p sets the sliding poles (p, p, p), or
 (p, p2, p2) with ``sliding_pole_2`` p2; ``reference_pole`` r sets the MR-SMC reference
-poles (0.9044, r, r, r) (the first one cancels the roll zero, see :data:`p15035_autopilot.autopilot.DEFAULT_REFERENCE_POLES`)."""
+poles (0.9044, r, r, r) (the first one cancels the roll zero, see
+:data:`p15035_autopilot.autopilot.DEFAULT_REFERENCE_POLES`)."""
 
 
 def changes_of(law: str, x: Sequence[float]) -> dict:
