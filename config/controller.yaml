@@ -1,7 +1,7 @@
 # Defaults of the controller node (p15035_autopilot controller). Units in the names.
 controller:
   ros__parameters:
-    law: dsmc                 # dsmc | mrsmc | dsmc-de | pid | lqr
+    law: dsmc                 # dsmc | mrsmc | dsmc-de | pid | lqr | dsmc-kf
     model: printed            # design model: printed (5) | factored (3)-(4)
     estimator: kalman         # kalman | reconstruct
     q_per_s: 0.4              # Gao reaching rate q [1/s]; 1 - q*tau_s > 0
@@ -12,6 +12,7 @@ controller:
     reference_poles: [0.9044, 0.6, 0.6, 0.6]   # MR-SMC reference model
     phi_r: 0.5                # MR-SMC reaching pole, 0 < phi_r < 1
     de_filter_pole: 0.0       # dsmc-de disturbance-estimate filter pole
+    boundary_layer: 0.0       # dsmc-kf boundary layer (0: sgn(s))
     process_var_deg2: 0.01
     measurement_var_deg2: 0.04
     disturbance_var_deg2: 0.001

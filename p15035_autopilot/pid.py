@@ -18,7 +18,7 @@ drops out). It is the backward difference of the estimated roll, with no extra s
 Anti-windup as PX4: the integrator is frozen in the direction of the last saturation
 (the applied dD differed from the demanded one), and clamped to +-integrator_limit_deg.
 
-Tuning (procedure run by ``bench/tune_baselines.py``, on the nominal printed model, the
+Tuning (procedure run by ``tools/tune_baselines.py``, on the nominal printed model, the
 default Kalman estimator, a 10 deg roll step, 300 samples, no noise or disturbance):
 
 1. ff = 1 / (steady roll-rate gain of the plant) would cancel the rate loop's steady error;
@@ -47,7 +47,7 @@ import numpy as np
 
 from .law import AffineLaw
 
-# Result of the tuning procedure above (see bench/tune_baselines.py).
+# Result of the tuning procedure above (see tools/tune_baselines.py).
 PID_TIME_CONSTANT_S = 0.6
 PID_KP = 0.1
 PID_KI = 0.3
@@ -144,17 +144,23 @@ class PIDRoll(AffineLaw):
 
     def control(self, lin, memory, r, ops):
         """Angle loop, rate loop P/I/D + FF, integrator frozen into a limit and clamped."""
-        integrator, err_prev, sat_dir, started = memory[0], memory[2], memory[3], memory[4]
+        integrator, _, err_prev, sat_dir, started = memory
         phi, rate = lin[3], lin[4]
-        lim, ilim, tau = self.max_rate_deg_s, self.integrator_limit_deg, self.tau_s
-        rate_dem = ops.clip((r - phi) / self.time_constant_s, -lim, lim)
+        tc, kp, ki, kd, ff, lim, ilim, tau = self.gains
+        rate_dem = ops.clip((r - phi) / tc, -lim, lim)
         err = rate_dem - rate
-        d_int = self.ki * err * tau
+        d_int = ki * err * tau
         integrator = ops.where(sat_dir * d_int > 0, integrator,
                                ops.clip(integrator + d_int, -ilim, ilim))
         deriv = started * (err - err_prev) / tau       # no derivative on the first sample
-        u = self.ff * rate_dem + self.kp * err + integrator + self.kd * deriv
+        u = ff * rate_dem + kp * err + integrator + kd * deriv
         return u, (integrator, err)
+
+    @cached_property
+    def gains(self) -> tuple:
+        """Return (time_constant_s, kp, ki, kd, ff, max_rate_deg_s, integrator_limit, tau)."""
+        return (self.time_constant_s, self.kp, self.ki, self.kd, self.ff, self.max_rate_deg_s,
+                self.integrator_limit_deg, self.tau_s)
 
     def advance(self, lin, memory, pending, demanded, applied, ops):
         """Record the saturation direction and u(k-1) for the rate."""
