@@ -13,7 +13,7 @@ import sys
 
 from .autopilot import AutopilotConfig, DEFAULT_SLIDING_POLES, LAWS
 from .estimators import ESTIMATORS
-from .plant import MODELS
+from .plant import get_model, MODELS
 from .references import parse_reference
 from .simulation import DEFAULT_STEPS, DEFAULT_X0, PlantOptions, simulate, summary
 
@@ -62,13 +62,22 @@ def _finite(text: str) -> float:
     return value
 
 
+def _model(text: str) -> str:
+    try:
+        get_model(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc))
+    return text
+
+
 def add_controller_arguments(p: argparse.ArgumentParser) -> None:
     """Options that define the controller and the simulated plant."""
     p.add_argument('--law', choices=sorted(LAWS), default='dsmc', help='control law')
     p.add_argument('--estimator', choices=ESTIMATORS, default='kalman',
                    help='state estimate the law runs on (true = full state)')
-    p.add_argument('--model', choices=sorted(MODELS), default='printed',
-                   help='design and plant model')
+    p.add_argument('--model', type=_model, default='printed', metavar='NAME|FILE',
+                   help=f'design and plant model: {", ".join(sorted(MODELS))} or a model '
+                        'YAML written by p15035 identify')
     p.add_argument('--poles', type=_floats(3), default=DEFAULT_SLIDING_POLES,
                    metavar='P1,P2,P3', help='sliding poles (default 0.5,0.5,0.5)')
     p.add_argument('--surface', choices=('place', 'lq'), default='place',
@@ -128,7 +137,16 @@ def build_parser() -> argparse.ArgumentParser:
     mc.add_argument('--out', type=Path, required=True, metavar='DIR',
                     help='write DIR/runs.csv, DIR/summary.md and box plots')
     mc.add_argument('--json', action='store_true', help='print the report as JSON on stdout')
+    for module in _command_modules().values():
+        module.add_parser(sub)
     return parser
+
+
+def _command_modules() -> dict:
+    """Subcommands that live in their own modules (add_parser/run pairs)."""
+    from . import identify
+    from .flight import fly
+    return {'fly': fly, 'identify': identify}
 
 
 def run_simulate(args: argparse.Namespace) -> int:
@@ -197,6 +215,9 @@ def main(argv: list[str] | None = None) -> int:
             return run_simulate(args)
         if args.command == 'montecarlo':
             return run_montecarlo(args)
+        extra = _command_modules()
+        if args.command in extra:
+            return extra[args.command].run(args)
         return run_figures(args)
     except ValueError as exc:
         # A design the core refuses (poles outside the unit circle, 1 - q*tau <= 0, ...).

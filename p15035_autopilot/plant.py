@@ -17,6 +17,7 @@ Two named models are kept:
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+import math
 import warnings
 
 import numpy as np
@@ -133,12 +134,105 @@ def factored_model() -> LateralModel:
 MODELS = {'printed': printed_model, 'factored': factored_model}
 
 
+MODEL_FORMAT = 'p15035-lateral-model/1'
+"""``format`` key of the model YAML files written by ``p15035 identify``."""
+
+SPIRAL_DOUBLING_S = 10.0
+"""A model may have one slow unstable (spiral) pole, doubling in no less than this [s]."""
+
+
+class ModelFileError(ValueError):
+    """A model file is missing, malformed, or its model cannot be designed on."""
+
+
 def get_model(name: str) -> LateralModel:
-    """Model by name: ``printed`` (default in the package) or ``factored``."""
-    try:
+    """Model by name (``printed``, ``factored``) or from a model YAML file.
+
+    A file is what ``p15035 identify`` writes (see :func:`load_model_file`); it is read
+    once per modification time.
+    """
+    if name in MODELS:
         return MODELS[name]()
-    except KeyError:
-        raise ValueError(f'unknown model {name!r}; choose one of {sorted(MODELS)}') from None
+    if name.endswith(('.yaml', '.yml')) or '/' in name:
+        return load_model_file(name)
+    raise ValueError(f'unknown model {name!r}; choose one of {sorted(MODELS)} '
+                     'or give a model YAML file') from None
+
+
+_FILE_CACHE: dict = {}
+
+
+def load_model_file(path: str) -> LateralModel:
+    """Load and validate a model YAML (keys ``format``, ``name``, ``tau_s``, ``A``, ``b``, ``C``).
+
+    Refused with the reason (ModelFileError): a missing or malformed file, missing keys,
+    inconsistent shapes, non-finite numbers, a pole outside the unit circle other than
+    one slow real (spiral) pole doubling in at least :data:`SPIRAL_DOUBLING_S`, an
+    uncontrollable (A, b) or an unobservable (A, C).
+    """
+    from pathlib import Path
+    import yaml
+    p = Path(path)
+    try:
+        stamp = p.stat().st_mtime_ns
+    except OSError:
+        raise ModelFileError(f'model file {path} does not exist') from None
+    key = (str(p.resolve()), stamp)
+    if key in _FILE_CACHE:
+        return _FILE_CACHE[key]
+    try:
+        data = yaml.safe_load(p.read_text())
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:
+        raise ModelFileError(f'{path}: not valid YAML ({exc})') from None
+    if not isinstance(data, dict):
+        raise ModelFileError(f'{path}: expected a mapping with format, tau_s, A, b, C')
+    missing = [k for k in ('format', 'tau_s', 'A', 'b', 'C') if k not in data]
+    if missing:
+        raise ModelFileError(f'{path}: missing {", ".join(missing)}')
+    if data['format'] != MODEL_FORMAT:
+        raise ModelFileError(f'{path}: format {data["format"]!r}, expected {MODEL_FORMAT!r}')
+    try:
+        A = np.array(data['A'], dtype=float)
+        b = np.array(data['b'], dtype=float)
+        C = np.array(data['C'], dtype=float)
+        tau = float(data['tau_s'])
+    except (TypeError, ValueError) as exc:
+        raise ModelFileError(f'{path}: A, b, C and tau_s must be numbers ({exc})') from None
+    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(b)) and np.all(np.isfinite(C))
+            and math.isfinite(tau) and tau > 0):
+        raise ModelFileError(f'{path}: non-finite entries or tau_s <= 0')
+    try:
+        model = LateralModel(str(data.get('name', p.stem)), A, b, C, tau)
+    except ValueError as exc:
+        raise ModelFileError(f'{path}: {exc}') from None
+    check_designable(model, where=str(path))
+    _FILE_CACHE[key] = model
+    return model
+
+
+def check_designable(model: LateralModel, where: str = 'model') -> None:
+    """Refuse (ModelFileError) a model that the laws cannot be designed on, with the reason."""
+    poles = np.linalg.eigvals(model.A)
+    limit = math.exp(model.tau_s * math.log(2.0) / SPIRAL_DOUBLING_S)
+    outside = poles[np.abs(poles) >= 1.0]
+    spiral_ok = (outside.size <= 1 and all(abs(z.imag) < 1e-9 and z.real <= limit
+                                            for z in outside))
+    if not spiral_ok:
+        raise ModelFileError(
+            f'{where}: unstable beyond a slow spiral pole: poles outside the unit circle '
+            f'{[complex(round(z.real, 5), round(z.imag, 5)) for z in outside]} (at most one '
+            f'real pole <= {limit:.4f}, doubling in >= {SPIRAL_DOUBLING_S:g} s, is allowed)')
+    n = model.n
+    ctrb = np.column_stack([np.linalg.matrix_power(model.A, i) @ model.b for i in range(n)])
+    sv = np.linalg.svd(ctrb, compute_uv=False)
+    if sv[-1] <= 1e-9 * sv[0]:
+        raise ModelFileError(f'{where}: (A, b) is uncontrollable (controllability matrix '
+                             f'singular values {sv[0]:.3g} .. {sv[-1]:.3g})')
+    obsv = np.vstack([model.C @ np.linalg.matrix_power(model.A, i) for i in range(n)])
+    sv = np.linalg.svd(obsv, compute_uv=False)
+    if sv[-1] <= 1e-9 * sv[0]:
+        raise ModelFileError(f'{where}: (A, C) is unobservable (observability matrix '
+                             f'singular values {sv[0]:.3g} .. {sv[-1]:.3g})')
 
 
 def perturbed(model: LateralModel, *, gain_scale: float = 1.0,

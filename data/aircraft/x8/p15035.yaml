@@ -1,0 +1,33 @@
+# Operating point and longitudinal hold of the X8 for p15035 fly / jsbsim_sim.
+# Cruise 18 m/s (the speed of the authors' own trim), 150 m above ground.
+airspeed_m_s: 18.0
+altitude_m: 150.0
+elevon_limit_deg: 25.0       # the actuator clip of x8.xml (assumption stated there)
+elevon_rate_deg_s: 200.0     # the actuator rate limit of x8.xml
+hold:
+  # theta_cmd = theta_trim + kp_h (h_ref - h) + ki_h int(h_ref - h) dt       [deg, m]
+  # dA = dA_trim - kp_theta (theta_cmd - theta) + kq q                        [deg]
+  # throttle = thr_trim + kp_v (V_ref - V) + ki_v int(V_ref - V) dt           [m/s]
+  kp_h_deg_per_m: 1.0
+  ki_h_deg_per_m_s: 0.1
+  max_pitch_cmd_deg: 15.0
+  kp_theta: 0.8
+  kq_deg_per_deg_s: 0.05
+  kp_v_per_m_s: 0.1
+  ki_v_per_m: 0.05
+pid: {}
+envelope:
+  max_roll_deg: 75.0
+  max_pitch_deg: 45.0
+  min_altitude_m: 20.0
+  max_altitude_band_m: 100.0
+prior:
+  # First-principles prior lateral model for the first (identification) flight, at
+  # 18 m/s and rho = 1.207 kg/m^3 (150 m ISA): qbar S b = 307.9 N m with [G]'s S, b.
+  # Roll damping L_p = qbar S b C_l,p b/(2V) = -7.26 N m s; aileron L_da = qbar S b C_l,da
+  # = 37.0 N m/rad, da = dD/2 -> 18.5 N m per rad of dD.
+  roll_rate_gain_deg_s_per_deg: 2.55   # L_dD / |L_p|
+  roll_time_constant_s: 0.169          # Jx / |L_p| with Jx = 1.229 kg m^2
+  spiral_time_constant_s: 8.0          # bank decay measured open loop in JSBSim (x1/3 in 9 s)
+  servo_time_constant_s: 0.1           # servo and attitude-estimate lag, a round 0.1 s (see prior.py)
+  heading_leak_s: 200.0                # numerical leak (see prior.py)

@@ -1,0 +1,320 @@
+"""``p15035 fly``: the lateral autopilot flying the JSBSim aircraft offline (no rclpy).
+
+Timing: the FDM runs at ``fdm_rate_hz`` (>= 100, an integer multiple of the controller's
+5 Hz). At each controller sample k (t = k tau) the autopilot reads phi(k) and psi(k) and
+its dD(k) (plus any excitation) is held on the surfaces until t = (k+1) tau; the
+longitudinal hold updates dA and throttle at every FDM step, and the mixer
+dL = dA + dD/2, dR = dA - dD/2 with the per-surface limits feeds the two actuators.
+
+A flight that leaves the envelope (roll, pitch, minimum altitude, altitude band of the
+aircraft's ``p15035.yaml``) stops there and reports ``diverged: true``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+from dataclasses import dataclass, field
+import json
+import math
+from pathlib import Path
+import sys
+import time
+
+import numpy as np
+
+from ..autopilot import AutopilotConfig, LateralAutopilot
+from ..mixer import ElevonMixer
+from ..references import Reference
+from .aircraft import Aircraft, find_aircraft
+from .excitation import Excitation
+from .hold import LongitudinalHold
+from .jsbsim_plant import JSBSimPlant, TURBULENCE
+
+SETTLE_S = 2.5
+"""Tracking error is measured from this long after each reference edge [s]."""
+
+COLUMNS = ('k', 't', 'phi', 'psi', 'phi_ref', 'psi_ref', 'roll_command', 's', 'dD', 'dL',
+           'dR', 'excitation', 'theta', 'p', 'q', 'r', 'airspeed', 'altitude', 'north',
+           'east', 'throttle', 'dA')
+"""Trajectory columns (degrees, deg/s, m, m/s); the first eleven are those of simulate."""
+
+
+@dataclass
+class Flight:
+    """A flown trajectory (one row per controller sample) and what defined it."""
+
+    aircraft: Aircraft
+    config: AutopilotConfig
+    reference: Reference
+    turbulence: str
+    data: dict = field(default_factory=dict)
+    diverged: bool = False
+    reason: str = ''
+    wall_s: float = 0.0
+    trim: object = None
+
+    def column(self, name: str) -> np.ndarray:
+        """Return one column as an array."""
+        return np.asarray(self.data[name], dtype=float)
+
+    def write_csv(self, path: Path) -> Path:
+        """Write the trajectory CSV (columns :data:`COLUMNS`)."""
+        path.parent.mkdir(parents=True, exist_ok=True)
+        n = len(self.data['k'])
+        with path.open('w', newline='') as f:
+            w = csv.writer(f)
+            w.writerow(COLUMNS)
+            for i in range(n):
+                w.writerow([self.data['k'][i]] + [repr(float(self.data[c][i]))
+                                                  for c in COLUMNS[1:]])
+        return path
+
+
+def tracking_mask(t: np.ndarray, command: np.ndarray, settle_s: float = SETTLE_S) -> np.ndarray:
+    """Samples at least ``settle_s`` after the last change of the command (and of t=0)."""
+    t = np.asarray(t, dtype=float)
+    command = np.asarray(command, dtype=float)
+    last_edge = np.zeros_like(t)
+    edge = t[0] if t.size else 0.0
+    for i in range(t.size):
+        if i and command[i] != command[i - 1]:
+            edge = t[i]
+        last_edge[i] = edge
+    return t - last_edge >= settle_s - 1e-9
+
+
+def rms_tracking_error(t, phi, command, settle_s: float = SETTLE_S) -> float | None:
+    """RMS of roll minus roll command [deg] from ``settle_s`` after each edge."""
+    mask = tracking_mask(t, command, settle_s)
+    if not mask.any():
+        return None
+    e = np.asarray(phi, dtype=float)[mask] - np.asarray(command, dtype=float)[mask]
+    return float(np.sqrt(np.mean(e ** 2)))
+
+
+def fly(aircraft: Aircraft, config: AutopilotConfig, reference: Reference, *,
+        duration_s: float, turbulence: str = 'none', seed: int = 0,
+        excitation: Excitation | None = None, fdm_rate_hz: float = 100.0) -> Flight:
+    """Fly the closed loop for ``duration_s`` seconds (see the module notes)."""
+    tau = config.tau_s
+    ratio = fdm_rate_hz * tau
+    if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+        raise ValueError(f'fdm_rate_hz * tau_s must be a whole number (got {ratio:g})')
+    if not duration_s > 0:
+        raise ValueError(f'duration_s > 0 failed (duration_s = {duration_s})')
+    sub = int(round(ratio))
+    op = aircraft.operating
+    plant = JSBSimPlant(aircraft, fdm_rate_hz, turbulence, seed)
+    trim = plant.trim()
+    config = config.with_changes(elevon_limit_deg=op.elevon_limit_deg, trim_deg=trim.dA_deg)
+    autopilot = LateralAutopilot(config)
+    mixer = ElevonMixer(op.elevon_limit_deg, trim.dA_deg)
+    hold = LongitudinalHold(trim, plant.dt_s, **op.hold)
+    steps = int(round(duration_s / tau))
+    exc = (excitation or Excitation()).sequence(steps, tau)
+    env = op.envelope
+    flight = Flight(aircraft, config, reference, turbulence, trim=trim)
+    data = flight.data = {c: [] for c in COLUMNS}
+    s0 = plant.start(trim)
+    psi0 = s0.psi_deg
+    wall0 = time.perf_counter()
+    throttle, dA = trim.throttle, trim.dA_deg
+    for k in range(steps):
+        st = plant.state()
+        r = reference(k * tau)
+        out = autopilot.step((st.phi_deg, st.psi_deg - psi0), r)
+        dD = out.command.dD_deg + exc[k]
+        cmd = mixer.mix(dD, dA)
+        row = (k, k * tau, st.phi_deg, st.psi_deg - psi0, out.reference_outputs[0],
+               out.reference_outputs[1], r, out.sigma, cmd.dD_deg, cmd.left_deg,
+               cmd.right_deg, exc[k], st.theta_deg, st.p_deg_s, st.q_deg_s, st.r_deg_s,
+               st.airspeed_m_s, st.altitude_m, st.north_m, st.east_m, throttle, dA)
+        for c, v in zip(COLUMNS, row):
+            data[c].append(v)
+        reason = _outside(st, trim.altitude_m, env)
+        if reason:
+            flight.diverged, flight.reason = True, reason
+            break
+        for _ in range(sub):
+            dA, throttle = hold.update(*plant.longitudinal())
+            cmd = mixer.mix(dD, dA)
+            plant.command(cmd.left_deg, cmd.right_deg, throttle)
+            plant.run()
+    flight.wall_s = time.perf_counter() - wall0
+    return flight
+
+
+def _outside(st, h_ref: float, env: dict) -> str:
+    if not all(math.isfinite(v) for v in (st.phi_deg, st.theta_deg, st.altitude_m)):
+        return 'non-finite state'
+    if abs(st.phi_deg) > env['max_roll_deg']:
+        return f'|roll| {abs(st.phi_deg):.1f} > {env["max_roll_deg"]} deg'
+    if abs(st.theta_deg) > env['max_pitch_deg']:
+        return f'|pitch| {abs(st.theta_deg):.1f} > {env["max_pitch_deg"]} deg'
+    if st.altitude_m < env['min_altitude_m']:
+        return f'altitude {st.altitude_m:.1f} < {env["min_altitude_m"]} m'
+    if abs(st.altitude_m - h_ref) > env['max_altitude_band_m']:
+        return f'|altitude - {h_ref:g}| > {env["max_altitude_band_m"]} m'
+    return ''
+
+
+def metrics(flight: Flight) -> dict:
+    """JSON metrics of a flight (degrees, metres, seconds)."""
+    t, phi = flight.column('t'), flight.column('phi')
+    cmd = flight.column('roll_command')
+    h = flight.column('altitude')
+    flown_s = float(t[-1] + flight.config.tau_s) if t.size else 0.0
+    trim = flight.trim
+    return {
+        'aircraft': flight.aircraft.name,
+        'law': flight.config.law,
+        'model': flight.config.model,
+        'turbulence': flight.turbulence,
+        'reference': (f'{flight.reference.shape}:{flight.reference.amplitude_deg:g}:'
+                      f'{flight.reference.period_s:g}'),
+        'duration_s': flown_s,
+        'trim': {'airspeed_m_s': trim.airspeed_m_s, 'altitude_m': trim.altitude_m,
+                 'alpha_deg': trim.alpha_deg, 'dA_deg': trim.dA_deg,
+                 'throttle': trim.throttle},
+        'rms_tracking_error_deg': rms_tracking_error(t, phi, cmd),
+        'settle_s': SETTLE_S,
+        'max_abs_roll_deg': float(np.max(np.abs(phi))),
+        'max_abs_dD_deg': float(np.max(np.abs(flight.column('dD')))),
+        'altitude_band_m': float(np.max(np.abs(h - trim.altitude_m))),
+        'airspeed_band_m_s': float(np.max(np.abs(flight.column('airspeed')
+                                                 - trim.airspeed_m_s))),
+        'diverged': flight.diverged,
+        'diverged_reason': flight.reason or None,
+        'wall_s': flight.wall_s,
+        'real_time_factor': flown_s / flight.wall_s if flight.wall_s > 0 else None,
+    }
+
+
+def figures(flight: Flight, out: Path) -> list[Path]:
+    """Roll and yaw tracking, elevons and the ground track as PNG files in out."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    t = flight.column('t')
+    paths = []
+    fig, ax = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
+    ax[0].plot(t, flight.column('roll_command'), 'k--', label='roll command')
+    ax[0].plot(t, flight.column('phi_ref'), 'C1', lw=0.8, label='law reference')
+    ax[0].plot(t, flight.column('phi'), 'C0', label='roll')
+    ax[0].set_ylabel('roll [deg]')
+    ax[0].legend(loc='upper right')
+    ax[1].plot(t, flight.column('psi'), 'C2')
+    ax[1].set_ylabel('yaw from start [deg]')
+    ax[1].set_xlabel('t [s]')
+    fig.suptitle(f'{flight.aircraft.name}, {flight.config.law}, turbulence {flight.turbulence}')
+    paths.append(_save(fig, out / 'roll_yaw.png'))
+    fig, ax = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
+    ax[0].plot(t, flight.column('dL'), label='dL')
+    ax[0].plot(t, flight.column('dR'), label='dR')
+    ax[0].plot(t, flight.column('dD'), label='dD')
+    ax[0].set_ylabel('elevons [deg]')
+    ax[0].legend(loc='upper right')
+    ax[1].plot(t, flight.column('altitude'), 'C3')
+    ax[1].set_ylabel('altitude [m]')
+    ax[1].set_xlabel('t [s]')
+    paths.append(_save(fig, out / 'elevons_altitude.png'))
+    fig, ax = plt.subplots(figsize=(6, 6))
+    ax.plot(flight.column('east'), flight.column('north'))
+    ax.set_xlabel('east [m]')
+    ax.set_ylabel('north [m]')
+    ax.set_aspect('equal', 'datalim')
+    ax.set_title('ground track')
+    paths.append(_save(fig, out / 'ground_track.png'))
+    return paths
+
+
+def _save(fig, path: Path) -> Path:
+    import matplotlib.pyplot as plt
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+# -- command line -------------------------------------------------------------------------
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    """Add ``fly`` to the p15035 subcommands."""
+    from ..cli import _finite, _reference, add_controller_arguments
+    p = subparsers.add_parser('fly', help='fly the JSBSim flying wing with a lateral law')
+    add_controller_arguments(p)
+    for action in p._actions:
+        if action.dest == 'model':
+            action.type = _model_or_prior
+            action.default = 'prior'
+            action.help = ("design model: prior (the aircraft's first-principles model, "
+                           'default), printed, factored or a model YAML from p15035 identify')
+    p.add_argument('--aircraft', default='x8',
+                   help='aircraft name or ROOT/aircraft/NAME/NAME.xml (default x8)')
+    p.add_argument('--reference', type=_reference, default=None,
+                   metavar='SHAPE:AMPLITUDE_DEG:PERIOD_S', help='roll reference (default none)')
+    p.add_argument('--turbulence', choices=list(TURBULENCE), default='none',
+                   help='MIL-F-8785C / Tustin turbulence level')
+    p.add_argument('--duration-s', type=_finite, default=60.0, help='flight time [s]')
+    p.add_argument('--fdm-rate-hz', type=_finite, default=100.0, help='JSBSim rate [Hz]')
+    p.add_argument('--excite', default='none', metavar='KIND[:AMP_DEG[:HOLD]]',
+                   help='excitation on dD: none, prbs or 3211 (default amplitude 3 deg)')
+    p.add_argument('--excite-seed', type=int, default=0, help='PRBS seed')
+    p.add_argument('--out', type=Path, required=True, metavar='DIR',
+                   help='write DIR/trajectory.csv, DIR/metrics.json and figures')
+    p.add_argument('--no-figures', action='store_true', help='skip the PNG figures')
+    p.add_argument('--json', action='store_true', help='print the metrics as JSON')
+    return p
+
+
+def _model_or_prior(text: str) -> str:
+    if text == 'prior':
+        return text
+    from ..cli import _model
+    return _model(text)
+
+
+def write_prior(aircraft: Aircraft, path: Path) -> Path:
+    """Write the aircraft's prior model (flight/prior.py) as a model YAML."""
+    from ..identify import Identification, write_model
+    from .prior import prior_model
+    op = aircraft.operating
+    model = prior_model(op.prior, op.airspeed_m_s, name=f'{aircraft.name}-prior')
+    report = {'source': f'first-principles prior of {aircraft.xml.name}', 'prior': op.prior}
+    return write_model(Identification(model, report, {}), path)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``p15035 fly``; 0 on a completed flight (diverged or not)."""
+    from ..cli import config_from_args
+    from ..references import parse_reference
+    from .excitation import parse_excitation
+    aircraft = find_aircraft(args.aircraft)
+    if args.model == 'prior':
+        args.model = str(write_prior(aircraft, args.out / 'prior_model.yaml'))
+    config = config_from_args(args)
+    if config.law == 'pid':
+        defaults = AutopilotConfig()
+        # The aircraft's PID gains unless the user chose others.
+        changes = {k: v for k, v in aircraft.operating.pid.items()
+                   if getattr(config, k) == getattr(defaults, k)}
+        config = config.with_changes(**changes)
+    excitation = parse_excitation(args.excite, args.excite_seed)
+    reference = args.reference or parse_reference('none')
+    flight = fly(aircraft, config, reference, duration_s=args.duration_s,
+                 turbulence=args.turbulence, seed=args.seed, excitation=excitation,
+                 fdm_rate_hz=args.fdm_rate_hz)
+    report = metrics(flight)
+    report['excitation'] = args.excite
+    report['trajectory_csv'] = str(flight.write_csv(args.out / 'trajectory.csv'))
+    if not args.no_figures:
+        report['figures'] = [str(p) for p in figures(flight, args.out)]
+    (args.out / 'metrics.json').write_text(json.dumps(report, indent=2) + '\n')
+    if args.json:
+        json.dump(report, sys.stdout, indent=2)
+        sys.stdout.write('\n')
+    else:
+        for key, value in report.items():
+            print(f'{key:24s} {value}')
+    return 0

@@ -1,0 +1,237 @@
+"""The JSBSim 6-DOF plant: trim, surfaces, turbulence and the state the autopilot reads.
+
+Frames: JSBSim works in NED (earth) and FRD (body). Angles here are in degrees and
+stay NED/FRD: roll phi (right wing down positive), pitch theta, heading psi (clockwise
+from north, unwrapped so that it is continuous through 0/360). Conversion to ENU/FLU
+for ROS topics happens once, in :mod:`msg_adapters`.
+
+Turbulence is JSBSim's own: MIL-F-8785C spectra with the Tustin discretisation
+(``atmosphere/turb-type`` 4), intensity from the wind speed at 20 ft and the probability
+of exceedance, seeded through ``atmosphere/randomseed``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+import os
+
+import numpy as np
+import scipy.optimize
+
+from .aircraft import Aircraft
+
+FT = 0.3048
+"""Metres per foot."""
+KT = 0.514444
+"""Metres per second per knot."""
+EARTH_RADIUS_M = 6378137.0
+
+TURBULENCE = {
+    # MIL-F-8785C, low altitude: wind speed at 20 ft [kt] and probability-of-exceedance
+    # index of JSBSim's table (3: 1e-2 light, 4: 1e-3 moderate, 6: 1e-5 severe).
+    'none': (0.0, 0),
+    'light': (15.0, 3),
+    'moderate': (30.0, 4),
+    'severe': (45.0, 6),
+}
+"""Turbulence levels: (W20 [kt], JSBSim milspec severity index)."""
+
+
+class TrimError(RuntimeError):
+    """No steady level flight was found at the requested condition."""
+
+
+@dataclass(frozen=True)
+class Trim:
+    """Steady wings-level flight: angle of attack [deg], elevon average [deg], throttle."""
+
+    alpha_deg: float
+    dA_deg: float
+    throttle: float
+    airspeed_m_s: float
+    altitude_m: float
+    residual: float
+
+
+@dataclass(frozen=True)
+class FlightState:
+    """What the simulator reads from JSBSim after a step (NED/FRD, degrees, metres).
+
+    Attributes
+    ----------
+    t_s : float
+        Simulation time [s].
+    phi_deg, theta_deg, psi_deg : float
+        Euler angles [deg]; psi unwrapped (continuous) NED heading.
+    p_deg_s, q_deg_s, r_deg_s : float
+        Body rates (FRD) [deg/s].
+    airspeed_m_s, altitude_m : float
+        True airspeed [m/s], altitude above ground [m].
+    north_m, east_m : float
+        Position from the start [m].
+    v_north_m_s, v_east_m_s, v_down_m_s : float
+        Inertial velocity (NED) [m/s].
+    left_deg, right_deg : float
+        Elevon positions (after rate limit and travel clip) [deg].
+    """
+
+    t_s: float
+    phi_deg: float
+    theta_deg: float
+    psi_deg: float
+    p_deg_s: float
+    q_deg_s: float
+    r_deg_s: float
+    airspeed_m_s: float
+    altitude_m: float
+    north_m: float
+    east_m: float
+    v_north_m_s: float
+    v_east_m_s: float
+    v_down_m_s: float
+    left_deg: float
+    right_deg: float
+
+
+class JSBSimPlant:
+    """A JSBSim aircraft flown through its two elevons and throttle.
+
+    Parameters
+    ----------
+    aircraft : Aircraft
+        Located aircraft (see :func:`~p15035_autopilot.flight.aircraft.find_aircraft`).
+    fdm_rate_hz : float
+        FDM integration rate [Hz] (>= 100).
+    turbulence : str
+        ``none``, ``light``, ``moderate`` or ``severe`` (MIL-F-8785C / Tustin).
+    seed : int
+        Turbulence seed.
+    """
+
+    def __init__(self, aircraft: Aircraft, fdm_rate_hz: float = 100.0,
+                 turbulence: str = 'none', seed: int = 0):
+        # JSBSim prints a banner on stdout unless JSBSIM_DEBUG=0 (stdout carries --json).
+        os.environ.setdefault('JSBSIM_DEBUG', '0')
+        import jsbsim
+        if not fdm_rate_hz >= 100.0:
+            raise ValueError(f'fdm_rate_hz >= 100 failed (fdm_rate_hz = {fdm_rate_hz})')
+        if turbulence not in TURBULENCE:
+            raise ValueError(f'unknown turbulence {turbulence!r}; choose one of '
+                             f'{list(TURBULENCE)}')
+        self.aircraft = aircraft
+        self.dt_s = 1.0 / fdm_rate_hz
+        self.turbulence = turbulence
+        self.seed = int(seed)
+        fdm = jsbsim.FGFDMExec(str(aircraft.root), None)
+        fdm.set_debug_level(0)
+        if not fdm.load_model(aircraft.name):
+            raise ValueError(f'{aircraft.xml}: JSBSim could not load the aircraft')
+        fdm.set_dt(self.dt_s)
+        self.fdm = fdm
+        self._psi_prev = 0.0
+        self._psi_unwrapped = 0.0
+        self._origin = (0.0, 0.0)
+
+    # -- initial condition and trim -------------------------------------------------
+    def _set_ic(self, airspeed_m_s: float, altitude_m: float, alpha_rad: float,
+                dA_rad: float, throttle: float, heading_deg: float = 0.0) -> None:
+        fdm = self.fdm
+        fdm['ic/h-agl-ft'] = altitude_m / FT
+        fdm['ic/vt-fps'] = airspeed_m_s / FT
+        fdm['ic/alpha-rad'] = alpha_rad
+        fdm['ic/beta-rad'] = 0.0
+        fdm['ic/gamma-deg'] = 0.0
+        fdm['ic/phi-deg'] = 0.0
+        fdm['ic/psi-true-deg'] = heading_deg
+        for axis in 'pqr':
+            fdm[f'ic/{axis}-rad_sec'] = 0.0
+        fdm['fcs/left-elevon-cmd-rad'] = dA_rad
+        fdm['fcs/right-elevon-cmd-rad'] = dA_rad
+        fdm['fcs/throttle-cmd-norm'] = throttle
+        fdm['atmosphere/turb-type'] = 0
+        fdm.run_ic()
+
+    def trim(self, airspeed_m_s: float | None = None,
+             altitude_m: float | None = None) -> Trim:
+        """Find steady wings-level flight: udot = wdot = qdot = 0 at gamma = 0.
+
+        Unknowns: angle of attack, elevon average dA (both surfaces alike) and throttle;
+        the accelerations come from JSBSim itself at the initial condition.
+        """
+        op = self.aircraft.operating
+        V = op.airspeed_m_s if airspeed_m_s is None else airspeed_m_s
+        h = op.altitude_m if altitude_m is None else altitude_m
+        fdm = self.fdm
+
+        def residual(z):
+            alpha, dA, thr = z
+            self._set_ic(V, h, alpha, dA, thr)
+            return [fdm['accelerations/udot-ft_sec2'] * FT,
+                    fdm['accelerations/wdot-ft_sec2'] * FT,
+                    fdm['accelerations/qdot-rad_sec2']]
+
+        lim = math.radians(op.elevon_limit_deg)
+        sol = scipy.optimize.least_squares(
+            residual, [0.1, 0.0, 0.5], bounds=([-0.3, -lim, 0.0], [0.45, lim, 1.0]),
+            xtol=1e-12, ftol=1e-12, gtol=1e-12)
+        res = float(np.max(np.abs(sol.fun)))
+        if res > 1e-6:
+            raise TrimError(f'no level trim at {V} m/s, {h} m (residual {res:.3g}; '
+                            f'throttle {sol.x[2]:.2f}, dA {math.degrees(sol.x[1]):.1f} deg)')
+        alpha, dA, thr = sol.x
+        return Trim(math.degrees(alpha), math.degrees(dA), float(thr), V, h, res)
+
+    def start(self, trim: Trim, heading_deg: float = 0.0) -> FlightState:
+        """Initialise at the trim point and switch the turbulence on."""
+        fdm = self.fdm
+        self._set_ic(trim.airspeed_m_s, trim.altitude_m, math.radians(trim.alpha_deg),
+                     math.radians(trim.dA_deg), trim.throttle, heading_deg)
+        w20_kt, severity = TURBULENCE[self.turbulence]
+        fdm['atmosphere/randomseed'] = self.seed
+        if w20_kt > 0:
+            fdm['atmosphere/turb-type'] = 4            # ttTustin
+            fdm['atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps'] = w20_kt * KT / FT
+            fdm['atmosphere/turbulence/milspec/severity'] = severity
+        self._origin = (fdm['position/lat-geod-rad'], fdm['position/long-gc-rad'])
+        self._psi_prev = fdm['attitude/psi-deg']
+        self._psi_unwrapped = self._psi_prev
+        return self.state()
+
+    # -- stepping ---------------------------------------------------------------------
+    def command(self, left_deg: float, right_deg: float, throttle: float) -> None:
+        """Set the elevon commands [deg] (trailing edge down positive) and throttle 0..1."""
+        fdm = self.fdm
+        fdm['fcs/left-elevon-cmd-rad'] = math.radians(left_deg)
+        fdm['fcs/right-elevon-cmd-rad'] = math.radians(right_deg)
+        fdm['fcs/throttle-cmd-norm'] = min(max(throttle, 0.0), 1.0)
+
+    def run(self) -> None:
+        """Advance one FDM step."""
+        if not self.fdm.run():
+            raise RuntimeError('JSBSim stopped')
+        psi = self.fdm['attitude/psi-deg']
+        d = (psi - self._psi_prev + 180.0) % 360.0 - 180.0
+        self._psi_unwrapped += d
+        self._psi_prev = psi
+
+    def longitudinal(self) -> tuple[float, float, float, float]:
+        """Return (theta [deg], q [deg/s], airspeed [m/s], altitude [m]) for the hold."""
+        f = self.fdm
+        return (f['attitude/theta-deg'], math.degrees(f['velocities/q-rad_sec']),
+                f['velocities/vt-fps'] * FT, f['position/h-agl-ft'] * FT)
+
+    def state(self) -> FlightState:
+        """Read the current state (NED/FRD, degrees, metres)."""
+        f = self.fdm
+        lat0, lon0 = self._origin
+        north = (f['position/lat-geod-rad'] - lat0) * EARTH_RADIUS_M
+        east = (f['position/long-gc-rad'] - lon0) * EARTH_RADIUS_M * math.cos(lat0)
+        return FlightState(
+            f['simulation/sim-time-sec'], f['attitude/phi-deg'], f['attitude/theta-deg'],
+            self._psi_unwrapped, math.degrees(f['velocities/p-rad_sec']),
+            math.degrees(f['velocities/q-rad_sec']), math.degrees(f['velocities/r-rad_sec']),
+            f['velocities/vt-fps'] * FT, f['position/h-agl-ft'] * FT, north, east,
+            f['velocities/v-north-fps'] * FT, f['velocities/v-east-fps'] * FT,
+            f['velocities/v-down-fps'] * FT, math.degrees(f['fcs/left-elevon-pos-rad']),
+            math.degrees(f['fcs/right-elevon-pos-rad']))

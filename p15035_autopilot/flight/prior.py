@@ -1,0 +1,65 @@
+"""A first-principles prior model of an aircraft's lateral axis, for its first flight.
+
+Before any flight data exists the laws still need a design model (every law runs on a
+model-based state estimate). This builds one in the paper's form from four numbers the
+aircraft's ``p15035.yaml`` gives (each derived there from the aircraft's coefficients):
+
+    servo:   d' = (dD - d) / T_servo                     (first-order elevon lag)
+    roll:    p' = (K d - p) / T_roll                      (roll subsidence, K = p/dD steady)
+    bank:    phi' = p - phi / T_spiral                    (spiral mode)
+    heading: psi' = (g / V) phi - psi / T_leak            (turn rate of a banked aircraft)
+
+discretised with a zero-order hold at tau_s and written in the shift-register form (5).
+The heading leak (T_leak long) keeps (I - A) invertible, which the laws' set-point
+formulas need, and a lag T_servo of about 0.1 s (servo plus attitude estimate) keeps A
+itself well conditioned: the pid law's roll-rate estimate uses A^-1, and a lag pole near
+z = 0 makes it blow up (measured: the pid law diverges on the prior with T_servo = 0.02 s
+and flies with 0.1 s). p15035 identify then replaces the prior with a fitted model.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.signal
+
+from ..identify import shift_register
+from ..plant import LateralModel
+
+G_M_S2 = 9.80665
+
+
+def prior_model(prior: dict, airspeed_m_s: float, tau_s: float = 0.2,
+                name: str = 'prior') -> LateralModel:
+    """Build the prior (see the module notes) from the aircraft's ``prior`` mapping.
+
+    Parameters
+    ----------
+    prior : dict
+        ``roll_rate_gain_deg_s_per_deg`` (K), ``roll_time_constant_s``,
+        ``spiral_time_constant_s``, ``servo_time_constant_s``, ``heading_leak_s``.
+    airspeed_m_s : float
+        Trim airspeed [m/s] (turn-rate gain g/V).
+    tau_s : float
+        Sample period [s].
+    """
+    try:
+        K = float(prior['roll_rate_gain_deg_s_per_deg'])
+        Tr = float(prior['roll_time_constant_s'])
+        Ts = float(prior['spiral_time_constant_s'])
+        Tv = float(prior['servo_time_constant_s'])
+        Tl = float(prior['heading_leak_s'])
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ValueError(f'aircraft prior model: missing or bad entry ({exc})') from None
+    if not all(v > 0 for v in (K, Tr, Ts, Tv, Tl, airspeed_m_s)):
+        raise ValueError('aircraft prior model: every constant must be > 0')
+    g_v = G_M_S2 / airspeed_m_s          # deg/s of heading per deg of bank
+    A = np.array([[-1 / Tv, 0, 0, 0],
+                  [K / Tr, -1 / Tr, 0, 0],
+                  [0, 1, -1 / Ts, 0],
+                  [0, 0, g_v, -1 / Tl]])
+    B = np.array([[1 / Tv], [0], [0], [0]])
+    C = np.array([[0, 0, 1, 0], [0, 0, 0, 1.0]])
+    Ad, Bd, Cd, Dd, _ = scipy.signal.cont2discrete((A, B, C, np.zeros((2, 1))), tau_s, 'zoh')
+    num, den = scipy.signal.ss2tf(Ad, Bd, Cd, Dd)
+    num[:, 0] = 0.0                                   # D = 0 exactly (rounding)
+    return shift_register(num, den, name, tau_s)
