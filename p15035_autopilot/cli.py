@@ -11,9 +11,9 @@ import math
 from pathlib import Path
 import sys
 
-from .autopilot import AutopilotConfig, DEFAULT_SLIDING_POLES, LAWS
+from .autopilot import AutopilotConfig, DEFAULT_REFERENCE_POLES, DEFAULT_SLIDING_POLES, LAWS
 from .estimators import ESTIMATORS
-from .plant import get_model, MODELS
+from .plant import get_model, model_design, MODELS
 from .references import parse_reference
 from .simulation import DEFAULT_STEPS, DEFAULT_X0, PlantOptions, simulate, summary
 
@@ -80,6 +80,9 @@ def add_controller_arguments(p: argparse.ArgumentParser) -> None:
                         'YAML written by p15035 identify')
     p.add_argument('--poles', type=_floats(3), default=DEFAULT_SLIDING_POLES,
                    metavar='P1,P2,P3', help='sliding poles (default 0.5,0.5,0.5)')
+    p.add_argument('--reference-poles', type=_floats(4), default=None, metavar='P1,P2,P3,P4',
+                   help='MR-SMC reference-model poles (default 0.9044,0.6,0.6,0.6, or '
+                        'those a model file recommends)')
     p.add_argument('--surface', choices=('place', 'lq'), default='place',
                    help='sliding-surface design (pole placement or LQ-optimal)')
     p.add_argument('--q', type=_finite, default=0.4, help='reaching rate q [1/s]')
@@ -99,9 +102,19 @@ def add_controller_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def config_from_args(args: argparse.Namespace) -> AutopilotConfig:
-    """Build the AutopilotConfig from parsed controller options."""
+    """Build the AutopilotConfig from parsed controller options.
+
+    Poles left at their defaults take those a model file recommends (its ``design``).
+    """
+    design = model_design(args.model)
+    poles = tuple(args.poles)
+    if poles == tuple(DEFAULT_SLIDING_POLES) and 'sliding_poles' in design:
+        poles = tuple(design['sliding_poles'])
+    reference_poles = args.reference_poles or tuple(design.get('reference_poles',
+                                                               DEFAULT_REFERENCE_POLES))
     return AutopilotConfig(law=args.law, model=args.model, q=args.q, eps=args.eps,
-                           sliding_poles=tuple(args.poles), surface=args.surface,
+                           sliding_poles=poles, surface=args.surface,
+                           reference_poles=tuple(reference_poles),
                            phi_r=args.phi_r, estimator=args.estimator,
                            elevon_limit_deg=args.limit_deg)
 

@@ -102,11 +102,13 @@ def polynomials(model: LateralModel) -> tuple[np.ndarray, np.ndarray]:
     return num, den
 
 
-STRUCTURES = ('heading', 'free')
+STRUCTURES = ('heading', 'paper', 'free')
 """``free``: every coefficient free. ``heading``: one real pole p0 of the common
 denominator is also a zero of the roll numerator (exact cancellation), i.e. the pole is
 the heading's own (psi integrates the bank; roll does not see it), bounded to
-p0 <= :data:`HEADING_POLE_MAX` so that (I - A) stays invertible."""
+p0 <= :data:`HEADING_POLE_MAX` so that (I - A) stays invertible. ``paper``: heading, and
+the numerators have the printed model's shape, phi = g z^2 (z - p0), psi = z^2 (m1 z + m2),
+so C = [C2, 0] as in (5) (the two-sample reconstruction estimator needs it)."""
 
 HEADING_POLE_MAX = 0.9995
 """Upper bound of the heading pole (time constant >= 400 s at 5 Hz)."""
@@ -122,6 +124,10 @@ def _theta_to_poly(theta: np.ndarray, n: int,
         return num, den
     p0 = theta[0]
     den = np.polymul([1.0, -p0], np.concatenate([[1.0], theta[1:n]]))
+    if structure == 'paper':
+        num[0, 1:3] = theta[n] * np.array([1.0, -p0])
+        num[1, 1:3] = theta[n + 1:n + 3]
+        return num, den
     num[0, 1:] = np.polymul([1.0, -p0], theta[n:2 * n - 1])
     num[1, 1:] = theta[2 * n - 1:3 * n - 1]
     return num, den
@@ -218,7 +224,7 @@ def output_error(theta0: np.ndarray, y: np.ndarray, u: np.ndarray, n: int,
         return np.clip(np.nan_to_num(r, nan=1e6, posinf=1e6, neginf=-1e6), -1e6, 1e6)
     lower = np.full(theta0.size, -np.inf)
     upper = np.full(theta0.size, np.inf)
-    if structure == 'heading':
+    if structure != 'free':
         lower[0], upper[0] = 0.5, HEADING_POLE_MAX
     sol = scipy.optimize.least_squares(residuals, theta0, method='trf', x_scale='jac',
                                        bounds=(lower, upper), max_nfev=200 * theta0.size)
@@ -246,7 +252,7 @@ class Identification:
 
 def identify(log: FlightLog, order: int = 4, rate_hz: float = 5.0,
              validation_fraction: float = 0.3, name: str = 'identified',
-             structure: str = 'heading') -> Identification:
+             structure: str = 'paper') -> Identification:
     """Fit the paper's model form to a log (see the module notes and :data:`STRUCTURES`)."""
     if structure not in STRUCTURES:
         raise ValueError(f'unknown structure {structure!r}; choose one of {STRUCTURES}')
@@ -273,6 +279,9 @@ def identify(log: FlightLog, order: int = 4, rate_hz: float = 5.0,
     theta_arx = arx(ye, ue, order)
     psi_weight = float(np.std(ye[:, 0]) / max(np.std(ye[:, 1]), 1e-9))
     theta0 = theta_arx if structure == 'free' else _heading_start(theta_arx, order)
+    if structure == 'paper':
+        theta0 = np.concatenate([theta0[:order], [theta0[order]],
+                                 theta0[2 * order - 1:2 * order + 1]])
     theta = output_error(theta0, ye, ue, order, psi_weight, structure)
     num, den = _theta_to_poly(theta, order, structure)
     model = shift_register(num, den, name, tau)
@@ -321,6 +330,26 @@ def _complex_list(values) -> list:
     return out
 
 
+def design_poles(model: LateralModel, sliding: float = 0.5, reference: float = 0.6) -> dict:
+    """Sliding and MR-SMC reference poles for a design on ``model``.
+
+    The paper's design on its model keeps one slow mode untouched: the default MR-SMC
+    reference poles include the roll zero 0.9044, so the reference roll is a clean
+    third-order response. On an identified model with a heading pole p0 that the roll
+    numerator cancels, the same rule puts p0 among the sliding poles (the surface does
+    not try to drive the heading mode, which roll cannot move) and among the reference
+    poles. Without such a zero the paper's defaults are returned.
+    """
+    num, den = polynomials(model)
+    zeros = np.roots(np.trim_zeros(num[0], 'f'))
+    real = zeros[(np.abs(zeros.imag) < 1e-9) & (zeros.real > 0.5) & (zeros.real < 1.0)].real
+    if real.size == 0:
+        return {}
+    p0 = float(real.max())
+    return {'sliding_poles': [p0, sliding, sliding],
+            'reference_poles': [p0, reference, reference, reference]}
+
+
 def write_model(result: Identification, path: Path) -> Path:
     """Write the model YAML that :func:`p15035_autopilot.plant.get_model` reads."""
     import yaml
@@ -334,6 +363,7 @@ def write_model(result: Identification, path: Path) -> Path:
         'A': m.A.tolist(),
         'b': m.b.tolist(),
         'C': m.C.tolist(),
+        'design': design_poles(m),
         'report': json.loads(json.dumps(result.report)),
     }
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -396,7 +426,8 @@ def resample(t_att: np.ndarray, phi: np.ndarray, psi: np.ndarray, t_u: np.ndarra
         raise LogError(f'{source}: too few attitude ({len(t_att)}) or surface ({len(t_u)}) '
                        'samples')
     tau = 1.0 / rate_hz
-    t0 = max(t_att[0], t_u[0])
+    # The grid starts on the first attitude sample whose input interval has a command.
+    t0 = t_att[0] + tau * max(0.0, math.ceil((t_u[0] - t_att[0] - 0.5 * tau) / tau))
     t1 = min(t_att[-1], t_u[-1]) - tau
     if t1 <= t0:
         raise LogError(f'{source}: attitude and surface samples do not overlap in time')
@@ -442,8 +473,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    help='model YAML to write (usable as --model FILE)')
     p.add_argument('--order', type=_positive_int, default=4, help='model order (default 4)')
     p.add_argument('--rate-hz', type=_finite, default=5.0, help='sample rate (default 5)')
-    p.add_argument('--structure', choices=STRUCTURES, default='heading',
-                   help='heading: one pole shared by yaw only (default); free: all free')
+    p.add_argument('--structure', choices=STRUCTURES, default='paper',
+                   help='paper: the printed shape, phi = g z^2 (z - p0), psi = z^2 (m1 z + m2), '
+                        'p0 the heading pole (default); heading: p0 cancelled in roll, other '
+                        'numerator terms free; free: all free')
     p.add_argument('--validation-fraction', type=_finite, default=0.3,
                    help='held-out tail of the log (default 0.3)')
     p.add_argument('--elevon-range-deg', type=_finite, default=25.0,

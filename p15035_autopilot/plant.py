@@ -179,7 +179,7 @@ def load_model_file(path: str) -> LateralModel:
         raise ModelFileError(f'model file {path} does not exist') from None
     key = (str(p.resolve()), stamp)
     if key in _FILE_CACHE:
-        return _FILE_CACHE[key]
+        return _FILE_CACHE[key][0]
     try:
         data = yaml.safe_load(p.read_text())
     except (yaml.YAMLError, UnicodeDecodeError) as exc:
@@ -206,8 +206,25 @@ def load_model_file(path: str) -> LateralModel:
     except ValueError as exc:
         raise ModelFileError(f'{path}: {exc}') from None
     check_designable(model, where=str(path))
-    _FILE_CACHE[key] = model
+    design = data.get('design') or {}
+    if not isinstance(design, dict):
+        raise ModelFileError(f'{path}: design must be a mapping of AutopilotConfig fields')
+    _FILE_CACHE[key] = (model, design)
     return model
+
+
+def model_design(name: str) -> dict:
+    """Design parameters a model file recommends (its ``design`` mapping; {} for names).
+
+    ``p15035 identify`` writes ``sliding_poles`` and ``reference_poles`` there (see
+    :func:`p15035_autopilot.identify.design_poles`).
+    """
+    if name in MODELS:
+        return {}
+    from pathlib import Path
+    load_model_file(name)
+    p = Path(name)
+    return dict(_FILE_CACHE[(str(p.resolve()), p.stat().st_mtime_ns)][1])
 
 
 def check_designable(model: LateralModel, where: str = 'model') -> None:

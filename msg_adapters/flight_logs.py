@@ -1,0 +1,160 @@
+"""Flight-log readers for identification: MCAP (this package), PX4 ULog, ArduPilot DataFlash.
+
+Each reader returns ``(t_att, phi_deg, psi_deg, t_u, dD_deg)``: attitude samples (roll,
+and heading psi clockwise from north, as the paper's model and JSBSim use) and surface
+samples (dD = dL - dR, positive trailing edge down), with times in seconds. Frames:
+
+- MCAP: sensor_msgs/Imu orientation is FLU in ENU (REP 103); converted with
+  :func:`msg_adapters.ros.quaternion_to_attitude`. Elevons from sensor_msgs/JointState
+  ``elevons`` (radians, names left_elevon/right_elevon). Times are header stamps.
+- PX4 ULog (pyulog): ``vehicle_attitude.q`` is the FRD-to-NED quaternion (w, x, y, z).
+  Surfaces from ``actuator_servos.control[i]`` (normalised -1..1) or, in older logs,
+  ``actuator_outputs.output[i]`` (PWM microseconds, 1500 centre, +-500 full travel).
+- ArduPilot DataFlash (pymavlink DFReader): ``ATT.Roll``, ``ATT.Yaw`` [deg] (NED) and
+  ``RCOU.C<n>`` (PWM microseconds). Times from ``TimeUS``.
+
+Normalised or PWM outputs become degrees with ``range_deg`` (deflection at full travel).
+Servo reversal and trim are the airframe's: check the sign of dD against a known roll.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+PWM_CENTRE_US = 1500.0
+PWM_HALF_RANGE_US = 500.0
+
+
+class FlightLogError(ValueError):
+    """A log is malformed or lacks the channels identification needs."""
+
+
+def _check_channels(channels) -> tuple[int, int]:
+    left, right = (int(c) for c in channels)
+    if left < 1 or right < 1 or left == right:
+        raise FlightLogError(f'elevon channels must be two different numbers >= 1, got '
+                             f'{channels}')
+    return left, right
+
+
+def ned_quaternion_to_roll_yaw(q_wxyz: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Roll and yaw [deg] (ZYX Euler, NED/FRD) of quaternions (N, 4) ordered w, x, y, z."""
+    q = np.asarray(q_wxyz, dtype=float)
+    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    return np.degrees(roll), np.degrees(yaw)
+
+
+def read_ulog(path: Path, channels=(1, 2), range_deg: float = 25.0):
+    """Read a PX4 ULog (see the module notes)."""
+    try:
+        from pyulog import ULog
+    except ImportError:  # pragma: no cover - pinned in requirements.txt
+        raise FlightLogError('reading ULog needs pyulog (pip install pyulog)') from None
+    left, right = _check_channels(channels)
+    try:
+        ulog = ULog(str(path), ['vehicle_attitude', 'actuator_servos', 'actuator_outputs'])
+    except Exception as exc:  # pyulog raises bare exceptions on corrupt files
+        raise FlightLogError(f'{path}: not a readable ULog ({exc})') from None
+    data = {d.name: d.data for d in ulog.data_list if d.multi_id == 0}
+    if 'vehicle_attitude' not in data:
+        raise FlightLogError(f'{path}: ULog lacks vehicle_attitude')
+    att = data['vehicle_attitude']
+    try:
+        q = np.column_stack([att[f'q[{i}]'] for i in range(4)])
+    except KeyError:
+        raise FlightLogError(f'{path}: vehicle_attitude lacks q[0..3]') from None
+    roll, yaw = ned_quaternion_to_roll_yaw(q)
+    t_att = att['timestamp'] * 1e-6
+    if 'actuator_servos' in data:
+        srv = data['actuator_servos']
+        try:
+            lo, ro = srv[f'control[{left - 1}]'], srv[f'control[{right - 1}]']
+        except KeyError:
+            raise FlightLogError(f'{path}: actuator_servos lacks control[{left - 1}] or '
+                                 f'control[{right - 1}]') from None
+        dD = (lo - ro) * range_deg
+        t_u = srv['timestamp'] * 1e-6
+    elif 'actuator_outputs' in data:
+        out = data['actuator_outputs']
+        try:
+            lo, ro = out[f'output[{left - 1}]'], out[f'output[{right - 1}]']
+        except KeyError:
+            raise FlightLogError(f'{path}: actuator_outputs lacks output[{left - 1}] or '
+                                 f'output[{right - 1}]') from None
+        dD = (lo - ro) / PWM_HALF_RANGE_US * range_deg
+        t_u = out['timestamp'] * 1e-6
+    else:
+        raise FlightLogError(f'{path}: ULog lacks actuator_servos and actuator_outputs')
+    return t_att, roll, yaw, t_u, dD
+
+
+def read_dataflash(path: Path, channels=(1, 2), range_deg: float = 25.0):
+    """Read an ArduPilot DataFlash .bin log (see the module notes)."""
+    from pymavlink import DFReader
+    left, right = _check_channels(channels)
+    try:
+        log = DFReader.DFReader_binary(str(path), zero_time_base=True)
+    except Exception as exc:  # DFReader raises bare exceptions on corrupt files
+        raise FlightLogError(f'{path}: not a readable DataFlash log ({exc})') from None
+    att, rcou = [], []
+    cl, cr = f'C{left}', f'C{right}'
+    while True:
+        try:
+            m = log.recv_match(type=['ATT', 'RCOU'])
+        except Exception as exc:
+            raise FlightLogError(f'{path}: corrupt DataFlash record ({exc})') from None
+        if m is None:
+            break
+        if m.get_type() == 'ATT':
+            att.append((m.TimeUS * 1e-6, m.Roll, m.Yaw))
+        else:
+            try:
+                rcou.append((m.TimeUS * 1e-6, getattr(m, cl), getattr(m, cr)))
+            except AttributeError:
+                raise FlightLogError(f'{path}: RCOU lacks {cl} or {cr}') from None
+    if not att:
+        raise FlightLogError(f'{path}: DataFlash log lacks ATT')
+    if not rcou:
+        raise FlightLogError(f'{path}: DataFlash log lacks RCOU')
+    a, r = np.array(att, dtype=float), np.array(rcou, dtype=float)
+    dD = (r[:, 1] - r[:, 2]) / PWM_HALF_RANGE_US * range_deg
+    return a[:, 0], a[:, 1], a[:, 2], r[:, 0], dD
+
+
+def read_mcap(path: Path, imu_topic: str = '/imu', elevons_topic: str = '/elevons'):
+    """Read this package's MCAP recording (see the module notes)."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+    from .ros import ELEVON_NAMES, quaternion_to_attitude
+    att, surf = [], []
+    try:
+        with open(path, 'rb') as f:
+            reader = make_reader(f, decoder_factories=[DecoderFactory()])
+            for _schema, channel, message, msg in reader.iter_decoded_messages(
+                    topics=[imu_topic, elevons_topic]):
+                stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+                t = stamp if stamp > 0 else message.log_time * 1e-9
+                if channel.topic == imu_topic:
+                    o = msg.orientation
+                    att.append((t,) + quaternion_to_attitude((o.x, o.y, o.z, o.w)))
+                else:
+                    names = list(msg.name)
+                    if not all(n in names for n in ELEVON_NAMES):
+                        raise FlightLogError(f'{path}: {elevons_topic} lacks {ELEVON_NAMES}')
+                    pos = [msg.position[names.index(n)] for n in ELEVON_NAMES]
+                    surf.append((t, math.degrees(pos[0] - pos[1])))
+    except FlightLogError:
+        raise
+    except Exception as exc:  # the mcap reader raises its own types on corrupt files
+        raise FlightLogError(f'{path}: not a readable MCAP recording ({exc})') from None
+    if not att:
+        raise FlightLogError(f'{path}: MCAP has no {imu_topic} (sensor_msgs/Imu) messages')
+    if not surf:
+        raise FlightLogError(f'{path}: MCAP has no {elevons_topic} (JointState) messages')
+    a, s = np.array(att), np.array(surf)
+    return a[:, 0], a[:, 1], a[:, 2], s[:, 0], s[:, 1]
