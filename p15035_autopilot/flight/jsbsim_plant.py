@@ -125,9 +125,10 @@ class JSBSimPlant:
         self.seed = int(seed)
         fdm = jsbsim.FGFDMExec(str(aircraft.root), None)
         fdm.set_debug_level(0)
+        # Before loading: FCS components (actuator rate limits) take dt at load time.
+        fdm.set_dt(self.dt_s)
         if not fdm.load_model(aircraft.name):
             raise ValueError(f'{aircraft.xml}: JSBSim could not load the aircraft')
-        fdm.set_dt(self.dt_s)
         self.fdm = fdm
         self._psi_prev = 0.0
         self._psi_unwrapped = 0.0
