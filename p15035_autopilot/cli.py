@@ -88,6 +88,10 @@ def add_controller_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument('--q', type=_finite, default=0.4, help='reaching rate q [1/s]')
     p.add_argument('--eps', type=_finite, default=0.3, help='switching gain eps')
     p.add_argument('--phi-r', type=_finite, default=0.5, help='MR-SMC reaching pole')
+    p.add_argument('--process-var-deg2', type=_finite, default=None,
+                   help='Kalman process-noise variance [deg^2] (default 0.01)')
+    p.add_argument('--measurement-var-deg2', type=_finite, default=None,
+                   help='Kalman measurement-noise variance [deg^2] (default 0.04)')
     p.add_argument('--limit-deg', type=_finite, default=math.inf,
                    help='per-elevon deflection limit [deg] (default none)')
     p.add_argument('--disturbance', type=_finite, default=0.0, metavar='DEG',
@@ -112,11 +116,13 @@ def config_from_args(args: argparse.Namespace) -> AutopilotConfig:
         poles = tuple(design['sliding_poles'])
     reference_poles = args.reference_poles or tuple(design.get('reference_poles',
                                                                DEFAULT_REFERENCE_POLES))
+    noise = {k: getattr(args, k) for k in ('process_var_deg2', 'measurement_var_deg2')
+             if getattr(args, k, None) is not None}
     return AutopilotConfig(law=args.law, model=args.model, q=args.q, eps=args.eps,
                            sliding_poles=poles, surface=args.surface,
                            reference_poles=tuple(reference_poles),
                            phi_r=args.phi_r, estimator=args.estimator,
-                           elevon_limit_deg=args.limit_deg)
+                           elevon_limit_deg=args.limit_deg, **noise)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -31,6 +31,14 @@ from .excitation import Excitation
 from .hold import LongitudinalHold
 from .jsbsim_plant import JSBSimPlant, TURBULENCE
 
+FLIGHT_PROCESS_VAR_DEG2 = 10.0
+FLIGHT_MEASUREMENT_VAR_DEG2 = 1e-3
+"""Kalman variances of ``p15035 fly`` unless given: JSBSim's attitudes are exact (no
+sensor noise: 0.03 deg std stands for an AHRS's resolution) while turbulence and the
+modelling gap drive the state, so the filter trusts the measurements. With the core's
+defaults (0.01, 0.04, tuned for the paper's noisy-measurement studies) every law tracks
+worse in turbulence (measured: mrsmc 2.44 against 1.94 deg rms in light turbulence)."""
+
 SETTLE_S = 2.5
 """Tracking error is measured from this long after each reference edge [s]."""
 
@@ -285,21 +293,31 @@ def write_prior(aircraft: Aircraft, path: Path) -> Path:
     return write_model(Identification(model, report, {}), path)
 
 
-def run(args: argparse.Namespace) -> int:
-    """Run ``p15035 fly``; 0 on a completed flight (diverged or not)."""
+def flight_config(args: argparse.Namespace, aircraft: Aircraft) -> AutopilotConfig:
+    """The AutopilotConfig ``p15035 fly`` builds from its arguments (see the CLI help)."""
     from ..cli import config_from_args
-    from ..references import parse_reference
-    from .excitation import parse_excitation
-    aircraft = find_aircraft(args.aircraft)
     if args.model == 'prior':
         args.model = str(write_prior(aircraft, args.out / 'prior_model.yaml'))
     config = config_from_args(args)
+    if args.process_var_deg2 is None:
+        config = config.with_changes(process_var_deg2=FLIGHT_PROCESS_VAR_DEG2)
+    if args.measurement_var_deg2 is None:
+        config = config.with_changes(measurement_var_deg2=FLIGHT_MEASUREMENT_VAR_DEG2)
     if config.law == 'pid':
         defaults = AutopilotConfig()
         # The aircraft's PID gains unless the user chose others.
         changes = {k: v for k, v in aircraft.operating.pid.items()
                    if getattr(config, k) == getattr(defaults, k)}
         config = config.with_changes(**changes)
+    return config
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``p15035 fly``; 0 on a completed flight (diverged or not)."""
+    from ..references import parse_reference
+    from .excitation import parse_excitation
+    aircraft = find_aircraft(args.aircraft)
+    config = flight_config(args, aircraft)
     excitation = parse_excitation(args.excite, args.excite_seed)
     reference = args.reference or parse_reference('none')
     flight = fly(aircraft, config, reference, duration_s=args.duration_s,

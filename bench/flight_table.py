@@ -1,0 +1,97 @@
+"""Issue 10's table: each law flown on the JSBSim X8 against the same law on the identified model.
+
+Runs (unless --reuse) the identification flight and ``p15035 identify`` exactly as the
+README's workflow does, then for each law configuration flies the square:15:20 reference
+for 120 s with no, light and moderate turbulence, and simulates the same controller on the
+identified linear model (no turbulence; the modelling gap). The metric is the flight's:
+RMS of roll minus roll command from 2.5 s after each edge. Prints a Markdown table and
+writes it with the raw numbers to OUT/flight_table.md and OUT/flight_table.json.
+
+    .venv/bin/python bench/flight_table.py --out out
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+import sys
+
+from p15035_autopilot.cli import build_parser, main
+from p15035_autopilot.flight.aircraft import find_aircraft
+from p15035_autopilot.flight.fly import flight_config, fly, metrics, rms_tracking_error
+from p15035_autopilot.plant import model_design
+from p15035_autopilot.references import parse_reference
+from p15035_autopilot.simulation import simulate
+
+REFERENCE = 'square:15:20'
+ROWS = (
+    ('pid', ()),
+    ('mrsmc', ()),
+    ('mrsmc', ('--phi-r', '0.2')),
+    ('dsmc', ()),
+    ('dsmc', ('--q', '2', '--poles', '{p0},0.3,0.3')),
+    ('dsmc-de', ()),
+    ('dsmc-de', ('--q', '2', '--poles', '{p0},0.3,0.3')),
+    ('lqr', ()),
+)
+
+
+def _fmt(v) -> str:
+    return '-' if v is None else f'{v:.2f}'
+
+
+def main_(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--out', type=Path, default=Path('out'))
+    ap.add_argument('--reuse', action='store_true', help='reuse OUT/model.yaml')
+    args = ap.parse_args(argv)
+    out = args.out
+    model = out / 'model.yaml'
+    if not (args.reuse and model.is_file()):
+        main(['fly', '--law', 'pid', '--excite', 'prbs', '--duration-s', '300',
+              '--out', str(out / 'ident-flight'), '--no-figures'])
+        main(['identify', '--log', str(out / 'ident-flight' / 'trajectory.csv'),
+              '--out', str(model)])
+    p0 = model_design(str(model))['sliding_poles'][0]
+    aircraft = find_aircraft('x8')
+    reference = parse_reference(REFERENCE)
+    rows, raw = [], []
+    for law, extra in ROWS:
+        extra = tuple(e.format(p0=repr(p0)) for e in extra)
+        cli = ['fly', '--law', law, '--model', str(model), '--out', str(out / 'table'),
+               *extra]
+        config = flight_config(build_parser().parse_args(cli), aircraft)
+        cells = {}
+        for turbulence in ('none', 'light', 'moderate'):
+            m = metrics(fly(aircraft, config, reference, duration_s=120,
+                            turbulence=turbulence))
+            cells[turbulence] = m
+        lin = simulate(config, steps=600, reference=reference)
+        cells['linear'] = rms_tracking_error(lin.t, lin.phi, lin.roll_command)
+        name = law + (' ' + ' '.join(extra).replace(repr(p0), 'p0') if extra else '')
+        raw.append({'law': law, 'options': list(extra), 'linear_rms_deg': cells['linear'],
+                    **{t: cells[t] for t in ('none', 'light', 'moderate')}})
+        row = [name, _fmt(cells['linear'])]
+        for t in ('none', 'light', 'moderate'):
+            m = cells[t]
+            rms = 'diverged' if m['diverged'] else _fmt(m['rms_tracking_error_deg'])
+            row.append(rms)
+        row += [_fmt(cells['light']['max_abs_dD_deg']),
+                _fmt(cells['light']['altitude_band_m']),
+                f'{cells["light"]["real_time_factor"]:.0f}']
+        rows.append(row)
+        print(' | '.join(row), flush=True)
+    head = ('| law (fly options) | linear model | none | light | moderate | '
+            'max abs dD light [deg] | altitude band light [m] | real-time factor |')
+    table = [head, '|' + '---|' * 8] + ['| ' + ' | '.join(r) + ' |' for r in rows]
+    text = '\n'.join(table) + '\n'
+    print(text)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / 'flight_table.md').write_text(text)
+    (out / 'flight_table.json').write_text(json.dumps(raw, indent=2, default=str) + '\n')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main_())
