@@ -101,6 +101,66 @@ def rms_tracking_error(t, phi, command, settle_s: float = SETTLE_S) -> float | N
     return float(np.sqrt(np.mean(e ** 2)))
 
 
+class FlightPlant:
+    """The aircraft as the lateral loop sees it: JSBSim, longitudinal hold and mixer.
+
+    Shared by :func:`fly` and the jsbsim_sim node. :meth:`measure` gives roll and
+    heading (from the start heading) [deg]; :meth:`advance` holds dD on the surfaces
+    for ``steps`` FDM steps while the hold updates dA and throttle at every step.
+
+    Parameters
+    ----------
+    aircraft : Aircraft
+    fdm_rate_hz : float
+        FDM rate [Hz] (>= 100).
+    turbulence : str
+        Turbulence level (see :data:`~p15035_autopilot.flight.jsbsim_plant.TURBULENCE`).
+    seed : int
+        Turbulence seed.
+    steps_per_sample : int
+        FDM steps per :meth:`advance` by default.
+    """
+
+    def __init__(self, aircraft: Aircraft, fdm_rate_hz: float = 100.0,
+                 turbulence: str = 'none', seed: int = 0, steps_per_sample: int = 20):
+        if int(steps_per_sample) != steps_per_sample or steps_per_sample < 1:
+            raise ValueError(f'steps_per_sample >= 1 (integer) failed ({steps_per_sample})')
+        op = aircraft.operating
+        self.aircraft = aircraft
+        self.plant = JSBSimPlant(aircraft, fdm_rate_hz, turbulence, seed)
+        self.trim = self.plant.trim()
+        self.mixer = ElevonMixer(op.elevon_limit_deg, self.trim.dA_deg)
+        self.hold = LongitudinalHold(self.trim, self.plant.dt_s, **op.hold)
+        self.steps_per_sample = int(steps_per_sample)
+        self.psi0 = self.plant.start(self.trim).psi_deg
+        self.dA_deg, self.throttle = self.trim.dA_deg, self.trim.throttle
+        self.command = self.mixer.mix(0.0, self.dA_deg)
+
+    def state(self):
+        """Current :class:`~p15035_autopilot.flight.jsbsim_plant.FlightState`."""
+        return self.plant.state()
+
+    def measure(self) -> tuple[float, float]:
+        """Roll and heading from the start heading [deg]."""
+        st = self.plant.state()
+        return st.phi_deg, st.psi_deg - self.psi0
+
+    def advance(self, dD_deg: float, steps: int | None = None) -> None:
+        """Hold dD [deg] (plus the hold's dA) on the surfaces for ``steps`` FDM steps."""
+        plant, hold, mixer = self.plant, self.hold, self.mixer
+        for _ in range(self.steps_per_sample if steps is None else steps):
+            self.dA_deg, self.throttle = hold.update(*plant.longitudinal())
+            cmd = mixer.mix(dD_deg, self.dA_deg)
+            plant.command(cmd.left_deg, cmd.right_deg, self.throttle)
+            plant.run()
+        self.command = mixer.mix(dD_deg, self.dA_deg)
+
+    def outside(self) -> str:
+        """Why the aircraft is outside its envelope ('' when inside)."""
+        return _outside(self.plant.state(), self.trim.altitude_m,
+                        self.aircraft.operating.envelope)
+
+
 def fly(aircraft: Aircraft, config: AutopilotConfig, reference: Reference, *,
         duration_s: float, turbulence: str = 'none', seed: int = 0,
         excitation: Excitation | None = None, fdm_rate_hz: float = 100.0) -> Flight:
@@ -111,44 +171,34 @@ def fly(aircraft: Aircraft, config: AutopilotConfig, reference: Reference, *,
         raise ValueError(f'fdm_rate_hz * tau_s must be a whole number (got {ratio:g})')
     if not duration_s > 0:
         raise ValueError(f'duration_s > 0 failed (duration_s = {duration_s})')
-    sub = int(round(ratio))
     op = aircraft.operating
-    plant = JSBSimPlant(aircraft, fdm_rate_hz, turbulence, seed)
-    trim = plant.trim()
+    craft = FlightPlant(aircraft, fdm_rate_hz, turbulence, seed, int(round(ratio)))
+    trim = craft.trim
     config = config.with_changes(elevon_limit_deg=op.elevon_limit_deg, trim_deg=trim.dA_deg)
     autopilot = LateralAutopilot(config)
-    mixer = ElevonMixer(op.elevon_limit_deg, trim.dA_deg)
-    hold = LongitudinalHold(trim, plant.dt_s, **op.hold)
     steps = int(round(duration_s / tau))
     exc = (excitation or Excitation()).sequence(steps, tau)
-    env = op.envelope
     flight = Flight(aircraft, config, reference, turbulence, trim=trim)
     data = flight.data = {c: [] for c in COLUMNS}
-    s0 = plant.start(trim)
-    psi0 = s0.psi_deg
     wall0 = time.perf_counter()
-    throttle, dA = trim.throttle, trim.dA_deg
     for k in range(steps):
-        st = plant.state()
+        st = craft.state()
         r = reference(k * tau)
-        out = autopilot.step((st.phi_deg, st.psi_deg - psi0), r)
+        out = autopilot.step((st.phi_deg, st.psi_deg - craft.psi0), r)
         dD = out.command.dD_deg + exc[k]
-        cmd = mixer.mix(dD, dA)
-        row = (k, k * tau, st.phi_deg, st.psi_deg - psi0, out.reference_outputs[0],
+        cmd = craft.mixer.mix(dD, craft.dA_deg)
+        row = (k, k * tau, st.phi_deg, st.psi_deg - craft.psi0, out.reference_outputs[0],
                out.reference_outputs[1], r, out.sigma, cmd.dD_deg, cmd.left_deg,
                cmd.right_deg, exc[k], st.theta_deg, st.p_deg_s, st.q_deg_s, st.r_deg_s,
-               st.airspeed_m_s, st.altitude_m, st.north_m, st.east_m, throttle, dA)
+               st.airspeed_m_s, st.altitude_m, st.north_m, st.east_m, craft.throttle,
+               craft.dA_deg)
         for c, v in zip(COLUMNS, row):
             data[c].append(v)
-        reason = _outside(st, trim.altitude_m, env)
+        reason = _outside(st, trim.altitude_m, op.envelope)
         if reason:
             flight.diverged, flight.reason = True, reason
             break
-        for _ in range(sub):
-            dA, throttle = hold.update(*plant.longitudinal())
-            cmd = mixer.mix(dD, dA)
-            plant.command(cmd.left_deg, cmd.right_deg, throttle)
-            plant.run()
+        craft.advance(dD)
     flight.wall_s = time.perf_counter() - wall0
     return flight
 

@@ -85,15 +85,21 @@ def plant_descriptors() -> dict:
 
 
 class PlantSim(Node):
-    """The simulated P15035 lateral plant."""
+    """The simulated P15035 lateral plant.
 
-    def __init__(self) -> None:
-        super().__init__('plant_sim')
-        defaults = default_parameters('plant_sim')
-        for name, descriptor in plant_descriptors().items():
-            self.declare_parameter(name, defaults[name], descriptor)
-        if self.get_parameter('use_sim_time').value:
-            raise ValueError('plant_sim drives the clock itself: do not set use_sim_time')
+    Subclasses (jsbsim_sim) change ``NODE_NAME``, :meth:`descriptors` and
+    :meth:`build_plant` (an object with ``measure()`` -> (phi, psi) [deg] and
+    ``advance(dD_deg)``) and keep the real-time and lockstep loop.
+    """
+
+    NODE_NAME = 'plant_sim'
+
+    def descriptors(self) -> dict:
+        """Parameter descriptors of this node."""
+        return plant_descriptors()
+
+    def build_plant(self):
+        """Return the simulated plant (measure/advance) from the parameters."""
         p = self._p
         options = PlantOptions(
             model=p('model'), gain_scale=p('gain_scale'), pole_scale=p('pole_scale'),
@@ -101,7 +107,18 @@ class PlantSim(Node):
             disturbance_period_s=p('disturbance_period_s'), noise_deg=p('noise_deg'),
             seed=p('seed'))
         x0 = list(p('x0'))
-        self.sim = options.build(x0 if any(x0) else None, TAU_S)
+        return options.build(x0 if any(x0) else None, TAU_S)
+
+    def __init__(self) -> None:
+        super().__init__(self.NODE_NAME)
+        defaults = default_parameters(self.NODE_NAME)
+        for name, descriptor in self.descriptors().items():
+            self.declare_parameter(name, defaults[name], descriptor)
+        if self.get_parameter('use_sim_time').value:
+            raise ValueError(f'{self.NODE_NAME} drives the clock itself: do not set '
+                             'use_sim_time')
+        p = self._p
+        self.sim = self.build_plant()
         # Read-only parameters, and the run-time ones kept current by _on_parameters_set.
         self.lockstep = bool(p('lockstep'))
         self.max_steps = int(p('max_steps'))
