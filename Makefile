@@ -34,3 +34,11 @@ clean:
 .PHONY: mavlink-demo
 mavlink-demo: setup
 	$(PY) -m p15035_autopilot.mavlink_demo --duration-s 45 --out $(OUT)/mavlink
+
+# The JSBSim flying wing (issue 10): identification flight, identify, then jsbsim_sim,
+# reference and controller as three processes over DDS (lockstep, MCAP in $(OUT)/flight).
+.PHONY: flight-demo
+flight-demo: setup
+	$(VENV)/bin/p15035 fly --law pid --excite prbs --duration-s 300 --out $(OUT)/flight/ident-flight --no-figures
+	$(VENV)/bin/p15035 identify --log $(OUT)/flight/ident-flight/trajectory.csv --out $(OUT)/flight/model.yaml
+	$(PY) -m p15035_autopilot.flight_demo --model $(OUT)/flight/model.yaml --out $(OUT)/flight/ros

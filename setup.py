@@ -16,6 +16,7 @@ setup(
         ('share/' + package_name + '/config', glob('config/*.yaml')),
         ('share/' + package_name + '/config/scenarios', glob('config/scenarios/*.yaml')),
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
+        ('share/' + package_name + '/data/aircraft/x8', glob('data/aircraft/x8/*')),
     ],
     install_requires=['setuptools', 'numpy', 'scipy', 'matplotlib', 'PyYAML'],
     zip_safe=True,
@@ -32,6 +33,7 @@ setup(
             'reference = p15035_autopilot.nodes.reference:main',
             'mavlink_bridge = p15035_autopilot.nodes.mavlink_bridge:main',
             'sim_vehicle = p15035_autopilot.nodes.sim_vehicle:main',
+            'jsbsim_sim = p15035_autopilot.nodes.jsbsim_sim:main',
         ],
     },
 )
