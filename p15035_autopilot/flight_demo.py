@@ -63,7 +63,7 @@ def scenario(model: str, steps: int, turbulence: str, law: str) -> dict:
 
 def run_loop(out: Path, params_file: Path, steps: int, domain_id: int, timeout_s: float
              ) -> dict:
-    """Recorder, then reference and controller (matched), then jsbsim_sim; stop; facts."""
+    """Start recorder, reference and controller (matched), then jsbsim_sim; stop; facts."""
     import rclpy
 
     from .nodes.spin import make_executor
@@ -182,7 +182,7 @@ def run(out: Path, model: str, steps: int, domain_id: int, turbulence: str = 'li
 
 
 def checks(m: dict) -> list[str]:
-    """The demo's pass conditions that failed."""
+    """Return the demo's pass conditions that failed."""
     failed = []
     if m['error']:
         failed.append(m['error'])

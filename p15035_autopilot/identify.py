@@ -196,13 +196,13 @@ def simulate_outputs(num: np.ndarray, den: np.ndarray, y: np.ndarray, u: np.ndar
     A[1:, :-1] = np.eye(n - 1)
     C = num[:, 1:] / den[0]
     M = min(init_samples, N)
-    O = np.empty((M, 2, n))
+    obs = np.empty((M, 2, n))
     Ak = np.eye(n)
     for k in range(M):
-        O[k] = C @ Ak
+        obs[k] = C @ Ak
         Ak = A @ Ak
     w = np.array([1.0, psi_weight])
-    lhs = (O * w[None, :, None]).reshape(2 * M, n)
+    lhs = (obs * w[None, :, None]).reshape(2 * M, n)
     rhs = ((y[:M] - forced[:M]) * w).reshape(2 * M)
     x0, *_ = np.linalg.lstsq(lhs, rhs, rcond=None)
     free = np.empty((N, 2))

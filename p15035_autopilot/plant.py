@@ -232,8 +232,8 @@ def check_designable(model: LateralModel, where: str = 'model') -> None:
     poles = np.linalg.eigvals(model.A)
     limit = math.exp(model.tau_s * math.log(2.0) / SPIRAL_DOUBLING_S)
     outside = poles[np.abs(poles) >= 1.0]
-    spiral_ok = (outside.size <= 1 and all(abs(z.imag) < 1e-9 and z.real <= limit
-                                            for z in outside))
+    spiral_ok = outside.size <= 1 and all(abs(z.imag) < 1e-9 and z.real <= limit
+                                          for z in outside)
     if not spiral_ok:
         raise ModelFileError(
             f'{where}: unstable beyond a slow spiral pole: poles outside the unit circle '

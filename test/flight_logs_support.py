@@ -78,7 +78,7 @@ def write_dataflash(path, t_s, roll_deg, yaw_deg, left_pwm, right_pwm):
 
 
 def paper_form_log(steps=900, seed=3, tau=0.2, amplitude=3.0):
-    """Outputs of a known paper-form model driven by a PRBS: (t, phi, psi, u, den, num)."""
+    """Return (t, phi, psi, u, den, num) of a known paper-form model driven by a PRBS."""
     p0 = 0.999
     den = np.polymul([1, -p0], np.polymul([1, -0.95], [1, -0.8, 0.3]))
     num = np.zeros((2, 5))

@@ -6,18 +6,18 @@ import math
 import numpy as np
 from p15035_autopilot.autopilot import AutopilotConfig
 from p15035_autopilot.cli import main
+from p15035_autopilot.flight import aircraft as ac
+from p15035_autopilot.flight.excitation import Excitation, parse_excitation
+from p15035_autopilot.flight.fly import fly, metrics, rms_tracking_error, tracking_mask
+from p15035_autopilot.flight.hold import LongitudinalHold
+from p15035_autopilot.flight.jsbsim_plant import JSBSimPlant
+from p15035_autopilot.flight.prior import prior_model
+from p15035_autopilot.plant import check_designable
+from p15035_autopilot.references import parse_reference
 import pytest
 
+# The flight modules import jsbsim only when a plant is built.
 jsbsim = pytest.importorskip('jsbsim', reason='the flight studies need the jsbsim package')
-
-from p15035_autopilot.flight import aircraft as ac  # noqa: E402
-from p15035_autopilot.flight.excitation import Excitation, parse_excitation  # noqa: E402
-from p15035_autopilot.flight.fly import fly, metrics, rms_tracking_error, tracking_mask  # noqa: E402,E501
-from p15035_autopilot.flight.hold import LongitudinalHold  # noqa: E402
-from p15035_autopilot.flight.jsbsim_plant import JSBSimPlant  # noqa: E402
-from p15035_autopilot.flight.prior import prior_model  # noqa: E402
-from p15035_autopilot.plant import check_designable  # noqa: E402
-from p15035_autopilot.references import parse_reference  # noqa: E402
 
 
 @pytest.fixture(scope='module')

@@ -14,8 +14,9 @@ import yaml
 
 
 def _write_csv(path, t, phi, psi, u):
-    lines = ['k,t,phi,psi,dD'] + [f'{k},{float(t[k])!r},{float(phi[k])!r},{float(psi[k])!r},{float(u[k])!r}'
-                                   for k in range(len(t))]
+    lines = ['k,t,phi,psi,dD']
+    for k, row in enumerate(zip(t, phi, psi, u)):
+        lines.append(','.join([str(k)] + [repr(float(v)) for v in row]))
     path.write_text('\n'.join(lines) + '\n')
     return path
 

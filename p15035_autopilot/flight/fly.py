@@ -23,13 +23,13 @@ import time
 
 import numpy as np
 
-from ..autopilot import AutopilotConfig, LateralAutopilot
-from ..mixer import ElevonMixer
-from ..references import Reference
 from .aircraft import Aircraft, find_aircraft
 from .excitation import Excitation
 from .hold import LongitudinalHold
 from .jsbsim_plant import JSBSimPlant, TURBULENCE
+from ..autopilot import AutopilotConfig, LateralAutopilot
+from ..mixer import ElevonMixer
+from ..references import Reference
 
 FLIGHT_PROCESS_VAR_DEG2 = 10.0
 FLIGHT_MEASUREMENT_VAR_DEG2 = 1e-3
@@ -80,7 +80,7 @@ class Flight:
 
 
 def tracking_mask(t: np.ndarray, command: np.ndarray, settle_s: float = SETTLE_S) -> np.ndarray:
-    """Samples at least ``settle_s`` after the last change of the command (and of t=0)."""
+    """Mark the samples at least ``settle_s`` after the last change of the command."""
     t = np.asarray(t, dtype=float)
     command = np.asarray(command, dtype=float)
     last_edge = np.zeros_like(t)
@@ -137,7 +137,7 @@ class FlightPlant:
         self.command = self.mixer.mix(0.0, self.dA_deg)
 
     def state(self):
-        """Current :class:`~p15035_autopilot.flight.jsbsim_plant.FlightState`."""
+        """Return the current :class:`~p15035_autopilot.flight.jsbsim_plant.FlightState`."""
         return self.plant.state()
 
     def measure(self) -> tuple[float, float]:
@@ -344,7 +344,7 @@ def write_prior(aircraft: Aircraft, path: Path) -> Path:
 
 
 def flight_config(args: argparse.Namespace, aircraft: Aircraft) -> AutopilotConfig:
-    """The AutopilotConfig ``p15035 fly`` builds from its arguments (see the CLI help)."""
+    """Build the AutopilotConfig of ``p15035 fly`` from its arguments (see the CLI help)."""
     from ..cli import config_from_args
     if args.model == 'prior':
         args.model = str(write_prior(aircraft, args.out / 'prior_model.yaml'))

@@ -223,7 +223,7 @@ class JSBSimPlant:
                 f['velocities/vt-fps'] * FT, f['position/h-agl-ft'] * FT)
 
     def state(self) -> FlightState:
-        """Read the current state (NED/FRD, degrees, metres)."""
+        """Return the current flight condition: NED/FRD, degrees, metres."""
         f = self.fdm
         lat0, lon0 = self._origin
         north = (f['position/lat-geod-rad'] - lat0) * EARTH_RADIUS_M

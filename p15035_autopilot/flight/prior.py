@@ -41,6 +41,8 @@ def prior_model(prior: dict, airspeed_m_s: float, tau_s: float = 0.2,
         Trim airspeed [m/s] (turn-rate gain g/V).
     tau_s : float
         Sample period [s].
+    name : str
+        Model name.
     """
     try:
         K = float(prior['roll_rate_gain_deg_s_per_deg'])
