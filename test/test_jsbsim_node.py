@@ -24,7 +24,7 @@ RELIABLE = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 def test_flight_demo_matches_the_offline_flight(tmp_path):
     """Three processes, lockstep: ROS equals p15035 fly to 1e-6 deg; MCAP; clean exit."""
     from mcap.reader import make_reader
-    from p15035_autopilot import flight_demo
+    from p15035_autopilot.runners import flight_demo
     from p15035_autopilot.flight.aircraft import find_aircraft
     from p15035_autopilot.flight.fly import write_prior
 

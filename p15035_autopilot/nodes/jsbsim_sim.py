@@ -18,82 +18,52 @@ from __future__ import annotations
 from msg_adapters import flight_ros
 from nav_msgs.msg import Odometry
 
-from .params import describe
-from .plant_sim import plant_descriptors, PlantSim, RELIABLE
+from .plant_sim import PlantSim, RELIABLE
 from .spin import run_node
 from ..plant import TAU_S
 
-PLANT_ONLY = ('model', 'gain_scale', 'pole_scale', 'x0', 'disturbance_deg',
-              'disturbance_sine_deg', 'disturbance_period_s', 'noise_deg', 'elevon_limit_deg')
-"""plant_sim parameters that have no meaning for the 6-DOF aircraft."""
-
-
-def jsbsim_descriptors() -> dict:
-    """Descriptor of every jsbsim_sim parameter (aircraft changes need a restart)."""
-    d = describe
-    out = {k: v for k, v in plant_descriptors().items() if k not in PLANT_ONLY}
-    out.update({
-        'aircraft': d('aircraft name or ROOT/aircraft/NAME/NAME.xml', read_only=True),
-        'fdm_rate_hz': d('JSBSim rate [Hz]; a whole multiple of the sample rate', lo=100.0,
-                         hi=10000.0, read_only=True),
-        'turbulence': d('none, light, moderate or severe (MIL-F-8785C / Tustin)',
-                        read_only=True),
-        'odom_frame_id': d('Odometry header frame_id', read_only=True),
-        'elevon_limit_deg': d('unused: the aircraft file gives the surface limits',
-                              lo=0.5, hi=90.0),
-    })
-    out['seed'] = d('turbulence seed', lo=0, hi=2**31 - 1, integer=True, read_only=True)
-    return out
-
 
 class JSBSimSim(PlantSim):
-    """The JSBSim aircraft behind the plant_sim loop."""
+    """The JSBSim aircraft behind the plant_sim loop (parameters: the jsbsim_sim table)."""
 
     NODE_NAME = 'jsbsim_sim'
 
-    def descriptors(self) -> dict:
-        """Parameter descriptors of jsbsim_sim."""
-        return jsbsim_descriptors()
-
-    def build_plant(self):
-        """Return the FlightPlant (trimmed, started) the parameters describe."""
+    def build_plant(self, values: dict):
+        """Return the FlightPlant (trimmed, started) the parameter values describe."""
         from ..flight.aircraft import find_aircraft
         from ..flight.fly import FlightPlant
-        p = self._p
-        fdm_rate = float(p('fdm_rate_hz'))
-        sample_s = TAU_S if p('lockstep') else 1.0 / float(p('rate_hz'))
+        fdm_rate = float(values['fdm_rate_hz'])
+        sample_s = TAU_S if values['lockstep'] else 1.0 / float(values['rate_hz'])
         steps = fdm_rate * sample_s
         if abs(steps - round(steps)) > 1e-9:
             raise ValueError(f'fdm_rate_hz ({fdm_rate:g}) must be a whole multiple of the '
                              f'sample rate ({1 / sample_s:g} Hz)')
-        craft = FlightPlant(find_aircraft(str(p('aircraft'))), fdm_rate, str(p('turbulence')),
-                            int(p('seed')), int(round(steps)))
+        craft = FlightPlant(find_aircraft(str(values['aircraft'])), fdm_rate,
+                            str(values['turbulence']), int(values['seed']), int(round(steps)))
         self._odom_msg = None
+        self.odom_frame_id = str(values['odom_frame_id'])
         self.pub_odom = self.create_publisher(Odometry, 'odom', RELIABLE)
         self.get_logger().info(
             f'{craft.aircraft.name}: trim {craft.trim.airspeed_m_s:g} m/s at '
             f'{craft.trim.altitude_m:g} m, dA {craft.trim.dA_deg:.2f} deg, throttle '
-            f'{craft.trim.throttle:.3f}; FDM {fdm_rate:g} Hz, turbulence {p("turbulence")}')
+            f'{craft.trim.throttle:.3f}; FDM {fdm_rate:g} Hz, turbulence '
+            f'{values["turbulence"]}')
         return _Plant(self, craft)
 
-    def _applied_dD(self, msg):
-        """Return dL - dR [deg] of the controller's command (the aircraft clips surfaces)."""
-        from msg_adapters import ros as adapters
-        try:
-            left, right = adapters.joint_state_to_elevons(msg)
-        except adapters.InvalidCommand as exc:
-            self._warn(f'command not applied: {exc}')
-            return None
-        return left - right
+    def _on_parameters_set(self, _parameters) -> None:
+        """Refresh the cached run-time parameters (the aircraft file has the limits)."""
+        self.elevon_limit_deg = float('inf')
+        self.command_timeout_s = float(self._p('command_timeout_s'))
+        self.lockstep_timeout_ns = int(self._p('lockstep_timeout_s') * 1e9)
 
     def _publish_state(self, stamp_ns: int) -> None:
         st = self.sim.craft.state()
         self._imu_msg = flight_ros.flight_imu(st, stamp_ns, self.frame_id, self.yaw_origin_rad,
                                               self._imu_msg)
         self.pub_imu.publish(self._imu_msg)
-        self._odom_msg = flight_ros.flight_odometry(
-            st, stamp_ns, str(self._p('odom_frame_id')), self.frame_id, self._imu_msg,
-            self._odom_msg)
+        self._odom_msg = flight_ros.flight_odometry(st, stamp_ns, self.odom_frame_id,
+                                                    self.frame_id, self._imu_msg,
+                                                    self._odom_msg)
         self.pub_odom.publish(self._odom_msg)
 
 

@@ -6,7 +6,7 @@ lockstep sim time; every topic is recorded to MCAP. Then the same controller is 
 offline by ``p15035 fly``'s loop and the two trajectories are compared sample for
 sample. The three processes are stopped with SIGINT; each must exit 0, none may be left::
 
-    python -m p15035_autopilot.flight_demo --model out/model.yaml --out out/flight-demo
+    python -m p15035_autopilot.runners.flight_demo --model out/model.yaml --out out/flight-demo
 
 Exit status 0 when every check passes, 1 otherwise, 2 for bad arguments.
 """
@@ -25,9 +25,10 @@ import time
 import numpy as np
 import yaml
 
-from .closed_loop import (_controller_matched_reference, _wait, load_recording, LOOP_TOPICS,
-                          Processes, PUBLISHED_BY, ros_environment)
-from .plant import get_model, model_design, TAU_S
+from .closed_loop import (_controller_matched_reference, load_recording, LOOP_TOPICS,
+                          POLL_S, PUBLISHED_BY)
+from .processes import Children, executable, ros_environment, wait_for
+from ..plant import get_model, model_design, TAU_S
 
 NODES = ('jsbsim_sim', 'reference', 'controller')
 TOPICS = dict(LOOP_TOPICS, **{'/odom': 'nav_msgs/msg/Odometry'})
@@ -41,7 +42,7 @@ def scenario(model: str, steps: int, turbulence: str, law: str) -> dict:
     """Parameters of the three nodes (a ROS 2 params file as a dict)."""
     get_model(model)
     design = model_design(model)
-    from .flight.fly import FLIGHT_MEASUREMENT_VAR_DEG2, FLIGHT_PROCESS_VAR_DEG2
+    from ..flight.fly import FLIGHT_MEASUREMENT_VAR_DEG2, FLIGHT_PROCESS_VAR_DEG2
     controller = {'use_sim_time': True, 'law': law, 'model': str(Path(model).resolve()),
                   'trigger': 'imu', 'imu_qos': 'reliable', 'elevon_limit_deg': 25.0,
                   'process_var_deg2': FLIGHT_PROCESS_VAR_DEG2,
@@ -66,7 +67,7 @@ def run_loop(out: Path, params_file: Path, steps: int, domain_id: int, timeout_s
     """Start recorder, reference and controller (matched), then jsbsim_sim; stop; facts."""
     import rclpy
 
-    from .nodes.spin import make_executor
+    from ..nodes.spin import make_executor
     from .recording import Recorder
 
     env = ros_environment(domain_id)
@@ -86,22 +87,25 @@ def run_loop(out: Path, params_file: Path, steps: int, domain_id: int, timeout_s
 
     spinner = threading.Thread(target=spin, daemon=True)
     spinner.start()
-    procs = Processes()
+    procs = Children()
     t0 = time.monotonic()
     deadline = t0 + timeout_s
+
+    def wait(condition) -> bool:
+        return wait_for(condition, deadline - time.monotonic(), period_s=POLL_S, watch=procs)
     complete, error, loop_s = False, '', math.nan
     args = ['--ros-args', '--params-file', str(params_file)]
     try:
         for name in PUBLISHED_BY:
-            procs.start(name, args, env, out)
+            procs.start(name, [executable(name), *args], out, env=env)
         topics = [t for name in PUBLISHED_BY for t in PUBLISHED_BY[name]]
-        if not _wait(lambda: all(recorder.publishers_matched(t) >= 1 for t in topics)
-                     and _controller_matched_reference(recorder), deadline, procs, 2):
+        if not wait(lambda: all(recorder.publishers_matched(t) >= 1 for t in topics)
+                    and _controller_matched_reference(recorder)):
             error = 'reference and controller not matched before the deadline'
         else:
-            procs.start('jsbsim_sim', args, env, out)
-            complete = _wait(lambda: recorder.count('/elevons') >= steps
-                             and recorder.count('/odom') >= steps, deadline, procs, len(NODES))
+            procs.start('jsbsim_sim', [executable('jsbsim_sim'), *args], out, env=env)
+            complete = wait(lambda: recorder.count('/elevons') >= steps
+                            and recorder.count('/odom') >= steps)
             loop_s = time.monotonic() - t0
             if not complete:
                 error = f'{recorder.count("/elevons")} of {steps} commands recorded'
@@ -128,11 +132,10 @@ def _altitudes(path: Path, steps: int) -> np.ndarray:
 def run(out: Path, model: str, steps: int, domain_id: int, turbulence: str = 'light',
         law: str = 'mrsmc', timeout_s: float = 180.0) -> dict:
     """Run the demo; return the metrics (with 'failed' checks)."""
-    from .autopilot import AutopilotConfig
-    from .flight.aircraft import find_aircraft
-    from .flight.fly import fly, rms_tracking_error
-    from .nodes.params import autopilot_config
-    from .references import Reference
+    from ..flight.aircraft import find_aircraft
+    from ..flight.fly import fly, rms_tracking_error
+    from ..parameters import autopilot_config, defaults
+    from ..references import Reference
     out.mkdir(parents=True, exist_ok=True)
     params = scenario(model, steps, turbulence, law)
     params_file = out / 'flight_demo_params.yaml'
@@ -143,11 +146,10 @@ def run(out: Path, model: str, steps: int, domain_id: int, turbulence: str = 'li
     ros_rms = rms_tracking_error(t, rec.phi, rec.roll_command)
     h = _altitudes(Path(facts['mcap']), steps)
     # The same controller offline (fly), for the sample-for-sample comparison.
-    from .nodes.params import default_parameters
-    ctl = default_parameters('controller')
+    ctl = defaults('controller')
     ctl.update(params['controller']['ros__parameters'])
+    ctl.pop('use_sim_time')
     config = autopilot_config(ctl)
-    assert isinstance(config, AutopilotConfig)
     shape, amplitude, period = REFERENCE
     offline = fly(find_aircraft('x8'), config, Reference(shape, amplitude, period),
                   duration_s=steps * TAU_S, turbulence=turbulence)
@@ -220,7 +222,7 @@ def _figure(rec, offline, out: Path) -> list[Path]:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
-        prog='python -m p15035_autopilot.flight_demo',
+        prog='python -m p15035_autopilot.runners.flight_demo',
         description='Fly the JSBSim X8 with jsbsim_sim, reference and controller over DDS '
                     '(lockstep), record MCAP, compare with the offline flight.')
     parser.add_argument('--model', required=True, metavar='FILE', help='design model YAML')
