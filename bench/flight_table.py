@@ -45,6 +45,9 @@ def main_(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--out', type=Path, default=Path('out'))
     ap.add_argument('--reuse', action='store_true', help='reuse OUT/model.yaml')
+    ap.add_argument('--tune', action='store_true',
+                    help='add pid and lqr tuned on the identified model by '
+                         'bench/tune_baselines.py (minutes)')
     args = ap.parse_args(argv)
     out = args.out
     model = out / 'model.yaml'
@@ -57,11 +60,31 @@ def main_(argv=None) -> int:
     aircraft = find_aircraft('x8')
     reference = parse_reference(REFERENCE)
     rows, raw = [], []
-    for law, extra in ROWS:
-        extra = tuple(e.format(p0=repr(p0)) for e in extra)
+    tuned = {}
+    if args.tune:
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        import tune_baselines as tb
+        from p15035_autopilot.autopilot import AutopilotConfig
+        grids = {'pid': {'pid_time_constant_s': (0.4, 0.5, 0.6, 0.8, 1.0),
+                         'pid_kp': (0.05, 0.1, 0.2, 0.3, 0.5),
+                         'pid_ki': (0.1, 0.2, 0.3, 0.5, 0.7, 1.0),
+                         'pid_ff': (0.2, 0.3, 0.4, 0.5, 0.6)},
+                 'lqr': {'lqr_q_roll': (0.1, 0.3, 1.0, 3.0, 10.0),
+                         'lqr_q_int': (1e-3, 3e-3, 1e-2, 3e-2, 0.1),
+                         'lqr_q_state': (1e-9, 1e-6, 1e-4, 1e-2)}}
+        for law, grid in grids.items():
+            best = tb.search(grid, AutopilotConfig(law=law, model=str(model)))
+            if best is not None:
+                tuned[law] = {k: getattr(best[0], k) for k in grid}
+                print(f'{law} tuned on the identified model: {tuned[law]}', flush=True)
+    rows_todo = list(ROWS) + [(law, ('tuned',)) for law in tuned]
+    for law, extra in rows_todo:
+        changes = tuned[law] if extra == ('tuned',) else {}
+        extra = () if changes else tuple(e.format(p0=repr(p0)) for e in extra)
         cli = ['fly', '--law', law, '--model', str(model), '--out', str(out / 'table'),
                *extra]
-        config = flight_config(build_parser().parse_args(cli), aircraft)
+        config = flight_config(build_parser().parse_args(cli), aircraft).with_changes(
+            **changes)
         cells = {}
         for turbulence in ('none', 'light', 'moderate'):
             m = metrics(fly(aircraft, config, reference, duration_s=120,
@@ -70,7 +93,11 @@ def main_(argv=None) -> int:
         lin = simulate(config, steps=600, reference=reference)
         cells['linear'] = rms_tracking_error(lin.t, lin.phi, lin.roll_command)
         name = law + (' ' + ' '.join(extra).replace(repr(p0), 'p0') if extra else '')
-        raw.append({'law': law, 'options': list(extra), 'linear_rms_deg': cells['linear'],
+        if changes:
+            name = f'{law} tuned on the identified model (' + ', '.join(
+                f'{k} {v:g}' for k, v in changes.items()) + ')'
+        raw.append({'law': law, 'options': list(extra), 'gains': changes,
+                    'linear_rms_deg': cells['linear'],
                     **{t: cells[t] for t in ('none', 'light', 'moderate')}})
         row = [name, _fmt(cells['linear'])]
         for t in ('none', 'light', 'moderate'):

@@ -8,13 +8,15 @@ no noise or disturbance: grid search minimising ITAE subject to
   2 % band, with overshoot <= 35 %,
 - disturbance rejection: with a 0.5 deg constant matched disturbance the steady error is
   <= 0.02 deg by the end of the run.
-Prints the best point of each law and its metrics.
+Prints the best point of each law and its metrics. ``--model FILE`` runs the same
+procedure on another design model (plant = design model), e.g. one from p15035 identify.
 
-    .venv/bin/python bench/tune_baselines.py
+    .venv/bin/python bench/tune_baselines.py [--model out/model.yaml]
 """
 
 from __future__ import annotations
 
+import argparse
 import itertools
 
 import numpy as np
@@ -37,7 +39,8 @@ DISTURBANCE_DEG, DISTURBANCE_ERROR_DEG = 0.5, 0.02
 def score(config: AutopilotConfig, gain_scale: float = 1.0,
           disturbance_deg: float = 0.0) -> dict:
     r = simulate(config, steps=STEPS, reference=STEP,
-                 plant=PlantOptions(gain_scale=gain_scale, disturbance_deg=disturbance_deg))
+                 plant=PlantOptions(model=config.model, gain_scale=gain_scale,
+                                    disturbance_deg=disturbance_deg))
     m = evaluate(r.t, r.phi, r.roll_command, r.dD, r.dD_demanded, config.tau_s)
     return {k: float(v[0]) for k, v in m.items()}
 
@@ -83,18 +86,27 @@ def report(name: str, config: AutopilotConfig, m: dict, keys) -> None:
               f'steady error {mm["steady_error_deg"]:.4f} deg')
 
 
-def main() -> None:
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--model', default='printed', help='design (and plant) model')
+    model = ap.parse_args(argv).model
     pid_grid = {'pid_time_constant_s': (0.4, 0.5, 0.6, 0.8, 1.0),
                 'pid_kp': (0.05, 0.1, 0.2, 0.3, 0.5),
                 'pid_ki': (0.1, 0.2, 0.3, 0.5, 0.7, 1.0),
                 'pid_ff': (0.2, 0.3, 0.4, 0.5, 0.6)}
-    best = search(pid_grid, AutopilotConfig(law='pid'))
-    report('pid', best[0], best[1], pid_grid)
+    best = search(pid_grid, AutopilotConfig(law='pid', model=model))
+    if best is None:
+        print('pid: no admissible point in the grid')
+    else:
+        report('pid', best[0], best[1], pid_grid)
     lqr_grid = {'lqr_q_roll': (0.1, 0.3, 1.0, 3.0, 10.0),
                 'lqr_q_int': (1e-3, 3e-3, 1e-2, 3e-2, 0.1),
                 'lqr_q_state': (1e-9, 1e-6, 1e-4, 1e-2)}
-    best = search(lqr_grid, AutopilotConfig(law='lqr'))
-    report('lqr', best[0], best[1], lqr_grid)
+    best = search(lqr_grid, AutopilotConfig(law='lqr', model=model))
+    if best is None:
+        print('lqr: no admissible point in the grid')
+    else:
+        report('lqr', best[0], best[1], lqr_grid)
 
 
 if __name__ == '__main__':
