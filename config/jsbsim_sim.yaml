@@ -13,6 +13,7 @@ jsbsim_sim:
     lockstep_timeout_s: 2.0
     lockstep_sync_topics: ['']
     min_imu_subscribers: 1
+    start_topic: ''
     frame_id: base_link
     yaw_origin_rad: 1.5707963267948966
     odom_frame_id: map

@@ -3,13 +3,13 @@
 import json
 import math
 
-from flight_logs_support import paper_form_log, write_dataflash, write_ulog
 import numpy as np
 from p15035_autopilot import identify as ident
 from p15035_autopilot.autopilot import AutopilotConfig, LateralAutopilot
 from p15035_autopilot.cli import main
 from p15035_autopilot.plant import get_model, model_design, ModelFileError
 import pytest
+from support.flight_logs import paper_form_log, write_dataflash, write_ulog
 import yaml
 
 

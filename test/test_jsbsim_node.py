@@ -15,8 +15,8 @@ pytest.importorskip('nav_msgs', reason='jsbsim_sim publishes nav_msgs/Odometry')
 from msg_adapters import ros as adapters  # noqa: E402, I100
 from nav_msgs.msg import Odometry  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
-from ros_support import NodeProcess, Probe  # noqa: E402
 from sensor_msgs.msg import Imu, JointState  # noqa: E402
+from support.ros import NodeProcess, Probe  # noqa: E402
 
 RELIABLE = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 
@@ -40,7 +40,7 @@ def test_flight_demo_matches_the_offline_flight(tmp_path):
     assert m['altitude_band_m'] < 10.0
     with open(m['mcap'], 'rb') as f:
         summary = make_reader(f).get_summary()
-    counts = {c.topic: summary.statistics.channel_message_counts[i]
+    counts = {c.topic: summary.statistics.channel_message_counts.get(i, 0)
               for i, c in summary.channels.items()}
     assert counts['/odom'] == counts['/imu'] == 60
 

@@ -25,8 +25,8 @@ import time
 import numpy as np
 import yaml
 
-from .closed_loop import (_controller_matched_reference, load_recording, LOOP_TOPICS,
-                          POLL_S, PUBLISHED_BY)
+from .closed_loop import (_controller_matched_inputs, load_recording, LOOP_TOPICS, POLL_S,
+                          PUBLISHED_BY, signal_name, START_TOPIC)
 from .processes import Children, executable, ros_environment, wait_for
 from ..plant import get_model, model_design, TAU_S
 
@@ -55,7 +55,8 @@ def scenario(model: str, steps: int, turbulence: str, law: str) -> dict:
         'controller': {'ros__parameters': controller},
         'jsbsim_sim': {'ros__parameters': {
             'lockstep': True, 'max_steps': steps, 'turbulence': turbulence,
-            'lockstep_sync_topics': ['roll_reference'], 'min_imu_subscribers': 2}},
+            'lockstep_sync_topics': ['roll_reference'], 'min_imu_subscribers': 2,
+            'start_topic': START_TOPIC}},
         'reference': {'ros__parameters': {
             'use_sim_time': True, 'target': 'roll', 'shape': shape, 'amplitude_deg': amplitude,
             'period_s': period}},
@@ -64,10 +65,16 @@ def scenario(model: str, steps: int, turbulence: str, law: str) -> dict:
 
 def run_loop(out: Path, params_file: Path, steps: int, domain_id: int, timeout_s: float
              ) -> dict:
-    """Start recorder, reference and controller (matched), then jsbsim_sim; stop; facts."""
+    """Start recorder and the three nodes, release step 0 once matched, stop; run facts.
+
+    As the main job (:func:`p15035_autopilot.runners.closed_loop.run_loop`): jsbsim_sim
+    holds step 0 until the start message, sent once the recorder has matched every
+    topic the nodes publish and the controller reports matched imu and roll_reference.
+    """
     import rclpy
 
     from ..nodes.spin import make_executor
+    from ..stop import STOP
     from .recording import Recorder
 
     env = ros_environment(domain_id)
@@ -92,23 +99,26 @@ def run_loop(out: Path, params_file: Path, steps: int, domain_id: int, timeout_s
     deadline = t0 + timeout_s
 
     def wait(condition) -> bool:
-        return wait_for(condition, deadline - time.monotonic(), period_s=POLL_S, watch=procs)
+        return wait_for(lambda: condition() or bool(STOP), deadline - time.monotonic(),
+                        period_s=POLL_S, watch=procs) and not STOP
     complete, error, loop_s = False, '', math.nan
     args = ['--ros-args', '--params-file', str(params_file)]
     try:
-        for name in PUBLISHED_BY:
+        for name in NODES:
             procs.start(name, [executable(name), *args], out, env=env)
-        topics = [t for name in PUBLISHED_BY for t in PUBLISHED_BY[name]]
+        topics = [t for name in PUBLISHED_BY for t in PUBLISHED_BY[name]] + ['/odom', '/imu']
         if not wait(lambda: all(recorder.publishers_matched(t) >= 1 for t in topics)
-                    and _controller_matched_reference(recorder)):
-            error = 'reference and controller not matched before the deadline'
+                    and _controller_matched_inputs(recorder)):
+            error = 'the nodes were not matched before the deadline'
         else:
-            procs.start('jsbsim_sim', [executable('jsbsim_sim'), *args], out, env=env)
+            recorder.release(START_TOPIC)
             complete = wait(lambda: recorder.count('/elevons') >= steps
                             and recorder.count('/odom') >= steps)
             loop_s = time.monotonic() - t0
             if not complete:
                 error = f'{recorder.count("/elevons")} of {steps} commands recorded'
+        if STOP:
+            error = f'stopped by {signal_name(STOP.signal)}'
     finally:
         codes = procs.stop()
         stop.set()

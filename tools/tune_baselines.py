@@ -11,7 +11,7 @@ no noise or disturbance: grid search minimising ITAE subject to
 Prints the best point of each law and its metrics. ``--model FILE`` runs the same
 procedure on another design model (plant = design model), e.g. one from p15035 identify.
 
-    .venv/bin/python bench/tune_baselines.py [--model out/model.yaml]
+    .venv/bin/python tools/tune_baselines.py [--model out/model.yaml]
 """
 
 from __future__ import annotations

@@ -1,0 +1,79 @@
+"""Console-script entry points: the stop handlers first, then the heavy imports.
+
+Each function installs :data:`p15035_autopilot.stop.STOP` for SIGINT and SIGTERM
+before it imports its node (rclpy, numpy, scipy: hundreds of ms), so the program
+exits 0 on a signal at any point after the interpreter started.
+
+Without an install step (the runners start their children so)::
+
+    python -m p15035_autopilot.entry controller --ros-args -p law:=mrsmc
+"""
+
+from __future__ import annotations
+
+import sys
+
+from .stop import install
+
+
+def controller() -> int:
+    """Console script ``controller``."""
+    install()
+    from .nodes.controller import main
+    return main()
+
+
+def plant_sim() -> int:
+    """Console script ``plant_sim``."""
+    install()
+    from .nodes.plant_sim import main
+    return main()
+
+
+def reference() -> int:
+    """Console script ``reference``."""
+    install()
+    from .nodes.reference import main
+    return main()
+
+
+def mavlink_bridge() -> int:
+    """Console script ``mavlink_bridge``."""
+    install()
+    from .nodes.mavlink_bridge import main
+    return main()
+
+
+def sim_vehicle() -> int:
+    """Console script ``sim_vehicle``."""
+    install()
+    from .mavlink.sim_vehicle import main
+    return main()
+
+
+def jsbsim_sim() -> int:
+    """Console script ``jsbsim_sim``."""
+    install()
+    from .nodes.jsbsim_sim import main
+    return main()
+
+
+PROGRAMS = {'controller': controller, 'plant_sim': plant_sim, 'reference': reference,
+            'mavlink_bridge': mavlink_bridge, 'sim_vehicle': sim_vehicle,
+            'jsbsim_sim': jsbsim_sim}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run ``argv[1]`` (one of PROGRAMS) with the arguments after it."""
+    argv = sys.argv if argv is None else argv
+    if len(argv) < 2 or argv[1] not in PROGRAMS:
+        print(f'usage: python -m p15035_autopilot.entry {{{",".join(PROGRAMS)}}} [ARGS...]',
+              file=sys.stderr)
+        return 2
+    name = argv.pop(1)  # the program parses the arguments after its name
+    return PROGRAMS[name]()
+
+
+if __name__ == '__main__':
+    install()
+    sys.exit(main())
