@@ -5,14 +5,17 @@ altitude_m: 150.0
 elevon_limit_deg: 25.0       # the actuator clip of x8.xml (assumption stated there)
 elevon_rate_deg_s: 200.0     # the actuator rate limit of x8.xml
 hold:
+  # Gains chosen on the flight (mrsmc, square 15 deg, 120 s): altitude band with
+  # (kp_h, ki_h, kp_theta, kq) = (1, 0.1, 0.8, 0.05): 0.66 / 4.9 / 10.7 m with no / light /
+  # moderate turbulence; with these: 0.29 / 2.3 / 5.2 m, roll tracking unchanged.
   # theta_cmd = theta_trim + kp_h (h_ref - h) + ki_h int(h_ref - h) dt       [deg, m]
   # dA = dA_trim - kp_theta (theta_cmd - theta) + kq q                        [deg]
   # throttle = thr_trim + kp_v (V_ref - V) + ki_v int(V_ref - V) dt           [m/s]
-  kp_h_deg_per_m: 1.0
-  ki_h_deg_per_m_s: 0.1
+  kp_h_deg_per_m: 2.0
+  ki_h_deg_per_m_s: 0.2
   max_pitch_cmd_deg: 15.0
-  kp_theta: 0.8
-  kq_deg_per_deg_s: 0.05
+  kp_theta: 1.5
+  kq_deg_per_deg_s: 0.1
   kp_v_per_m_s: 0.1
   ki_v_per_m: 0.05
 pid: {}
