@@ -47,7 +47,7 @@ def main_(argv=None) -> int:
     ap.add_argument('--reuse', action='store_true', help='reuse OUT/model.yaml')
     ap.add_argument('--tune', action='store_true',
                     help='add pid and lqr tuned on the identified model by '
-                         'bench/tune_baselines.py (minutes)')
+                         'tools/tune_baselines.py (minutes)')
     args = ap.parse_args(argv)
     out = args.out
     model = out / 'model.yaml'
@@ -62,7 +62,7 @@ def main_(argv=None) -> int:
     rows, raw = [], []
     tuned = {}
     if args.tune:
-        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'tools'))
         import tune_baselines as tb
         from p15035_autopilot.autopilot import AutopilotConfig
         grids = {'pid': {'pid_time_constant_s': (0.4, 0.5, 0.6, 0.8, 1.0),
