@@ -187,6 +187,9 @@ CONTROLLER = _table(
          bounds=(0.0, 1.0)),
     _law('de_filter_pole', 'float', '', 'dsmc-de disturbance-estimate filter pole, '
          '0 <= a < 1', bounds=(0.0, 1.0)),
+    _law('boundary_layer', 'float', '', 'dsmc-kf boundary layer: sgn(s) becomes '
+         'sat(s / boundary_layer), in units of the sliding variable (0: sgn)',
+         bounds=(0.0, 100.0)),
     _law('process_var_deg2', 'float', 'deg^2', 'Kalman process variance', bounds=(0.0, 1e6)),
     _law('measurement_var_deg2', 'float', 'deg^2', 'Kalman measurement variance',
          bounds=(0.0, 1e6)),

@@ -37,7 +37,7 @@ FLIGHT_MEASUREMENT_VAR_DEG2 = 1e-3
 sensor noise: 0.03 deg std stands for an AHRS's resolution) while turbulence and the
 modelling gap drive the state, so the filter trusts the measurements. With the core's
 defaults (0.01, 0.04, tuned for the paper's noisy-measurement studies) every law tracks
-worse in turbulence (measured: mrsmc 2.44 against 1.94 deg rms in light turbulence)."""
+worse in turbulence (measured: mrsmc 2.31 against 1.87 deg rms in light turbulence)."""
 
 SETTLE_S = 2.5
 """Tracking error is measured from this long after each reference edge [s]."""
