@@ -22,9 +22,9 @@ the writer yet; a sample sent in between is lost to it). Sample k: publish
 ``/clock`` = k*tau; wait for one message on each ``lockstep_sync_topics`` (the
 reference answering that tick); publish imu(k) stamped k*tau; wait for the
 ``elevons`` command stamped k*tau (the controller copies the Imu stamp); apply it as
-u(k) and advance. Every step is
-driven by the arrival of the message it waits for; a watchdog timer moves on when a
-wait lasts longer than ``lockstep_timeout_s`` (wall time; no command: dD = 0). This
+u(k) and advance. Every step is driven by the arrival of the message it waits for; a
+watchdog timer moves on when a wait lasts longer than ``lockstep_timeout_s`` (wall
+time; no command: dD = 0). This
 is the step order of ``simulate``, sample for sample.
 """
 
@@ -42,6 +42,7 @@ from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Empty, Float64
 
 from .params import declare, on_set_validator
+from .qos import LOOP_WRITER
 from .spin import run_node
 from ..parameters import initial_state, plant_options, table
 from ..plant import TAU_S
@@ -106,11 +107,11 @@ class PlantSim(Node):
         self._imu_msg: Imu | None = None
         self._clock_msg = Clock()
 
-        self.pub_imu = self.create_publisher(Imu, 'imu', RELIABLE)
+        self.pub_imu = self.create_publisher(Imu, 'imu', LOOP_WRITER)
         self.sub_elevons = self.create_subscription(JointState, 'elevons', self._on_elevons,
                                                     RELIABLE)
         if self.lockstep:
-            self.pub_clock = self.create_publisher(Clock, '/clock', RELIABLE)
+            self.pub_clock = self.create_publisher(Clock, '/clock', LOOP_WRITER)
             self.sync_subs = [
                 self.create_subscription(Float64, topic, lambda m, t=topic: self._on_sync(t),
                                          RELIABLE) for topic in self.sync_topics]
@@ -213,8 +214,7 @@ class PlantSim(Node):
         if (not self.started or not self._imu_readers_matched()
                 or self.sub_elevons.get_publisher_count() < 1):
             return False
-        return all(sub.get_publisher_count() >= 1 and self.count_subscribers(topic) >= 2
-                   for topic, sub in zip(self.sync_topics, self.sync_subs))
+        return all(sub.get_publisher_count() >= 1 for sub in self.sync_subs)
 
     def _on_start(self, _msg: Empty) -> None:
         if not self.started:
