@@ -14,7 +14,7 @@ import sys
 from .autopilot import AutopilotConfig, LAWS
 from .estimators import ESTIMATORS
 from .parameters import CONTROLLER, PLANT_SIM, SURFACES
-from .plant import MODELS
+from .plant import get_model, model_design, MODELS
 from .references import parse_reference
 from .simulation import DEFAULT_STEPS, DEFAULT_X0, PlantOptions, simulate, summary
 
@@ -63,6 +63,14 @@ def _finite(text: str) -> float:
     return value
 
 
+def _model(text: str) -> str:
+    try:
+        get_model(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc))
+    return text
+
+
 def _nonneg_int(text: str) -> int:
     try:
         value = int(text)
@@ -93,10 +101,14 @@ def add_controller_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument('--law', choices=sorted(LAWS), default=_default('law'), help='control law')
     p.add_argument('--estimator', choices=ESTIMATORS, default=_default('estimator'),
                    help='state estimate the law runs on (true = full state)')
-    p.add_argument('--model', choices=sorted(MODELS), default=_default('model'),
-                   help='design and plant model')
+    p.add_argument('--model', type=_model, default=_default('model'), metavar='NAME|FILE',
+                   help=f'design and plant model: {", ".join(sorted(MODELS))} or a model '
+                        'YAML written by p15035 identify')
     p.add_argument('--poles', type=_floats(3), default=_default('sliding_poles'),
                    metavar='P1,P2,P3', help='sliding poles (default %(default)s)')
+    p.add_argument('--reference-poles', type=_floats(4), default=None, metavar='P1,P2,P3,P4',
+                   help='MR-SMC reference-model poles (default: the controller table, or '
+                        'those a model file recommends)')
     p.add_argument('--surface', choices=SURFACES, default=_default('surface'),
                    help='sliding-surface design (pole placement or LQ-optimal)')
     p.add_argument('--q', type=_finite, default=_default('q_per_s'),
@@ -104,6 +116,10 @@ def add_controller_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument('--eps', type=_finite, default=_default('eps'), help='switching gain eps')
     p.add_argument('--phi-r', type=_finite, default=_default('phi_r'),
                    help='MR-SMC reaching pole')
+    p.add_argument('--process-var-deg2', type=_finite, default=None,
+                   help='Kalman process-noise variance [deg^2] (default: the controller table)')
+    p.add_argument('--measurement-var-deg2', type=_finite, default=None,
+                   help='Kalman measurement-noise variance [deg^2] (default: the table)')
     # Offline studies run without a deflection limit unless asked (the node's is 25 deg).
     p.add_argument('--limit-deg', type=_finite, default=math.inf,
                    help='per-elevon deflection limit [deg] (default none)')
@@ -119,11 +135,23 @@ def add_controller_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def config_from_args(args: argparse.Namespace) -> AutopilotConfig:
-    """Build the AutopilotConfig from parsed controller options."""
+    """Build the AutopilotConfig from parsed controller options.
+
+    Poles left at their defaults take those a model file recommends (its ``design``).
+    """
+    design = model_design(args.model)
+    poles = tuple(args.poles)
+    if poles == _default('sliding_poles') and 'sliding_poles' in design:
+        poles = tuple(design['sliding_poles'])
+    reference_poles = args.reference_poles or tuple(design.get('reference_poles',
+                                                               _default('reference_poles')))
+    noise = {k: getattr(args, k) for k in ('process_var_deg2', 'measurement_var_deg2')
+             if getattr(args, k, None) is not None}
     return AutopilotConfig(law=args.law, model=args.model, q=args.q, eps=args.eps,
-                           sliding_poles=tuple(args.poles), surface=args.surface,
+                           sliding_poles=poles, surface=args.surface,
+                           reference_poles=tuple(reference_poles),
                            phi_r=args.phi_r, estimator=args.estimator,
-                           elevon_limit_deg=args.limit_deg)
+                           elevon_limit_deg=args.limit_deg, **noise)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -170,6 +198,8 @@ def build_parser() -> argparse.ArgumentParser:
     mc.add_argument('--figures', action='store_true',
                     help='also draw DIR/boxplots.png and DIR/pareto.png (about 1 s)')
     mc.add_argument('--json', action='store_true', help='print the report as JSON on stdout')
+    for module in _command_modules().values():
+        module.add_parser(sub)
     tn = sub.add_parser('tune', help='tune laws by one procedure on training draws')
     tn.add_argument('--scenario', type=Path, required=True, metavar='FILE',
                     help='scenario YAML whose draws the laws are tuned on')
@@ -187,6 +217,13 @@ def build_parser() -> argparse.ArgumentParser:
     add_dask_arguments(tn)
     tn.add_argument('--json', action='store_true', help='print the report as JSON on stdout')
     return parser
+
+
+def _command_modules() -> dict:
+    """Subcommands that live in their own modules (add_parser/run pairs)."""
+    from . import identify
+    from .flight import fly
+    return {'fly': fly, 'identify': identify}
 
 
 def run_simulate(args: argparse.Namespace) -> int:
@@ -307,6 +344,9 @@ def main(argv: list[str] | None = None) -> int:
             return run_simulate(args)
         if args.command == 'montecarlo':
             return run_montecarlo(args)
+        extra = _command_modules()
+        if args.command in extra:
+            return extra[args.command].run(args)
         if args.command == 'tune':
             return run_tune(args)
         return run_figures(args)

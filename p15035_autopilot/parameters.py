@@ -25,7 +25,6 @@ import yaml
 
 from .autopilot import AutopilotConfig, LAWS
 from .heading import HeadingLoop
-from .plant import MODELS
 from .references import Reference, SHAPES
 from .simulation import PlantOptions
 from .surface import SURFACES
@@ -169,8 +168,8 @@ P = Parameter
 
 CONTROLLER = _table(
     _law('law', 'str', '', 'control law', choices=tuple(LAWS)),
-    _law('model', 'str', '', 'design model: printed (5) or factored (3)-(4)',
-         choices=tuple(MODELS)),
+    _law('model', 'str', '', 'design model: printed (5), factored (3)-(4) or a model YAML '
+         'file (p15035 identify), checked when the law is designed'),
     _law('estimator', 'str', '', 'state estimate the law runs on', choices=NODE_ESTIMATORS),
     _law('q_per_s', 'float', '1/s', 'Gao reaching rate q; 1 - q*tau_s > 0', 'q',
          bounds=(0.0, 50.0)),
@@ -252,7 +251,8 @@ PLANT_SIM = _table(
       bounds=(0.1, 1000.0), read_only=True),
     P('max_steps', 'int', 0, '', 'stop after this many samples (0: never)',
       bounds=(0, 10**9), read_only=True),
-    P('model', 'str', 'printed', '', 'plant model', choices=tuple(MODELS), read_only=True,
+    P('model', 'str', 'printed', '', 'plant model: printed, factored or a model YAML file',
+      read_only=True,
       sets='PlantOptions.model'),
     P('gain_scale', 'float', 1.0, '', 'model mismatch: input gain scale', bounds=(0.0, 10.0),
       read_only=True, sets='PlantOptions.gain_scale'),
@@ -393,9 +393,27 @@ MAVLINK_BRIDGE = _table(
 )
 """mavlink_bridge parameters (all read only; the OutputConfig ones also for sim_vehicle)."""
 
+_PLANT_ONLY = ('model', 'gain_scale', 'pole_scale', 'x0', 'disturbance_deg',
+               'disturbance_sine_deg', 'disturbance_period_s', 'noise_deg', 'seed',
+               'elevon_limit_deg')
+
+JSBSIM_SIM = _table(
+    P('aircraft', 'str', 'x8', '', 'aircraft name or ROOT/aircraft/NAME/NAME.xml',
+      read_only=True),
+    P('fdm_rate_hz', 'float', 100.0, 'Hz', 'JSBSim rate, a whole multiple of the sample rate',
+      bounds=(100.0, 10000.0), read_only=True),
+    P('turbulence', 'str', 'none', '', 'MIL-F-8785C / Tustin turbulence level',
+      choices=('none', 'light', 'moderate', 'severe'), read_only=True),
+    P('seed', 'int', 0, '', 'turbulence seed', bounds=(0, 2**31 - 1), read_only=True),
+    *(p for name, p in PLANT_SIM.items() if name not in _PLANT_ONLY),
+    P('odom_frame_id', 'str', 'map', '', 'Odometry header frame_id', read_only=True),
+)
+"""jsbsim_sim parameters (the plant_sim loop around the JSBSim aircraft; the aircraft
+file gives the surface limits and the hold)."""
+
 TABLES: dict[str, dict[str, Parameter]] = {
     'controller': CONTROLLER, 'plant_sim': PLANT_SIM, 'reference': REFERENCE,
-    'mavlink_bridge': MAVLINK_BRIDGE,
+    'mavlink_bridge': MAVLINK_BRIDGE, 'jsbsim_sim': JSBSIM_SIM,
 }
 """Parameter table of every node, by node name."""
 

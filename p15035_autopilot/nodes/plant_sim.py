@@ -44,7 +44,7 @@ from std_msgs.msg import Empty, Float64
 from .params import declare, on_set_validator
 from .qos import LOOP_WRITER
 from .spin import run_node
-from ..parameters import initial_state, plant_options, PLANT_SIM
+from ..parameters import initial_state, plant_options, table
 from ..plant import TAU_S
 
 LOG_THROTTLE_S = 1.0
@@ -58,16 +58,28 @@ START_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
 
 
 class PlantSim(Node):
-    """The simulated P15035 lateral plant."""
+    """The simulated P15035 lateral plant.
+
+    A subclass (jsbsim_sim) sets ``NODE_NAME`` (its parameter table) and
+    :meth:`build_plant` (an object with ``measure()`` -> (phi, psi) [deg] and
+    ``advance(dD_deg)``) and keeps the real-time and lockstep loop.
+    """
+
+    NODE_NAME = 'plant_sim'
+
+    def build_plant(self, values: dict):
+        """Return the simulated plant (measure/advance) of the parameter values."""
+        return plant_options(values).build(initial_state(values), TAU_S)
 
     def __init__(self) -> None:
+        name = self.NODE_NAME
         # Undeclared names reach the on-set validator, which refuses them naming the name.
-        super().__init__('plant_sim', allow_undeclared_parameters=True)
-        values = declare(self, 'plant_sim')
+        super().__init__(name, allow_undeclared_parameters=True)
+        values = declare(self, name)
         if self.get_parameter('use_sim_time').value:
-            raise ValueError('plant_sim drives the clock itself: do not set use_sim_time')
+            raise ValueError(f'{name} drives the clock itself: do not set use_sim_time')
         p = self._p
-        self.sim = plant_options(values).build(initial_state(values), TAU_S)
+        self.sim = self.build_plant(values)
         # Read-only parameters, and the run-time ones kept current by _on_parameters_set.
         self.lockstep = bool(p('lockstep'))
         self.max_steps = int(p('max_steps'))
@@ -77,7 +89,7 @@ class PlantSim(Node):
         self.tau_ns = round(TAU_S * 1e9)
         self.elevon_limit_deg = self.command_timeout_s = self.lockstep_timeout_ns = 0.0
         self._on_parameters_set([])
-        self.add_on_set_parameters_callback(on_set_validator('plant_sim', self._values,
+        self.add_on_set_parameters_callback(on_set_validator(name, self._values,
                                                              log=self.get_logger().warning))
         self.add_post_set_parameters_callback(self._on_parameters_set)
 
@@ -117,7 +129,7 @@ class PlantSim(Node):
         return self.get_parameter(name).value
 
     def _values(self) -> dict:
-        return {name: self._p(name) for name in PLANT_SIM}
+        return {name: self._p(name) for name in table(self.NODE_NAME)}
 
     def _on_parameters_set(self, _parameters) -> None:
         """Refresh the cached run-time parameters (after a set was accepted)."""
