@@ -8,6 +8,7 @@ simulator runs the same laws and estimators (their rows) on many runs at once.
 from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
+import functools
 import math
 
 import numpy as np
@@ -21,7 +22,7 @@ from .estimators import ESTIMATORS, make_estimator, SteadyStateKalman
 from .law import Estimator, FLOAT_OPS, Law
 from .mixer import ElevonCommand, ElevonMixer
 from .mrsmc import MRSMC
-from .plant import get_model, LateralModel
+from .plant import get_model, LateralModel, MODELS
 from .surface import check_poles, SURFACES
 
 DEFAULT_SLIDING_POLES = (0.5, 0.5, 0.5)
@@ -122,14 +123,30 @@ SLIDING_LAWS = tuple(name for name, law in LAWS.items() if law.sliding)
 _CHOICES = {'law': tuple(LAWS), 'estimator': ESTIMATORS, 'surface': SURFACES}
 
 
-def validate_config(config: AutopilotConfig) -> tuple[LateralModel, dict[str, Law]]:
+def validate_config(config: AutopilotConfig) -> tuple[LateralModel, dict[str, Law],
+                                                      SteadyStateKalman]:
     """Check every field of ``config`` against its own conditions, whatever the law.
 
     Every registered law is built from the configuration (and the Kalman filter, whatever
     the estimator), so that a value accepted now can never make a later change of ``law``
-    or ``estimator`` fail. Returns the design model and the laws built. Raises ValueError
+    or ``estimator`` fail. Returns the design model, the laws and the Kalman filter built.
+    Raises ValueError
     naming the first condition that fails.
+
+    The designs are immutable, so the result is kept for the last configurations with a
+    named model (tuning and Monte Carlo build the same controller again and again; a
+    model file is read anew each time, its content may have changed).
     """
+    try:
+        if config.model in MODELS:
+            return _validated(config)
+    except TypeError:                       # an unhashable field: validate without the cache
+        pass
+    return _validate(config)
+
+
+def _validate(config: AutopilotConfig) -> tuple[LateralModel, dict[str, Law],
+                                                SteadyStateKalman]:
     for name, choices in _CHOICES.items():
         value = getattr(config, name)
         if value not in choices:
@@ -144,9 +161,12 @@ def validate_config(config: AutopilotConfig) -> tuple[LateralModel, dict[str, La
                          f'{model.tau_s} s')
     check_poles(config.sliding_poles, model.n - 1, what='sliding')
     laws = {name: law.from_config(config, model) for name, law in LAWS.items()}
-    _kalman(config, model)
+    kalman = _kalman(config, model)
     ElevonMixer(config.elevon_limit_deg, config.trim_deg)
-    return model, laws
+    return model, laws, kalman
+
+
+_validated = functools.lru_cache(maxsize=32)(_validate)
 
 
 def require_finite_or_inf(name: str, value, *, allow_inf: bool = False) -> None:
@@ -234,12 +254,11 @@ class LateralAutopilot:
     """
 
     def __init__(self, config: AutopilotConfig):
-        self.model, laws = validate_config(config)
+        self.model, laws, kalman = validate_config(config)
         self.config = config
         self.law: Law = laws[config.law]
-        self.estimator: Estimator = (
-            _kalman(config, self.model) if config.estimator == 'kalman'
-            else make_estimator(config.estimator, self.model))
+        self.estimator: Estimator = (kalman if config.estimator == 'kalman'
+                                     else make_estimator(config.estimator, self.model))
         self.mixer = ElevonMixer(config.elevon_limit_deg, config.trim_deg)
         est, law = self.estimator, self.law
         n = self.model.n

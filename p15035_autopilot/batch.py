@@ -96,14 +96,16 @@ class BatchPlant:
             A[i], b[i] = cache[key].A, cache[key].b
         # The plant-side sequences of each run come from the PlantOptions methods that
         # simulate() uses, so the two simulators see the same numbers.
-        d = np.empty((R, steps))
+        # Stored time-major (the simulator reads one sample of all runs at a time) and
+        # handed out as (runs, steps) views, so that the simulator copies nothing.
+        d = np.empty((steps, R))
         out_d = lags = None
         for i, o in enumerate(options):
-            d[i] = o.matched_sequence(steps, tau_s)
+            d[:, i] = o.matched_sequence(steps, tau_s)
             od = o.output_sequence(steps, tau_s)
             if od is not None:
-                out_d = np.zeros((R, steps)) if out_d is None else out_d
-                out_d[i] = od
+                out_d = np.zeros((steps, R)) if out_d is None else out_d
+                out_d[:, i] = od
             lg = o.measurement_lags(steps, tau_s)
             if lg is not None:
                 lags = np.zeros((R, steps)) if lags is None else lags
@@ -117,8 +119,9 @@ class BatchPlant:
                                                                           size=(steps, 2))
         x0 = np.zeros(n) if x0 is None else np.asarray(x0, dtype=float)
         x0 = np.broadcast_to(x0, (R, n)).copy()
-        return cls(A, b, nominal.C, x0, d, None if noise is None else noise.transpose(2, 0, 1),
-                   first.delay_steps, first.rate_limit_deg_s, first.dead_band_deg, out_d, lags)
+        return cls(A, b, nominal.C, x0, d.T, None if noise is None else noise.transpose(2, 0, 1),
+                   first.delay_steps, first.rate_limit_deg_s, first.dead_band_deg,
+                   None if out_d is None else out_d.T, lags)
 
 
 @dataclass(eq=False)
