@@ -122,7 +122,7 @@ class LQRIntegral(AffineLaw):
         """State gain."""
         return self.gain[:-1]
 
-    @property
+    @cached_property
     def k_i(self) -> float:
         """Integral gain."""
         return float(self.gain[-1])
@@ -154,9 +154,9 @@ class LQRIntegral(AffineLaw):
 
     def advance(self, lin, memory, pending, demanded, applied, ops):
         """Advance the integral unless that pushes u further into the limit."""
-        diff = demanded - applied
-        sat_dir = ops.where(ops.abs(diff) <= 1e-12, 0.0, ops.sign(diff))
+        diff = demanded - applied                    # nonzero: the limit cut the command
         d_xi = self.tau_s * lin[0]
         # u changes by -k_i d_xi: skip when that moves u further past the limit.
+        into_limit = (ops.abs(diff) > 1e-12) & (diff * (-self.k_i * d_xi) > 0)
         xi = memory[0]
-        return (ops.where(sat_dir * (-self.k_i * d_xi) > 0, xi, xi + d_xi),)
+        return (ops.where(into_limit, xi, xi + d_xi),)
