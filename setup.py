@@ -31,6 +31,7 @@ setup(
             'plant_sim = p15035_autopilot.nodes.plant_sim:main',
             'reference = p15035_autopilot.nodes.reference:main',
             'mavlink_bridge = p15035_autopilot.nodes.mavlink_bridge:main',
+            'recorder = p15035_autopilot.nodes.recorder:main',
             'sim_vehicle = p15035_autopilot.mavlink.sim_vehicle:main',
         ],
     },

@@ -31,6 +31,7 @@ controller:
     trigger: timer            # timer (5 Hz on the node clock) | imu (one step per imu sample)
     imu_qos: sensor_data      # sensor_data (best effort, MAVROS) | reliable
     state_timeout_s: 0.5      # older state is stale
+    reference_timeout_s: 1.0  # an older roll/heading reference: wings level, WARN (0: never)
     hold_s: 1.0               # hold the last good command this long, then neutral
     max_roll_deg: 60.0        # |roll| beyond this is out of range
     max_roll_reference_deg: 30.0

@@ -18,6 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 import math
 from pathlib import Path
+import re
 import sys
 from typing import Any, Mapping
 
@@ -223,6 +224,9 @@ CONTROLLER = _table(
       'MAVROS) or reliable', choices=('sensor_data', 'reliable'), read_only=True),
     P('state_timeout_s', 'float', 0.5, 's', 'a state older than this is stale',
       bounds=(0.01, 60.0)),
+    P('reference_timeout_s', 'float', 1.0, 's', 'a roll or heading reference older than this '
+      'is dropped: wings level (roll reference 0), diagnostics WARN (0: references never '
+      'expire)', bounds=(0.0, 3600.0)),
     P('hold_s', 'float', 1.0, 's', 'hold the last good command at most this long, then '
       'neutral', bounds=(0.0, 60.0), sets='Failsafe.hold_s'),
     P('max_roll_deg', 'float', 60.0, 'deg', '|roll| beyond this is out of range',
@@ -387,9 +391,21 @@ MAVLINK_BRIDGE = _table(
 )
 """mavlink_bridge parameters (all read only; the OutputConfig ones also for sim_vehicle)."""
 
+RECORDER = _table(
+    P('path', 'str', 'bag', '', 'bag directory to create (rosbag2 layout: <path>/<name>_0.mcap '
+      'and metadata.yaml); must not exist yet', read_only=True),
+    P('topics', 'str[]', [''], '', "topics to record ('' every topic discovered); relative "
+      'names resolve in the node namespace', read_only=True),
+    P('discovery_period_s', 'float', 0.2, 's', 'how often the graph is polled for new topics '
+      '(wall time)', bounds=(0.01, 10.0), read_only=True),
+    P('depth', 'int', 1000, '', 'subscription queue depth (keep last)', bounds=(1, 100000),
+      read_only=True),
+)
+"""recorder parameters."""
+
 TABLES: dict[str, dict[str, Parameter]] = {
     'controller': CONTROLLER, 'plant_sim': PLANT_SIM, 'reference': REFERENCE,
-    'mavlink_bridge': MAVLINK_BRIDGE,
+    'mavlink_bridge': MAVLINK_BRIDGE, 'recorder': RECORDER,
 }
 """Parameter table of every node, by node name."""
 
@@ -504,12 +520,36 @@ def config_dir() -> Path:
     raise FileNotFoundError(f'no config directory among {[str(p) for p in candidates]}')
 
 
-def load_parameters(path: str | Path, node: str) -> dict[str, Any]:
-    """Return the ``ros__parameters`` of ``node`` (and ``/**``) in a ROS 2 params file."""
+def key_matches(key: str, fully_qualified_name: str) -> bool:
+    """Tell whether a params-file key (``/**/controller``, ``/*/plant_sim``...) names a node.
+
+    rcl's rules: a key without a leading ``/`` is absolute (``controller`` is
+    ``/controller``), ``*`` matches one name token, ``**`` any number of tokens.
+    """
+    key = key if key.startswith('/') else '/' + key
+    pattern = ''
+    for part in re.split(r'(/\*\*(?=/|$)|\*)', key):
+        if part == '/**':
+            pattern += '(/[^/]+)*'
+        elif part == '*':
+            pattern += '[^/]+'
+        else:
+            pattern += re.escape(part)
+    return re.fullmatch(pattern, fully_qualified_name) is not None
+
+
+def load_parameters(path: str | Path, node: str, namespace: str = '/') -> dict[str, Any]:
+    """Return the ``ros__parameters`` for node ``node`` in ``namespace`` of a ROS 2 params file.
+
+    Every key that names the node (:func:`key_matches`) contributes, in file order (a later
+    section overrides an earlier one, as rcl applies them).
+    """
     data = yaml.safe_load(Path(path).read_text()) or {}
+    fqn = namespace.rstrip('/') + '/' + node
     section = {}
-    for key in ('/**', node, '/' + node):
-        section.update((data.get(key) or {}).get('ros__parameters', {}))
+    for key, value in data.items():
+        if key_matches(str(key), fqn):
+            section.update((value or {}).get('ros__parameters', {}))
     return section
 
 

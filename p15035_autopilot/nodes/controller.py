@@ -37,6 +37,15 @@ from ..parameters import autopilot_config, CONTROLLER, heading_loop
 LOG_THROTTLE_S = 1.0
 DIAGNOSTICS_PERIOD_S = 1.0
 INPUTS = ('imu', 'roll_reference', 'heading_reference')
+OUTPUTS = ('elevons', 'elevon_difference', 'sliding_surface', 'reference_model_roll',
+           '/diagnostics')
+QOS_10 = QoSProfile(depth=10)
+
+
+def qos_text(qos: QoSProfile) -> str:
+    """Short text of a QoS profile (reliability, durability, depth) for the start-up line."""
+    return (f'{qos.reliability.name.lower()}, {qos.durability.name.lower()}, '
+            f'{qos.history.name.lower()} {qos.depth}')
 
 
 @dataclass(frozen=True)
@@ -63,6 +72,8 @@ class Controller(Node):
         self.sample: Sample | None = None
         self.roll_ref_deg = 0.0
         self.heading_ref_deg: float | None = None
+        self.reference_received_ns: int | None = None  # the latest roll or heading reference
+        self.reference_note = ''  # why the reference in use is not the one received
         self.trigger_imu = self._p('trigger') == 'imu'
         self.publishers_matched = dict.fromkeys(INPUTS, 0)
         self._last_log_ns = -10**18
@@ -90,6 +101,7 @@ class Controller(Node):
         self.create_subscription(Imu, 'imu', self._on_imu, imu_qos,
                                  event_callbacks=self._matched_events('imu'))
         self.timer = self.create_timer(self._p('tau_s'), self._on_timer)
+        self._log_start(imu_qos)
         # Diagnostics also when no step runs (waiting for inputs, or the sim clock stopped).
         self.create_timer(DIAGNOSTICS_PERIOD_S, self._on_diagnostics_timer,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -108,6 +120,7 @@ class Controller(Node):
         self.max_roll_deg = float(self._p('max_roll_deg'))
         self.max_roll_reference_deg = float(self._p('max_roll_reference_deg'))
         self.heading_loop_on = bool(self._p('heading_loop'))
+        self.reference_timeout_s = float(self._p('reference_timeout_s'))
         self.yaw_origin_rad = float(self._p('yaw_origin_rad'))
 
     def _candidate(self, values: dict) -> None:
@@ -145,10 +158,31 @@ class Controller(Node):
     def _now_ns(self) -> int:
         return self.get_clock().now().nanoseconds
 
+    def _log_start(self, imu_qos: QoSProfile) -> None:
+        """One INFO line: law, estimator, rates, topics with QoS, lockstep or real time."""
+        cfg = self.autopilot.config
+        sim = bool(self._p('use_sim_time'))
+        step = ('one step per imu sample' if self.trigger_imu
+                else f'timer {1.0 / cfg.tau_s:g} Hz on the {"sim" if sim else "wall"} clock')
+        ref_timeout = (f'{self.reference_timeout_s:g} s' if self.reference_timeout_s > 0
+                       else 'never')
+        self.get_logger().info(
+            f'law {cfg.law}, estimator {cfg.estimator}, model {cfg.model}, tau {cfg.tau_s:g} s '
+            f'({step}); {"lockstep on sim time (/clock)" if sim else "real time"}; '
+            f'in: {self.resolve_topic_name("imu")} [{qos_text(imu_qos)}], '
+            f'{self.resolve_topic_name("roll_reference")} and '
+            f'{self.resolve_topic_name("heading_reference")} [{qos_text(QOS_10)}] '
+            f'(reference timeout {ref_timeout}, heading loop '
+            f'{"on" if self.heading_loop_on else "off"}); out: '
+            + ', '.join(self.resolve_topic_name(t) for t in OUTPUTS)
+            + f' [{qos_text(QOS_10)}]; elevon limit {cfg.elevon_limit_deg:g} deg')
+
     def _on_roll_reference(self, msg: Float64) -> None:
         self.roll_ref_deg = adapters.float64_to_deg(msg)
+        self.reference_received_ns = self._now_ns()
 
     def _on_heading_reference(self, msg: Float64) -> None:
+        self.reference_received_ns = self._now_ns()
         value = msg.data
         self.heading_ref_deg = (adapters.enu_yaw_to_psi_deg(value, self.yaw_origin_rad)
                                 if math.isfinite(value) else math.nan)
@@ -197,8 +231,27 @@ class Controller(Node):
             return f'roll {s.phi_deg:.1f} deg out of range (max_roll_deg = {self.max_roll_deg})'
         return ''
 
-    def _roll_reference(self) -> tuple[float, str]:
-        """Roll reference [deg] for this step and why it is refused ('' if accepted)."""
+    def _reference_expired(self, now_ns: int) -> bool:
+        """Tell (and note why) when the latest reference is older than reference_timeout_s."""
+        self.reference_note = ''
+        if self.reference_timeout_s <= 0 or self.reference_received_ns is None:
+            return False
+        age = (now_ns - self.reference_received_ns) * 1e-9
+        if age <= self.reference_timeout_s:
+            return False
+        self.reference_note = (f'reference is {age:.2f} s old (reference_timeout_s = '
+                               f'{self.reference_timeout_s:g}): wings level')
+        return True
+
+    def _roll_reference(self, now_ns: int) -> tuple[float, str]:
+        """Roll reference [deg] for this step and why it is refused ('' if accepted).
+
+        An expired reference (:meth:`_reference_expired`) gives wings level (0 deg).
+        """
+        if self._reference_expired(now_ns):
+            if self.heading_loop_on:
+                self.heading.reset()
+            return 0.0, ''
         if self.heading_loop_on:
             if self.heading_ref_deg is None:
                 ref = 0.0
@@ -218,7 +271,7 @@ class Controller(Node):
         reason = self._state_fault(now_ns)
         ref, result = math.nan, None
         if not reason:
-            ref, reason = self._roll_reference()
+            ref, reason = self._roll_reference(now_ns)
         if not reason:
             if self.failsafe.recovering():
                 self.autopilot.reset()
@@ -269,7 +322,7 @@ class Controller(Node):
                 self.pub_ref_model.publish(adapters.deg_to_float64(roll_model))
         self._step_values = (command.saturated, ref, command.dD_deg)
         if (self._diagnosed != (self.failsafe.state, self.failsafe.reason,
-                                self.autopilot.config.law)
+                                self.autopilot.config.law, self.reference_note)
                 or time.monotonic_ns() - self._last_diagnostics_ns
                 >= DIAGNOSTICS_PERIOD_S * 1e9):
             self._publish_diagnostics(now_ns)
@@ -279,10 +332,12 @@ class Controller(Node):
         fs = self.failsafe
         cfg = self.autopilot.config
         self._last_diagnostics_ns = time.monotonic_ns()
-        self._diagnosed = (fs.state, fs.reason, cfg.law)
+        self._diagnosed = (fs.state, fs.reason, cfg.law, self.reference_note)
         level = {OK: 'OK', WAITING: 'WARN', HOLD: 'ERROR', NEUTRAL: 'ERROR'}[fs.state]
         age = (now_ns - self.sample.received_ns) * 1e-9 if self.sample else math.inf
         message = 'ok' if fs.state == OK else f'{fs.state.lower()}: {fs.reason}'
+        if fs.state == OK and self.reference_note:
+            level, message = 'WARN', self.reference_note
         matched = self.publishers_matched
         step = ()
         if self._step_values:
@@ -290,10 +345,12 @@ class Controller(Node):
             step = (('saturated', saturated), ('roll_reference_deg', f'{ref:.6g}'),
                     ('dD_deg', f'{dD:.6g}'))
         self.pub_diag.publish(adapters.diagnostic_array(
-            now_ns, f'{self.get_name()}: lateral autopilot', self.get_fully_qualified_name(),
+            now_ns, f'{self.get_fully_qualified_name()}: lateral autopilot',
+            self.get_fully_qualified_name(),
             level, message, [
                 ('law', cfg.law), ('estimator', cfg.estimator), ('input_age_s', f'{age:.3f}'),
                 ('failsafe_state', fs.state), ('reason', fs.reason),
+                ('reference', 'expired: wings level' if self.reference_note else 'ok'),
                 ('imu_publishers', matched['imu']),
                 ('roll_reference_publishers', matched['roll_reference']),
                 ('heading_reference_publishers', matched['heading_reference']), *step]))

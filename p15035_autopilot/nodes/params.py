@@ -13,13 +13,17 @@ the would-be values and refuses with the reason); the post-set callback applies.
 
 from __future__ import annotations
 
+import re
 from typing import Any, Callable, Iterable
 
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 ParameterType, SetParametersResult)
 
-from ..parameters import (autopilot_config, check_values, config_dir, defaults,  # noqa: F401
-                          load_parameters, Parameter, table)
+from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
+                              ParameterException)
+
+from ..parameters import (autopilot_config, check, check_values, config_dir,  # noqa: F401
+                          defaults, load_parameters, Parameter, table)
 
 ROS_TYPES = {
     'bool': ParameterType.PARAMETER_BOOL,
@@ -61,10 +65,28 @@ def declare(node, name: str) -> dict[str, Any]:
     """
     values = {}
     for pname, param in table(name).items():
-        values[pname] = node.declare_parameter(pname, defaults(name)[pname],
-                                               descriptor(param)).value
+        try:
+            values[pname] = node.declare_parameter(pname, defaults(name)[pname],
+                                                   descriptor(param)).value
+        except ParameterException as exc:
+            raise ValueError(_declare_error(param, exc)) from None
     check_values(name, values)
     return values
+
+
+def _declare_error(param: Parameter, exc: Exception) -> str:
+    """One line naming the parameter and the failed condition of a refused start-up value."""
+    text = ' '.join(str(exc).split())
+    if isinstance(exc, InvalidParameterTypeException):
+        return f'{param.name} must be of type {param.kind} ({text})'
+    given = re.match(r'Invalid parameter value \((.*?)\) for parameter', text)
+    if isinstance(exc, InvalidParameterValueException) and given:
+        value = given.group(1)
+        if param.bounds is not None:
+            lo, hi = param.bounds
+            return f'{lo} <= {param.name} <= {hi} failed ({param.name} = {value})'
+        return f'{param.name} = {value} refused (allowed: {param.constraints()})'
+    return f'{param.name}: {text}'
 
 
 def refusal(name: str, parameters: Iterable) -> str:

@@ -25,6 +25,8 @@ import sys
 from typing import Callable
 
 import rclpy
+from rclpy._rclpy_pybind11 import RCLError
+from rclpy.exceptions import NameValidationException
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
@@ -93,7 +95,11 @@ def run_node(make_node: Callable[[], Node], name: str, args=None, *,
     """
     stop = StopFlag()
     stop.install()
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except RCLError as exc:  # a bad --ros-args (params file, remap, log level)
+        print(f'{name}: ' + ' '.join(str(exc).split()), file=sys.stderr)
+        return 1
     node = None
     status = 0
     try:
@@ -101,8 +107,8 @@ def run_node(make_node: Callable[[], Node], name: str, args=None, *,
         spin(node, stop)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except config_errors as exc:
-        print(f'{name}: {exc}', file=sys.stderr)
+    except config_errors + (NameValidationException,) as exc:
+        print(f'{name}: ' + ' '.join(str(exc).split()), file=sys.stderr)
         status = 1
     finally:
         signal.signal(signal.SIGINT, signal.SIG_IGN)

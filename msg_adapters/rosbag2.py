@@ -1,0 +1,252 @@
+"""rosbag2's on-disk format: a bag directory with one MCAP file and ``metadata.yaml``.
+
+What ``ros2 bag record -s mcap`` writes (bag format version 9), written here with the
+``mcap`` library (the writer under mcap-ros2-support) from the CDR bytes as received,
+so no message is re-encoded:
+
+- MCAP header profile ``ros2``; one ``ros2msg`` schema per type (the type's .msg text,
+  then each nested type's text after a line of 80 ``=`` and ``MSG: pkg/Type``), only
+  for the types that are recorded; channels with ``cdr`` encoding and the metadata
+  ``offered_qos_profiles`` (a YAML list, one entry per publisher seen when the topic
+  was subscribed) and ``topic_type_hash``; a ``rosbag2`` metadata record holding the
+  bag metadata.
+- ``log_time`` is the recorder's node clock when the message arrived (sim time when
+  the recorder runs with ``use_sim_time``); ``publish_time`` is the message's header
+  stamp where it has one (``/clock``: the clock value), else the log time.
+- ``metadata.yaml`` beside the MCAP file: topics with message counts, offered QoS, type
+  hashes, start time and duration (so rosbags' rosbag2 Reader and ``ros2 bag info``
+  open the directory).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import importlib
+from pathlib import Path
+import re
+import sys
+from typing import Iterable
+
+from mcap.well_known import MessageEncoding, Profile, SchemaEncoding
+from mcap.writer import CompressionType, Writer
+import yaml
+
+PRIMITIVES = {'bool', 'byte', 'char', 'float32', 'float64', 'int8', 'uint8', 'int16', 'uint16',
+              'int32', 'uint32', 'int64', 'uint64', 'string', 'wstring'}
+SEPARATOR = '=' * 80
+BAG_VERSION = 9
+STORAGE = 'mcap'
+INFINITE = (9223372036, 854775807)
+"""rmw's infinite duration (sec, nsec), what rosbag2 writes for an unset deadline etc."""
+
+HISTORY = {0: 'system_default', 1: 'keep_last', 2: 'keep_all', 3: 'unknown'}
+RELIABILITY = {0: 'system_default', 1: 'reliable', 2: 'best_effort', 3: 'unknown',
+               4: 'best_available'}
+DURABILITY = {0: 'system_default', 1: 'transient_local', 2: 'volatile', 3: 'unknown',
+              4: 'best_available'}
+LIVELINESS = {0: 'system_default', 1: 'automatic', 3: 'manual_by_topic', 4: 'unknown',
+              5: 'best_available'}
+
+
+# --- message definitions ------------------------------------------------------------------
+
+def share_dir(package: str) -> Path:
+    """Share directory of an installed ROS package (ament index, then sys.prefix)."""
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        return Path(get_package_share_directory(package))
+    except (ImportError, KeyError, LookupError, OSError, ValueError):
+        path = Path(sys.prefix) / 'share' / package
+        if not path.is_dir():
+            raise FileNotFoundError(f'no share directory for ROS package {package!r}') from None
+        return path
+
+
+def _msg_text(package: str, name: str) -> str:
+    return (share_dir(package) / 'msg' / f'{name}.msg').read_text()
+
+
+def _dependencies(package: str, text: str) -> list[tuple[str, str]]:
+    """(package, name) of the non-primitive field types in a .msg text, in order."""
+    deps = []
+    for line in text.splitlines():
+        line = line.split('#', 1)[0].strip()
+        if not line:
+            continue
+        field_type = re.split(r'[\[<]', line.split()[0])[0]
+        if field_type in PRIMITIVES:
+            continue  # constants are primitive too
+        if '/' in field_type:
+            pkg, _, tname = field_type.partition('/')
+            tname = tname.split('/')[-1]
+        else:
+            pkg, tname = (('std_msgs', 'Header') if field_type == 'Header'
+                          else (package, field_type))
+        deps.append((pkg, tname))
+    return deps
+
+
+def message_definition(datatype: str) -> str:
+    """Concatenated ``ros2msg`` definition of e.g. ``sensor_msgs/msg/Imu``."""
+    package, _, name = datatype.partition('/msg/')
+    text = _msg_text(package, name)
+    parts, seen, queue = [text.rstrip('\n')], set(), _dependencies(package, text)
+    while queue:
+        pkg, tname = queue.pop(0)
+        if (pkg, tname) in seen:
+            continue
+        seen.add((pkg, tname))
+        dep_text = _msg_text(pkg, tname)
+        parts.append(f'{SEPARATOR}\nMSG: {pkg}/{tname}\n{dep_text.rstrip(chr(10))}')
+        queue.extend(_dependencies(pkg, dep_text))
+    return '\n'.join(parts) + '\n'
+
+
+def message_class(datatype: str):
+    """Return the Python class of a ROS message type ``pkg/msg/Name`` (ValueError if malformed)."""
+    package, sep, name = datatype.partition('/msg/')
+    if not sep or not package or not name:
+        raise ValueError(f'{datatype!r} is not a message type pkg/msg/Name')
+    return getattr(importlib.import_module(f'{package}.msg'), name)
+
+
+# --- QoS ----------------------------------------------------------------------------------
+
+def _duration(ns: int) -> dict:
+    """rosbag2's {sec, nsec} of a duration [ns]; 0 (unset) and infinite as rmw's infinite."""
+    if ns <= 0 or ns >= INFINITE[0] * 1_000_000_000:
+        return {'sec': INFINITE[0], 'nsec': INFINITE[1]}
+    sec, nsec = divmod(int(ns), 1_000_000_000)
+    return {'sec': sec, 'nsec': nsec}
+
+
+def qos_dict(profile) -> dict:
+    """Return the rosbag2 (bag version 9) dict of an rclpy QoSProfile."""
+    return {
+        'history': HISTORY.get(int(profile.history), 'unknown'),
+        'depth': int(profile.depth),
+        'reliability': RELIABILITY.get(int(profile.reliability), 'unknown'),
+        'durability': DURABILITY.get(int(profile.durability), 'unknown'),
+        'deadline': _duration(profile.deadline.nanoseconds),
+        'lifespan': _duration(profile.lifespan.nanoseconds),
+        'liveliness': LIVELINESS.get(int(profile.liveliness), 'unknown'),
+        'liveliness_lease_duration': _duration(profile.liveliness_lease_duration.nanoseconds),
+        'avoid_ros_namespace_conventions': bool(profile.avoid_ros_namespace_conventions),
+    }
+
+
+def qos_yaml(profiles: Iterable[dict]) -> str:
+    """YAML text of a list of QoS dicts (the MCAP channel metadata value)."""
+    profiles = list(profiles)
+    return yaml.safe_dump(profiles, sort_keys=False).strip() if profiles else ''
+
+
+# --- the bag ------------------------------------------------------------------------------
+
+@dataclass
+class Topic:
+    """One recorded topic: name, type, offered QoS dicts, type hash, MCAP channel, count."""
+
+    name: str
+    type: str
+    offered_qos: list = field(default_factory=list)
+    type_hash: str = ''
+    channel_id: int = 0
+    count: int = 0
+
+
+class BagWriter:
+    """Write a rosbag2 bag directory (``<dir>/<dir name>_0.mcap`` + ``metadata.yaml``).
+
+    Parameters
+    ----------
+    path : str or Path
+        Bag directory; must not exist yet (rosbag2 refuses to overwrite a bag too).
+    """
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        if self.path.exists():
+            raise ValueError(f'bag directory {str(self.path)!r} already exists')
+        self.path.mkdir(parents=True)
+        self.file_name = f'{self.path.name}_0.mcap'
+        self._file = (self.path / self.file_name).open('wb')
+        self._writer = Writer(self._file, compression=CompressionType.ZSTD)
+        self._writer.start(profile=Profile.ROS2, library='p15035_autopilot recorder (mcap)')
+        self._schemas: dict[str, int] = {}
+        self.topics: dict[str, Topic] = {}
+        self.start_ns: int | None = None
+        self.end_ns: int | None = None
+        self.closed = False
+
+    def add_topic(self, name: str, datatype: str, offered_qos: list[dict],
+                  type_hash: str = '') -> Topic:
+        """Register a topic (its schema once per type); return its record."""
+        if name in self.topics:
+            return self.topics[name]
+        schema_id = self._schemas.get(datatype)
+        if schema_id is None:
+            schema_id = self._writer.register_schema(
+                datatype, SchemaEncoding.ROS2, message_definition(datatype).encode())
+            self._schemas[datatype] = schema_id
+        metadata = {'offered_qos_profiles': qos_yaml(offered_qos)}
+        if type_hash:
+            metadata['topic_type_hash'] = type_hash
+        channel_id = self._writer.register_channel(name, MessageEncoding.CDR, schema_id,
+                                                   metadata)
+        topic = Topic(name, datatype, list(offered_qos), type_hash, channel_id)
+        self.topics[name] = topic
+        return topic
+
+    def write(self, topic: Topic, data: bytes, log_time_ns: int, publish_time_ns: int) -> None:
+        """Write one serialized (CDR) message of a registered topic."""
+        if self.closed:
+            return
+        self._writer.add_message(topic.channel_id, log_time=int(log_time_ns), data=bytes(data),
+                                 publish_time=int(publish_time_ns), sequence=topic.count)
+        topic.count += 1
+        self.start_ns = log_time_ns if self.start_ns is None else min(self.start_ns,
+                                                                       log_time_ns)
+        self.end_ns = log_time_ns if self.end_ns is None else max(self.end_ns, log_time_ns)
+
+    def metadata(self) -> dict:
+        """Return the ``rosbag2_bagfile_information`` dict of what was written so far."""
+        start = self.start_ns or 0
+        duration = (self.end_ns - self.start_ns) if self.start_ns is not None else 0
+        count = sum(t.count for t in self.topics.values())
+        return {
+            'version': BAG_VERSION,
+            'storage_identifier': STORAGE,
+            'duration': {'nanoseconds': duration},
+            'starting_time': {'nanoseconds_since_epoch': start},
+            'message_count': count,
+            'topics_with_message_count': [
+                {'topic_metadata': {'name': t.name, 'type': t.type,
+                                    'serialization_format': 'cdr',
+                                    'offered_qos_profiles': t.offered_qos,
+                                    'type_description_hash': t.type_hash},
+                 'message_count': t.count}
+                for t in self.topics.values()],
+            'compression_format': '',
+            'compression_mode': '',
+            'relative_file_paths': [self.file_name],
+            'files': [{'path': self.file_name, 'starting_time': {
+                'nanoseconds_since_epoch': start}, 'duration': {'nanoseconds': duration},
+                'message_count': count}],
+            'custom_data': None,
+            'ros_distro': 'p15035_autopilot',
+        }
+
+    def close(self) -> None:
+        """Finish the MCAP file (with its ``rosbag2`` metadata record), write metadata.yaml."""
+        if self.closed:
+            return
+        self.closed = True
+        info = self.metadata()
+        text = yaml.safe_dump(info, sort_keys=False)
+        self._writer.add_metadata('rosbag2', {'serialized_metadata': text})
+        self._writer.finish()
+        self._file.close()
+        (self.path / 'metadata.yaml').write_text(
+            yaml.safe_dump({'rosbag2_bagfile_information': info}, sort_keys=False))
+
