@@ -6,16 +6,25 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 OUT ?= out
 
-.PHONY: setup test demo figures clean
+.PHONY: setup setup-test test demo figures clean
+# setup: what the main job needs (requirements.txt); setup-test adds the test tools
+# (requirements-test.txt: linters, colcon, rosbags, and the MAVLink interop tools
+# MAVProxy and mavsdk, which pull opencv and vtk).
 setup: $(VENV)/.installed
 
-$(VENV)/.installed: requirements.txt requirements-test.txt setup.py
-	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet -r requirements-test.txt
+setup-test: $(VENV)/.installed-test
+
+$(VENV)/.installed: requirements.txt setup.py
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet -r requirements.txt
 	$(PY) -m pip install --quiet --no-deps -e .
 	touch $@
 
-test: setup
+$(VENV)/.installed-test: $(VENV)/.installed requirements-test.txt
+	$(PY) -m pip install --quiet -r requirements-test.txt
+	touch $@
+
+test: setup-test
 	$(PY) -m pytest -q test
 
 demo: setup

@@ -13,7 +13,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/config', glob('config/*.yaml')),
+        ('share/' + package_name + '/config', glob('config/*.yaml') + glob('config/*.json')),
         ('share/' + package_name + '/config/scenarios', glob('config/scenarios/*.yaml')),
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
     ],
@@ -32,6 +32,7 @@ setup(
             'reference = p15035_autopilot.nodes.reference:main',
             'mavlink_bridge = p15035_autopilot.nodes.mavlink_bridge:main',
             'recorder = p15035_autopilot.nodes.recorder:main',
+            'live_view = p15035_autopilot.nodes.live_view:main',
             'sim_vehicle = p15035_autopilot.mavlink.sim_vehicle:main',
         ],
     },

@@ -1,20 +1,27 @@
 # The paper's MR-SMC square-wave scenario, lockstep on sim time (used by the main job and
-# launch/closed_loop.launch.py on top of each node's defaults).
-controller:
+# launch/closed_loop.launch.py on top of each node's defaults). The keys match the node
+# in any namespace (/**/controller matches /controller and /wing1/controller).
+/**/controller:
   ros__parameters:
     use_sim_time: true
     law: mrsmc
     trigger: imu
     imu_qos: reliable
-plant_sim:
+/**/plant_sim:
   ros__parameters:
     lockstep: true
     max_steps: 400
     lockstep_sync_topics: [roll_reference]
-reference:
+/**/reference:
   ros__parameters:
     use_sim_time: true
     target: roll
     shape: square
     amplitude_deg: 10.0
     period_s: 20.0
+/**/recorder:
+  ros__parameters:
+    use_sim_time: true
+/**/live_view:
+  ros__parameters:
+    use_sim_time: true

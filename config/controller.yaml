@@ -1,5 +1,5 @@
 # Defaults of the controller node (p15035_autopilot controller). Units in the names.
-controller:
+/**/controller:
   ros__parameters:
     law: dsmc                 # dsmc | mrsmc | dsmc-de | pid | lqr
     model: printed            # design model: printed (5) | factored (3)-(4)

@@ -1,9 +1,10 @@
 # Defaults of the plant_sim node: the discrete P15035 lateral plant closing the loop.
-plant_sim:
+/**/plant_sim:
   ros__parameters:
     lockstep: false           # true: drive /clock, step only when the command arrived
     rate_hz: 5.0              # real-time sample rate [Hz] (the model's 5 Hz)
     max_steps: 0              # stop stepping after this many samples (0: never)
+    exit_when_done: false     # lockstep: exit 0 after max_steps (launch files)
     model: printed            # plant model: printed | factored
     gain_scale: 1.0           # model mismatch: input gain scale
     pole_scale: 1.0           # model mismatch: pole scale

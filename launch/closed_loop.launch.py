@@ -1,41 +1,108 @@
-"""Launch plant_sim, reference and controller: the paper's MR-SMC square-wave loop.
+"""Launch plant_sim, reference and controller (and a recorder, a live view) in one namespace.
 
-Lockstep sim time (plant_sim drives /clock), parameters from each node's installed
-defaults plus config/closed_loop.yaml::
+The paper's MR-SMC square-wave loop by default: lockstep on sim time (plant_sim drives
+``/clock``), 400 steps (80 s simulated), and the launch ends by itself when plant_sim
+has run them (every process exits 0)::
 
     ros2 launch p15035_autopilot closed_loop.launch.py
-    ros2 launch p15035_autopilot closed_loop.launch.py namespace:=wing1 max_steps:=0
+    ros2 launch p15035_autopilot closed_loop.launch.py namespace:=wing1 record:=out/bag
+    ros2 launch p15035_autopilot closed_loop.launch.py law:=dsmc params_file:=my.yaml
+    ros2 launch p15035_autopilot closed_loop.launch.py lockstep:=false max_steps:=0
+
+Parameters of each node, later ones winning: its built-in defaults (the same values as
+``config/<node>.yaml``), ``config/closed_loop.yaml`` (the scenario), ``params_file``
+(yours: use ``/**/controller:`` style keys so it applies in any namespace), then the
+launch arguments. Each node runs with its own SROS2 enclave
+(``/p15035_autopilot/<node>``): with ``ROS_SECURITY_ENABLE=true`` and a keystore holding
+those enclaves (README, section Security) the participants authenticate and encrypt;
+without security enabled the enclave argument is ignored.
 
 Without a ROS install, ``python -m p15035_autopilot.runners.closed_loop`` runs the same
-three processes and also records and plots them.
+processes and also plots and compares them with ``p15035 simulate``.
 """
 
 import os
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument
+from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler
+from launch.conditions import IfCondition
+from launch.event_handlers import OnProcessExit
+from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
+from launch_ros.parameter_descriptions import ParameterValue
+
+PACKAGE = 'p15035_autopilot'
+ENCLAVE_ROOT = '/p15035_autopilot'
+ARGUMENTS = (
+    ('namespace', '', 'namespace of every node (topics become /<namespace>/imu ...)'),
+    ('law', 'mrsmc', 'controller law: dsmc, mrsmc, dsmc-de, pid or lqr'),
+    ('params_file', '', 'your parameter file, applied on top of the defaults and the '
+     'scenario (keys like /**/controller)'),
+    ('lockstep', 'true', 'plant_sim drives /clock and steps when the command arrived'),
+    ('use_sim_time', LaunchConfiguration('lockstep'),
+     'controller, reference and recorder on /clock (default: as lockstep)'),
+    ('max_steps', '400', 'plant_sim samples (0: run until stopped); in lockstep the launch '
+     'ends after them'),
+    ('record', '', 'bag directory to record every topic to (rosbag2 layout, MCAP); '
+     "'' records nothing"),
+    ('log_level', 'info', 'log level of every node (debug, info, warn, error, fatal)'),
+    ('foxglove', 'false', 'start the live view: a Foxglove WebSocket server (live_view node)'),
+    ('foxglove_port', '8765', 'port of the live view'),
+)
+
+
+def _nodes(context):
+    """Make the nodes once the arguments are known (parameter files are plain paths)."""
+    def arg(name):
+        return LaunchConfiguration(name).perform(context)
+
+    scenario = os.path.join(get_package_share_directory(PACKAGE), 'config', 'closed_loop.yaml')
+    files = [scenario] + ([arg('params_file')] if arg('params_file') else [])
+    lockstep = arg('lockstep').lower() in ('true', '1', 'yes')
+    sim_time = ParameterValue(LaunchConfiguration('use_sim_time'), value_type=bool)
+    recording = bool(arg('record'))
+    common = dict(package=PACKAGE, namespace=LaunchConfiguration('namespace'), output='screen')
+
+    def node(executable, extra, **kw):
+        return Node(executable=executable, name=executable, parameters=files + [extra],
+                    ros_arguments=['--log-level', arg('log_level'),
+                                   '--enclave', f'{ENCLAVE_ROOT}/{executable}'],
+                    **common, **kw)
+
+    plant = node('plant_sim', {
+        'lockstep': lockstep,
+        'max_steps': ParameterValue(LaunchConfiguration('max_steps'), value_type=int),
+        # The recorder reads imu too: stepping starts once it has matched.
+        'min_imu_subscribers': 2 if recording else 1,
+        'exit_when_done': lockstep})
+    actions = [
+        node('reference', {'use_sim_time': sim_time}),
+        node('controller', {'use_sim_time': sim_time,
+                            'law': LaunchConfiguration('law')}),
+    ]
+    if recording:
+        actions.append(node('recorder', {'use_sim_time': sim_time,
+                                         'path': os.path.abspath(arg('record'))}))
+    actions.append(node('live_view', {
+        'use_sim_time': sim_time,
+        'port': ParameterValue(LaunchConfiguration('foxglove_port'), value_type=int)},
+        condition=IfCondition(LaunchConfiguration('foxglove'))))
+    actions.append(plant)
+    if lockstep:
+        # plant_sim exits 0 after max_steps: then stop the others (SIGINT, exit 0).
+        actions.append(RegisterEventHandler(OnProcessExit(
+            target_action=plant, on_exit=[EmitEvent(event=Shutdown(
+                reason='plant_sim finished its lockstep steps'))])))
+    return actions
 
 
 def generate_launch_description():
-    """Three nodes in one namespace, sharing the scenario file."""
-    scenario = os.path.join(get_package_share_directory('p15035_autopilot'), 'config',
-                            'closed_loop.yaml')
-    namespace = LaunchConfiguration('namespace')
-    nodes = [
-        Node(package='p15035_autopilot', executable=name, name=name, namespace=namespace,
-             parameters=[scenario] + extra, output='screen')
-        for name, extra in (
-            ('plant_sim', [{'max_steps': LaunchConfiguration('max_steps')}]),
-            ('reference', []),
-            ('controller', []))
-    ]
+    """Declare the arguments; the nodes follow from them."""
     return LaunchDescription([
-        DeclareLaunchArgument('namespace', default_value='',
-                              description='namespace of the three nodes'),
-        DeclareLaunchArgument('max_steps', default_value='400',
-                              description='plant_sim samples (0: run until stopped)'),
-        *nodes,
+        *(DeclareLaunchArgument(name, default_value=default, description=text)
+          for name, default, text in ARGUMENTS),
+        OpaqueFunction(function=_nodes),
     ])
+

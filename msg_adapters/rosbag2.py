@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 import importlib
 from pathlib import Path
 import re
+import struct
 import sys
 from typing import Iterable
 
@@ -108,6 +109,28 @@ def message_class(datatype: str):
     if not sep or not package or not name:
         raise ValueError(f'{datatype!r} is not a message type pkg/msg/Name')
     return getattr(importlib.import_module(f'{package}.msg'), name)
+
+
+def stamp_field(cls) -> str:
+    """Field leading a message type that holds its time: 'header', 'clock' or '' (none)."""
+    fields = list(cls.get_fields_and_field_types().items())
+    if fields and fields[0] in (('header', 'std_msgs/Header'),
+                                ('clock', 'builtin_interfaces/Time')):
+        return fields[0][0]
+    return ''
+
+
+def cdr_stamp_ns(data: bytes) -> int | None:
+    """Return the leading builtin_interfaces/Time [ns] of a serialized message (None if bad).
+
+    For the types of :func:`stamp_field`: after the 4-byte CDR encapsulation header come
+    ``int32 sec`` and ``uint32 nanosec``, so the stamp is read without deserialising.
+    """
+    if len(data) < 12:
+        return None
+    endian = '<' if data[1] & 1 else '>'  # CDR_LE (0x0001) or CDR_BE (0x0000)
+    sec, nanosec = struct.unpack_from(endian + 'iI', data, 4)
+    return sec * 1_000_000_000 + nanosec if sec >= 0 and nanosec < 1_000_000_000 else None
 
 
 # --- QoS ----------------------------------------------------------------------------------

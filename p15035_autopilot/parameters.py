@@ -253,6 +253,9 @@ PLANT_SIM = _table(
       bounds=(0.1, 1000.0), read_only=True),
     P('max_steps', 'int', 0, '', 'stop after this many samples (0: never)',
       bounds=(0, 10**9), read_only=True),
+    P('exit_when_done', 'bool', False, '', 'lockstep: exit (status 0) after max_steps, once '
+      'the readers acknowledged the last samples (a launch file ends with it)',
+      read_only=True),
     P('model', 'str', 'printed', '', 'plant model', choices=tuple(MODELS), read_only=True,
       sets='PlantOptions.model'),
     P('gain_scale', 'float', 1.0, '', 'model mismatch: input gain scale', bounds=(0.0, 10.0),
@@ -403,9 +406,20 @@ RECORDER = _table(
 )
 """recorder parameters."""
 
+LIVE_VIEW = _table(
+    P('host', 'str', '127.0.0.1', '', 'address the Foxglove WebSocket server binds to',
+      read_only=True),
+    P('port', 'int', 8765, '', 'WebSocket port (0: any free port)', bounds=(0, 65535),
+      read_only=True),
+    P('topics', 'str[]', ['imu', 'roll_reference', 'reference_model_roll', 'elevons',
+                          'elevon_difference', 'sliding_surface', '/diagnostics'], '',
+      'topics streamed (relative names resolve in the node namespace)', read_only=True),
+)
+"""live_view parameters."""
+
 TABLES: dict[str, dict[str, Parameter]] = {
     'controller': CONTROLLER, 'plant_sim': PLANT_SIM, 'reference': REFERENCE,
-    'mavlink_bridge': MAVLINK_BRIDGE, 'recorder': RECORDER,
+    'mavlink_bridge': MAVLINK_BRIDGE, 'recorder': RECORDER, 'live_view': LIVE_VIEW,
 }
 """Parameter table of every node, by node name."""
 

@@ -61,7 +61,9 @@ class MavlinkBridge(Node):
         self.get_logger().info(
             f"MAVLink 2 on {p['connection_url']} as {p['system_id']}/{p['component_id']}, "
             f"output {self.output.mode}, ATTITUDE at {p['attitude_rate_hz']:g} Hz, "
-            f"signing {'ON' if key else 'OFF'}")
+            f"signing {'ON' if key else 'OFF'}; in: {self.resolve_topic_name('elevons')}, "
+            f"out: {self.resolve_topic_name('imu')}, /diagnostics "
+            "[reliable, volatile, keep_last 10]; real time (wall-clock timers)")
 
     # -- parameters ---------------------------------------------------------------------
     def _declare_all(self) -> dict:
@@ -250,7 +252,7 @@ class MavlinkBridge(Node):
                        ('bad_signature_rejected', c.bad_signature),
                        ('replay_rejected', c.replayed)]
         self.diag_pub.publish(diagnostic_array(
-            self.get_clock().now().nanoseconds, 'mavlink_bridge: link',
+            self.get_clock().now().nanoseconds, f'{self.get_fully_qualified_name()}: link',
             self.p['connection_url'], level, text, values))
 
 

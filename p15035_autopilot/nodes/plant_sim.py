@@ -30,6 +30,7 @@ import time
 from msg_adapters import ros as adapters
 from rclpy.clock import Clock as NodeClock
 from rclpy.clock import ClockType
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -99,6 +100,18 @@ class PlantSim(Node):
             self.create_timer(WATCHDOG_S, self._on_watchdog, clock=self.wall)
         else:
             self.create_timer(1.0 / p('rate_hz'), self._on_tick, clock=self.wall)
+        self.finished = False  # spin ends when set (lockstep done and exit_when_done)
+        opts = plant_options(values)
+        timing = (f'lockstep: drives /clock, one step per command (timeout '
+                  f'{p("lockstep_timeout_s"):g} s wall), sync on {self.sync_topics or "none"}'
+                  if self.lockstep else f'real time: {p("rate_hz"):g} Hz wall clock')
+        self.get_logger().info(
+            f'plant model {opts.model}, tau {TAU_S:g} s; {timing}; max_steps '
+            f'{self.max_steps or "none"}; starts with {self.min_imu_subscribers} imu readers; '
+            f'out: {self.resolve_topic_name("imu")}'
+            + (', /clock' if self.lockstep else '')
+            + f' [reliable, volatile, keep_last 10]; in: {self.resolve_topic_name("elevons")} '
+            '[reliable, volatile, keep_last 10]')
 
     def _p(self, name: str):
         return self.get_parameter(name).value
@@ -225,8 +238,13 @@ class PlantSim(Node):
     def _begin_step(self) -> None:
         if self.max_steps and self.k >= self.max_steps:
             self.phase = 'done'
+            # The end of the last sample: /clock = max_steps * tau (a recording on sim
+            # time then spans the simulated duration).
+            self._publish_clock()
             self.get_logger().info(f'lockstep done after {self.k} steps '
                                    f'({self.timeouts} timeouts)')
+            if self._p('exit_when_done'):
+                self._finish()
             return
         self._publish_clock()
         if self.sync_topics:
@@ -234,6 +252,12 @@ class PlantSim(Node):
             self.deadline_ns = self._wall_ns() + self.lockstep_timeout_ns
         else:
             self._send_state()
+
+    def _finish(self) -> None:
+        """Let every reader acknowledge what was sent (at most 2 s), then end the spin."""
+        for pub in (self.pub_clock, self.pub_imu):
+            pub.wait_for_all_acked(Duration(seconds=2.0))
+        self.finished = True
 
     def _send_state(self) -> None:
         self.phase = 'command'

@@ -28,7 +28,6 @@ from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.serialization import deserialize_message
 
 from .params import declare
 from .spin import run_node
@@ -46,16 +45,6 @@ def subscription_qos(offered: list, depth: int) -> QoSProfile:
         history=HistoryPolicy.KEEP_LAST, depth=depth,
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
-
-
-def _stamp_field(cls) -> str:
-    """Name of the field holding the message's time ('' for none)."""
-    fields = cls.get_fields_and_field_types()
-    if fields.get('header') == 'std_msgs/Header':
-        return 'header'
-    if fields.get('clock') == 'builtin_interfaces/Time':
-        return 'clock'
-    return ''
 
 
 class Recorder(Node):
@@ -113,24 +102,17 @@ class Recorder(Node):
             self.get_logger().warning(f'not recording {topic}: {exc}')
             self.subscriptions_by_topic[topic] = None
             return
-        stamp_field = _stamp_field(cls)
+        stamped = bool(rosbag2.stamp_field(cls))
         is_clock = datatype == CLOCK_TYPE
 
-        def on_message(data: bytes, record=record, cls=cls) -> None:
+        def on_message(data: bytes, record=record) -> None:
             now = self.get_clock().now().nanoseconds
-            publish = now
-            if stamp_field:
-                try:
-                    msg = deserialize_message(data, cls)
-                    stamp = getattr(msg, stamp_field)
-                    publish = adapters.stamp_to_ns(stamp.stamp if stamp_field == 'header'
-                                                   else stamp)
-                except Exception as exc:  # noqa: B902 (a bad message must not end the node)
-                    self.get_logger().warning(f'{record.name}: no stamp ({exc})',
-                                              throttle_duration_sec=1.0)
-                if is_clock:
-                    now = publish  # the time this message sets
-            self.bag.write(record, data, now, publish)
+            stamp = rosbag2.cdr_stamp_ns(data) if stamped else None
+            if stamp is None:
+                stamp = now
+            elif is_clock:
+                now = stamp  # a /clock message is logged at the time it sets
+            self.bag.write(record, data, now, stamp)
 
         self.subscriptions_by_topic[topic] = self.create_subscription(
             cls, topic, on_message, subscription_qos(offered, self.depth), raw=True,

@@ -45,6 +45,15 @@ class ReferenceNode(Node):
                                      QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
         else:
             self.create_timer(1.0 / self._p('rate_hz'), self._on_timer)
+        sig = self.signal
+        timing = ('one sample per /clock tick (sim time, lockstep)'
+                  if self.get_parameter('use_sim_time').value
+                  else f'{self._p("rate_hz"):g} Hz on the wall clock (real time)')
+        self.get_logger().info(
+            f'{target} reference {sig.shape}, amplitude {sig.amplitude_deg:g} deg, period '
+            f'{sig.period_s:g} s, start {sig.start_s:g} s; {timing}; out: '
+            f'{self.resolve_topic_name(target + "_reference")} [reliable, volatile, '
+            'keep_last 10]')
 
     def _p(self, name: str):
         return self.get_parameter(name).value

@@ -73,12 +73,12 @@ def freeze_heap() -> None:
 
 
 def spin(node: Node, stop: StopFlag, wake_s: float = WAKE_S) -> None:
-    """Spin ``node`` until ``stop`` is set or its context shuts down."""
+    """Spin ``node`` until ``stop`` is set, its context shuts down or it sets ``finished``."""
     freeze_heap()
     executor = make_executor(node.context)
     executor.add_node(node)
     try:
-        while not stop and node.context.ok():
+        while not stop and node.context.ok() and not getattr(node, 'finished', False):
             executor.spin_once(timeout_sec=wake_s)
     finally:
         executor.remove_node(node)

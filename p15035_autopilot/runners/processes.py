@@ -21,7 +21,7 @@ import time
 from typing import Callable, Iterable, Mapping, Sequence
 
 BIN = Path(sys.executable).parent
-"""The venv's bin: where ``pip install -e .`` put the node executables."""
+"""This Python's bin: where ``pip install -e .`` puts the node executables."""
 
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGKILL)
 """The order in which :meth:`Child.stop` asks a child to end."""
@@ -50,12 +50,38 @@ def ros_environment(domain_id: int, base: Mapping[str, str] | None = None,
     return env
 
 
+def executable_candidates(name: str) -> list[Path]:
+    """Where the node executable ``name`` may be, in the order :func:`executable` looks.
+
+    1. ``lib/p15035_autopilot/`` of the package prefix in the ament index (a sourced
+       colcon workspace or ROS install: ``AMENT_PREFIX_PATH``);
+    2. ``lib/p15035_autopilot/`` of the install prefix this package was imported from
+       (``install/p15035_autopilot/lib/python3.X/site-packages/p15035_autopilot`` ->
+       ``install/p15035_autopilot``), so a colcon install works without sourcing too;
+    3. the ``bin`` directory of this Python (``pip install -e .`` in a venv).
+    """
+    package = 'p15035_autopilot'
+    found = []
+    try:
+        from ament_index_python.packages import get_package_prefix
+        found.append(Path(get_package_prefix(package)) / 'lib' / package / name)
+    except (ImportError, KeyError, LookupError, OSError, ValueError):
+        pass
+    module_dir = Path(__file__).resolve().parents[1]  # .../site-packages/p15035_autopilot
+    if module_dir.parent.name == 'site-packages' and len(module_dir.parents) > 3:
+        found.append(module_dir.parents[3] / 'lib' / package / name)
+    found.append(BIN / name)
+    return found
+
+
 def executable(name: str) -> str:
-    """Return the installed executable ``name`` beside this Python (FileNotFoundError if none)."""
-    path = BIN / name
-    if not path.exists():
-        raise FileNotFoundError(f'{path} not found: run `make setup` (pip install -e .)')
-    return str(path)
+    """Return the installed node executable ``name`` (FileNotFoundError naming where it looked)."""
+    candidates = executable_candidates(name)
+    for path in candidates:
+        if path.is_file() and os.access(path, os.X_OK):
+            return str(path)
+    raise FileNotFoundError(f'executable {name!r} not found in {[str(p) for p in candidates]}: '
+                            'run `make setup` (pip install -e .) or source a colcon install')
 
 
 def _ros_value(value) -> str:

@@ -1,0 +1,70 @@
+"""Launch the MAVLink bridge (and optionally the controller) for a PX4 or ArduPilot vehicle.
+
+::
+
+    ros2 launch p15035_autopilot mavlink_bridge.launch.py \\
+        connection_url:=udpin:0.0.0.0:14550 signing_key_file:=$HOME/.p15035/key
+    ros2 launch p15035_autopilot mavlink_bridge.launch.py output_mode:=do_set_actuator \\
+        namespace:=wing1 controller:=true
+
+Parameters: the bridge's built-in defaults (``config/mavlink_bridge.yaml``), then
+``params_file`` (yours, ``/**/mavlink_bridge:`` keys), then the arguments. With
+``controller:=true`` the controller runs beside it on the bridge's ``imu`` (real time,
+best-effort imu like MAVROS) and sends ``elevons`` back. Each node has its own SROS2
+enclave (``/p15035_autopilot/<node>``; README, section Security).
+"""
+
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument, OpaqueFunction
+from launch.conditions import IfCondition
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+
+PACKAGE = 'p15035_autopilot'
+ENCLAVE_ROOT = '/p15035_autopilot'
+ARGUMENTS = (
+    ('namespace', '', 'namespace of the nodes'),
+    ('connection_url', 'udpin:127.0.0.1:14550',
+     'MAVLink connection: udpin:/udpout:/tcp:HOST:PORT or serial:DEVICE:BAUD'),
+    ('output_mode', 'rc_override',
+     'how the elevons are sent: rc_override, do_set_actuator, actuator_control_target, servo'),
+    ('signing_key_file', '', '32-byte MAVLink 2 signing key file (mode 600); required unless '
+     'signing:=disabled'),
+    ('signing', 'required', "'required' or 'disabled' (unsigned: only on a trusted link)"),
+    ('params_file', '', 'your parameter file, applied on top of the defaults'),
+    ('controller', 'false', 'also run the controller on the bridge imu'),
+    ('law', 'dsmc', 'controller law when controller:=true'),
+    ('log_level', 'info', 'log level of the nodes'),
+)
+
+
+def _nodes(context):
+    def arg(name):
+        return LaunchConfiguration(name).perform(context)
+
+    files = [arg('params_file')] if arg('params_file') else []
+
+    def node(executable, extra, **kw):
+        return Node(package=PACKAGE, executable=executable, name=executable,
+                    namespace=LaunchConfiguration('namespace'), output='screen',
+                    parameters=files + [extra],
+                    ros_arguments=['--log-level', arg('log_level'),
+                                   '--enclave', f'{ENCLAVE_ROOT}/{executable}'], **kw)
+
+    return [
+        node('mavlink_bridge', {'connection_url': arg('connection_url'),
+                                'output_mode': arg('output_mode'),
+                                'signing': arg('signing'),
+                                'signing_key_file': arg('signing_key_file')}),
+        node('controller', {'law': arg('law'), 'imu_qos': 'sensor_data'},
+             condition=IfCondition(LaunchConfiguration('controller'))),
+    ]
+
+
+def generate_launch_description():
+    """Declare the arguments; the nodes follow from them."""
+    return LaunchDescription([
+        *(DeclareLaunchArgument(name, default_value=default, description=text)
+          for name, default, text in ARGUMENTS),
+        OpaqueFunction(function=_nodes),
+    ])
