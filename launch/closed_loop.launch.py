@@ -78,7 +78,10 @@ def _nodes(context):
         'min_imu_subscribers': 2 if recording else 1,
         'exit_when_done': lockstep})
     actions = [
-        node('reference', {'use_sim_time': sim_time}),
+        # In lockstep the reference answers /clock only once the controller, plant_sim
+        # (and the recorder) have matched it: the controller has the reference of step 0.
+        node('reference', {'use_sim_time': sim_time,
+                           'min_subscribers': (3 if recording else 2) if lockstep else 0}),
         node('controller', {'use_sim_time': sim_time,
                             'law': LaunchConfiguration('law')}),
     ]

@@ -302,6 +302,9 @@ REFERENCE = _table(
       sets='Reference.start_s'),
     P('rate_hz', 'float', 5.0, 'Hz', 'wall-clock publishing rate (without use_sim_time)',
       bounds=(0.1, 1000.0), read_only=True),
+    P('min_subscribers', 'int', 0, '', 'with use_sim_time: answer /clock ticks only once this '
+      'many readers have matched the reference writer (lockstep start: the controller '
+      'has the reference of step 0)', bounds=(0, 100), read_only=True),
     P('yaw_origin_rad', 'float', math.pi / 2, 'rad', 'ENU yaw of psi = 0 (heading target)',
       bounds=(-2 * math.pi, 2 * math.pi)),
 )

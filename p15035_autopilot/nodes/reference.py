@@ -72,6 +72,8 @@ class ReferenceNode(Node):
         self._publish((now - self._start_ns) * 1e-9)
 
     def _on_clock(self, msg: Clock) -> None:
+        if self.pub.get_subscription_count() < self._p('min_subscribers'):
+            return  # not every reader has matched yet: plant_sim keeps ticking t = 0
         t = adapters.stamp_to_ns(msg.clock) * 1e-9
         last = self._last_t_s
         if last is None or t == last or t >= last + 1.0 / self._p('rate_hz') - 1e-9:

@@ -192,21 +192,29 @@ class Recording:
     counts: dict
 
 
-def load_recording(path: Path, steps: int) -> Recording:
+def load_recording(path: Path, steps: int, namespace: str = '') -> Recording:
     """Decode imu, elevons, references and surfaces from the MCAP file.
 
     The roll command of step k is the reference's answer to the /clock tick of step
     k: the reference answers every tick, so its last ``steps`` messages are the steps'
-    (those before are its answers to plant_sim's start-up ticks at t = 0).
+    (those before are its answers to plant_sim's start-up ticks at t = 0; the one after,
+    to the closing tick at t = steps * tau, is dropped).
     """
     from .recording import read_topics
+    path = Path(path)
+    if path.is_dir():  # a rosbag2 bag directory (recorder node): its MCAP file
+        path = next(iter(sorted(path.glob('*.mcap'))))
+    prefix = '/' + namespace.strip('/') if namespace.strip('/') else ''
     tau_ns = round(TAU_S * 1e9)
     nan = np.full(steps, math.nan)
     phi, psi, left, right = nan.copy(), nan.copy(), nan.copy(), nan.copy()
     command, model, sigma = [], [], []
     counts: dict[str, int] = {}
+    last_clock_ns = -1
     for topic, _, msg in read_topics(path):
         counts[topic] = counts.get(topic, 0) + 1
+        if prefix and topic.startswith(prefix + '/'):
+            topic = topic[len(prefix):]
         if topic == '/imu':
             k = adapters.stamp_to_ns(msg.header.stamp) // tau_ns
             if k < steps:
@@ -217,10 +225,14 @@ def load_recording(path: Path, steps: int) -> Recording:
                 left[k], right[k] = adapters.joint_state_to_elevons(msg)
         elif topic == '/roll_reference':
             command.append(math.degrees(msg.data))
+        elif topic == '/clock':
+            last_clock_ns = adapters.stamp_to_ns(msg.clock)
         elif topic == '/reference_model_roll':
             model.append(math.degrees(msg.data))
         elif topic == '/sliding_surface':
             sigma.append(msg.data)
+    if last_clock_ns == steps * tau_ns and command:
+        command.pop()  # the answer to plant_sim's closing tick (t = steps * tau)
     psi = np.unwrap(np.radians(psi), period=2 * math.pi)
     return Recording(np.arange(steps), phi, np.degrees(psi), left - right, left, right,
                      _last(command, steps), _pad(model, steps), _pad(sigma, steps), counts)
@@ -338,6 +350,19 @@ def run(out: Path, steps: int, domain_id: int, timeout_s: float = 120.0) -> dict
     return m
 
 
+def bag_metrics(bag: Path, steps: int, namespace: str = '') -> dict:
+    """Metrics of a recording (e.g. of ``ros2 launch ... record:=DIR``) against ``simulate``."""
+    from ..parameters import config_dir
+    config, x0, reference, options = scenario(config_dir(), steps)
+    sim = simulate(config, steps=steps, x0=x0, reference=reference, plant=options)
+    rec = load_recording(Path(bag), steps, namespace)
+    m = metrics(rec, sim, {'wall_time_s': math.nan, 'error': '', 'exit_codes': {},
+                           'left_running': [], 'mcap': str(bag)})
+    for key in ('wall_time_s', 'real_time_factor', 'exit_codes', 'left_running', 'error'):
+        m.pop(key)
+    return m
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog='python -m p15035_autopilot.runners.closed_loop',
@@ -349,7 +374,20 @@ def main(argv: list[str] | None = None) -> int:
                         help=f'ROS_DOMAIN_ID of the run (default {DEFAULT_DOMAIN_ID})')
     parser.add_argument('--timeout', type=float, default=120.0, metavar='S',
                         help='give up after this many seconds of wall time')
+    parser.add_argument('--from-bag', type=Path, metavar='DIR',
+                        help='only compute the metrics of a recording (a bag directory of '
+                        'the recorder node, e.g. from the launch file) against simulate')
+    parser.add_argument('--namespace', default='', help='namespace of the recorded topics '
+                        '(with --from-bag)')
     args = parser.parse_args(argv)
+    if args.from_bag is not None:
+        if not args.from_bag.is_dir() or not any(args.from_bag.glob('*.mcap')):
+            parser.error(f'--from-bag {args.from_bag}: not a bag directory with an .mcap file')
+        m = bag_metrics(args.from_bag, args.steps, args.namespace)
+        print(json.dumps({k: v for k, v in m.items() if k != 'messages_recorded'}, indent=2))
+        ok = m['lockstep_equal'] and m['steps_recorded_imu'] == m['steps_recorded_elevons'] \
+            == m['steps']
+        return 0 if ok else 1
     if args.steps < 1:
         parser.error('--steps must be >= 1')
     if not 0 <= args.domain_id <= 101:
