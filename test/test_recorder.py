@@ -21,7 +21,7 @@ from msg_adapters import ros as adapters  # noqa: E402
 from p15035_autopilot.runners.processes import Children, executable, ros_environment  # noqa
 from p15035_autopilot.runners.processes import wait_for  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
-from ros_support import NodeProcess, Probe  # noqa: E402
+from support.ros import NodeProcess, Probe  # noqa: E402
 from sensor_msgs.msg import Imu, JointState  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]

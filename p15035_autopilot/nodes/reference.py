@@ -74,7 +74,11 @@ class ReferenceNode(Node):
     def _on_clock(self, msg: Clock) -> None:
         if self.pub.get_subscription_count() < self._p('min_subscribers'):
             return  # not every reader has matched yet: plant_sim keeps ticking t = 0
-        t = adapters.stamp_to_ns(msg.clock) * 1e-9
+        try:
+            t = adapters.check_stamp(msg.clock, 0, clock_known=False) * 1e-9
+        except adapters.InvalidStamp as exc:
+            self.get_logger().warning(f'/clock dropped: {exc}', throttle_duration_sec=5.0)
+            return
         last = self._last_t_s
         if last is None or t == last or t >= last + 1.0 / self._p('rate_hz') - 1e-9:
             self._last_t_s = t
