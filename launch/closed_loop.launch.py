@@ -63,7 +63,8 @@ def _nodes(context):
     lockstep = arg('lockstep').lower() in ('true', '1', 'yes')
     sim_time = ParameterValue(LaunchConfiguration('use_sim_time'), value_type=bool)
     recording = bool(arg('record'))
-    common = dict(package=PACKAGE, namespace=LaunchConfiguration('namespace'), output='screen')
+    common = {'package': PACKAGE, 'namespace': LaunchConfiguration('namespace'),
+              'output': 'screen'}
 
     def node(executable, extra, **kw):
         return Node(executable=executable, name=executable, parameters=files + [extra],
@@ -108,4 +109,3 @@ def generate_launch_description():
           for name, default, text in ARGUMENTS),
         OpaqueFunction(function=_nodes),
     ])
-

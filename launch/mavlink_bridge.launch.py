@@ -1,4 +1,4 @@
-"""Launch the MAVLink bridge (and optionally the controller) for a PX4 or ArduPilot vehicle.
+r"""Launch the MAVLink bridge (and optionally the controller) for a PX4 or ArduPilot vehicle.
 
 ::
 

@@ -171,7 +171,7 @@ class Topic:
     """One recorded topic: name, type, offered QoS dicts, type hash, MCAP channel, count."""
 
     name: str
-    type: str
+    type: str  # noqa: A003 (rosbag2's name for it)
     offered_qos: list = field(default_factory=list)
     type_hash: str = ''
     channel_id: int = 0
@@ -228,8 +228,8 @@ class BagWriter:
         self._writer.add_message(topic.channel_id, log_time=int(log_time_ns), data=bytes(data),
                                  publish_time=int(publish_time_ns), sequence=topic.count)
         topic.count += 1
-        self.start_ns = log_time_ns if self.start_ns is None else min(self.start_ns,
-                                                                       log_time_ns)
+        self.start_ns = (log_time_ns if self.start_ns is None
+                         else min(self.start_ns, log_time_ns))
         self.end_ns = log_time_ns if self.end_ns is None else max(self.end_ns, log_time_ns)
 
     def metadata(self) -> dict:
@@ -272,4 +272,3 @@ class BagWriter:
         self._file.close()
         (self.path / 'metadata.yaml').write_text(
             yaml.safe_dump({'rosbag2_bagfile_information': info}, sort_keys=False))
-

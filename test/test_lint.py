@@ -96,3 +96,48 @@ def test_colcon_build_installs_the_executables():
     assert '(ros.ament_python)' in out.stdout
     for exe in ('controller', 'plant_sim', 'reference'):
         assert f'ok: install/p15035_autopilot/lib/p15035_autopilot/{exe}' in out.stdout
+
+
+PYTHON_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-yaml',
+               'matplotlib': 'python3-matplotlib', 'pymavlink': 'python3-pymavlink',
+               'mcap': 'python3-mcap', 'mcap_ros2': 'python3-mcap-ros2-support',
+               'foxglove': 'python3-foxglove-sdk', 'pytest': 'python3-pytest',
+               'control': 'python3-control', 'hypothesis': 'python3-hypothesis',
+               'mavsdk': 'python3-mavsdk', 'rosbags': 'python3-rosbags',
+               'websockets': 'python3-websockets', 'colcon_core': 'python3-colcon-core',
+               'colcon_ros': 'python3-colcon-ros', 'catkin_pkg': 'python3-catkin-pkg',
+               'MAVProxy': 'python3-mavproxy'}
+"""rosdep-style key of each third-party Python module (the others are ROS packages)."""
+OWN = {'p15035_autopilot', 'msg_adapters', 'setuptools', 'support', 'common', 'ros_common',
+       'parameter_table', '__future__'}
+
+
+def _imported(folders) -> set[str]:
+    """Top-level modules imported by the Python files under ``folders`` (not stdlib, not ours)."""
+    import ast
+    found = set()
+    for f in python_files():
+        rel = Path(f).relative_to(ROOT).parts
+        if rel[0] not in folders:
+            continue
+        for node in ast.walk(ast.parse(Path(f).read_text())):
+            if isinstance(node, ast.Import):
+                found.update(a.name.split('.')[0] for a in node.names)
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                found.add(node.module.split('.')[0])
+            elif (isinstance(node, ast.Call) and getattr(node.func, 'attr', '') == 'importorskip'
+                  and node.args and isinstance(node.args[0], ast.Constant)):
+                found.add(str(node.args[0].value).split('.')[0])
+    return {m for m in found if m not in sys.stdlib_module_names and m not in OWN}
+
+
+def test_package_xml_lists_exactly_what_the_code_imports():
+    import xml.etree.ElementTree as ET
+    root = ET.parse(ROOT / 'package.xml').getroot()
+    declared = {tag: {e.text for e in root.iter(tag)} for tag in ('exec_depend', 'test_depend')}
+    runtime = {PYTHON_KEYS.get(m, m) for m in _imported({'p15035_autopilot', 'msg_adapters',
+                                                        'launch'})}
+    assert declared['exec_depend'] == runtime
+    tests = {PYTHON_KEYS.get(m, m) for m in _imported({'test'})} - runtime
+    linters = {'ament_flake8', 'ament_pep257', 'ament_xmllint'}  # run by test_lint.py
+    assert declared['test_depend'] == tests | linters

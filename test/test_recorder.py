@@ -21,8 +21,8 @@ from msg_adapters import ros as adapters  # noqa: E402
 from p15035_autopilot.runners.processes import Children, executable, ros_environment  # noqa
 from p15035_autopilot.runners.processes import wait_for  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
-from support.ros import NodeProcess, Probe  # noqa: E402
 from sensor_msgs.msg import Imu, JointState  # noqa: E402
+from support.ros import NodeProcess, Probe  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / 'config' / 'closed_loop.yaml'
@@ -32,7 +32,7 @@ LOOP_TOPICS = ('/clock', '/imu', '/roll_reference', '/elevons', '/elevon_differe
 
 
 def _typestore(connections):
-    """A rosbags type store holding the bag's own message definitions (nothing built in)."""
+    """Return a rosbags type store of the bag's own message definitions (nothing built in)."""
     store = typesys.get_typestore(typesys.Stores.EMPTY)
     for c in connections:
         store.register(typesys.get_types_from_msg(c.msgdef.data, c.msgtype))
@@ -151,7 +151,8 @@ class FoxgloveClient:
 
     def __init__(self, port):
         from websockets.sync.client import connect
-        self.ws = connect(f'ws://127.0.0.1:{port}', subprotocols=['foxglove.sdk.v1', 'foxglove.websocket.v1'],
+        self.ws = connect(f'ws://127.0.0.1:{port}',
+                          subprotocols=['foxglove.sdk.v1', 'foxglove.websocket.v1'],
                           open_timeout=10)
         self.channels, self.subscribed, self.messages = {}, {}, {}
         self.store = typesys.get_typestore(typesys.Stores.EMPTY)

@@ -63,7 +63,7 @@ class MavlinkBridge(Node):
             f"output {self.output.mode}, ATTITUDE at {p['attitude_rate_hz']:g} Hz, "
             f"signing {'ON' if key else 'OFF'}; in: {self.resolve_topic_name('elevons')}, "
             f"out: {self.resolve_topic_name('imu')}, /diagnostics "
-            "[reliable, volatile, keep_last 10]; real time (wall-clock timers)")
+            '[reliable, volatile, keep_last 10]; real time (wall-clock timers)')
 
     # -- parameters ---------------------------------------------------------------------
     def _declare_all(self) -> dict:

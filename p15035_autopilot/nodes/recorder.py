@@ -37,7 +37,7 @@ CLOCK_TYPE = 'rosgraph_msgs/msg/Clock'
 
 
 def subscription_qos(offered: list, depth: int) -> QoSProfile:
-    """QoS of rosbag2's adaptive subscription for the offered (publisher) profiles."""
+    """Return the QoS rosbag2 subscribes with for the offered (publisher) profiles."""
     reliable = all(p.reliability == ReliabilityPolicy.RELIABLE for p in offered)
     latched = bool(offered) and all(
         p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in offered)
@@ -121,7 +121,7 @@ class Recorder(Node):
         self._publish_diagnostics()
 
     def publishers_matched(self) -> dict[str, int]:
-        """Publishers matched by each recording subscription, by topic."""
+        """Return the publishers matched by each recording subscription, by topic."""
         return {t: s.get_publisher_count() for t, s in self.subscriptions_by_topic.items()
                 if s is not None}
 
