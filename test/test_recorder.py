@@ -268,3 +268,29 @@ def test_shipped_foxglove_layout_plots_the_recorded_topics():
     for path in ('/imu.orientation.@rpy.roll.@degrees', '/roll_reference.data.@degrees',
                  '/elevons.position[0].@degrees', '/sliding_surface.data'):
         assert path in text, path
+
+
+def test_main_job_live_view_streams_roll_and_elevons_to_a_websocket_client(tmp_path):
+    """``closed_loop --foxglove``: a client connected during the run decodes imu and elevons."""
+    pytest.importorskip('foxglove', reason='foxglove-sdk not installed')
+    pytest.importorskip('websockets', reason='websockets not installed')
+    from p15035_autopilot.runners import closed_loop
+    port = _free_port()
+    result = {}
+    runner = threading.Thread(target=lambda: result.update(m=closed_loop.run(
+        tmp_path, steps=300, domain_id=65, timeout_s=120.0, foxglove_port=port)), daemon=True)
+    runner.start()
+    assert wait_for(lambda: _port_open(port) or not runner.is_alive(), 60.0)
+    assert runner.is_alive(), result
+    client = FoxgloveClient(port)
+    try:
+        runner.join(timeout=150)
+    finally:
+        client.close()
+    m = result['m']
+    assert m['failed'] == [] and m['exit_codes']['live_view'] == 0, m
+    imu, elevons = client.messages.get('/imu', []), client.messages.get('/elevons', [])
+    assert len(imu) >= 10 and len(elevons) >= 10, {k: len(v) for k, v in client.messages.items()}
+    # Decoded values within the run's bounds: |roll| <= 10 deg reference + overshoot, limits.
+    assert all(abs(e.position[0]) <= math.radians(25.0) for e in elevons)
+    assert all(-0.2 <= q.orientation.x <= 0.2 for q in imu)
