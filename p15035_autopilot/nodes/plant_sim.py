@@ -21,8 +21,8 @@ can receive it (a writer that matched a reader does not mean the reader has matc
 the writer yet; a sample sent in between is lost to it). Sample k: publish
 ``/clock`` = k*tau; wait for one message on each ``lockstep_sync_topics`` (the
 reference answering that tick); publish imu(k) stamped k*tau; wait for the
-``elevons`` command stamped k*tau (the controller copies the Imu stamp); apply it as u(k) and advance. Every step is
-driven by the arrival of the message it waits for; a watchdog timer moves on when a
+``elevons`` command stamped k*tau (the controller copies the Imu stamp); apply it as
+u(k) and advance. Every step is driven by the arrival of the message it waits for; a watchdog timer moves on when a
 wait lasts longer than ``lockstep_timeout_s`` (wall time; no command: dD = 0). This
 is the step order of ``simulate``, sample for sample.
 """
