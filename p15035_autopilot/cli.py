@@ -63,6 +63,25 @@ def _finite(text: str) -> float:
     return value
 
 
+def _nonneg_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'{text!r} is not an integer')
+    if value < 0:
+        raise argparse.ArgumentTypeError('must be >= 0')
+    return value
+
+
+def add_dask_arguments(p: argparse.ArgumentParser) -> None:
+    """--workers and --scheduler (dask.distributed)."""
+    p.add_argument('--workers', type=_positive_int, default=1, metavar='N',
+                   help='Dask workers on this machine (a LocalCluster when N > 1; default 1: '
+                        'in this process, no Dask)')
+    p.add_argument('--scheduler', default=None, metavar='ADDRESS',
+                   help='run on an existing Dask cluster (tcp://host:port); overrides --workers')
+
+
 def _default(name: str):
     """Return the default of a controller parameter (the node's table) for the CLI."""
     value = CONTROLLER[name].default
@@ -124,6 +143,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help=f'roll reference (default none; {DEFAULT_MRSMC_REFERENCE} for mrsmc)')
     sim.add_argument('--out', type=Path, default=None, metavar='DIR',
                      help='write DIR/trajectory.csv')
+    sim.add_argument('--params', type=Path, default=None, metavar='FILE',
+                     help='tuned-parameter file (p15035 tune); its law replaces --law')
     sim.add_argument('--json', action='store_true', help='print the summary as JSON')
 
     fig = sub.add_parser('figures', help="reproduce the paper's Fig. 3-7")
@@ -135,14 +156,46 @@ def build_parser() -> argparse.ArgumentParser:
     mc.add_argument('--runs', type=_positive_int, default=200, help='runs (default 200)')
     mc.add_argument('--laws', default='dsmc,mrsmc,dsmc-de,pid,lqr', metavar='LAW,LAW',
                     help=f'comma-separated laws from {sorted(LAWS)}')
+    mc.add_argument('--seed', type=_nonneg_int, default=None,
+                    help="seed of the draws (default: the scenario's; use another one for "
+                         'held-out evaluation of tuned parameters)')
+    mc.add_argument('--params', type=Path, default=None, metavar='FILE|DIR',
+                    help='tuned parameters: one YAML file, or a directory of LAW.yaml files '
+                         '(laws without a file fly the scenario defaults)')
     mc.add_argument('--out', type=Path, required=True, metavar='DIR',
-                    help='write DIR/runs.csv, DIR/summary.md and box plots')
+                    help='write DIR/runs.csv and DIR/summary.md (and the figures)')
+    add_dask_arguments(mc)
+    mc.add_argument('--chunk-runs', type=_positive_int, default=None, metavar='N',
+                    help='runs simulated together (default 1000; memory grows with it)')
+    mc.add_argument('--figures', action='store_true',
+                    help='also draw DIR/boxplots.png and DIR/pareto.png (about 1 s)')
     mc.add_argument('--json', action='store_true', help='print the report as JSON on stdout')
+    tn = sub.add_parser('tune', help='tune laws by one procedure on training draws')
+    tn.add_argument('--scenario', type=Path, required=True, metavar='FILE',
+                    help='scenario YAML whose draws the laws are tuned on')
+    tn.add_argument('--laws', default='dsmc,mrsmc,dsmc-de,pid,lqr', metavar='LAW,LAW',
+                    help='comma-separated laws to tune')
+    tn.add_argument('--budget', type=_positive_int, default=200, metavar='N',
+                    help='objective evaluations per law (default 200)')
+    tn.add_argument('--train-runs', type=_positive_int, default=300, metavar='N',
+                    help='training runs per evaluation (default 300)')
+    tn.add_argument('--seed', type=_nonneg_int, default=None,
+                    help="training seed (default: the scenario's; keep it apart from the "
+                         'evaluation seed)')
+    tn.add_argument('--out', type=Path, required=True, metavar='DIR',
+                    help='write DIR/LAW.yaml per law and DIR/tune.json')
+    add_dask_arguments(tn)
+    tn.add_argument('--json', action='store_true', help='print the report as JSON on stdout')
     return parser
 
 
 def run_simulate(args: argparse.Namespace) -> int:
     config = config_from_args(args)
+    if args.params is not None:
+        from .tuned import read_params
+        law, changes = read_params(args.params)
+        config = config.with_changes(law=law, **changes)
+        args.law = law
     tracking = args.law == 'mrsmc'
     reference = args.reference or parse_reference(
         DEFAULT_MRSMC_REFERENCE if tracking else 'none')
@@ -174,24 +227,71 @@ def run_figures(args: argparse.Namespace) -> int:
 
 
 def run_montecarlo(args: argparse.Namespace) -> int:
-    from .montecarlo import montecarlo, parse_laws, terminal_stream
+    from .montecarlo import (close_client, DEFAULT_CHUNK_RUNS, montecarlo, open_client,
+                             parse_laws)
     from .scenarios import load_scenario
+    from .tuned import load_params
     laws = parse_laws(args.laws)
     scenario = load_scenario(args.scenario)
-    result = montecarlo(scenario, args.runs, laws, args.out, progress=terminal_stream())
+    if args.seed is not None:
+        scenario = scenario.with_seed(args.seed)
+    params, sources = load_params(args.params, laws) if args.params else ({}, {})
+    client = None
+    if args.scheduler or args.workers > 1:
+        client = open_client(args.workers, args.scheduler)
+    try:
+        result = montecarlo(scenario, args.runs, laws, args.out, params=params,
+                            sources=sources, figures=args.figures,
+                            chunk_runs=args.chunk_runs or DEFAULT_CHUNK_RUNS, client=client,
+                            progress=sys.stderr.isatty())
+    finally:
+        close_client(client)
     if args.json:
         json.dump(result, sys.stdout, indent=2, allow_nan=False)
         sys.stdout.write('\n')
     else:
-        print(f'{"law":8s} {"success":>8s}  ' + '  '.join(
-            f'{m + " p50/p95":>30s}' for m in ('rms_tracking_error_deg', 'settling_time_s')))
+        print(f'{"law":10s} {"success [95 % CI]":>24s}  ' + '  '.join(
+            f'{m + " p50/p95":>30s}' for m in ('rms_tracking_error_deg', 'total_variation_deg')))
         for law, entry in result['laws'].items():
             cells = []
-            for m in ('rms_tracking_error_deg', 'settling_time_s'):
+            for m in ('rms_tracking_error_deg', 'total_variation_deg'):
                 q = entry[m]
                 cells.append(f'{_fmt_opt(q["p50"]):>14s}/{_fmt_opt(q["p95"]):<15s}')
-            print(f'{law:8s} {entry["success_rate"]:8.1%}  ' + '  '.join(cells))
-        print(f'wrote {args.out / "runs.csv"}, {args.out / "summary.md"} and box plots')
+            lo, hi = entry['success_ci95']
+            print(f'{law:10s} {entry["success_rate"]:7.1%} [{lo:6.1%}, {hi:6.1%}]  '
+                  + '  '.join(cells))
+        print(f'wrote {args.out / "runs.csv"}, {args.out / "summary.md"}'
+              + (', boxplots.png and pareto.png' if args.figures else ''))
+    return 0
+
+
+def run_tune(args: argparse.Namespace) -> int:
+    from .montecarlo import close_client, open_client, parse_laws
+    from .scenarios import load_scenario
+    from .tune import tune
+    laws = parse_laws(args.laws)
+    scenario = load_scenario(args.scenario)
+    if args.seed is not None:
+        scenario = scenario.with_seed(args.seed)
+    client = None
+    if args.scheduler or args.workers > 1:
+        client = open_client(args.workers, args.scheduler)
+    try:
+        report = tune(scenario, laws, args.out, budget=args.budget,
+                      train_runs=args.train_runs, client=client,
+                      scenario_path=str(args.scenario))
+    finally:
+        close_client(client)
+    if args.json:
+        json.dump(report, sys.stdout, indent=2, allow_nan=False)
+        sys.stdout.write('\n')
+    else:
+        for law, r in report['laws'].items():
+            t, s0 = r['training'], r['start']['training']
+            print(f'{law:10s} J {s0["objective"]:8.4g} -> {t["objective"]:8.4g}  success '
+                  f'{s0["success_rate"]:6.1%} -> {t["success_rate"]:6.1%}  '
+                  f'{r["evaluations"]} evaluations, {r["seconds"]:.1f} s  {r["file"]}')
+        print(f'total {report["seconds"]:.1f} s; wrote {args.out / "tune.json"}')
     return 0
 
 
@@ -207,10 +307,19 @@ def main(argv: list[str] | None = None) -> int:
             return run_simulate(args)
         if args.command == 'montecarlo':
             return run_montecarlo(args)
+        if args.command == 'tune':
+            return run_tune(args)
         return run_figures(args)
     except ValueError as exc:
         # A design the core refuses (poles outside the unit circle, 1 - q*tau <= 0, ...).
         parser.error(str(exc))
+    except RuntimeError as exc:
+        # A Dask scheduler that cannot be reached (SchedulerError): one line, exit 2.
+        from .montecarlo import SchedulerError
+        if not isinstance(exc, SchedulerError):
+            raise
+        print(f'{parser.prog}: error: {exc}', file=sys.stderr)
+        return 2
 
 
 if __name__ == '__main__':

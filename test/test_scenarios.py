@@ -10,7 +10,9 @@ import yaml
 
 SCENARIOS = Path(__file__).resolve().parents[1] / 'config' / 'scenarios'
 EXPECTED = {'nominal', 'disturbance_constant', 'disturbance_sine', 'noise', 'limits', 'delay',
-            'mismatch', 'robust'}
+            'mismatch', 'robust', 'turbulence_matched_light', 'turbulence_matched_moderate',
+            'turbulence_unmatched_light', 'turbulence_unmatched_moderate', 'actuator',
+            'measurement_delay', 'everything'}
 
 
 def test_every_shipped_scenario_loads():
@@ -89,3 +91,15 @@ def test_inf_rate_limit_accepted():
     data = _base()
     data['plant'] = {'rate_limit_deg_s': float('inf')}
     assert math.isinf(parse_scenario(data).plant['rate_limit_deg_s'])
+
+
+def test_harder_scenarios_set_their_feature():
+    load = lambda name: load_scenario(SCENARIOS / f'{name}.yaml')    # noqa: E731
+    assert load('turbulence_matched_light').plant['turbulence'] == 'light'
+    assert load('turbulence_unmatched_moderate').plant['turbulence_channel'] == 'unmatched'
+    assert load('actuator').plant['dead_band_deg'] == 0.2
+    assert load('measurement_delay').plant['measurement_jitter_s'] == 0.05
+    every = load('everything').plant
+    assert every['turbulence_channel'] == 'both' and every['rate_limit_deg_s'] == 30.0
+    with pytest.raises(ScenarioError, match='turbulence'):
+        parse_scenario({'name': 'x', 'plant': {'turbulence': 'gale'}})
