@@ -94,8 +94,9 @@ def test_colcon_build_installs_the_executables():
                          capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stdout + out.stderr
     assert '(ros.ament_python)' in out.stdout
-    for exe in ('controller', 'plant_sim', 'reference'):
+    for exe in ('controller', 'plant_sim', 'reference', 'recorder', 'live_view'):
         assert f'ok: install/p15035_autopilot/lib/p15035_autopilot/{exe}' in out.stdout
+    assert 'ok: source install/setup.bash' in out.stdout  # colcon-bash: the README's command
 
 
 PYTHON_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-yaml',
