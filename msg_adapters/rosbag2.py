@@ -14,8 +14,8 @@ so no message is re-encoded:
   the recorder runs with ``use_sim_time``); ``publish_time`` is the message's header
   stamp where it has one (``/clock``: the clock value), else the log time.
 - ``metadata.yaml`` beside the MCAP file: topics with message counts, offered QoS, type
-  hashes, start time and duration (so rosbags' rosbag2 Reader and ``ros2 bag info``
-  open the directory).
+  hashes, start time and duration: what ``ros2 bag info`` reads (checked here with
+  rosbags' rosbag2 Reader, an independent reader; rosbag2 itself is not on the index).
 """
 
 from __future__ import annotations
