@@ -13,6 +13,7 @@ clock (sim time with ``use_sim_time``).
 
 from __future__ import annotations
 
+import os
 import foxglove
 from msg_adapters import rosbag2
 from rclpy.clock import Clock, ClockType
@@ -20,7 +21,7 @@ from rclpy.node import Node
 
 from .params import declare
 from .recorder import subscription_qos
-from .spin import run_node
+from .spin import EXECUTOR_ENV, run_node
 
 
 class LiveView(Node):
@@ -85,6 +86,10 @@ class LiveView(Node):
 
 def main(args=None) -> int:
     """Serve until SIGINT or SIGTERM (exit 0); a port in use: one line, exit 1."""
+    # Subscriptions are made from a timer callback as topics appear: the
+    # SingleThreadedExecutor rebuilds its wait set on every spin and so serves them at
+    # once (with the events executor a subscription made so was seen to receive nothing).
+    os.environ.setdefault(EXECUTOR_ENV, 'single')
     return run_node(LiveView, 'live_view', args)
 
 

@@ -19,6 +19,7 @@ whenever a subscription matches a publisher, and about once a second.
 
 from __future__ import annotations
 
+import os
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -30,7 +31,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from .params import declare
-from .spin import run_node
+from .spin import EXECUTOR_ENV, run_node
 
 DIAGNOSTICS_PERIOD_S = 1.0
 CLOCK_TYPE = 'rosgraph_msgs/msg/Clock'
@@ -150,6 +151,10 @@ class Recorder(Node):
 
 def main(args=None) -> int:
     """Record until SIGINT or SIGTERM (exit 0); a bad path or parameter: one line, exit 1."""
+    # Subscriptions are made from a timer callback as topics appear: the
+    # SingleThreadedExecutor rebuilds its wait set on every spin and so serves them at
+    # once (with the events executor a subscription made so was seen to receive nothing).
+    os.environ.setdefault(EXECUTOR_ENV, 'single')
     return run_node(Recorder, 'recorder', args)
 
 

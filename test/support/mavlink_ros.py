@@ -36,7 +36,7 @@ class Probe:
             self.on_imu(msg)
 
     def _diag(self, msg: DiagnosticArray) -> None:
-        if msg.status and msg.status[0].name == 'mavlink_bridge: link':
+        if msg.status and msg.status[0].name.endswith('mavlink_bridge: link'):
             self.diags.append((time.monotonic(), msg))
 
     def spin(self, seconds: float = 0.05) -> None:
