@@ -184,7 +184,7 @@ def test_closed_loop_stopped_mid_run_leaves_no_process(tmp_path, sig):
         left = [p for p in nodes if Path(f'/proc/{p}').exists() and not
                 reaper.descendants().get(p, False)]
         assert left == [], [nodes[p] for p in left]
-        with open(out / 'closed_loop_bag' / 'closed_loop_bag_0.mcap', 'rb') as f:  # finished
+        with open(out / 'closed_loop.mcap', 'rb') as f:  # finished: summary and index
             summary = make_reader(f).get_summary()
         assert summary is not None and summary.statistics.message_count >= 10
     finally:

@@ -1,8 +1,7 @@
 """The main job: plant_sim, reference and controller as three processes over DDS.
 
 Runs the paper's MR-SMC square-wave scenario (``config/closed_loop.yaml``) in
-lockstep sim time on loopback, records every topic with the recorder node (a rosbag2
-bag directory ``closed_loop_bag`` with MCAP storage, on sim time), writes the
+lockstep sim time on loopback, records every topic to an MCAP file, writes the
 tracking figures from the recording, prints a metrics summary (including the
 sample-for-sample comparison with ``p15035 simulate``) and stops the three
 processes with SIGINT, checking that each exits 0 and none is left::
@@ -122,80 +121,13 @@ def _last_step_published(recorder, steps: int, tail_topics: tuple[str, ...]) -> 
     return all(recorder.count(t) >= steps for t in tail_topics)
 
 
-BAG = 'closed_loop_bag'
-"""Bag directory of the main job's recording (rosbag2 layout, written by the recorder node)."""
-
-
-class RecorderMonitor:
-    """What the runner knows of the recorder node and the controller, from /diagnostics.
-
-    The recorder node (a process of its own) reports the writers matched by each of its
-    subscriptions and the messages written per topic; the controller reports the
-    writers its readers matched. Same interface as the in-process
-    :class:`~p15035_autopilot.runners.recording.Recorder` the runner used before.
-    """
-
-    def __init__(self, context) -> None:
-        from diagnostic_msgs.msg import DiagnosticArray
-        from rclpy.node import Node
-        from rclpy.qos import QoSProfile, ReliabilityPolicy
-        self.node = Node('closed_loop_monitor', context=context)
-        self._lock = threading.Lock()
-        self._recorder: dict[str, str] = {}
-        self._controller = None
-        self._release = {}
-        self.node.create_subscription(
-            DiagnosticArray, '/diagnostics', self._on_diagnostics,
-            QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE))
-
-    def _on_diagnostics(self, msg) -> None:
-        if not msg.status:
-            return
-        name = msg.status[0].name
-        with self._lock:
-            if name.endswith(': recorder'):
-                self._recorder = adapters.diagnostic_values(msg)
-            elif name.endswith(': lateral autopilot'):
-                self._controller = msg
-
-    def publishers_matched(self, topic: str) -> int:
-        """Writers the recorder's reader of ``topic`` has matched (0 if not subscribed)."""
-        with self._lock:
-            return int(self._recorder.get(f'publishers {topic}', 0))
-
-    def count(self, topic: str) -> int:
-        """Messages the recorder reported written on ``topic`` (about once a second)."""
-        with self._lock:
-            return int(self._recorder.get(f'messages {topic}', 0))
-
-    def last_message(self, topic: str):
-        """Return the controller's latest DiagnosticArray (``topic`` is /diagnostics)."""
-        with self._lock:
-            return self._controller if topic == '/diagnostics' else None
-
-    def release(self, topic: str) -> None:
-        """Publish one std_msgs/Empty on ``topic`` (reliable, transient local)."""
-        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-        from std_msgs.msg import Empty
-        if topic not in self._release:
-            self._release[topic] = self.node.create_publisher(Empty, topic, QoSProfile(
-                depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                durability=DurabilityPolicy.TRANSIENT_LOCAL))
-        self._release[topic].publish(Empty())
-
-    def destroy_node(self) -> None:
-        """Destroy the monitor's node."""
-        self.node.destroy_node()
-
-
 def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
              tail_topics: tuple[str, ...] = ('/elevon_difference', '/sliding_surface'),
              foxglove_port: int | None = None) -> dict:
     """Start recorder and nodes, wait for ``steps`` commands, stop; run facts.
 
-    The recording is the recorder node's (a process, like the nodes): a rosbag2 bag
-    directory ``out/closed_loop_bag`` on sim time. With ``foxglove_port`` the live view
-    (``live_view`` node, a Foxglove WebSocket server) runs too.
+    With ``foxglove_port`` the live view (``live_view`` node, a Foxglove WebSocket
+    server on that port) runs beside the nodes.
 
     No sample can be lost at the start: the three nodes start together, plant_sim
     holding step 0 until the runner's start message (``start_topic``). The runner
@@ -207,22 +139,19 @@ def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
     """
     import rclpy
 
-    import shutil
-
     from ..parameters import config_dir
     from ..nodes.spin import make_executor
+    from .recording import Recorder
 
     env = ros_environment(domain_id)
     os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE',
                                            'RMW_IMPLEMENTATION')})
-    bag = out / BAG
-    if bag.exists():
-        shutil.rmtree(bag)  # this runner's own output of an earlier run
+    mcap_path = out / 'closed_loop.mcap'
     context = rclpy.Context()
     rclpy.init(context=context)
-    recorder = RecorderMonitor(context)
+    recorder = Recorder(mcap_path, LOOP_TOPICS, context=context)
     executor = make_executor(context)
-    executor.add_node(recorder.node)
+    executor.add_node(recorder)
     stop = threading.Event()
 
     def spin() -> None:
@@ -243,8 +172,6 @@ def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
     try:
         scenario_file = config_dir() / 'closed_loop.yaml'
         args = node_arguments(scenario_file, steps)
-        procs.start('recorder', [executable('recorder'), '--ros-args', '--params-file',
-                                 str(scenario_file), '-p', f'path:={bag}'], out, env=env)
         if foxglove_port is not None:
             procs.start('live_view', [executable('live_view'), '--ros-args', '--params-file',
                                       str(scenario_file), '-p', f'port:={foxglove_port}'],
@@ -272,12 +199,12 @@ def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
         codes = procs.stop()
         stop.set()
         spinner.join(timeout=5)
-        executor.remove_node(recorder.node)
+        executor.remove_node(recorder)
         executor.shutdown()
+        recorder.close()
         recorder.destroy_node()
         rclpy.try_shutdown(context=context)
-    return {'mcap': str(bag / f'{BAG}_0.mcap'), 'bag': str(bag), 'complete': complete,
-            'error': error, 'wall_time_s': loop_s,
+    return {'mcap': str(mcap_path), 'complete': complete, 'error': error, 'wall_time_s': loop_s,
             'exit_codes': codes, 'left_running': procs.alive(),
             'logs': {k: str(v) for k, v in procs.logs.items()}, 'stopped': bool(STOP)}
 
@@ -310,7 +237,8 @@ def load_recording(path: Path, steps: int, namespace: str = '') -> Recording:
     The roll command of step k is the reference's answer to the /clock tick of step
     k: the reference answers every tick, so its last ``steps`` messages are the steps'
     (those before are its answers to plant_sim's start-up ticks at t = 0; the one after,
-    to the closing tick at t = steps * tau, is dropped).
+    to the closing tick at t = steps * tau, is dropped). ``path`` is an MCAP file or a
+    rosbag2 bag directory (the recorder node's); ``namespace`` is stripped from the topics.
     """
     from .recording import read_topics
     path = Path(path)
@@ -507,13 +435,13 @@ def main(argv: list[str] | None = None) -> int:
         ok = m['lockstep_equal'] and m['steps_recorded_imu'] == m['steps_recorded_elevons'] \
             == m['steps']
         return 0 if ok else 1
+    if args.foxglove is not None and not 0 <= args.foxglove <= 65535:
+        parser.error('--foxglove PORT must be in 0..65535')
     if args.steps < 1:
         parser.error('--steps must be >= 1')
     if not 0 <= args.domain_id <= 101:
         parser.error('--domain-id must be in 0..101')
     try:
-        if args.foxglove is not None and not 0 <= args.foxglove <= 65535:
-            parser.error('--foxglove PORT must be in 0..65535')
         m = run(args.out, args.steps, args.domain_id, args.timeout, args.foxglove)
     except (OSError, ValueError) as exc:
         print(f'closed-loop: {exc}', file=sys.stderr)
