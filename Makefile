@@ -44,6 +44,14 @@ clean:
 mavlink-demo: setup
 	$(PY) -m p15035_autopilot.runners.mavlink_demo --duration-s 45 --out $(OUT)/mavlink
 
+# The JSBSim flying wing (issue 10): identification flight, identify, then jsbsim_sim,
+# reference and controller as three processes over DDS (lockstep, MCAP in $(OUT)/flight).
+.PHONY: flight-demo
+flight-demo: setup
+	$(VENV)/bin/p15035 fly --law pid --excite prbs --duration-s 300 --out $(OUT)/flight/ident-flight --no-figures
+	$(VENV)/bin/p15035 identify --log $(OUT)/flight/ident-flight/trajectory.csv --out $(OUT)/flight/model.yaml
+	$(PY) -m p15035_autopilot.runners.flight_demo --model $(OUT)/flight/model.yaml --out $(OUT)/flight/ros
+
 # The robustness study of the README (issue 11): tune every law on the robust set's
 # training draws (seed 15035), evaluate on held-out draws (seed 4242) with the paper's
 # parameters and with the tuned ones, score the tuned laws on the harder sets, and print

@@ -16,6 +16,7 @@ setup(
         ('share/' + package_name + '/config', glob('config/*.yaml') + glob('config/*.json')),
         ('share/' + package_name + '/config/scenarios', glob('config/scenarios/*.yaml')),
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
+        ('share/' + package_name + '/data/aircraft/x8', glob('data/aircraft/x8/*')),
     ],
     install_requires=['setuptools', 'numpy', 'scipy', 'matplotlib', 'PyYAML'],
     zip_safe=True,
@@ -34,6 +35,7 @@ setup(
             'recorder = p15035_autopilot.entry:recorder',
             'live_view = p15035_autopilot.entry:live_view',
             'sim_vehicle = p15035_autopilot.entry:sim_vehicle',
+            'jsbsim_sim = p15035_autopilot.entry:jsbsim_sim',
         ],
     },
 )

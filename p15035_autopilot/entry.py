@@ -65,9 +65,16 @@ def sim_vehicle() -> int:
     return main()
 
 
+def jsbsim_sim() -> int:
+    """Console script ``jsbsim_sim``."""
+    install()
+    from .nodes.jsbsim_sim import main
+    return main()
+
+
 PROGRAMS = {'controller': controller, 'plant_sim': plant_sim, 'reference': reference,
             'mavlink_bridge': mavlink_bridge, 'recorder': recorder, 'live_view': live_view,
-            'sim_vehicle': sim_vehicle}
+            'sim_vehicle': sim_vehicle, 'jsbsim_sim': jsbsim_sim}
 
 
 def main(argv: list[str] | None = None) -> int:

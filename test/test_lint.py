@@ -107,7 +107,9 @@ PYTHON_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'pyth
                'mavsdk': 'python3-mavsdk', 'rosbags': 'python3-rosbags',
                'websockets': 'python3-websockets', 'colcon_core': 'python3-colcon-core',
                'colcon_ros': 'python3-colcon-ros', 'catkin_pkg': 'python3-catkin-pkg',
-               'MAVProxy': 'python3-mavproxy'}
+               'MAVProxy': 'python3-mavproxy', 'jsbsim': 'python3-jsbsim',
+               'pyulog': 'python3-pyulog', 'tqdm': 'python3-tqdm',
+               'distributed': 'python3-distributed'}
 """rosdep-style key of each third-party Python module (the others are ROS packages)."""
 OWN = {'p15035_autopilot', 'msg_adapters', 'setuptools', 'support', 'common', 'ros_common',
        'parameter_table', '__future__'}
