@@ -125,12 +125,12 @@ class PlantSim(Node):
         else:
             self.create_timer(1.0 / p('rate_hz'), self._on_tick, clock=self.wall)
         self.finished = False  # spin ends when set (lockstep done and exit_when_done)
-        opts = plant_options(values)
+        model = values.get('model', values.get('aircraft', ''))  # jsbsim_sim: the aircraft
         timing = (f'lockstep: drives /clock, one step per command (timeout '
                   f'{p("lockstep_timeout_s"):g} s wall), sync on {self.sync_topics or "none"}'
                   if self.lockstep else f'real time: {p("rate_hz"):g} Hz wall clock')
         self.get_logger().info(
-            f'plant model {opts.model}, tau {TAU_S:g} s; {timing}; max_steps '
+            f'plant model {model}, tau {TAU_S:g} s; {timing}; max_steps '
             f'{self.max_steps or "none"}; starts with {self.min_imu_subscribers} imu readers; '
             f'out: {self.resolve_topic_name("imu")}'
             + (', /clock' if self.lockstep else '')
