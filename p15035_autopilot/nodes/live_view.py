@@ -14,6 +14,7 @@ clock (sim time with ``use_sim_time``).
 from __future__ import annotations
 
 import os
+
 import foxglove
 from msg_adapters import rosbag2
 from rclpy.clock import Clock, ClockType
