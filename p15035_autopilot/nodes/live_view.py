@@ -19,10 +19,21 @@ import foxglove
 from msg_adapters import rosbag2
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 from .params import declare
 from .recorder import subscription_qos
 from .spin import EXECUTOR_ENV, run_node
+
+
+KNOWN_TYPES = {
+    'imu': 'sensor_msgs/msg/Imu', 'elevons': 'sensor_msgs/msg/JointState',
+    'roll_reference': 'std_msgs/msg/Float64', 'reference_model_roll': 'std_msgs/msg/Float64',
+    'elevon_difference': 'std_msgs/msg/Float64', 'sliding_surface': 'std_msgs/msg/Float64',
+    'diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
+}
+"""Types of the loop's topics (by last name token): subscribed at start, reliable."""
+START_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 
 
 class LiveView(Node):
@@ -43,6 +54,10 @@ class LiveView(Node):
         except Exception as exc:  # noqa: B902 (the SDK raises its own error types)
             raise ValueError(f'cannot serve on {values["host"]}:{values["port"]}: '
                              f'{" ".join(str(exc).split())}') from None
+        for topic in sorted(self.topics):  # the loop's own topics at once (no discovery wait)
+            known = KNOWN_TYPES.get(topic.rsplit('/', 1)[-1])
+            if known:
+                self._subscribe(topic, known, [], START_QOS)
         self.create_timer(0.2, self._discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
         clock = 'sim time' if self.get_parameter('use_sim_time').value else 'wall time'
         self.get_logger().info(
@@ -57,7 +72,7 @@ class LiveView(Node):
                 if infos:
                     self._subscribe(topic, types[0], infos)
 
-    def _subscribe(self, topic: str, datatype: str, infos) -> None:
+    def _subscribe(self, topic: str, datatype: str, infos, qos=None) -> None:
         try:
             cls = rosbag2.message_class(datatype)
             schema = foxglove.Schema(name=datatype, encoding='ros2msg',
@@ -77,7 +92,7 @@ class LiveView(Node):
 
         offered = [i.qos_profile for i in infos if i.topic_type == datatype]
         self.subscribed[topic] = self.create_subscription(
-            cls, topic, forward, subscription_qos(offered, 100), raw=True)
+            cls, topic, forward, qos or subscription_qos(offered, 100), raw=True)
 
     def destroy_node(self) -> None:
         """Stop the WebSocket server, then destroy the node."""

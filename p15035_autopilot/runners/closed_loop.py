@@ -173,6 +173,8 @@ def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
         scenario_file = config_dir() / 'closed_loop.yaml'
         args = node_arguments(scenario_file, steps)
         if foxglove_port is not None:
+            # The live view reads imu too: stepping starts once it has matched as well.
+            args['plant_sim'] += ['-p', 'min_imu_subscribers:=3']
             procs.start('live_view', [executable('live_view'), '--ros-args', '--params-file',
                                       str(scenario_file), '-p', f'port:={foxglove_port}'],
                         out, env=env)
