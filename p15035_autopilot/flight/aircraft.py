@@ -32,6 +32,11 @@ def data_roots() -> list[Path]:
     here = Path(__file__).resolve()
     roots = [here.parents[2] / 'data',
              Path(sys.prefix) / 'share' / PACKAGE / 'data']
+    try:  # a colcon install: the share directory of the package's own prefix
+        from ament_index_python.packages import get_package_share_directory
+        roots.append(Path(get_package_share_directory(PACKAGE)) / 'data')
+    except (ImportError, KeyError, LookupError, OSError, ValueError):
+        pass
     return [r for r in roots if (r / 'aircraft').is_dir()]
 
 
