@@ -13,7 +13,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/config', glob('config/*.yaml')),
+        ('share/' + package_name + '/config', glob('config/*.yaml') + glob('config/*.json')),
         ('share/' + package_name + '/config/scenarios', glob('config/scenarios/*.yaml')),
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
         ('share/' + package_name + '/data/aircraft/x8', glob('data/aircraft/x8/*')),
@@ -32,6 +32,8 @@ setup(
             'plant_sim = p15035_autopilot.entry:plant_sim',
             'reference = p15035_autopilot.entry:reference',
             'mavlink_bridge = p15035_autopilot.entry:mavlink_bridge',
+            'recorder = p15035_autopilot.entry:recorder',
+            'live_view = p15035_autopilot.entry:live_view',
             'sim_vehicle = p15035_autopilot.entry:sim_vehicle',
             'jsbsim_sim = p15035_autopilot.entry:jsbsim_sim',
         ],

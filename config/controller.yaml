@@ -1,5 +1,5 @@
 # Defaults of the controller node (p15035_autopilot controller). Units in the names.
-controller:
+/**/controller:
   ros__parameters:
     law: dsmc                 # dsmc | mrsmc | dsmc-de | pid | lqr | dsmc-kf
     model: printed            # design model: printed (5) | factored (3)-(4)
@@ -33,6 +33,7 @@ controller:
     imu_qos: sensor_data      # sensor_data (best effort, MAVROS) | reliable
     reference_ack_topic: ''   # echo each reference here for a lockstep plant_sim ('' none)
     state_timeout_s: 0.5      # older state is stale
+    reference_timeout_s: 1.0  # an older roll/heading reference: wings level, WARN (0: never)
     hold_s: 1.0               # hold the last good command this long, then neutral
     max_roll_deg: 60.0        # |roll| beyond this is out of range
     max_roll_reference_deg: 30.0

@@ -1,6 +1,6 @@
 # Defaults of the jsbsim_sim node: the JSBSim flying wing closing the lateral loop
 # (the plant_sim loop; see p15035_autopilot/nodes/jsbsim_sim.py).
-jsbsim_sim:
+/**/jsbsim_sim:
   ros__parameters:
     aircraft: x8
     fdm_rate_hz: 100.0
@@ -9,6 +9,7 @@ jsbsim_sim:
     lockstep: false
     rate_hz: 5.0
     max_steps: 0
+    exit_when_done: false
     command_timeout_s: 0.5
     lockstep_timeout_s: 2.0
     lockstep_sync_topics: ['']

@@ -44,6 +44,20 @@ def mavlink_bridge() -> int:
     return main()
 
 
+def recorder() -> int:
+    """Console script ``recorder``."""
+    install()
+    from .nodes.recorder import main
+    return main()
+
+
+def live_view() -> int:
+    """Console script ``live_view``."""
+    install()
+    from .nodes.live_view import main
+    return main()
+
+
 def sim_vehicle() -> int:
     """Console script ``sim_vehicle``."""
     install(NODE_EXIT_AFTER_S)
@@ -59,8 +73,8 @@ def jsbsim_sim() -> int:
 
 
 PROGRAMS = {'controller': controller, 'plant_sim': plant_sim, 'reference': reference,
-            'mavlink_bridge': mavlink_bridge, 'sim_vehicle': sim_vehicle,
-            'jsbsim_sim': jsbsim_sim}
+            'mavlink_bridge': mavlink_bridge, 'recorder': recorder, 'live_view': live_view,
+            'sim_vehicle': sim_vehicle, 'jsbsim_sim': jsbsim_sim}
 
 
 def main(argv: list[str] | None = None) -> int:

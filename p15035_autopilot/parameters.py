@@ -18,6 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 import math
 from pathlib import Path
+import re
 import sys
 from typing import Any, Mapping
 
@@ -225,6 +226,9 @@ CONTROLLER = _table(
       "on this topic: a lockstep plant_sim syncs on it ('' none)", read_only=True),
     P('state_timeout_s', 'float', 0.5, 's', 'a state older than this is stale',
       bounds=(0.01, 60.0)),
+    P('reference_timeout_s', 'float', 1.0, 's', 'a roll or heading reference older than this '
+      'is dropped: wings level (roll reference 0), diagnostics WARN (0: references never '
+      'expire)', bounds=(0.0, 3600.0)),
     P('hold_s', 'float', 1.0, 's', 'hold the last good command at most this long, then '
       'neutral', bounds=(0.0, 60.0), sets='Failsafe.hold_s'),
     P('max_roll_deg', 'float', 60.0, 'deg', '|roll| beyond this is out of range',
@@ -251,6 +255,9 @@ PLANT_SIM = _table(
       bounds=(0.1, 1000.0), read_only=True),
     P('max_steps', 'int', 0, '', 'stop after this many samples (0: never)',
       bounds=(0, 10**9), read_only=True),
+    P('exit_when_done', 'bool', False, '', 'lockstep: exit (status 0) after max_steps, once '
+      'the readers acknowledged the last samples (a launch file ends with it)',
+      read_only=True),
     P('model', 'str', 'printed', '', 'plant model: printed, factored or a model YAML file',
       read_only=True,
       sets='PlantOptions.model'),
@@ -301,6 +308,9 @@ REFERENCE = _table(
       sets='Reference.start_s'),
     P('rate_hz', 'float', 5.0, 'Hz', 'wall-clock publishing rate (without use_sim_time)',
       bounds=(0.1, 1000.0), read_only=True),
+    P('min_subscribers', 'int', 0, '', 'with use_sim_time: answer /clock ticks only once this '
+      'many readers have matched the reference writer (lockstep start: the controller '
+      'has the reference of step 0)', bounds=(0, 100), read_only=True),
     P('yaw_origin_rad', 'float', math.pi / 2, 'rad', 'ENU yaw of psi = 0 (heading target)',
       bounds=(-2 * math.pi, 2 * math.pi)),
 )
@@ -393,6 +403,29 @@ MAVLINK_BRIDGE = _table(
 )
 """mavlink_bridge parameters (all read only; the OutputConfig ones also for sim_vehicle)."""
 
+RECORDER = _table(
+    P('path', 'str', 'bag', '', 'bag directory to create (rosbag2 layout: <path>/<name>_0.mcap '
+      'and metadata.yaml); must not exist yet', read_only=True),
+    P('topics', 'str[]', [''], '', "topics to record ('' every topic discovered); relative "
+      'names resolve in the node namespace', read_only=True),
+    P('discovery_period_s', 'float', 0.2, 's', 'how often the graph is polled for new topics '
+      '(wall time)', bounds=(0.01, 10.0), read_only=True),
+    P('depth', 'int', 1000, '', 'subscription queue depth (keep last)', bounds=(1, 100000),
+      read_only=True),
+)
+"""recorder parameters."""
+
+LIVE_VIEW = _table(
+    P('host', 'str', '127.0.0.1', '', 'address the Foxglove WebSocket server binds to',
+      read_only=True),
+    P('port', 'int', 8765, '', 'WebSocket port (0: any free port)', bounds=(0, 65535),
+      read_only=True),
+    P('topics', 'str[]', ['imu', 'roll_reference', 'reference_model_roll', 'elevons',
+                          'elevon_difference', 'sliding_surface', '/diagnostics'], '',
+      'topics streamed (relative names resolve in the node namespace)', read_only=True),
+)
+"""live_view parameters."""
+
 _PLANT_ONLY = ('model', 'gain_scale', 'pole_scale', 'x0', 'disturbance_deg',
                'disturbance_sine_deg', 'disturbance_period_s', 'noise_deg', 'seed',
                'elevon_limit_deg')
@@ -413,7 +446,8 @@ file gives the surface limits and the hold)."""
 
 TABLES: dict[str, dict[str, Parameter]] = {
     'controller': CONTROLLER, 'plant_sim': PLANT_SIM, 'reference': REFERENCE,
-    'mavlink_bridge': MAVLINK_BRIDGE, 'jsbsim_sim': JSBSIM_SIM,
+    'mavlink_bridge': MAVLINK_BRIDGE, 'jsbsim_sim': JSBSIM_SIM, 'recorder': RECORDER,
+    'live_view': LIVE_VIEW,
 }
 """Parameter table of every node, by node name."""
 
@@ -528,12 +562,36 @@ def config_dir() -> Path:
     raise FileNotFoundError(f'no config directory among {[str(p) for p in candidates]}')
 
 
-def load_parameters(path: str | Path, node: str) -> dict[str, Any]:
-    """Return the ``ros__parameters`` of ``node`` (and ``/**``) in a ROS 2 params file."""
+def key_matches(key: str, fully_qualified_name: str) -> bool:
+    """Tell whether a params-file key (``/**/controller``, ``/*/plant_sim``...) names a node.
+
+    rcl's rules: a key without a leading ``/`` is absolute (``controller`` is
+    ``/controller``), ``*`` matches one name token, ``**`` any number of tokens.
+    """
+    key = key if key.startswith('/') else '/' + key
+    pattern = ''
+    for part in re.split(r'(/\*\*(?=/|$)|\*)', key):
+        if part == '/**':
+            pattern += '(/[^/]+)*'
+        elif part == '*':
+            pattern += '[^/]+'
+        else:
+            pattern += re.escape(part)
+    return re.fullmatch(pattern, fully_qualified_name) is not None
+
+
+def load_parameters(path: str | Path, node: str, namespace: str = '/') -> dict[str, Any]:
+    """Return the ``ros__parameters`` for node ``node`` in ``namespace`` of a ROS 2 params file.
+
+    Every key that names the node (:func:`key_matches`) contributes, in file order (a later
+    section overrides an earlier one, as rcl applies them).
+    """
     data = yaml.safe_load(Path(path).read_text()) or {}
+    fqn = namespace.rstrip('/') + '/' + node
     section = {}
-    for key in ('/**', node, '/' + node):
-        section.update((data.get(key) or {}).get('ros__parameters', {}))
+    for key, value in data.items():
+        if key_matches(str(key), fqn):
+            section.update((value or {}).get('ros__parameters', {}))
     return section
 
 

@@ -46,6 +46,15 @@ class ReferenceNode(Node):
                                      QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
         else:
             self.create_timer(1.0 / self._p('rate_hz'), self._on_timer)
+        sig = self.signal
+        timing = ('one sample per /clock tick (sim time, lockstep)'
+                  if self.get_parameter('use_sim_time').value
+                  else f'{self._p("rate_hz"):g} Hz on the wall clock (real time)')
+        self.get_logger().info(
+            f'{target} reference {sig.shape}, amplitude {sig.amplitude_deg:g} deg, period '
+            f'{sig.period_s:g} s, start {sig.start_s:g} s; {timing}; out: '
+            f'{self.resolve_topic_name(target + "_reference")} [reliable, volatile, '
+            'keep_last 10]')
 
     def _p(self, name: str):
         return self.get_parameter(name).value
@@ -64,6 +73,8 @@ class ReferenceNode(Node):
         self._publish((now - self._start_ns) * 1e-9)
 
     def _on_clock(self, msg: Clock) -> None:
+        if self.pub.get_subscription_count() < self._p('min_subscribers'):
+            return  # not every reader has matched yet: plant_sim keeps ticking t = 0
         try:
             t = adapters.check_stamp(msg.clock, 0, clock_known=False) * 1e-9
         except adapters.InvalidStamp as exc:

@@ -36,6 +36,8 @@ import traceback
 from typing import Callable
 
 import rclpy
+from rclpy._rclpy_pybind11 import RCLError
+from rclpy.exceptions import NameValidationException
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
@@ -68,7 +70,7 @@ def freeze_heap() -> None:
 
 
 def spin(node: Node, stop: StopFlag, wake_s: float = WAKE_S) -> None:
-    """Spin ``node`` until ``stop`` is set or its context shuts down.
+    """Spin ``node`` until ``stop`` is set, its context shuts down or it sets ``finished``.
 
     An exception from a callback is reported and counted (``node.callback_errors``),
     never the end of the node.
@@ -80,7 +82,7 @@ def spin(node: Node, stop: StopFlag, wake_s: float = WAKE_S) -> None:
         node.callback_errors = 0
     last_report = -math.inf
     try:
-        while not stop and node.context.ok():
+        while not stop and node.context.ok() and not getattr(node, 'finished', False):
             try:
                 executor.spin_once(timeout_sec=wake_s)
             except (KeyboardInterrupt, ExternalShutdownException):
@@ -110,7 +112,11 @@ def run_node(make_node: Callable[[], Node], name: str, args=None, *,
     stop = install_stop_flag(NODE_EXIT_AFTER_S)  # the console script installed it first
     if stop:
         return 0  # stopped during the imports
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except RCLError as exc:  # a bad --ros-args (params file, remap, log level)
+        print(f'{name}: ' + ' '.join(str(exc).split()), file=sys.stderr)
+        return 1
     node = None
     status = 0
     try:
@@ -118,8 +124,8 @@ def run_node(make_node: Callable[[], Node], name: str, args=None, *,
         spin(node, stop)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except config_errors as exc:
-        print(f'{name}: {exc}', file=sys.stderr)
+    except config_errors + (NameValidationException,) as exc:
+        print(f'{name}: ' + ' '.join(str(exc).split()), file=sys.stderr)
         status = 1
     finally:
         signal.signal(signal.SIGINT, signal.SIG_IGN)

@@ -7,6 +7,7 @@ sample-for-sample comparison with ``p15035 simulate``) and stops the three
 processes with SIGINT, checking that each exits 0 and none is left::
 
     python -m p15035_autopilot.runners.closed_loop --out out/closed_loop
+    python -m p15035_autopilot.runners.closed_loop --foxglove 8765   # + live view
 
 Exit status 0 when every check passes, 1 otherwise, 2 for bad arguments.
 
@@ -123,8 +124,12 @@ def _last_step_published(recorder, steps: int, tail_topics: tuple[str, ...]) -> 
 
 
 def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
-             tail_topics: tuple[str, ...] = ('/elevon_difference', '/sliding_surface')) -> dict:
+             tail_topics: tuple[str, ...] = ('/elevon_difference', '/sliding_surface'),
+             foxglove_port: int | None = None) -> dict:
     """Start recorder and nodes, wait for ``steps`` commands, stop; run facts.
+
+    With ``foxglove_port`` the live view (``live_view`` node, a Foxglove WebSocket
+    server on that port) runs beside the nodes.
 
     No sample can be lost at the start: the three nodes start together, plant_sim
     holding step 0 until the runner's start message (``start_topic``). The runner
@@ -167,7 +172,14 @@ def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
                         period_s=POLL_S, watch=procs) and not STOP
     complete, error, loop_s = False, '', math.nan
     try:
-        args = node_arguments(config_dir() / 'closed_loop.yaml', steps)
+        scenario_file = config_dir() / 'closed_loop.yaml'
+        args = node_arguments(scenario_file, steps)
+        if foxglove_port is not None:
+            # The live view reads imu too: stepping starts once it has matched as well.
+            args['plant_sim'] += ['-p', 'min_imu_subscribers:=3']
+            procs.start('live_view', [executable('live_view'), '--ros-args', '--params-file',
+                                      str(scenario_file), '-p', f'port:={foxglove_port}'],
+                        out, env=env)
         for name in NODES:
             procs.start(name, [executable(name), *args[name]], out, env=env)
         topics = [t for name in PUBLISHED_BY for t in PUBLISHED_BY[name]]
@@ -225,21 +237,30 @@ class Recording:
     counts: dict
 
 
-def load_recording(path: Path, steps: int) -> Recording:
+def load_recording(path: Path, steps: int, namespace: str = '') -> Recording:
     """Decode imu, elevons, references and surfaces from the MCAP file.
 
     The roll command of step k is the reference's answer to the /clock tick of step
     k: the reference answers every tick, so its last ``steps`` messages are the steps'
-    (those before are its answers to plant_sim's start-up ticks at t = 0).
+    (those before are its answers to plant_sim's start-up ticks at t = 0; the one after,
+    to the closing tick at t = steps * tau, is dropped). ``path`` is an MCAP file or a
+    rosbag2 bag directory (the recorder node's); ``namespace`` is stripped from the topics.
     """
     from .recording import read_topics
+    path = Path(path)
+    if path.is_dir():  # a rosbag2 bag directory (recorder node): its MCAP file
+        path = next(iter(sorted(path.glob('*.mcap'))))
+    prefix = '/' + namespace.strip('/') if namespace.strip('/') else ''
     tau_ns = round(TAU_S * 1e9)
     nan = np.full(steps, math.nan)
     phi, psi, left, right = nan.copy(), nan.copy(), nan.copy(), nan.copy()
     command, model, sigma = [], [], []
     counts: dict[str, int] = {}
+    last_clock_ns = -1
     for topic, _, msg in read_topics(path):
         counts[topic] = counts.get(topic, 0) + 1
+        if prefix and topic.startswith(prefix + '/'):
+            topic = topic[len(prefix):]
         if topic == '/imu':
             k = adapters.stamp_to_ns(msg.header.stamp) // tau_ns
             if k < steps:
@@ -250,10 +271,14 @@ def load_recording(path: Path, steps: int) -> Recording:
                 left[k], right[k] = adapters.joint_state_to_elevons(msg)
         elif topic == '/roll_reference':
             command.append(math.degrees(msg.data))
+        elif topic == '/clock':
+            last_clock_ns = adapters.stamp_to_ns(msg.clock)
         elif topic == '/reference_model_roll':
             model.append(math.degrees(msg.data))
         elif topic == '/sliding_surface':
             sigma.append(msg.data)
+    if last_clock_ns == steps * tau_ns and command:
+        command.pop()  # the answer to plant_sim's closing tick (t = steps * tau)
     psi = np.unwrap(np.radians(psi), period=2 * math.pi)
     return Recording(np.arange(steps), phi, np.degrees(psi), left - right, left, right,
                      _last(command, steps), _pad(model, steps), _pad(sigma, steps), counts)
@@ -354,7 +379,8 @@ def checks(m: dict) -> list[str]:
     return failed
 
 
-def run(out: Path, steps: int, domain_id: int, timeout_s: float = 120.0) -> dict:
+def run(out: Path, steps: int, domain_id: int, timeout_s: float = 120.0,
+        foxglove_port: int | None = None) -> dict:
     """Run the whole main job; return the metrics (with 'failed' checks)."""
     from ..parameters import config_dir
     out.mkdir(parents=True, exist_ok=True)
@@ -362,7 +388,7 @@ def run(out: Path, steps: int, domain_id: int, timeout_s: float = 120.0) -> dict
     sim = simulate(config, steps=steps, x0=x0, reference=reference, plant=options)
     tail = ('/elevon_difference', '/sliding_surface') + (
         ('/reference_model_roll',) if config.law == 'mrsmc' else ())
-    facts = run_loop(out, steps, domain_id, timeout_s, tail)
+    facts = run_loop(out, steps, domain_id, timeout_s, tail, foxglove_port)
     if facts['stopped']:
         return {'stopped': facts['error'], 'mcap': facts['mcap'],
                 'exit_codes': facts['exit_codes'], 'left_running': facts['left_running']}
@@ -371,6 +397,19 @@ def run(out: Path, steps: int, domain_id: int, timeout_s: float = 120.0) -> dict
     m['figures'] = [str(p) for p in write_figures(rec, sim, out)]
     m['failed'] = checks(m)
     (out / 'metrics.json').write_text(json.dumps(m, indent=2) + '\n')
+    return m
+
+
+def bag_metrics(bag: Path, steps: int, namespace: str = '') -> dict:
+    """Metrics of a recording (e.g. of ``ros2 launch ... record:=DIR``) against ``simulate``."""
+    from ..parameters import config_dir
+    config, x0, reference, options = scenario(config_dir(), steps)
+    sim = simulate(config, steps=steps, x0=x0, reference=reference, plant=options)
+    rec = load_recording(Path(bag), steps, namespace)
+    m = metrics(rec, sim, {'wall_time_s': math.nan, 'error': '', 'exit_codes': {},
+                           'left_running': [], 'mcap': str(bag)})
+    for key in ('wall_time_s', 'real_time_factor', 'exit_codes', 'left_running', 'error'):
+        m.pop(key)
     return m
 
 
@@ -385,13 +424,31 @@ def main(argv: list[str] | None = None) -> int:
                         help=f'ROS_DOMAIN_ID of the run (default {DEFAULT_DOMAIN_ID})')
     parser.add_argument('--timeout', type=float, default=120.0, metavar='S',
                         help='give up after this many seconds of wall time')
+    parser.add_argument('--foxglove', type=int, nargs='?', const=8765, default=None,
+                        metavar='PORT', help='live view: a Foxglove WebSocket server on '
+                        'ws://127.0.0.1:PORT (default 8765) streaming the loop topics')
+    parser.add_argument('--from-bag', type=Path, metavar='DIR',
+                        help='only compute the metrics of a recording (a bag directory of '
+                        'the recorder node, e.g. from the launch file) against simulate')
+    parser.add_argument('--namespace', default='', help='namespace of the recorded topics '
+                        '(with --from-bag)')
     args = parser.parse_args(argv)
+    if args.from_bag is not None:
+        if not args.from_bag.is_dir() or not any(args.from_bag.glob('*.mcap')):
+            parser.error(f'--from-bag {args.from_bag}: not a bag directory with an .mcap file')
+        m = bag_metrics(args.from_bag, args.steps, args.namespace)
+        print(json.dumps({k: v for k, v in m.items() if k != 'messages_recorded'}, indent=2))
+        ok = m['lockstep_equal'] and m['steps_recorded_imu'] == m['steps_recorded_elevons'] \
+            == m['steps']
+        return 0 if ok else 1
+    if args.foxglove is not None and not 0 <= args.foxglove <= 65535:
+        parser.error('--foxglove PORT must be in 0..65535')
     if args.steps < 1:
         parser.error('--steps must be >= 1')
     if not 0 <= args.domain_id <= 101:
         parser.error('--domain-id must be in 0..101')
     try:
-        m = run(args.out, args.steps, args.domain_id, args.timeout)
+        m = run(args.out, args.steps, args.domain_id, args.timeout, args.foxglove)
     except (OSError, ValueError) as exc:
         print(f'closed-loop: {exc}', file=sys.stderr)
         return 1
