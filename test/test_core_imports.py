@@ -75,7 +75,9 @@ def test_the_walk_finds_the_core_and_leaves_out_ros_and_mavlink():
     assert not any(m.split('.')[1] in OUTSIDE_CORE for m in modules if m.count('.'))
     package = Path(p15035_autopilot.__file__).parent
     files = {p.stem for p in package.glob('*.py')} - {'__init__'}
-    assert files == {m.split('.')[1] for m in modules if m.count('.') == 1}
+    subpackages = {p.parent.name for p in package.glob('*/__init__.py')} - set(OUTSIDE_CORE)
+    assert files | subpackages == {m.split('.')[1] for m in modules if m.count('.') == 1}
+    assert 'p15035_autopilot.flight.fly' in modules       # subpackages are walked too
 
 
 def test_every_core_module_imports_with_ros_and_pymavlink_blocked():
