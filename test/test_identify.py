@@ -218,7 +218,7 @@ def test_mcap_recording(tmp_path):
     pytest.importorskip('rclpy', reason='writing the test MCAP uses the ROS message classes')
     from mcap_ros2.writer import Writer
     from msg_adapters import ros as adapters
-    from p15035_autopilot.runners.recording import message_definition
+    from msg_adapters.rosbag2 import message_definition
     t, phi, psi, u = _attitude_signals()
     path = tmp_path / 'rec.mcap'
     with open(path, 'wb') as f:

@@ -16,11 +16,8 @@ asked for (:meth:`Recorder.last_message`) or read back (:func:`read_topics`).
 from __future__ import annotations
 
 from collections import Counter
-import importlib
 from pathlib import Path
-import re
 import struct
-import sys
 import threading
 import time
 from typing import Iterator
@@ -29,87 +26,17 @@ from mcap.reader import make_reader
 from mcap.well_known import MessageEncoding, SchemaEncoding
 from mcap.writer import CompressionType, Writer
 from mcap_ros2.decoder import DecoderFactory
+from msg_adapters.rosbag2 import cdr_stamp_ns, message_class, message_definition, stamp_field
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 
-PRIMITIVES = {'bool', 'byte', 'char', 'float32', 'float64', 'int8', 'uint8', 'int16', 'uint16',
-              'int32', 'uint32', 'int64', 'uint64', 'string', 'wstring'}
-SEPARATOR = '=' * 80
 RECORD_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
-
-
-def share_dir(package: str) -> Path:
-    """Share directory of an installed ROS package (ament index, then sys.prefix)."""
-    try:
-        from ament_index_python.packages import get_package_share_directory
-        return Path(get_package_share_directory(package))
-    except (KeyError, LookupError, OSError, ValueError):
-        path = Path(sys.prefix) / 'share' / package
-        if not path.is_dir():
-            raise FileNotFoundError(f'no share directory for ROS package {package!r}') from None
-        return path
-
-
-def _msg_text(package: str, name: str) -> str:
-    return (share_dir(package) / 'msg' / f'{name}.msg').read_text()
-
-
-def _dependencies(package: str, text: str) -> list[tuple[str, str]]:
-    """(package, name) of the non-primitive field types in a .msg text, in order."""
-    deps = []
-    for line in text.splitlines():
-        line = line.split('#', 1)[0].strip()
-        if not line:
-            continue
-        field_type = re.split(r'[\[<]', line.split()[0])[0]
-        if field_type in PRIMITIVES:
-            continue  # constants are primitive too
-        if '/' in field_type:
-            pkg, _, tname = field_type.partition('/')
-            tname = tname.split('/')[-1]
-        else:
-            pkg, tname = (('std_msgs', 'Header') if field_type == 'Header'
-                          else (package, field_type))
-        deps.append((pkg, tname))
-    return deps
-
-
-def message_definition(datatype: str) -> str:
-    """Concatenated ``ros2msg`` definition of e.g. ``sensor_msgs/msg/Imu``."""
-    package, _, name = datatype.partition('/msg/')
-    text = _msg_text(package, name)
-    parts, seen, queue = [text.rstrip('\n')], set(), _dependencies(package, text)
-    while queue:
-        pkg, tname = queue.pop(0)
-        if (pkg, tname) in seen:
-            continue
-        seen.add((pkg, tname))
-        dep_text = _msg_text(pkg, tname)
-        parts.append(f'{SEPARATOR}\nMSG: {pkg}/{tname}\n{dep_text.rstrip(chr(10))}')
-        queue.extend(_dependencies(pkg, dep_text))
-    return '\n'.join(parts) + '\n'
-
-
-def message_class(datatype: str):
-    """Return the Python class of a ROS message type string ``pkg/msg/Name``."""
-    package, _, name = datatype.partition('/msg/')
-    return getattr(importlib.import_module(f'{package}.msg'), name)
 
 
 def _has_header(cls) -> bool:
     """Tell whether a message type starts with a std_msgs/Header (its stamp leads the CDR)."""
-    fields = list(cls.get_fields_and_field_types().items())
-    return bool(fields) and fields[0] == ('header', 'std_msgs/Header')
-
-
-def _cdr_stamp_ns(data: bytes) -> int | None:
-    """Return the header stamp [ns] of a serialized message that starts with a Header."""
-    if len(data) < 12:
-        return None
-    endian = '<' if data[1] & 1 else '>'  # CDR_LE (0x0001) or CDR_BE (0x0000)
-    sec, nanosec = struct.unpack_from(endian + 'iI', data, 4)
-    return sec * 1_000_000_000 + nanosec if sec >= 0 and nanosec < 1_000_000_000 else None
+    return stamp_field(cls) == 'header'
 
 
 class Recorder(Node):
@@ -170,7 +97,7 @@ class Recorder(Node):
 
     def _write(self, topic: str, channel: int, stamped: bool, data: bytes) -> None:
         now = time.time_ns()
-        stamp = _cdr_stamp_ns(data) if stamped else None
+        stamp = cdr_stamp_ns(data) if stamped else None
         with self._lock:
             if self._file.closed:
                 return
