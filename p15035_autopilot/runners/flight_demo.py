@@ -46,7 +46,10 @@ def scenario(model: str, steps: int, turbulence: str, law: str) -> dict:
     controller = {'use_sim_time': True, 'law': law, 'model': str(Path(model).resolve()),
                   'trigger': 'imu', 'imu_qos': 'reliable', 'elevon_limit_deg': 25.0,
                   'process_var_deg2': FLIGHT_PROCESS_VAR_DEG2,
-                  'measurement_var_deg2': FLIGHT_MEASUREMENT_VAR_DEG2}
+                  'measurement_var_deg2': FLIGHT_MEASUREMENT_VAR_DEG2,
+                  # the state of step k goes out once the controller has the reference of
+                  # step k (as in config/closed_loop.yaml)
+                  'reference_ack_topic': 'roll_reference_ack'}
     for key in ('sliding_poles', 'reference_poles'):
         if key in design:
             controller[key] = [float(v) for v in design[key]]
@@ -55,7 +58,7 @@ def scenario(model: str, steps: int, turbulence: str, law: str) -> dict:
         'controller': {'ros__parameters': controller},
         'jsbsim_sim': {'ros__parameters': {
             'lockstep': True, 'max_steps': steps, 'turbulence': turbulence,
-            'lockstep_sync_topics': ['roll_reference'], 'min_imu_subscribers': 2,
+            'lockstep_sync_topics': ['roll_reference_ack'], 'min_imu_subscribers': 2,
             'start_topic': START_TOPIC}},
         'reference': {'ros__parameters': {
             'use_sim_time': True, 'target': 'roll', 'shape': shape, 'amplitude_deg': amplitude,
