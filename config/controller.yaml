@@ -1,7 +1,7 @@
 # Defaults of the controller node (p15035_autopilot controller). Units in the names.
 /**/controller:
   ros__parameters:
-    law: dsmc                 # dsmc | mrsmc | dsmc-de | pid | lqr | dsmc-kf
+    law: dsmc                 # dsmc | mrsmc | dsmc-de | pid | lqr | dsmc-kf | dsmc-hold
     model: printed            # design model: printed (5) | factored (3)-(4)
     estimator: kalman         # kalman | reconstruct
     q_per_s: 0.4              # Gao reaching rate q [1/s]; 1 - q*tau_s > 0
@@ -13,6 +13,11 @@
     phi_r: 0.5                # MR-SMC reaching pole, 0 < phi_r < 1
     de_filter_pole: 0.0       # dsmc-de disturbance-estimate filter pole
     boundary_layer: 0.0       # dsmc-kf boundary layer (0: sgn(s))
+    capture_band_deg: 0.3     # dsmc-hold: hold after |roll error| < this for capture_time_s
+    release_band_deg: 1.0     # dsmc-hold: capture again beyond this [deg]
+    capture_time_s: 2.0
+    hold_filter_pole: 0.9     # dsmc-hold: disturbance-estimate low-pass pole in hold
+    hold_gain: 0.7            # dsmc-hold: feedback scale in hold
     process_var_deg2: 0.01
     measurement_var_deg2: 0.04
     disturbance_var_deg2: 0.001

@@ -17,7 +17,7 @@ from . import lqr as _lqr
 from . import pid as _pid
 from .affine import compile_floats
 from .dsmc import DisturbanceEstimatingDSMC, DSMC
-from .dsmc_kf import KalmanDisturbanceDSMC
+from .dsmc_kf import CaptureHoldDSMC, KalmanDisturbanceDSMC
 from .estimators import ESTIMATORS, make_estimator, SteadyStateKalman
 from .law import Estimator, FLOAT_OPS, Law
 from .mixer import ElevonCommand, ElevonMixer
@@ -55,6 +55,13 @@ class AutopilotConfig:
         dsmc-de disturbance-estimate low-pass pole, 0 <= a < 1.
     boundary_layer : float
         dsmc-kf saturation width replacing sgn(s) [units of s], >= 0 (0: sgn).
+    capture_band_deg, release_band_deg, capture_time_s : float
+        dsmc-hold mode switch: hold after the estimated roll error has stayed below
+        capture_band_deg [deg] for capture_time_s [s]; capture again beyond
+        release_band_deg [deg].
+    hold_filter_pole, hold_gain : float
+        dsmc-hold: disturbance-estimate low-pass pole (0 <= a < 1) and feedback scale
+        (0 < kappa <= 1) in hold.
     estimator : str
         ``kalman``, ``reconstruct`` or ``true`` (simulation only).
     process_var_deg2, measurement_var_deg2, disturbance_var_deg2 : float
@@ -83,6 +90,11 @@ class AutopilotConfig:
     phi_r: float = 0.5
     de_filter_pole: float = 0.0
     boundary_layer: float = 0.0
+    capture_band_deg: float = 0.3
+    release_band_deg: float = 1.0
+    capture_time_s: float = 2.0
+    hold_filter_pole: float = 0.9
+    hold_gain: float = 0.7
     estimator: str = 'kalman'
     process_var_deg2: float = 1e-2
     measurement_var_deg2: float = 4e-2
@@ -113,6 +125,7 @@ LAWS: dict[str, type] = {
     'pid': _pid.PIDRoll,
     'lqr': _lqr.LQRIntegral,
     'dsmc-kf': KalmanDisturbanceDSMC,
+    'dsmc-hold': CaptureHoldDSMC,
 }
 """The registry: law classes by name, each with ``from_config(config, model)``. A new law
 is one module (a :class:`~p15035_autopilot.law.AffineLaw`) and an entry here."""

@@ -71,3 +71,108 @@ class KalmanDisturbanceDSMC(DSMC):
         w = self.boundary_layer
         switch = ops.sign(lin[0]) if w == 0.0 else ops.clip(lin[0] / w, -1.0, 1.0)
         return lin[3] - self.switching_gain * switch, None
+
+
+@dataclass(frozen=True, eq=False)
+class CaptureHoldDSMC(KalmanDisturbanceDSMC):
+    """``dsmc-kf`` with a roll-capture and a roll-hold mode (a gain schedule on the error).
+
+    In capture mode the law is ``dsmc-kf``. Once the estimated roll error
+    |C_phi x_hat - r| has stayed below ``capture_band_deg`` for ``capture_samples`` samples
+    in a row, the law holds: the disturbance estimate is low-pass filtered (pole
+    ``hold_filter_pole``) and the feedback about the equilibrium is scaled by
+    ``hold_gain``; an error beyond ``release_band_deg`` (a new reference, a gust) returns
+    it to capture at once. With kappa(k) = 1 in capture, ``hold_gain`` in hold and
+    a(k) = 0 in capture, ``hold_filter_pole`` in hold::
+
+        d_f(k) = a(k) d_f(k-1) + (1 - a(k)) d_hat(k)
+        u(k)   = u_ss(r) + kappa(k) [u_gao,lin(k) - u_ss(r)
+                                     - (eps tau / c^T b) sat(s(k) / boundary_layer)] - d_f(k)
+
+    Why: the loop's noise bandwidth grows with the plant's effectiveness. A linear design
+    fast enough to capture the weakest plant of a +-50 % gain range lets the strongest
+    one follow its 0.2 deg output noise by ~0.15-0.2 deg; once captured only the noise is
+    left to reject, and a lower gain with a slower disturbance estimate halves that
+    wander while the steady state (u = u_ss - d_hat, zero error) is unchanged. The
+    switch is bumpless: at the change of mode u_gao,lin - u_ss and the switching term are
+    of the size of the error, and d_f starts from d_hat. ``hold_gain`` 1 with
+    ``hold_filter_pole`` 0 is ``dsmc-kf`` exactly.
+
+    Parameters
+    ----------
+    capture_band_deg : float
+        Estimated roll error below which samples count towards hold [deg], > 0.
+    release_band_deg : float
+        Estimated roll error above which the law returns to capture [deg],
+        > capture_band_deg.
+    capture_samples : int
+        Samples in a row inside ``capture_band_deg`` before hold, >= 1.
+    hold_filter_pole : float
+        Pole of the disturbance-estimate low-pass in hold, 0 <= a < 1.
+    hold_gain : float
+        Feedback scale in hold, 0 < kappa <= 1.
+    """
+
+    name: ClassVar[str] = 'dsmc-hold'
+    outputs: ClassVar[tuple] = (('u_linear', None), ('d_hat', None), ('u_ss', None),
+                                ('roll_error', None))
+    memory: ClassVar[tuple] = (('d_filtered', None), ('inside', None), ('hold', None))
+
+    capture_band_deg: float = 0.3
+    release_band_deg: float = 1.0
+    capture_samples: int = 10
+    hold_filter_pole: float = 0.9
+    hold_gain: float = 0.7
+
+    @classmethod
+    def from_config(cls, config, model) -> 'CaptureHoldDSMC':
+        """Build from an AutopilotConfig (dsmc-kf's fields and the hold fields)."""
+        kf = KalmanDisturbanceDSMC.from_config(config, model)
+        if not config.capture_time_s >= 0.0:
+            raise ValueError('capture_time_s >= 0 failed '
+                             f'(capture_time_s = {config.capture_time_s!r})')
+        samples = max(1, int(round(config.capture_time_s / config.tau_s)))
+        return cls(kf.A, kf.b, kf.C, kf.c, kf.reaching, boundary_layer=kf.boundary_layer,
+                   capture_band_deg=config.capture_band_deg,
+                   release_band_deg=config.release_band_deg, capture_samples=samples,
+                   hold_filter_pole=config.hold_filter_pole, hold_gain=config.hold_gain)
+
+    def __post_init__(self) -> None:
+        checks = (
+            ('capture_band_deg > 0', 'capture_band_deg', self.capture_band_deg > 0.0),
+            ('release_band_deg > capture_band_deg', 'release_band_deg',
+             self.release_band_deg > self.capture_band_deg),
+            ('capture_samples >= 1', 'capture_samples', self.capture_samples >= 1),
+            ('0 <= hold_filter_pole < 1', 'hold_filter_pole',
+             0.0 <= self.hold_filter_pole < 1.0),
+            ('0 < hold_gain <= 1', 'hold_gain', 0.0 < self.hold_gain <= 1.0))
+        for label, name, ok in checks:
+            if not ok:
+                raise ValueError(f'{label} failed ({name} = {getattr(self, name)!r})')
+        super().__post_init__()
+
+    def linear(self, x, memory, r):
+        """Gao's linear part, d_hat, u_ss(r) and the estimated roll error, as written."""
+        s, phi_ref, psi_ref, u = DSMC.linear(self, x[:self.n], memory, r)
+        u_ss = r / float(self.C[0] @ self.steady_state_gain)
+        return s, phi_ref, psi_ref, u, x[self.n], u_ss, self.C[0] @ x[:self.n] - r
+
+    def control(self, lin, memory, r, ops):
+        """Mode from the error, then u(k) of the class docstring; the memory as pending."""
+        d_f, inside, hold = memory[0], memory[1], memory[2]
+        err = ops.abs(lin[6])
+        inside = ops.where(err < self.capture_band_deg, inside + 1.0, 0.0)
+        hold = ops.where(err > self.release_band_deg, 0.0,
+                         ops.where(inside >= self.capture_samples, 1.0, hold))
+        a = self.hold_filter_pole * hold
+        d_f = a * d_f + (1.0 - a) * lin[4]
+        kappa = 1.0 + (self.hold_gain - 1.0) * hold
+        w = self.boundary_layer
+        switch = ops.sign(lin[0]) if w == 0.0 else ops.clip(lin[0] / w, -1.0, 1.0)
+        u_ss = lin[5]
+        u = u_ss + kappa * (lin[3] - u_ss - self.switching_gain * switch) - d_f
+        return u, (d_f, inside, hold)
+
+    def advance(self, lin, memory, pending, demanded, applied, ops):
+        """Keep d_f, the count inside the hold band and the mode."""
+        return pending

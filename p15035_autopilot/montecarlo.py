@@ -96,13 +96,28 @@ class Chunk:
     seconds: dict            # law -> wall time of its simulation and metrics [s]
 
 
+def batch_plants(scenario: Scenario, plants, tau_s: float):
+    """Return the :class:`~p15035_autopilot.batch.BatchPlant` of ``plants`` (one batch).
+
+    Building it (perturbed models, disturbance and noise sequences) costs several times
+    the simulation of one law, and the simulator only reads it: build it once per batch
+    of plants and hand it to :func:`law_metrics` for every law and candidate.
+    """
+    from .batch import BatchPlant
+    return BatchPlant.from_options(plants, steps=scenario.steps, tau_s=tau_s, x0=scenario.x0)
+
+
 def law_metrics(config: AutopilotConfig, scenario: Scenario, plants) -> dict:
-    """Simulate ``config`` on ``plants`` (one batch) and return every metric per run."""
+    """Simulate ``config`` on ``plants`` (one batch) and return every metric per run.
+
+    ``plants`` is a list of PlantOptions or the BatchPlant :func:`batch_plants` built of
+    them (for the same sample period).
+    """
     from .batch import BatchPlant, simulate_batch
     from .metrics import evaluate
     from .simulation import SLIDING_LAWS
-    batch_plant = BatchPlant.from_options(plants, steps=scenario.steps, tau_s=config.tau_s,
-                                          x0=scenario.x0)
+    batch_plant = (plants if isinstance(plants, BatchPlant)
+                   else batch_plants(scenario, plants, config.tau_s))
     res = simulate_batch(config, batch_plant, steps=scenario.steps,
                          reference=scenario.reference,
                          record=('phi', 's', 'dD', 'dD_demanded'))
@@ -123,9 +138,13 @@ def simulate_chunk(scenario: Scenario, configs: Mapping[str, AutopilotConfig], s
     padded = -(-runs // BATCH_ALIGN) * BATCH_ALIGN
     plants = scenario.sample_plants(padded, start)
     metrics, seconds = {}, {}
+    built: dict = {}                # one BatchPlant per sample period, shared by the laws
     for law, config in configs.items():
         t0 = time.perf_counter()
-        metrics[law] = {k: v[:runs] for k, v in law_metrics(config, scenario, plants).items()}
+        if config.tau_s not in built:
+            built[config.tau_s] = batch_plants(scenario, plants, config.tau_s)
+        m = law_metrics(config, scenario, built[config.tau_s])
+        metrics[law] = {k: v[:runs] for k, v in m.items()}
         seconds[law] = time.perf_counter() - t0
     plants = plants[:runs]
     buf = io.StringIO()

@@ -191,6 +191,16 @@ CONTROLLER = _table(
     _law('boundary_layer', 'float', '', 'dsmc-kf boundary layer: sgn(s) becomes '
          'sat(s / boundary_layer), in units of the sliding variable (0: sgn)',
          bounds=(0.0, 100.0)),
+    _law('capture_band_deg', 'float', 'deg', 'dsmc-hold: estimated roll error below which '
+         'samples count towards the hold mode', bounds=(0.0, 90.0)),
+    _law('release_band_deg', 'float', 'deg', 'dsmc-hold: estimated roll error beyond which '
+         'the law returns to capture (> capture_band_deg)', bounds=(0.0, 90.0)),
+    _law('capture_time_s', 'float', 's', 'dsmc-hold: time inside capture_band_deg before hold',
+         bounds=(0.0, 100.0)),
+    _law('hold_filter_pole', 'float', '', 'dsmc-hold: disturbance-estimate low-pass pole '
+         'in hold, 0 <= a < 1', bounds=(0.0, 1.0)),
+    _law('hold_gain', 'float', '', 'dsmc-hold: feedback scale in hold, 0 < kappa <= 1',
+         bounds=(0.0, 1.0)),
     _law('process_var_deg2', 'float', 'deg^2', 'Kalman process variance', bounds=(0.0, 1e6)),
     _law('measurement_var_deg2', 'float', 'deg^2', 'Kalman measurement variance',
          bounds=(0.0, 1e6)),

@@ -71,6 +71,11 @@ SPACES: dict[str, tuple[Dim, ...]] = {
                 Dim('sliding_pole_2', 0.2, 0.95), Dim('boundary_layer', 0.0, 3.0),
                 Dim('disturbance_var_deg2', 1e-4, 1.0, log=True),
                 Dim('process_var_deg2', 1e-4, 1.0, log=True)),
+    'dsmc-hold': (Dim('q', 0.1, 4.5), Dim('eps', 0.01, 3.0), Dim('sliding_pole', 0.2, 0.95),
+                  Dim('sliding_pole_2', 0.2, 0.95), Dim('boundary_layer', 0.0, 3.0),
+                  Dim('disturbance_var_deg2', 1e-4, 1.0, log=True),
+                  Dim('process_var_deg2', 1e-4, 1.0, log=True),
+                  Dim('hold_filter_pole', 0.0, 0.98), Dim('hold_gain', 0.2, 1.0)),
 }
 """Search space of each law. ``sliding_pole`` p sets the sliding poles (p, p, p), or
 (p, p2, p2) with ``sliding_pole_2`` p2; ``reference_pole`` r sets the MR-SMC reference
@@ -142,13 +147,20 @@ class Objective:
         self.scenario, self.law, self.train_runs = scenario, law, train_runs
         self._plants = None
 
+    def __getstate__(self) -> dict:
+        # The training plants are rebuilt where the objective runs (a Dask worker).
+        return {**self.__dict__, '_plants': None}
+
     def details(self, x) -> dict:
         from .autopilot import LateralAutopilot
-        from .montecarlo import BATCH_ALIGN, law_metrics
-        if self._plants is None:
-            padded = -(-self.train_runs // BATCH_ALIGN) * BATCH_ALIGN
-            self._plants = self.scenario.sample_plants(padded)
+        from .montecarlo import BATCH_ALIGN, batch_plants, law_metrics
         config = self.scenario.config(self.law).with_changes(**changes_of(self.law, x))
+        if self._plants is None:
+            # Built once: every candidate flies the same training plants, and building
+            # them costs several times one candidate's simulation.
+            padded = -(-self.train_runs // BATCH_ALIGN) * BATCH_ALIGN
+            self._plants = batch_plants(self.scenario, self.scenario.sample_plants(padded),
+                                        config.tau_s)
         try:
             LateralAutopilot(config)
         except ValueError:

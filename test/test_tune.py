@@ -108,7 +108,7 @@ def test_tune_writes_loadable_files_and_simulate_uses_them(tmp_path, capsys):
 
 def test_shipped_tuned_sets_load():
     params, sources = load_params(TUNED)
-    assert set(params) == {'dsmc', 'mrsmc', 'dsmc-de', 'pid', 'lqr', 'dsmc-kf'}
+    assert set(params) == {'dsmc', 'mrsmc', 'dsmc-de', 'pid', 'lqr', 'dsmc-kf', 'dsmc-hold'}
     # Gao's switching gain must beat the 0.5 deg disturbance: tuning raised the paper's 0.3.
     assert params['dsmc']['eps'] > 0.3
 
