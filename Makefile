@@ -56,7 +56,7 @@ flight-demo: setup
 # training draws (seed 15035), evaluate on held-out draws (seed 4242) with the paper's
 # parameters and with the tuned ones, score the tuned laws on the harder sets, and print
 # the README tables. `make study TUNE=1` also re-tunes config/tuned/robust (~10 min).
-STUDY_LAWS ?= dsmc,mrsmc,dsmc-de,pid,lqr,dsmc-kf
+STUDY_LAWS ?= dsmc,mrsmc,dsmc-de,pid,lqr,dsmc-kf,dsmc-hold
 HARDER ?= turbulence_matched_light turbulence_matched_moderate turbulence_unmatched_light turbulence_unmatched_moderate actuator measurement_delay everything
 .PHONY: study
 study: setup

@@ -59,9 +59,9 @@ class AutopilotConfig:
         dsmc-hold mode switch: hold after the estimated roll error has stayed below
         capture_band_deg [deg] for capture_time_s [s]; capture again beyond
         release_band_deg [deg].
-    hold_filter_pole, hold_gain : float
+    hold_filter_pole, hold_gain, hold_ramp_s : float
         dsmc-hold: disturbance-estimate low-pass pole (0 <= a < 1) and feedback scale
-        (0 < kappa <= 1) in hold.
+        (0 < kappa <= 1) in full hold, reached gradually over hold_ramp_s [s].
     estimator : str
         ``kalman``, ``reconstruct`` or ``true`` (simulation only).
     process_var_deg2, measurement_var_deg2, disturbance_var_deg2 : float
@@ -94,7 +94,8 @@ class AutopilotConfig:
     release_band_deg: float = 1.0
     capture_time_s: float = 2.0
     hold_filter_pole: float = 0.9
-    hold_gain: float = 0.7
+    hold_gain: float = 0.5
+    hold_ramp_s: float = 5.0
     estimator: str = 'kalman'
     process_var_deg2: float = 1e-2
     measurement_var_deg2: float = 4e-2

@@ -8,15 +8,24 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 from pathlib import Path
 import sys
 
-from .autopilot import AutopilotConfig, LAWS
-from .estimators import ESTIMATORS
-from .parameters import CONTROLLER, PLANT_SIM, SURFACES
-from .plant import get_model, model_design, MODELS
-from .references import parse_reference
-from .simulation import DEFAULT_STEPS, DEFAULT_X0, PlantOptions, simulate, summary
+# BLAS on one thread unless the user says otherwise, set before numpy loads OpenBLAS:
+# every product here is small (the batch's (rows x 10) @ (10 x runs), 5 x 5 Riccati
+# solves), and on a shared 2-core machine a second BLAS thread only spins (measured: one
+# tuning evaluation 0.54 s with the default threads, 0.25 s with one, at load 8). Dask
+# workers started from here inherit it.
+os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
+
+from .autopilot import AutopilotConfig, LAWS  # noqa: E402
+from .estimators import ESTIMATORS  # noqa: E402
+from .parameters import CONTROLLER, PLANT_SIM, SURFACES  # noqa: E402
+from .plant import get_model, model_design, MODELS  # noqa: E402
+from .references import parse_reference  # noqa: E402
+from .simulation import (DEFAULT_STEPS, DEFAULT_X0, PlantOptions, simulate,  # noqa: E402
+                         summary)
 
 DEFAULT_MRSMC_REFERENCE = 'square:10:20'
 

@@ -79,11 +79,12 @@ class CaptureHoldDSMC(KalmanDisturbanceDSMC):
 
     In capture mode the law is ``dsmc-kf``. Once the estimated roll error
     |C_phi x_hat - r| has stayed below ``capture_band_deg`` for ``capture_samples`` samples
-    in a row, the law holds: the disturbance estimate is low-pass filtered (pole
-    ``hold_filter_pole``) and the feedback about the equilibrium is scaled by
-    ``hold_gain``; an error beyond ``release_band_deg`` (a new reference, a gust) returns
-    it to capture at once. With kappa(k) = 1 in capture, ``hold_gain`` in hold and
-    a(k) = 0 in capture, ``hold_filter_pole`` in hold::
+    in a row, the law holds: the disturbance estimate is low-pass filtered (pole up to
+    ``hold_filter_pole``) and the feedback about the equilibrium is scaled (down to
+    ``hold_gain``), both reached gradually over ``ramp_samples`` samples; an error beyond
+    ``release_band_deg`` (a new reference, a gust) returns it to capture at once. With
+    n(k) the samples since hold began (0 in capture), rho(k) = min(1, n(k) / ramp_samples),
+    a(k) = rho(k) ``hold_filter_pole`` and kappa(k) = 1 + rho(k) (``hold_gain`` - 1)::
 
         d_f(k) = a(k) d_f(k-1) + (1 - a(k)) d_hat(k)
         u(k)   = u_ss(r) + kappa(k) [u_gao,lin(k) - u_ss(r)
@@ -92,10 +93,11 @@ class CaptureHoldDSMC(KalmanDisturbanceDSMC):
     Why: the loop's noise bandwidth grows with the plant's effectiveness. A linear design
     fast enough to capture the weakest plant of a +-50 % gain range lets the strongest
     one follow its 0.2 deg output noise by ~0.15-0.2 deg; once captured only the noise is
-    left to reject, and a lower gain with a slower disturbance estimate halves that
-    wander while the steady state (u = u_ss - d_hat, zero error) is unchanged. The
-    switch is bumpless: at the change of mode u_gao,lin - u_ss and the switching term are
-    of the size of the error, and d_f starts from d_hat. ``hold_gain`` 1 with
+    left to reject, and a lower gain with a slower disturbance estimate cuts that wander
+    while the steady state (u = u_ss - d_hat, zero error) is unchanged. The ramp lets the
+    slow modes still settling at capture finish at the capture speed (a full-strength
+    hold at once makes them drift out of a tight band). The switch is bumpless: u is
+    continuous in rho, and d_f starts from d_hat. ``hold_gain`` 1 with
     ``hold_filter_pole`` 0 is ``dsmc-kf`` exactly.
 
     Parameters
@@ -107,35 +109,41 @@ class CaptureHoldDSMC(KalmanDisturbanceDSMC):
         > capture_band_deg.
     capture_samples : int
         Samples in a row inside ``capture_band_deg`` before hold, >= 1.
+    ramp_samples : int
+        Samples over which the hold mode reaches full strength, >= 1.
     hold_filter_pole : float
-        Pole of the disturbance-estimate low-pass in hold, 0 <= a < 1.
+        Pole of the disturbance-estimate low-pass in full hold, 0 <= a < 1.
     hold_gain : float
-        Feedback scale in hold, 0 < kappa <= 1.
+        Feedback scale in full hold, 0 < kappa <= 1.
     """
 
     name: ClassVar[str] = 'dsmc-hold'
     outputs: ClassVar[tuple] = (('u_linear', None), ('d_hat', None), ('u_ss', None),
                                 ('roll_error', None))
-    memory: ClassVar[tuple] = (('d_filtered', None), ('inside', None), ('hold', None))
+    memory: ClassVar[tuple] = (('d_filtered', None), ('inside', None), ('hold', None),
+                               ('held', None))
 
     capture_band_deg: float = 0.3
     release_band_deg: float = 1.0
     capture_samples: int = 10
+    ramp_samples: int = 25
     hold_filter_pole: float = 0.9
-    hold_gain: float = 0.7
+    hold_gain: float = 0.5
 
     @classmethod
     def from_config(cls, config, model) -> 'CaptureHoldDSMC':
         """Build from an AutopilotConfig (dsmc-kf's fields and the hold fields)."""
         kf = KalmanDisturbanceDSMC.from_config(config, model)
-        if not config.capture_time_s >= 0.0:
-            raise ValueError('capture_time_s >= 0 failed '
-                             f'(capture_time_s = {config.capture_time_s!r})')
+        for name in ('capture_time_s', 'hold_ramp_s'):
+            if not getattr(config, name) >= 0.0:
+                raise ValueError(f'{name} >= 0 failed ({name} = {getattr(config, name)!r})')
         samples = max(1, int(round(config.capture_time_s / config.tau_s)))
+        ramp = max(1, int(round(config.hold_ramp_s / config.tau_s)))
         return cls(kf.A, kf.b, kf.C, kf.c, kf.reaching, boundary_layer=kf.boundary_layer,
                    capture_band_deg=config.capture_band_deg,
                    release_band_deg=config.release_band_deg, capture_samples=samples,
-                   hold_filter_pole=config.hold_filter_pole, hold_gain=config.hold_gain)
+                   ramp_samples=ramp, hold_filter_pole=config.hold_filter_pole,
+                   hold_gain=config.hold_gain)
 
     def __post_init__(self) -> None:
         checks = (
@@ -143,6 +151,7 @@ class CaptureHoldDSMC(KalmanDisturbanceDSMC):
             ('release_band_deg > capture_band_deg', 'release_band_deg',
              self.release_band_deg > self.capture_band_deg),
             ('capture_samples >= 1', 'capture_samples', self.capture_samples >= 1),
+            ('ramp_samples >= 1', 'ramp_samples', self.ramp_samples >= 1),
             ('0 <= hold_filter_pole < 1', 'hold_filter_pole',
              0.0 <= self.hold_filter_pole < 1.0),
             ('0 < hold_gain <= 1', 'hold_gain', 0.0 < self.hold_gain <= 1.0))
@@ -157,22 +166,28 @@ class CaptureHoldDSMC(KalmanDisturbanceDSMC):
         u_ss = r / float(self.C[0] @ self.steady_state_gain)
         return s, phi_ref, psi_ref, u, x[self.n], u_ss, self.C[0] @ x[:self.n] - r
 
+    def start(self, x_hat):
+        """Capture, no samples counted, d_f = 0 (replaced by d_hat at once)."""
+        return (0.0, 0.0, 0.0, 0.0)
+
     def control(self, lin, memory, r, ops):
         """Mode from the error, then u(k) of the class docstring; the memory as pending."""
-        d_f, inside, hold = memory[0], memory[1], memory[2]
+        d_f, inside, hold, held = memory[0], memory[1], memory[2], memory[3]
         err = ops.abs(lin[6])
         inside = ops.where(err < self.capture_band_deg, inside + 1.0, 0.0)
         hold = ops.where(err > self.release_band_deg, 0.0,
                          ops.where(inside >= self.capture_samples, 1.0, hold))
-        a = self.hold_filter_pole * hold
+        held = hold * (held + 1.0)
+        rho = ops.clip(held / self.ramp_samples, 0.0, 1.0)
+        a = self.hold_filter_pole * rho
         d_f = a * d_f + (1.0 - a) * lin[4]
-        kappa = 1.0 + (self.hold_gain - 1.0) * hold
+        kappa = 1.0 + (self.hold_gain - 1.0) * rho
         w = self.boundary_layer
         switch = ops.sign(lin[0]) if w == 0.0 else ops.clip(lin[0] / w, -1.0, 1.0)
         u_ss = lin[5]
         u = u_ss + kappa * (lin[3] - u_ss - self.switching_gain * switch) - d_f
-        return u, (d_f, inside, hold)
+        return u, (d_f, inside, hold, held)
 
     def advance(self, lin, memory, pending, demanded, applied, ops):
-        """Keep d_f, the count inside the hold band and the mode."""
+        """Keep d_f, the count inside the capture band, the mode and the samples held."""
         return pending

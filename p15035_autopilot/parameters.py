@@ -198,9 +198,11 @@ CONTROLLER = _table(
     _law('capture_time_s', 'float', 's', 'dsmc-hold: time inside capture_band_deg before hold',
          bounds=(0.0, 100.0)),
     _law('hold_filter_pole', 'float', '', 'dsmc-hold: disturbance-estimate low-pass pole '
-         'in hold, 0 <= a < 1', bounds=(0.0, 1.0)),
-    _law('hold_gain', 'float', '', 'dsmc-hold: feedback scale in hold, 0 < kappa <= 1',
+         'in full hold, 0 <= a < 1', bounds=(0.0, 1.0)),
+    _law('hold_gain', 'float', '', 'dsmc-hold: feedback scale in full hold, 0 < kappa <= 1',
          bounds=(0.0, 1.0)),
+    _law('hold_ramp_s', 'float', 's', 'dsmc-hold: time over which hold reaches full '
+         'strength', bounds=(0.0, 100.0)),
     _law('process_var_deg2', 'float', 'deg^2', 'Kalman process variance', bounds=(0.0, 1e6)),
     _law('measurement_var_deg2', 'float', 'deg^2', 'Kalman measurement variance',
          bounds=(0.0, 1e6)),

@@ -111,6 +111,7 @@ def test_mode_holds_after_capture_and_releases_on_a_new_reference():
     ({'hold_gain': 0.0}, '0 < hold_gain <= 1'),
     ({'hold_gain': 1.5}, '0 < hold_gain <= 1'),
     ({'capture_time_s': -1.0}, 'capture_time_s >= 0'),
+    ({'hold_ramp_s': -1.0}, 'hold_ramp_s >= 0'),
 ])
 def test_bad_hold_parameters_are_refused(change, message):
     with pytest.raises(ValueError, match=message):
