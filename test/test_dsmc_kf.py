@@ -52,8 +52,8 @@ def test_bad_boundary_layer_is_refused():
 
 # --- dsmc-hold: dsmc-kf with a capture and a hold mode -----------------------------------
 
-CAPTURE = dict(q=2.7, eps=2.4, sliding_poles=(0.35, 0.87, 0.87), boundary_layer=2.25,
-               disturbance_var_deg2=0.01, process_var_deg2=0.17, elevon_limit_deg=20.0)
+CAPTURE = {'q': 2.7, 'eps': 2.4, 'sliding_poles': (0.35, 0.87, 0.87), 'boundary_layer': 2.25,
+           'disturbance_var_deg2': 0.01, 'process_var_deg2': 0.17, 'elevon_limit_deg': 20.0}
 """A fast capture design (near the tuned dsmc-kf of the robust set)."""
 
 
