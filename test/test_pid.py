@@ -38,16 +38,40 @@ def test_integral_action_removes_a_constant_matched_disturbance():
 
 
 def test_roll_rate_is_the_backward_difference_of_roll():
-    """p(k) read from x(k) alone equals (phi(k) - phi(k-1)) / tau on the true state."""
+    """p(k) = (phi(k) - phi(k-1)) / tau on the true state, phi(k-1) from the law's memory."""
     r = simulate(AutopilotConfig(law='pid', estimator='true'), steps=60, reference=STEP,
                  x0=(1.0, 0.3, -0.2, 0.1), plant=PlantOptions(disturbance_deg=0.2))
     m = printed_model()
     law = LawStepper(PIDRoll(m.A, m.b, m.C, 0.2))
     rate = law.law.rows.index('rate')
-    for k in range(1, 60):
-        law.memory = (0.0, r.dD[k - 1], 0.0, 0.0, 1.0)      # u(k-1) is what the rate needs
+    for k in range(60):
+        if k:
+            law.applied(r.dD[k - 1])
         law.command(r.x[k], 10.0)
-        assert law.lin[rate] == pytest.approx((r.phi[k] - r.phi[k - 1]) / 0.2, abs=1e-9)
+        expected = 0.0 if k == 0 else (r.phi[k] - r.phi[k - 1]) / 0.2
+        assert law.lin[rate] == pytest.approx(expected, abs=1e-9)
+
+
+def test_rate_needs_no_inverse_of_a_near_singular_a():
+    """A model with a pole at 1e-9 (A nearly singular): the rate is still the difference."""
+    from p15035_autopilot.identify import shift_register
+    den = np.poly([0.95, 0.6, 0.5, 1e-9])
+    num = np.array([[0.0, 0.2, -0.19, 0.0, 0.0], [0.0, -0.02, 0.03, 0.0, 0.0]])
+    model = shift_register(num, den, 'lag-at-zero', 0.2)
+    assert abs(np.linalg.det(model.A)) < 1e-8
+    law = LawStepper(PIDRoll(model.A, model.b, model.C, 0.2))
+    rate = law.law.rows.index('rate')
+    assert np.all(np.isfinite(law.law.rows.matrix))
+    x = np.zeros(4)
+    phi_prev = 0.0
+    for k in range(40):
+        u = law.command(x, 5.0)
+        phi = float(model.C[0] @ x)
+        assert law.lin[rate] == pytest.approx((phi - phi_prev) / 0.2 if k else 0.0, abs=1e-9)
+        assert abs(law.lin[rate]) < 100.0
+        law.applied(u)
+        phi_prev = phi
+        x = model.A @ x + model.b * u
 
 
 def test_no_integration_in_the_saturated_direction():
