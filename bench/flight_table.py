@@ -3,7 +3,8 @@
 Runs (unless --reuse) the identification flight and ``p15035 identify`` exactly as the
 README's workflow does, then for each law configuration flies the square:15:20 reference
 for 120 s with no, light and moderate turbulence, and simulates the same controller on the
-identified linear model (no turbulence; the modelling gap). The metric is the flight's:
+identified linear model (no turbulence, the aircraft's elevon limit; the modelling
+gap). The metric is the flight's:
 RMS of roll minus roll command from 2.5 s after each edge. Prints a Markdown table and
 writes it with the raw numbers to OUT/flight_table.md and OUT/flight_table.json.
 
@@ -17,23 +18,32 @@ import json
 from pathlib import Path
 import sys
 
+from p15035_autopilot import lqr as _lqr, pid as _pid
 from p15035_autopilot.cli import build_parser, main
 from p15035_autopilot.flight.aircraft import find_aircraft
 from p15035_autopilot.flight.fly import flight_config, fly, metrics, rms_tracking_error
-from p15035_autopilot.plant import model_design
+from p15035_autopilot.autopilot import DESIGN_FIELDS
 from p15035_autopilot.references import parse_reference
 from p15035_autopilot.simulation import simulate
 
 REFERENCE = 'square:15:20'
+_CORE_PID = {'pid_kp': _pid.PID_KP, 'pid_ki': _pid.PID_KI, 'pid_ff': _pid.PID_FF}
+_CORE_LQR = {'lqr_q_roll': _lqr.LQR_Q_ROLL, 'lqr_q_int': _lqr.LQR_Q_INTEGRAL,
+             'lqr_q_state': _lqr.LQR_Q_STATE}
 ROWS = (
-    ('pid', ()),
-    ('mrsmc', ()),
-    ('mrsmc', ('--phi-r', '0.2')),
-    ('dsmc', ()),
-    ('dsmc', ('--q', '2', '--poles', '{p0},0.3,0.3')),
-    ('dsmc-de', ()),
-    ('dsmc-de', ('--q', '2', '--poles', '{p0},0.3,0.3')),
-    ('lqr', ()),
+    # (row label, law, fly options, AutopilotConfig changes); no options: the design the
+    # model file carries (p15035_autopilot/design.py), the other rows for comparison.
+    ('mrsmc', 'mrsmc', (), {}),
+    ('dsmc', 'dsmc', (), {}),
+    ('dsmc-de', 'dsmc-de', (), {}),
+    ('pid', 'pid', (), {}),
+    ('lqr', 'lqr', (), {}),
+    ("mrsmc --phi-r 0.5 (the core's default)", 'mrsmc', ('--phi-r', '0.5'), {}),
+    ("dsmc --q 0.4 (the paper's)", 'dsmc', ('--q', '0.4'), {}),
+    ("dsmc-de --q 0.4 --de-filter-pole 0 (the core's)", 'dsmc-de',
+     ('--q', '0.4', '--de-filter-pole', '0'), {}),
+    ("pid, the core's gains (tuned on the printed model)", 'pid', (), _CORE_PID),
+    ("lqr, the core's weights (tuned on the printed model)", 'lqr', (), _CORE_LQR),
 )
 
 
@@ -56,50 +66,29 @@ def main_(argv=None) -> int:
               '--out', str(out / 'ident-flight'), '--no-figures'])
         main(['identify', '--log', str(out / 'ident-flight' / 'trajectory.csv'),
               '--out', str(model)])
-    p0 = model_design(str(model))['sliding_poles'][0]
     aircraft = find_aircraft('x8')
     reference = parse_reference(REFERENCE)
     rows, raw = [], []
-    tuned = {}
+    rows_todo = list(ROWS)
     if args.tune:
-        sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'tools'))
-        import tune_baselines as tb
-        from p15035_autopilot.autopilot import AutopilotConfig
-        grids = {'pid': {'pid_time_constant_s': (0.4, 0.5, 0.6, 0.8, 1.0),
-                         'pid_kp': (0.05, 0.1, 0.2, 0.3, 0.5),
-                         'pid_ki': (0.1, 0.2, 0.3, 0.5, 0.7, 1.0),
-                         'pid_ff': (0.2, 0.3, 0.4, 0.5, 0.6)},
-                 'lqr': {'lqr_q_roll': (0.1, 0.3, 1.0, 3.0, 10.0),
-                         'lqr_q_int': (1e-3, 3e-3, 1e-2, 3e-2, 0.1),
-                         'lqr_q_state': (1e-9, 1e-6, 1e-4, 1e-2)}}
-        for law, grid in grids.items():
-            best = tb.search(grid, AutopilotConfig(law=law, model=str(model)))
-            if best is not None:
-                tuned[law] = {k: getattr(best[0], k) for k in grid}
-                print(f'{law} tuned on the identified model: {tuned[law]}', flush=True)
-    rows_todo = list(ROWS) + [(law, ('tuned',)) for law in tuned]
-    for law, extra in rows_todo:
-        changes = tuned[law] if extra == ('tuned',) else {}
-        extra = () if changes else tuple(e.format(p0=repr(p0)) for e in extra)
+        rows_todo += _tuned_rows(model)
+    for label, law, extra, changes in rows_todo:
         cli = ['fly', '--law', law, '--model', str(model), '--out', str(out / 'table'),
                *extra]
         config = flight_config(build_parser().parse_args(cli), aircraft).with_changes(
             **changes)
         cells = {}
         for turbulence in ('none', 'light', 'moderate'):
-            m = metrics(fly(aircraft, config, reference, duration_s=120,
-                            turbulence=turbulence))
-            cells[turbulence] = m
-        lin = simulate(config, steps=600, reference=reference)
+            cells[turbulence] = metrics(fly(aircraft, config, reference, duration_s=120,
+                                            turbulence=turbulence))
+        lin = simulate(config.with_changes(elevon_limit_deg=aircraft.operating.elevon_limit_deg),
+                       steps=600, reference=reference)
         cells['linear'] = rms_tracking_error(lin.t, lin.phi, lin.roll_command)
-        name = law + (' ' + ' '.join(extra).replace(repr(p0), 'p0') if extra else '')
-        if changes:
-            name = f'{law} tuned on the identified model (' + ', '.join(
-                f'{k} {v:g}' for k, v in changes.items()) + ')'
-        raw.append({'law': law, 'options': list(extra), 'gains': changes,
-                    'linear_rms_deg': cells['linear'],
+        design = {k: getattr(config, k) for k in DESIGN_FIELDS}
+        raw.append({'row': label, 'law': law, 'options': list(extra), 'changes': changes,
+                    'config': design, 'linear_rms_deg': cells['linear'],
                     **{t: cells[t] for t in ('none', 'light', 'moderate')}})
-        row = [name, _fmt(cells['linear'])]
+        row = [label, _fmt(cells['linear'])]
         for t in ('none', 'light', 'moderate'):
             m = cells[t]
             rms = 'diverged' if m['diverged'] else _fmt(m['rms_tracking_error_deg'])
@@ -118,6 +107,29 @@ def main_(argv=None) -> int:
     (out / 'flight_table.md').write_text(text)
     (out / 'flight_table.json').write_text(json.dumps(raw, indent=2, default=str) + '\n')
     return 0
+
+
+def _tuned_rows(model: Path) -> list:
+    """pid and lqr tuned on the identified model by tools/tune_baselines.py (minutes)."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'tools'))
+    import tune_baselines as tb
+    from p15035_autopilot.autopilot import AutopilotConfig
+    grids = {'pid': {'pid_time_constant_s': (0.4, 0.5, 0.6, 0.8, 1.0),
+                     'pid_kp': (0.05, 0.1, 0.2, 0.3, 0.5),
+                     'pid_ki': (0.1, 0.2, 0.3, 0.5, 0.7, 1.0),
+                     'pid_ff': (0.2, 0.3, 0.4, 0.5, 0.6)},
+             'lqr': {'lqr_q_roll': (0.1, 0.3, 1.0, 3.0, 10.0),
+                     'lqr_q_int': (1e-3, 3e-3, 1e-2, 3e-2, 0.1),
+                     'lqr_q_state': (1e-9, 1e-6, 1e-4, 1e-2)}}
+    rows = []
+    for law, grid in grids.items():
+        best = tb.search(grid, AutopilotConfig(law=law, model=str(model)))
+        if best is not None:
+            changes = {k: getattr(best[0], k) for k in grid}
+            label = f'{law} tuned on the identified model (' + ', '.join(
+                f'{k} {v:g}' for k, v in changes.items()) + ')'
+            rows.append((label, law, (), changes))
+    return rows
 
 
 if __name__ == '__main__':

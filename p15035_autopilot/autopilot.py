@@ -106,6 +106,37 @@ class AutopilotConfig:
         return replace(self, **changes)
 
 
+DESIGN_FIELDS = ('sliding_poles', 'reference_poles', 'phi_r', 'q', 'eps', 'de_filter_pole',
+                 'pid_time_constant_s', 'pid_kp', 'pid_ki', 'pid_kd', 'pid_ff',
+                 'lqr_q_roll', 'lqr_q_int', 'lqr_q_state', 'lqr_r_input')
+"""AutopilotConfig fields a model file's ``design`` may set (see :mod:`p15035_autopilot.design`)."""
+
+
+def apply_model_design(config: AutopilotConfig, explicit=()) -> AutopilotConfig:
+    """Return ``config`` with the design values of its model file (``design`` mapping).
+
+    A field named in ``explicit`` (given by the user: a command-line flag, a scenario's
+    controller key, a node parameter set away from its default) keeps its value; every
+    other design field takes the file's. Named models (printed, factored) have no design
+    and ``config`` is returned as it is. An unknown field in the file raises ValueError
+    naming it.
+    """
+    from .plant import model_design
+    design = model_design(config.model)
+    unknown = sorted(set(design) - set(DESIGN_FIELDS))
+    if unknown:
+        raise ValueError(f'{config.model}: design sets unknown fields {", ".join(unknown)} '
+                         f'(allowed: {", ".join(DESIGN_FIELDS)})')
+    changes = {}
+    for name, value in design.items():
+        if name in explicit:
+            continue
+        if isinstance(value, (list, tuple)):
+            value = tuple(float(v) for v in value)
+        changes[name] = value
+    return replace(config, **changes) if changes else config
+
+
 LAWS: dict[str, type] = {
     'dsmc': DSMC,
     'mrsmc': MRSMC,

@@ -11,10 +11,10 @@ import math
 from pathlib import Path
 import sys
 
-from .autopilot import AutopilotConfig, LAWS
+from .autopilot import apply_model_design, AutopilotConfig, LAWS
 from .estimators import ESTIMATORS
 from .parameters import CONTROLLER, PLANT_SIM, SURFACES
-from .plant import get_model, model_design, MODELS
+from .plant import get_model, MODELS
 from .references import parse_reference
 from .simulation import DEFAULT_STEPS, DEFAULT_X0, PlantOptions, simulate, summary
 
@@ -104,18 +104,26 @@ def add_controller_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument('--model', type=_model, default=_default('model'), metavar='NAME|FILE',
                    help=f'design and plant model: {", ".join(sorted(MODELS))} or a model '
                         'YAML written by p15035 identify')
-    p.add_argument('--poles', type=_floats(3), default=_default('sliding_poles'),
-                   metavar='P1,P2,P3', help='sliding poles (default %(default)s)')
+    p.add_argument('--poles', type=_floats(3), default=None, metavar='P1,P2,P3',
+                   help=f'sliding poles (default {_default("sliding_poles")}, or those a '
+                        'model file designs)')
     p.add_argument('--reference-poles', type=_floats(4), default=None, metavar='P1,P2,P3,P4',
                    help='MR-SMC reference-model poles (default: the controller table, or '
-                        'those a model file recommends)')
+                        'those a model file designs)')
     p.add_argument('--surface', choices=SURFACES, default=_default('surface'),
                    help='sliding-surface design (pole placement or LQ-optimal)')
-    p.add_argument('--q', type=_finite, default=_default('q_per_s'),
-                   help='reaching rate q [1/s] (controller parameter q_per_s)')
-    p.add_argument('--eps', type=_finite, default=_default('eps'), help='switching gain eps')
-    p.add_argument('--phi-r', type=_finite, default=_default('phi_r'),
-                   help='MR-SMC reaching pole')
+    p.add_argument('--q', type=_finite, default=None,
+                   help=f'reaching rate q [1/s] (controller parameter q_per_s; default '
+                        f'{_default("q_per_s")}, or a model file\'s design)')
+    p.add_argument('--eps', type=_finite, default=None,
+                   help=f'switching gain eps (default {_default("eps")}, or a model '
+                        "file's design)")
+    p.add_argument('--phi-r', type=_finite, default=None,
+                   help=f'MR-SMC reaching pole (default {_default("phi_r")}, or a model '
+                        "file's design)")
+    p.add_argument('--de-filter-pole', type=_finite, default=None,
+                   help=f'dsmc-de disturbance-estimate filter pole (default '
+                        f'{_default("de_filter_pole")}, or a model file\'s design)')
     p.add_argument('--process-var-deg2', type=_finite, default=None,
                    help='Kalman process-noise variance [deg^2] (default: the controller table)')
     p.add_argument('--measurement-var-deg2', type=_finite, default=None,
@@ -134,24 +142,32 @@ def add_controller_arguments(p: argparse.ArgumentParser) -> None:
                    help='plant mismatch: continuous-equivalent pole multiplier')
 
 
+_DESIGN_FLAGS = {'poles': ('sliding_poles', 'sliding_poles'),
+                 'reference_poles': ('reference_poles', 'reference_poles'),
+                 'q': ('q', 'q_per_s'), 'eps': ('eps', 'eps'), 'phi_r': ('phi_r', 'phi_r'),
+                 'de_filter_pole': ('de_filter_pole', 'de_filter_pole')}
+"""Flag -> (AutopilotConfig field, controller parameter whose default it has)."""
+
+
 def config_from_args(args: argparse.Namespace) -> AutopilotConfig:
     """Build the AutopilotConfig from parsed controller options.
 
-    Poles left at their defaults take those a model file recommends (its ``design``).
+    The design of a model file (:func:`~p15035_autopilot.autopilot.apply_model_design`)
+    fills every design field whose flag was not given; an explicit flag always wins.
     """
-    design = model_design(args.model)
-    poles = tuple(args.poles)
-    if poles == _default('sliding_poles') and 'sliding_poles' in design:
-        poles = tuple(design['sliding_poles'])
-    reference_poles = args.reference_poles or tuple(design.get('reference_poles',
-                                                               _default('reference_poles')))
+    given = {}
+    for flag, (field, param) in _DESIGN_FLAGS.items():
+        value = getattr(args, flag, None)
+        if value is not None:
+            given[field] = tuple(value) if isinstance(value, (list, tuple)) else value
     noise = {k: getattr(args, k) for k in ('process_var_deg2', 'measurement_var_deg2')
              if getattr(args, k, None) is not None}
-    return AutopilotConfig(law=args.law, model=args.model, q=args.q, eps=args.eps,
-                           sliding_poles=poles, surface=args.surface,
-                           reference_poles=tuple(reference_poles),
-                           phi_r=args.phi_r, estimator=args.estimator,
-                           elevon_limit_deg=args.limit_deg, **noise)
+    base = {field: _default(param) for field, param in _DESIGN_FLAGS.values()}
+    base.update(given)
+    config = AutopilotConfig(law=args.law, model=args.model, surface=args.surface,
+                             estimator=args.estimator, elevon_limit_deg=args.limit_deg,
+                             **base, **noise)
+    return apply_model_design(config, explicit=given)
 
 
 def build_parser() -> argparse.ArgumentParser:

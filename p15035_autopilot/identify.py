@@ -248,6 +248,8 @@ class Identification:
     model: LateralModel
     report: dict
     validation: dict
+    estimation: dict | None = None
+    """Roll ``phi`` and input ``u`` of the estimation part (for the design's rule 3)."""
 
 
 def identify(log: FlightLog, order: int = 4, rate_hz: float = 5.0,
@@ -319,7 +321,7 @@ def identify(log: FlightLog, order: int = 4, rate_hz: float = 5.0,
         'numerators': {'phi': num[0].tolist(), 'psi': num[1].tolist()},
     }
     validation = {'t': log.t[split:], 'y': yv, 'sim': sim_v, 'u': uv}
-    return Identification(model, report, validation)
+    return Identification(model, report, validation, {'phi': ye[:, 0], 'u': ue})
 
 
 def _complex_list(values) -> list:
@@ -331,29 +333,40 @@ def _complex_list(values) -> list:
 
 
 def design_poles(model: LateralModel, sliding: float = 0.5, reference: float = 0.6) -> dict:
-    """Sliding and MR-SMC reference poles for a design on ``model``.
+    """Sliding and MR-SMC reference poles for a design on ``model`` (rule 1 of
+    :mod:`p15035_autopilot.design`).
 
     The paper's design on its model keeps one slow mode untouched: the default MR-SMC
     reference poles include the roll zero 0.9044, so the reference roll is a clean
     third-order response. On an identified model with a heading pole p0 that the roll
     numerator cancels, the same rule puts p0 among the sliding poles (the surface does
     not try to drive the heading mode, which roll cannot move) and among the reference
-    poles. Without such a zero the paper's defaults are returned.
+    poles. Without such a zero the paper's defaults are returned ({}).
     """
-    num, den = polynomials(model)
-    zeros = np.roots(np.trim_zeros(num[0], 'f'))
-    real = zeros[(np.abs(zeros.imag) < 1e-9) & (zeros.real > 0.5) & (zeros.real < 1.0)].real
-    if real.size == 0:
+    from .design import heading_pole
+    p0 = heading_pole(model)
+    if p0 is None:
         return {}
-    p0 = float(real.max())
     return {'sliding_poles': [p0, sliding, sliding],
             'reference_poles': [p0, reference, reference, reference]}
 
 
 def write_model(result: Identification, path: Path) -> Path:
-    """Write the model YAML that :func:`p15035_autopilot.plant.get_model` reads."""
+    """Write the model YAML that :func:`p15035_autopilot.plant.get_model` reads.
+
+    Its ``design`` mapping holds every law's parameters designed on the model (and the
+    estimation data) by :func:`p15035_autopilot.design.design`, ``design_basis`` the
+    numbers the rules used; a model the rules cannot be carried out on gets no design
+    and the reason in ``design_basis``.
+    """
     import yaml
+    from .design import design
     m = result.model
+    est = result.estimation or {}
+    try:
+        values, basis = design(m, est.get('phi'), est.get('u'))
+    except (ValueError, np.linalg.LinAlgError) as exc:
+        values, basis = {}, {'refused': str(exc)}
     data = {
         'format': MODEL_FORMAT,
         'name': m.name,
@@ -363,7 +376,8 @@ def write_model(result: Identification, path: Path) -> Path:
         'A': m.A.tolist(),
         'b': m.b.tolist(),
         'C': m.C.tolist(),
-        'design': design_poles(m),
+        'design': values,
+        'design_basis': basis,
         'report': json.loads(json.dumps(result.report)),
     }
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -507,6 +521,8 @@ def run(args: argparse.Namespace) -> int:
         report['designable'] = False
         report['refused'] = str(exc)
     report['model_yaml'] = str(write_model(result, args.out))
+    from .plant import model_design
+    report['design'] = model_design(report['model_yaml'])
     report['plot'] = str(comparison_plot(result, args.out.with_suffix('.png')))
     if args.json:
         json.dump(report, sys.stdout, indent=2)

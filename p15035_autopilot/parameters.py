@@ -24,8 +24,9 @@ from typing import Any, Mapping
 
 import yaml
 
-from .autopilot import AutopilotConfig, LAWS
+from .autopilot import apply_model_design, AutopilotConfig, LAWS
 from .heading import HeadingLoop
+from .plant import MODELS
 from .references import Reference, SHAPES
 from .simulation import PlantOptions
 from .surface import SURFACES
@@ -501,9 +502,26 @@ def autopilot_config(values: Mapping[str, Any]) -> AutopilotConfig:
 
     Every given value is checked against the table first (ValueError naming it); the
     core's own checks run when a :class:`~p15035_autopilot.autopilot.LateralAutopilot`
-    is built from it.
+    is built from it. With a model file as ``model``, its design
+    (:func:`~p15035_autopilot.autopilot.apply_model_design`) sets every design field
+    whose parameter is at its table default (a node cannot tell a value set to the
+    default from one not set; set it slightly apart to override the design with it).
     """
-    return AutopilotConfig(**_fields('controller', values, 'AutopilotConfig'))
+    fields_ = _fields('controller', values, 'AutopilotConfig')
+    config = AutopilotConfig(**fields_)
+    if config.model in MODELS:
+        return config
+    params = table('controller')
+    explicit = {p.field for name, p in params.items()
+                if name in values and p.sets == f'AutopilotConfig.{p.field}'
+                and not _same(values[name], p.default)}
+    return apply_model_design(config, explicit=explicit)
+
+
+def _same(value, default) -> bool:
+    if isinstance(default, list):
+        return [float(v) for v in value] == [float(v) for v in default]
+    return value == default
 
 
 def heading_loop(values: Mapping[str, Any]) -> HeadingLoop:

@@ -220,8 +220,9 @@ def load_model_file(path: str) -> LateralModel:
 def model_design(name: str) -> dict:
     """Design parameters a model file recommends (its ``design`` mapping; {} for names).
 
-    ``p15035 identify`` writes ``sliding_poles`` and ``reference_poles`` there (see
-    :func:`p15035_autopilot.identify.design_poles`).
+    ``p15035 identify`` writes every law's parameters there (see
+    :mod:`p15035_autopilot.design`); :func:`p15035_autopilot.autopilot.apply_model_design`
+    applies them.
     """
     if name in MODELS:
         return {}

@@ -36,7 +36,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .autopilot import AutopilotConfig, LateralAutopilot
+from .autopilot import apply_model_design, AutopilotConfig, LateralAutopilot
 from .metrics import Spec
 from .references import parse_reference, Reference
 from .simulation import PlantOptions
@@ -77,8 +77,13 @@ class Scenario:
     spec: Spec
 
     def config(self, law: str) -> AutopilotConfig:
-        """Return the controller of ``law`` with this scenario's options."""
-        return AutopilotConfig(law=law, **self.controller)
+        """Return the controller of ``law`` with this scenario's options.
+
+        A model file's design fills the design fields the scenario's ``controller`` does
+        not set (:func:`~p15035_autopilot.autopilot.apply_model_design`).
+        """
+        return apply_model_design(AutopilotConfig(law=law, **self.controller),
+                                  explicit=self.controller)
 
     def sample_plants(self, runs: int, start: int = 0) -> list[PlantOptions]:
         """Draw the plants of runs ``start`` .. ``start + runs - 1``, reproducibly from ``seed``.

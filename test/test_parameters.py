@@ -152,9 +152,12 @@ def test_cli_defaults_are_the_table_defaults():
     c = P.CONTROLLER
     assert (args.law, args.estimator, args.model, args.surface) == (
         c['law'].default, c['estimator'].default, c['model'].default, c['surface'].default)
-    assert (args.q, args.eps, args.phi_r) == (
+    # Design flags are None unless given (a model file's design fills them, else the table).
+    assert (args.q, args.eps, args.phi_r, args.poles, args.de_filter_pole) == (None,) * 5
+    config = cli.config_from_args(args)
+    assert (config.q, config.eps, config.phi_r) == (
         c['q_per_s'].default, c['eps'].default, c['phi_r'].default)
-    assert args.poles == tuple(c['sliding_poles'].default)
+    assert config.sliding_poles == tuple(c['sliding_poles'].default)
     assert (args.disturbance, args.noise, args.seed, args.gain_scale, args.pole_scale) == (
         0.0, 0.0, 0, 1.0, 1.0)
     # Offline runs have no deflection limit unless asked; otherwise the node's design.

@@ -28,7 +28,7 @@ import yaml
 from .closed_loop import (_controller_matched_inputs, load_recording, LOOP_TOPICS, POLL_S,
                           PUBLISHED_BY, signal_name, START_TOPIC)
 from .processes import Children, executable, ros_environment, wait_for
-from ..plant import get_model, model_design, TAU_S
+from ..plant import get_model, TAU_S
 
 NODES = ('jsbsim_sim', 'reference', 'controller')
 TOPICS = dict(LOOP_TOPICS, **{'/odom': 'nav_msgs/msg/Odometry'})
@@ -40,8 +40,7 @@ EQUALITY_TOLERANCE_DEG = 1e-6
 
 def scenario(model: str, steps: int, turbulence: str, law: str) -> dict:
     """Parameters of the three nodes (a ROS 2 params file as a dict)."""
-    get_model(model)
-    design = model_design(model)
+    get_model(model)       # the controller loads the model file's design (its `model`)
     from ..flight.fly import FLIGHT_MEASUREMENT_VAR_DEG2, FLIGHT_PROCESS_VAR_DEG2
     controller = {'use_sim_time': True, 'law': law, 'model': str(Path(model).resolve()),
                   'trigger': 'imu', 'imu_qos': 'reliable', 'elevon_limit_deg': 25.0,
@@ -50,9 +49,6 @@ def scenario(model: str, steps: int, turbulence: str, law: str) -> dict:
                   # the state of step k goes out once the controller has the reference of
                   # step k (as in config/closed_loop.yaml)
                   'reference_ack_topic': 'roll_reference_ack'}
-    for key in ('sliding_poles', 'reference_poles'):
-        if key in design:
-            controller[key] = [float(v) for v in design[key]]
     shape, amplitude, period = REFERENCE
     return {
         'controller': {'ros__parameters': controller},
