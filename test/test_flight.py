@@ -184,7 +184,9 @@ def test_a_diverging_flight_stops(x8, prior_yaml):
     data['C'] = (-np.array(data['C'])).tolist()
     path = prior_yaml.replace('prior.yaml', 'reversed.yaml')
     open(path, 'w').write(yaml.safe_dump(data))
-    config = AutopilotConfig(law='pid', model=path)
+    # (The pid law, its rate the difference of the estimated rolls, saturates into a
+    # +-55 deg limit cycle on this model instead of leaving the envelope.)
+    config = AutopilotConfig(law='mrsmc', model=path)
     flight = fly(x8, config, parse_reference('step:10'), duration_s=60)
     m = metrics(flight)
     assert m['diverged'] is True and 'roll' in m['diverged_reason']
@@ -216,3 +218,24 @@ def test_cli_fly_bad_arguments(tmp_path, capsys):
             main(['fly', '--out', str(tmp_path), *args])
         assert exc.value.code == 2
         assert message in capsys.readouterr().err
+
+
+def test_identify_design_fly_in_light_turbulence(tmp_path, capsys):
+    """The README's workflow: identification flight, identify, each law on its design."""
+    out = tmp_path
+    assert main(['fly', '--law', 'pid', '--excite', 'prbs', '--duration-s', '300', '--out',
+                 str(out / 'ident-flight'), '--no-figures']) == 0
+    capsys.readouterr()
+    assert main(['identify', '--log', str(out / 'ident-flight' / 'trajectory.csv'), '--out',
+                 str(out / 'model.yaml'), '--json']) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report['held_out']['phi']['vaf_percent'] >= 90.0
+    assert report['design']['phi_r'] == pytest.approx(0.25)
+    for law in ('mrsmc', 'dsmc', 'dsmc-de', 'pid'):
+        assert main(['fly', '--law', law, '--model', str(out / 'model.yaml'), '--reference',
+                     'square:15:20', '--turbulence', 'light', '--duration-s', '120',
+                     '--out', str(out / law), '--no-figures', '--json']) == 0
+        m = json.loads(capsys.readouterr().out)
+        assert m['diverged'] is False, law
+        assert m['altitude_band_m'] <= 10.0, law
+        assert m['rms_tracking_error_deg'] <= 1.5, (law, m['rms_tracking_error_deg'])
