@@ -19,10 +19,10 @@ from pathlib import Path
 import sys
 
 from p15035_autopilot import lqr as _lqr, pid as _pid
+from p15035_autopilot.autopilot import DESIGN_FIELDS
 from p15035_autopilot.cli import build_parser, main
 from p15035_autopilot.flight.aircraft import find_aircraft
 from p15035_autopilot.flight.fly import flight_config, fly, metrics, rms_tracking_error
-from p15035_autopilot.autopilot import DESIGN_FIELDS
 from p15035_autopilot.references import parse_reference
 from p15035_autopilot.simulation import simulate
 
@@ -110,7 +110,7 @@ def main_(argv=None) -> int:
 
 
 def _tuned_rows(model: Path) -> list:
-    """pid and lqr tuned on the identified model by tools/tune_baselines.py (minutes)."""
+    """Rows of pid and lqr tuned on the identified model by tools/tune_baselines.py."""
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'tools'))
     import tune_baselines as tb
     from p15035_autopilot.autopilot import AutopilotConfig

@@ -109,7 +109,7 @@ class AutopilotConfig:
 DESIGN_FIELDS = ('sliding_poles', 'reference_poles', 'phi_r', 'q', 'eps', 'de_filter_pole',
                  'pid_time_constant_s', 'pid_kp', 'pid_ki', 'pid_kd', 'pid_ff',
                  'lqr_q_roll', 'lqr_q_int', 'lqr_q_state', 'lqr_r_input')
-"""AutopilotConfig fields a model file's ``design`` may set (see :mod:`p15035_autopilot.design`)."""
+"""AutopilotConfig fields a model file's ``design`` may set (:mod:`p15035_autopilot.design`)."""
 
 
 def apply_model_design(config: AutopilotConfig, explicit=()) -> AutopilotConfig:

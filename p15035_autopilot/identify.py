@@ -333,9 +333,9 @@ def _complex_list(values) -> list:
 
 
 def design_poles(model: LateralModel, sliding: float = 0.5, reference: float = 0.6) -> dict:
-    """Sliding and MR-SMC reference poles for a design on ``model`` (rule 1 of
-    :mod:`p15035_autopilot.design`).
+    """Sliding and MR-SMC reference poles for a design on ``model``.
 
+    Rule 1 of :mod:`p15035_autopilot.design`.
     The paper's design on its model keeps one slow mode untouched: the default MR-SMC
     reference poles include the roll zero 0.9044, so the reference roll is a clean
     third-order response. On an identified model with a heading pole p0 that the roll
