@@ -19,6 +19,7 @@ from .affine import compile_floats
 from .dsmc import DisturbanceEstimatingDSMC, DSMC
 from .dsmc_kf import KalmanDisturbanceDSMC
 from .estimators import ESTIMATORS, make_estimator, SteadyStateKalman
+from .inline import inline_float_ops
 from .law import Estimator, FLOAT_OPS, Law
 from .mixer import ElevonCommand, ElevonMixer
 from .mrsmc import MRSMC
@@ -285,6 +286,9 @@ class LateralAutopilot:
                                      inputs + [m, 'r'], ('e', 'x', 'd', 'l'), 'estimate_law',
                                      total='e')
         self._n = n
+        # control/advance with FLOAT_OPS inlined: the same floats, fewer calls per step.
+        self._control = inline_float_ops(type(law).control).__get__(law)
+        self._advance = inline_float_ops(type(law).advance).__get__(law)
         self.reset()
 
     def reset(self) -> None:
@@ -334,7 +338,7 @@ class LateralAutopilot:
                    else self._law_rows(x_hat, memory, r))
         else:
             e, x_hat, d, lin, total = self._fused(self._e, self._u, y0, y1, true, memory, r)
-        demanded, pending = law.control(lin, memory, r, FLOAT_OPS)
+        demanded, pending = self._control(lin, memory, r, FLOAT_OPS)
         # Finite inputs and rows can only give a non-finite value by overflow, which
         # reaches the estimate, sigma or the command (the memory is made of them).
         if not -_HUGE < demanded + total + lin[0] < _HUGE:
@@ -342,7 +346,7 @@ class LateralAutopilot:
                                      'unchanged')
         command = self.mixer.mix(demanded)
         applied = command.dD_deg
-        memory = law.advance(lin, memory, pending, demanded, applied, FLOAT_OPS)
+        memory = self._advance(lin, memory, pending, demanded, applied, FLOAT_OPS)
         self._e, self._u, self._memory, self._disturbance = e, applied, memory, d[0]
         return StepResult(command, lin[0], x_hat, lin[1:3])
 
