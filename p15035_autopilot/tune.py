@@ -75,31 +75,50 @@ SPACES: dict[str, tuple[Dim, ...]] = {
 """Search space of each law. ``sliding_pole`` p sets the sliding poles (p, p, p), or
 (p, p2, p2) with ``sliding_pole_2`` p2; ``reference_pole`` r sets the MR-SMC reference
 poles (0.9044, r, r, r) (the first one cancels the roll zero, see
-:data:`p15035_autopilot.autopilot.DEFAULT_REFERENCE_POLES`)."""
+:data:`p15035_autopilot.autopilot.DEFAULT_REFERENCE_POLES`). On an identified model with
+a heading pole p0 (a model file from ``p15035 identify``) p0 stays the first pole of both:
+(p0, p, p) and (p0, r, r, r)."""
 
 
-def changes_of(law: str, x: Sequence[float]) -> dict:
-    """Return the AutopilotConfig changes of the point ``x`` of the law's search space."""
+def changes_of(law: str, x: Sequence[float], heading: float | None = None) -> dict:
+    """Return the AutopilotConfig changes of the point ``x`` of the law's search space.
+
+    ``heading``: the heading pole p0 of an identified design model (see
+    :func:`heading_of`); it stays the first sliding and reference pole, as the design
+    on such a model requires (:mod:`p15035_autopilot.design`, rule 1).
+    """
     out = {}
+    first = 0.9044 if heading is None else heading
     for dim, v in zip(SPACES[law], x):
         v = float(10.0 ** v) if dim.log else float(v)
         if dim.name == 'sliding_pole':
-            out['sliding_poles'] = _poles3(v)
+            out['sliding_poles'] = _poles3(v) if heading is None else (heading, v, v)
         elif dim.name == 'sliding_pole_2':
             out['sliding_poles'] = (out['sliding_poles'][0], v, v)
         elif dim.name == 'reference_pole':
-            out['reference_poles'] = (0.9044, v, v, v)
+            out['reference_poles'] = (first, v, v, v)
         else:
             out[dim.name] = v
     return out
 
 
+def heading_of(config: AutopilotConfig) -> float | None:
+    """Heading pole of the config's design model if it is an identified one, else None."""
+    from .plant import MODELS
+    if config.model in MODELS:
+        return None
+    from .design import heading_pole
+    from .plant import get_model
+    return heading_pole(get_model(config.model))
+
+
 def point_of(law: str, config: AutopilotConfig) -> np.ndarray:
     """Return the point of the law's search space nearest to ``config`` (clipped)."""
     x = []
+    skip = 0 if heading_of(config) is None else 1
     for dim in SPACES[law]:
         if dim.name == 'sliding_pole':
-            v = float(np.real(config.sliding_poles[0]))
+            v = float(np.real(config.sliding_poles[skip]))
         elif dim.name == 'sliding_pole_2':
             v = float(np.mean(np.real(config.sliding_poles[1:])))
         elif dim.name == 'reference_pole':
@@ -148,7 +167,8 @@ class Objective:
         if self._plants is None:
             padded = -(-self.train_runs // BATCH_ALIGN) * BATCH_ALIGN
             self._plants = self.scenario.sample_plants(padded)
-        config = self.scenario.config(self.law).with_changes(**changes_of(self.law, x))
+        base = self.scenario.config(self.law)
+        config = base.with_changes(**changes_of(self.law, x, heading_of(base)))
         try:
             LateralAutopilot(config)
         except ValueError:
@@ -189,6 +209,7 @@ def tune_law(scenario: Scenario, law: str, *, budget: int = DEFAULT_BUDGET,
             return client.gather(futures)
     t0 = time.perf_counter()
     x0 = point_of(law, scenario.config(law))
+    heading = heading_of(scenario.config(law))
     result = differential_evolution(objective, bounds_of(law), popsize=popsize,
                                     maxiter=maxiter, init='latinhypercube', x0=x0,
                                     polish=False, updating='deferred', workers=workers,
@@ -197,8 +218,8 @@ def tune_law(scenario: Scenario, law: str, *, budget: int = DEFAULT_BUDGET,
     seconds = time.perf_counter() - t0
     best = objective.details(result.x)
     default = objective.details(x0)
-    return {'law': law, 'changes': changes_of(law, result.x), 'training': best,
-            'start': {'changes': changes_of(law, x0), 'training': default},
+    return {'law': law, 'changes': changes_of(law, result.x, heading), 'training': best,
+            'start': {'changes': changes_of(law, x0, heading), 'training': default},
             'evaluations': int(result.nfev), 'budget': budget, 'popsize': popsize,
             'generations': int(result.nit), 'seconds': round(seconds, 2)}
 

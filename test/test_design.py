@@ -176,3 +176,24 @@ def test_design_without_a_log_leaves_the_filter_pole(model_file):
     _, result = model_file
     values, basis = dz.design(result.model)
     assert 'de_filter_pole' not in values and math.isfinite(basis['reaching_pole'])
+
+
+def test_tune_keeps_the_heading_pole_of_an_identified_model(model_file, tmp_path):
+    from p15035_autopilot.scenarios import load_scenario
+    from p15035_autopilot.tune import Objective, point_of, SPACES
+    path, _ = model_file
+    p0 = dz.heading_pole(get_model(path))
+    scen = tmp_path / 's.yaml'
+    scen.write_text(yaml.safe_dump({'name': 's', 'steps': 100, 'reference': 'step:5',
+                                    'seed': 1, 'controller': {'model': path},
+                                    'plant': {'model': path}}))
+    scenario = load_scenario(scen)
+    base = scenario.config('mrsmc')
+    x = point_of('mrsmc', base)
+    assert x[[d.name for d in SPACES['mrsmc']].index('sliding_pole')] == pytest.approx(0.5)
+    from p15035_autopilot.tune import changes_of
+    changes = changes_of('mrsmc', x, p0)
+    assert changes['sliding_poles'] == pytest.approx((p0, 0.5, 0.5))
+    assert changes['reference_poles'] == pytest.approx((p0, 0.6, 0.6, 0.6))
+    # The objective of the design's own point is finite (the design flies its model).
+    assert Objective(scenario, 'mrsmc', 4)(x) < 1e6
