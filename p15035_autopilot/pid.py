@@ -141,7 +141,10 @@ class PIDRoll(AffineLaw):
 
     def start(self, x_hat):
         """Memory after a reset: no integral, phi_hat(-1) = phi_hat(0) (rate 0)."""
-        return 0.0, self.C[0] @ np.asarray(x_hat, dtype=float), 0.0, 0.0, 0.0
+        # Row by row: floats of the controller step (an overflowing estimate gives inf,
+        # refused by the step) or (runs,) arrays of the batch simulator.
+        phi = sum(float(c) * xi for c, xi in zip(self.C[0], x_hat))
+        return 0.0, phi, 0.0, 0.0, 0.0
 
     def control(self, lin, memory, r, ops):
         """Angle loop, rate loop P/I/D + FF, integrator frozen into a limit and clamped."""
