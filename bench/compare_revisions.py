@@ -5,7 +5,9 @@
 Checks REV out into a temporary git worktree and times, alternately on both trees (each
 measurement in a fresh subprocess of the same interpreter, so that the load of a shared
 machine hits both alike), (a) the median of one LateralAutopilot.step per law and (b) the
-batch simulator's run-steps/s for Gao DSMC + Kalman, 10 deg step. Prints both, the ratio
+batch simulator's run-steps/s for Gao DSMC + Kalman, 10 deg step; (c) is (a) on the
+thread's CPU clock over blocks of 500 steps (median of blocks), which other processes'
+load disturbs less than the wall clock. Prints both, the ratio
 new/old, and the median over rounds. A refactor is judged by the ratio, not by absolute
 figures (they move with the machine's load).
 """
@@ -51,8 +53,18 @@ for law in sys.argv[3].split(','):
         t0 = clock()
         step(ys[k], refs[k])
         t[k] = clock() - t0
+    # The same steps in blocks of 500, on this thread's CPU clock: time lost to other
+    # processes does not count, so the figure moves less with the machine's load.
+    blocks, cpu = [], time.thread_time_ns
+    for b in range(0, samples - 499, 500):
+        ap.reset()
+        t0 = cpu()
+        for k in range(b, b + 500):
+            step(ys[k], refs[k])
+        blocks.append((cpu() - t0) / 500.0)
     gc.enable()
     out['a_' + law] = float(np.median(t)) / 1000.0
+    out['c_' + law] = float(np.median(blocks)) / 1000.0
 cfg = AutopilotConfig(law='dsmc', elevon_limit_deg=20.0)
 plant = BatchPlant.from_options([PlantOptions()] * runs, steps=300, tau_s=0.2)
 best = 0.0
@@ -99,13 +111,13 @@ def main() -> int:
     print(f'{"benchmark":24s} {"new":>10s} {"old":>10s}  speed new/old: median of rounds, '
           'best round (the best is least disturbed by other load)')
     for key in results['new'][0]:
-        latency = key.startswith('a_')
+        latency = key.startswith(('a_', 'c_'))
         pick = min if latency else max
         new = statistics.median(r[key] for r in results['new'])
         old = statistics.median(r[key] for r in results['old'])
         new_best = pick(r[key] for r in results['new'])
         old_best = pick(r[key] for r in results['old'])
-        unit = 'us/step' if latency else 'run-st/s'
+        unit = ('us/step' if key.startswith('a_') else 'us CPU/step') if latency else 'run-st/s'
         if latency:
             speed = (old / new, old_best / new_best)
         else:
