@@ -8,12 +8,15 @@ Structure (one sample k, tau = 0.2 s):
     I           = clip(I, +-integrator_limit_deg)
     dD          = ff * rate_demand + kp * rate_error + I + kd * d(rate_error)/dt
 
-The paper's model has no rate output, so the roll rate p is the backward difference of
-the estimated roll: p(k) = (phi_hat(k) - phi_hat(k-1)) / tau with phi_hat = C_phi x_hat,
-phi_hat(k-1) kept in the law's memory (the first sample after a reset has p = 0). It
-needs no inverse of A (an earlier version re-derived phi_hat(k-1) from x_hat(k) through
-A^-1, which a model with a pole near z = 0 makes ill-conditioned) and, with the Kalman
-filter trusting the measurements, it is the difference of two measured rolls.
+The paper's model has no rate output, so the roll rate p is derived from the state
+estimate: p(k) = (phi_hat(k) - phi_hat(k-1|k)) / tau, where both rolls are read from the
+same estimate x_hat(k): phi_hat(k) = C_phi x_hat(k) and
+phi_hat(k-1|k) = C_phi A^-1 (x_hat(k) - b u(k-1)) (on the shift-register models x_hat(k)
+already holds v(k-1), v(k-2), so this is C_phi applied to the shifted estimate and u(k-1)
+drops out). It is the backward difference of the estimated roll, with no extra state.
+The row C_phi A^-1 is computed as the solution w of A^T w = C_phi (least squares), so a
+model with a pole at or near z = 0 gives a finite row as long as the previous roll is
+determined by x_hat(k) (C_phi orthogonal to A's null space); otherwise the law is refused.
 
 Anti-windup as PX4: the integrator is frozen in the direction of the last saturation
 (the applied dD differed from the demanded one), and clamped to +-integrator_limit_deg.
@@ -86,7 +89,7 @@ class PIDRoll(AffineLaw):
     name: ClassVar[str] = 'pid'
     sliding: ClassVar[bool] = False
     outputs: ClassVar[tuple] = (('phi', None), ('rate', None))
-    memory: ClassVar[tuple] = (('integrator', None), ('phi_prev', None), ('err_prev', None),
+    memory: ClassVar[tuple] = (('integrator', None), ('u_prev', None), ('err_prev', None),
                                ('sat_dir', None), ('started', None))
 
     A: np.ndarray
@@ -127,24 +130,31 @@ class PIDRoll(AffineLaw):
         """Return g = (I - A)^-1 b, the equilibrium state per unit of constant dD."""
         return np.linalg.solve(np.eye(self.n) - self.A, self.b)
 
-    def linear(self, x, memory, r):
-        """Roll error, reference outputs, roll and its backward difference [deg/s].
+    @cached_property
+    def previous_roll_row(self) -> np.ndarray:
+        """Return w = C_phi A^-1 (solving A^T w = C_phi): phi(k-1) = w (x(k) - b u(k-1))."""
+        A, c_phi = np.asarray(self.A, dtype=float), np.asarray(self.C, dtype=float)[0]
+        w = np.linalg.lstsq(A.T, c_phi, rcond=None)[0]
+        miss = float(np.max(np.abs(A.T @ w - c_phi)))
+        if not miss <= 1e-9 * max(1.0, float(np.max(np.abs(c_phi)))):
+            raise ValueError('pid: the previous roll is not determined by the state (C_phi A^-1 '
+                             f'does not exist: residual {miss:.3g}); the rate needs it')
+        return w
 
-        The rate is (C_phi x_hat(k) - phi_hat(k-1)) / tau, phi_hat(k-1) from the memory.
+    def linear(self, x, memory, r):
+        """Roll error, reference outputs, roll and its backward difference from x_hat(k).
+
+        phi(k-1|k) = C_phi A^-1 (x_hat(k) - b u(k-1)): the previous roll read from the
+        same estimate, so the rate is the backward difference of the estimated roll.
         """
         c_phi = self.C[0]
+        u_prev = memory[1]
         phi = c_phi @ x
-        rate = (phi - memory[1]) / self.tau_s
+        phi_prev = self.previous_roll_row @ (x - self.b * u_prev)
+        rate = (phi - phi_prev) / self.tau_s
         g = self.steady_state_gain
         phi_ref, psi_ref = self.C @ (g * (r / float(c_phi @ g)))
         return phi - r, phi_ref, psi_ref, phi, rate
-
-    def start(self, x_hat):
-        """Memory after a reset: no integral, phi_hat(-1) = phi_hat(0) (rate 0)."""
-        # Row by row: floats of the controller step (an overflowing estimate gives inf,
-        # refused by the step) or (runs,) arrays of the batch simulator.
-        phi = sum(float(c) * xi for c, xi in zip(self.C[0], x_hat))
-        return 0.0, phi, 0.0, 0.0, 0.0
 
     def control(self, lin, memory, r, ops):
         """Angle loop, rate loop P/I/D + FF, integrator frozen into a limit and clamped."""
@@ -167,8 +177,8 @@ class PIDRoll(AffineLaw):
                 self.integrator_limit_deg, self.tau_s)
 
     def advance(self, lin, memory, pending, demanded, applied, ops):
-        """Record the saturation direction and phi_hat(k) for the next rate."""
+        """Record the saturation direction and u(k-1) for the rate."""
         integrator, err = pending
         diff = demanded - applied
         sat_dir = ops.where(ops.abs(diff) <= 1e-12, 0.0, ops.sign(diff))
-        return integrator, lin[3], err, sat_dir, 1.0
+        return integrator, applied, err, sat_dir, 1.0

@@ -38,40 +38,50 @@ def test_integral_action_removes_a_constant_matched_disturbance():
 
 
 def test_roll_rate_is_the_backward_difference_of_roll():
-    """p(k) = (phi(k) - phi(k-1)) / tau on the true state, phi(k-1) from the law's memory."""
+    """p(k) read from x(k) alone equals (phi(k) - phi(k-1)) / tau on the true state."""
     r = simulate(AutopilotConfig(law='pid', estimator='true'), steps=60, reference=STEP,
                  x0=(1.0, 0.3, -0.2, 0.1), plant=PlantOptions(disturbance_deg=0.2))
     m = printed_model()
     law = LawStepper(PIDRoll(m.A, m.b, m.C, 0.2))
     rate = law.law.rows.index('rate')
-    for k in range(60):
-        if k:
-            law.applied(r.dD[k - 1])
+    for k in range(1, 60):
+        law.memory = (0.0, r.dD[k - 1], 0.0, 0.0, 1.0)      # u(k-1) is what the rate needs
         law.command(r.x[k], 10.0)
-        expected = 0.0 if k == 0 else (r.phi[k] - r.phi[k - 1]) / 0.2
-        assert law.lin[rate] == pytest.approx(expected, abs=1e-9)
+        assert law.lin[rate] == pytest.approx((r.phi[k] - r.phi[k - 1]) / 0.2, abs=1e-9)
 
 
-def test_rate_needs_no_inverse_of_a_near_singular_a():
-    """A model with a pole at 1e-9 (A nearly singular): the rate is still the difference."""
+def _lag_model(pole: float, num_phi):
     from p15035_autopilot.identify import shift_register
-    den = np.poly([0.95, 0.6, 0.5, 1e-9])
-    num = np.array([[0.0, 0.2, -0.19, 0.0, 0.0], [0.0, -0.02, 0.03, 0.0, 0.0]])
-    model = shift_register(num, den, 'lag-at-zero', 0.2)
+    den = np.poly([0.95, 0.6, 0.5, pole])
+    num = np.array([num_phi, [0.0, -0.02, 0.03, 0.0, 0.0]])
+    return shift_register(num, den, 'lag', 0.2)
+
+
+@pytest.mark.parametrize('pole', [1e-9, 0.0])
+def test_rate_row_is_finite_for_a_pole_at_or_near_zero(pole):
+    """A pole at (or 1e-9 from) z = 0: A is (nearly) singular, the rate is still exact."""
+    model = _lag_model(pole, [0.0, 0.2, -0.19, 0.0, 0.0])
     assert abs(np.linalg.det(model.A)) < 1e-8
     law = LawStepper(PIDRoll(model.A, model.b, model.C, 0.2))
     rate = law.law.rows.index('rate')
     assert np.all(np.isfinite(law.law.rows.matrix))
-    x = np.zeros(4)
-    phi_prev = 0.0
+    assert np.max(np.abs(law.law.rows.matrix)) < 100.0
+    x, phi_prev = np.array([0.3, -0.1, 0.2, 0.05]), None
     for k in range(40):
         u = law.command(x, 5.0)
         phi = float(model.C[0] @ x)
-        assert law.lin[rate] == pytest.approx((phi - phi_prev) / 0.2 if k else 0.0, abs=1e-9)
-        assert abs(law.lin[rate]) < 100.0
+        if phi_prev is not None:
+            assert law.lin[rate] == pytest.approx((phi - phi_prev) / 0.2, abs=1e-9)
         law.applied(u)
         phi_prev = phi
         x = model.A @ x + model.b * u
+
+
+def test_a_model_whose_previous_roll_is_not_in_the_state_is_refused():
+    """Pole at 0 and roll reading the oldest shifted sample: phi(k-1) is not in x(k)."""
+    model = _lag_model(0.0, [0.0, 0.2, -0.19, 0.05, 0.01])
+    with pytest.raises(ValueError, match='previous roll is not determined'):
+        PIDRoll(model.A, model.b, model.C, 0.2)
 
 
 def test_no_integration_in_the_saturated_direction():
