@@ -184,8 +184,8 @@ def test_a_diverging_flight_stops(x8, prior_yaml):
     data['C'] = (-np.array(data['C'])).tolist()
     path = prior_yaml.replace('prior.yaml', 'reversed.yaml')
     open(path, 'w').write(yaml.safe_dump(data))
-    # (The pid law, its rate the difference of the estimated rolls, saturates into a
-    # +-55 deg limit cycle on this model instead of leaving the envelope.)
+    # (Every law leaves the envelope on this model: mrsmc, dsmc and dsmc-de after 1.2 s,
+    # lqr after 2.4 s, pid after 9.2 s; mrsmc is the one checked here.)
     config = AutopilotConfig(law='mrsmc', model=path)
     flight = fly(x8, config, parse_reference('step:10'), duration_s=60)
     m = metrics(flight)

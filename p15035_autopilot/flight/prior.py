@@ -12,10 +12,11 @@ aircraft's ``p15035.yaml`` gives (each derived there from the aircraft's coeffic
 discretised with a zero-order hold at tau_s and written in the shift-register form (5).
 The heading leak (T_leak long) keeps (I - A) invertible, which the laws' set-point
 formulas need; the lag T_servo of about 0.1 s stands for the servo and the attitude
-estimate. (An earlier pid law estimated the roll rate through A^-1 and diverged on the
-prior with T_servo = 0.02 s, a lag pole near z = 0; its rate is now the difference of
-the estimated rolls.) p15035 identify then replaces the prior with a fitted model. Like
-an identified model, the prior's file carries the design of :mod:`p15035_autopilot.design`
+estimate. (The pid law reads the previous roll through C_phi A^-1, see pid.py; with
+T_servo = 0.02 s, a lag pole near z = 0, it fails on the prior: 33.5 deg rms on
+square:15:20 on the X8 with dD at the elevon limits, against 0.91 deg with 0.1 s; 120 s,
+no turbulence.) p15035 identify then replaces the prior with a fitted model. Like an
+identified model, the prior's file carries the design of :mod:`p15035_autopilot.design`
 (its PID gains scaled to the prior's roll-rate effectiveness fly the identification
 flight).
 """
