@@ -19,6 +19,7 @@ from .affine import compile_floats
 from .dsmc import DisturbanceEstimatingDSMC, DSMC
 from .dsmc_kf import CaptureHoldDSMC, KalmanDisturbanceDSMC
 from .estimators import ESTIMATORS, make_estimator, SteadyStateKalman
+from .inline import inline_float_ops
 from .law import Estimator, FLOAT_OPS, Law
 from .mixer import ElevonCommand, ElevonMixer
 from .mrsmc import MRSMC
@@ -117,6 +118,37 @@ class AutopilotConfig:
     def with_changes(self, **changes) -> 'AutopilotConfig':
         """Return a copy with some fields changed (not yet validated)."""
         return replace(self, **changes)
+
+
+DESIGN_FIELDS = ('sliding_poles', 'reference_poles', 'phi_r', 'q', 'eps', 'de_filter_pole',
+                 'pid_time_constant_s', 'pid_kp', 'pid_ki', 'pid_kd', 'pid_ff',
+                 'lqr_q_roll', 'lqr_q_int', 'lqr_q_state', 'lqr_r_input')
+"""AutopilotConfig fields a model file's ``design`` may set (:mod:`p15035_autopilot.design`)."""
+
+
+def apply_model_design(config: AutopilotConfig, explicit=()) -> AutopilotConfig:
+    """Return ``config`` with the design values of its model file (``design`` mapping).
+
+    A field named in ``explicit`` (given by the user: a command-line flag, a scenario's
+    controller key, a node parameter set away from its default) keeps its value; every
+    other design field takes the file's. Named models (printed, factored) have no design
+    and ``config`` is returned as it is. An unknown field in the file raises ValueError
+    naming it.
+    """
+    from .plant import model_design
+    design = model_design(config.model)
+    unknown = sorted(set(design) - set(DESIGN_FIELDS))
+    if unknown:
+        raise ValueError(f'{config.model}: design sets unknown fields {", ".join(unknown)} '
+                         f'(allowed: {", ".join(DESIGN_FIELDS)})')
+    changes = {}
+    for name, value in design.items():
+        if name in explicit:
+            continue
+        if isinstance(value, (list, tuple)):
+            value = tuple(float(v) for v in value)
+        changes[name] = value
+    return replace(config, **changes) if changes else config
 
 
 LAWS: dict[str, type] = {
@@ -299,6 +331,9 @@ class LateralAutopilot:
                                      inputs + [m, 'r'], ('e', 'x', 'd', 'l'), 'estimate_law',
                                      total='e')
         self._n = n
+        # control/advance with FLOAT_OPS inlined: the same floats, fewer calls per step.
+        self._control = inline_float_ops(type(law).control).__get__(law)
+        self._advance = inline_float_ops(type(law).advance).__get__(law)
         self.reset()
 
     def reset(self) -> None:
@@ -348,7 +383,7 @@ class LateralAutopilot:
                    else self._law_rows(x_hat, memory, r))
         else:
             e, x_hat, d, lin, total = self._fused(self._e, self._u, y0, y1, true, memory, r)
-        demanded, pending = law.control(lin, memory, r, FLOAT_OPS)
+        demanded, pending = self._control(lin, memory, r, FLOAT_OPS)
         # Finite inputs and rows can only give a non-finite value by overflow, which
         # reaches the estimate, sigma or the command (the memory is made of them).
         if not -_HUGE < demanded + total + lin[0] < _HUGE:
@@ -356,7 +391,7 @@ class LateralAutopilot:
                                      'unchanged')
         command = self.mixer.mix(demanded)
         applied = command.dD_deg
-        memory = law.advance(lin, memory, pending, demanded, applied, FLOAT_OPS)
+        memory = self._advance(lin, memory, pending, demanded, applied, FLOAT_OPS)
         self._e, self._u, self._memory, self._disturbance = e, applied, memory, d[0]
         return StepResult(command, lin[0], x_hat, lin[1:3])
 

@@ -14,6 +14,9 @@ same estimate x_hat(k): phi_hat(k) = C_phi x_hat(k) and
 phi_hat(k-1|k) = C_phi A^-1 (x_hat(k) - b u(k-1)) (on the shift-register models x_hat(k)
 already holds v(k-1), v(k-2), so this is C_phi applied to the shifted estimate and u(k-1)
 drops out). It is the backward difference of the estimated roll, with no extra state.
+The row C_phi A^-1 is computed as the solution w of A^T w = C_phi (least squares), so a
+model with a pole at or near z = 0 gives a finite row as long as the previous roll is
+determined by x_hat(k) (C_phi orthogonal to A's null space); otherwise the law is refused.
 
 Anti-windup as PX4: the integrator is frozen in the direction of the last saturation
 (the applied dD differed from the demanded one), and clamped to +-integrator_limit_deg.
@@ -127,6 +130,17 @@ class PIDRoll(AffineLaw):
         """Return g = (I - A)^-1 b, the equilibrium state per unit of constant dD."""
         return np.linalg.solve(np.eye(self.n) - self.A, self.b)
 
+    @cached_property
+    def previous_roll_row(self) -> np.ndarray:
+        """Return w = C_phi A^-1 (solving A^T w = C_phi): phi(k-1) = w (x(k) - b u(k-1))."""
+        A, c_phi = np.asarray(self.A, dtype=float), np.asarray(self.C, dtype=float)[0]
+        w = np.linalg.lstsq(A.T, c_phi, rcond=None)[0]
+        miss = float(np.max(np.abs(A.T @ w - c_phi)))
+        if not miss <= 1e-9 * max(1.0, float(np.max(np.abs(c_phi)))):
+            raise ValueError('pid: the previous roll is not determined by the state (C_phi A^-1 '
+                             f'does not exist: residual {miss:.3g}); the rate needs it')
+        return w
+
     def linear(self, x, memory, r):
         """Roll error, reference outputs, roll and its backward difference from x_hat(k).
 
@@ -136,7 +150,7 @@ class PIDRoll(AffineLaw):
         c_phi = self.C[0]
         u_prev = memory[1]
         phi = c_phi @ x
-        phi_prev = c_phi @ np.linalg.solve(self.A, x - self.b * u_prev)
+        phi_prev = self.previous_roll_row @ (x - self.b * u_prev)
         rate = (phi - phi_prev) / self.tau_s
         g = self.steady_state_gain
         phi_ref, psi_ref = self.C @ (g * (r / float(c_phi @ g)))

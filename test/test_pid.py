@@ -50,6 +50,40 @@ def test_roll_rate_is_the_backward_difference_of_roll():
         assert law.lin[rate] == pytest.approx((r.phi[k] - r.phi[k - 1]) / 0.2, abs=1e-9)
 
 
+def _lag_model(pole: float, num_phi):
+    from p15035_autopilot.identify import shift_register
+    den = np.poly([0.95, 0.6, 0.5, pole])
+    num = np.array([num_phi, [0.0, -0.02, 0.03, 0.0, 0.0]])
+    return shift_register(num, den, 'lag', 0.2)
+
+
+@pytest.mark.parametrize('pole', [1e-9, 0.0])
+def test_rate_row_is_finite_for_a_pole_at_or_near_zero(pole):
+    """A pole at (or 1e-9 from) z = 0: A is (nearly) singular, the rate is still exact."""
+    model = _lag_model(pole, [0.0, 0.2, -0.19, 0.0, 0.0])
+    assert abs(np.linalg.det(model.A)) < 1e-8
+    law = LawStepper(PIDRoll(model.A, model.b, model.C, 0.2))
+    rate = law.law.rows.index('rate')
+    assert np.all(np.isfinite(law.law.rows.matrix))
+    assert np.max(np.abs(law.law.rows.matrix)) < 100.0
+    x, phi_prev = np.array([0.3, -0.1, 0.2, 0.05]), None
+    for k in range(40):
+        u = law.command(x, 5.0)
+        phi = float(model.C[0] @ x)
+        if phi_prev is not None:
+            assert law.lin[rate] == pytest.approx((phi - phi_prev) / 0.2, abs=1e-9)
+        law.applied(u)
+        phi_prev = phi
+        x = model.A @ x + model.b * u
+
+
+def test_a_model_whose_previous_roll_is_not_in_the_state_is_refused():
+    """Pole at 0 and roll reading the oldest shifted sample: phi(k-1) is not in x(k)."""
+    model = _lag_model(0.0, [0.0, 0.2, -0.19, 0.05, 0.01])
+    with pytest.raises(ValueError, match='previous roll is not determined'):
+        PIDRoll(model.A, model.b, model.C, 0.2)
+
+
 def test_no_integration_in_the_saturated_direction():
     m = printed_model()
     law = LawStepper(PIDRoll(m.A, m.b, m.C, 0.2, ki=1.0))
