@@ -55,13 +55,13 @@ flight-demo: setup
 # The robustness study of the README (issue 11): tune every law on the robust set's
 # training draws (seed 15035), evaluate on held-out draws (seed 4242) with the paper's
 # parameters and with the tuned ones, score the tuned laws on the harder sets, and print
-# the README tables. `make study TUNE=1` also re-tunes config/tuned/robust (~10 min).
+# the README tables. `make study TUNE=1` also re-tunes config/tuned/robust (~4 min).
 STUDY_LAWS ?= dsmc,mrsmc,dsmc-de,pid,lqr,dsmc-kf,dsmc-hold
 HARDER ?= turbulence_matched_light turbulence_matched_moderate turbulence_unmatched_light turbulence_unmatched_moderate actuator measurement_delay everything
 .PHONY: study
 study: setup
 	mkdir -p $(OUT)/study
-	if [ -n "$(TUNE)" ]; then $(VENV)/bin/p15035 tune --scenario config/scenarios/robust.yaml --laws $(STUDY_LAWS) --budget 200 --out config/tuned/robust --json > $(OUT)/tune.json; fi
+	if [ -n "$(TUNE)" ]; then $(VENV)/bin/p15035 tune --scenario config/scenarios/robust.yaml --laws $(STUDY_LAWS) --budget 600 --out config/tuned/robust --json > $(OUT)/tune.json; fi
 	$(VENV)/bin/p15035 montecarlo --scenario config/scenarios/robust.yaml --runs 1000 --seed 4242 --laws $(STUDY_LAWS) --out $(OUT)/study/paper --json > $(OUT)/study/paper.json
 	$(VENV)/bin/p15035 montecarlo --scenario config/scenarios/robust.yaml --runs 1000 --seed 4242 --params config/tuned/robust --laws $(STUDY_LAWS) --out $(OUT)/study/tuned --figures --json > $(OUT)/study/tuned.json
 	for s in $(HARDER); do $(VENV)/bin/p15035 montecarlo --scenario config/scenarios/$$s.yaml --runs 1000 --params config/tuned/robust --laws $(STUDY_LAWS) --out $(OUT)/study/$$s --json > $(OUT)/study/$$s.json || exit 1; done

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 from pathlib import Path
 import subprocess
 import sys
@@ -31,18 +32,21 @@ def main() -> None:
     p.add_argument('--budget', type=int, default=200)
     p.add_argument('--workers', type=int, default=1)
     args = p.parse_args()
+    load_start = os.getloadavg()[0]
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
         subprocess.run([sys.executable, '-m', 'p15035_autopilot.cli', 'tune', '--scenario',
                         str(ROBUST), '--laws', args.laws, '--budget', str(args.budget),
                         '--out', tmp, '--workers', str(args.workers)], check=True)
         wall = time.perf_counter() - t0
+        load_end = os.getloadavg()[0]
         report = json.loads((Path(tmp) / 'tune.json').read_text())
     per_law = ', '.join(f'{law} {r["seconds"]:.0f} s ({r["evaluations"]} evaluations)'
                         for law, r in report['laws'].items())
     n = len(report['laws'])
+    load = f'load average {load_start:.1f} at the start, {load_end:.1f} at the end'
     print(f'{n} laws, budget {args.budget}, {report["train_runs"]} training runs: {wall:.0f} s '
-          f'target < {TARGET_S:.0f} s: {verdict(wall < TARGET_S)}')
+          f'({load}) target < {TARGET_S:.0f} s: {verdict(wall < TARGET_S)}')
     print(per_law)
     body = [f'`python bench/tune_wall.py --laws {args.laws} --budget {args.budget} --workers '
             f'{args.workers}`: `p15035 tune` on the robust scenario, {report["train_runs"]} '
@@ -50,7 +54,7 @@ def main() -> None:
             '| laws | budget | wall time [s] | target | verdict |',
             '| --- | --- | --- | --- | --- |',
             f'| {n} | {args.budget} | {wall:.0f} | < {TARGET_S:.0f} s | '
-            f'{verdict(wall < TARGET_S)} |', '', f'Per law: {per_law}.']
+            f'{verdict(wall < TARGET_S)} |', '', f'Per law: {per_law}. One-minute {load}.']
     update_results('(j) Tuning wall time', '\n'.join(body))
 
 

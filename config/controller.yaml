@@ -15,10 +15,10 @@
     boundary_layer: 0.0       # dsmc-kf boundary layer (0: sgn(s))
     capture_band_deg: 0.3     # dsmc-hold: hold after |roll error| < this for capture_time_s
     release_band_deg: 1.0     # dsmc-hold: capture again beyond this [deg]
-    capture_time_s: 2.0
+    capture_time_s: 1.0
     hold_filter_pole: 0.9     # dsmc-hold: disturbance-estimate low-pass pole in full hold
     hold_gain: 0.5            # dsmc-hold: feedback scale in full hold
-    hold_ramp_s: 5.0          # dsmc-hold: hold reaches full strength over this [s]
+    hold_ramp_s: 2.0          # dsmc-hold: hold reaches full strength over this [s]
     process_var_deg2: 0.01
     measurement_var_deg2: 0.04
     disturbance_var_deg2: 0.001

@@ -93,10 +93,10 @@ class AutopilotConfig:
     boundary_layer: float = 0.0
     capture_band_deg: float = 0.3
     release_band_deg: float = 1.0
-    capture_time_s: float = 2.0
+    capture_time_s: float = 1.0
     hold_filter_pole: float = 0.9
     hold_gain: float = 0.5
-    hold_ramp_s: float = 5.0
+    hold_ramp_s: float = 2.0
     estimator: str = 'kalman'
     process_var_deg2: float = 1e-2
     measurement_var_deg2: float = 4e-2

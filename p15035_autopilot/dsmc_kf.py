@@ -125,8 +125,8 @@ class CaptureHoldDSMC(KalmanDisturbanceDSMC):
 
     capture_band_deg: float = 0.3
     release_band_deg: float = 1.0
-    capture_samples: int = 10
-    ramp_samples: int = 25
+    capture_samples: int = 5
+    ramp_samples: int = 10
     hold_filter_pole: float = 0.9
     hold_gain: float = 0.5
 

@@ -33,8 +33,6 @@ from pathlib import Path
 import sys
 
 import numpy as np
-import scipy.optimize
-import scipy.signal
 
 from .plant import check_designable, LateralModel, MODEL_FORMAT
 
@@ -188,6 +186,7 @@ def simulate_outputs(num: np.ndarray, den: np.ndarray, y: np.ndarray, u: np.ndar
     fit of the free response C A^k x0 to the measured outputs minus the forced response
     over the first ``init_samples`` samples, psi weighted by ``psi_weight``.
     """
+    import scipy.signal             # here: the p15035 parser imports this module
     n = den.size - 1
     N = len(u)
     forced = np.column_stack([scipy.signal.lfilter(num[i], den, u) for i in range(2)])
@@ -216,6 +215,8 @@ def simulate_outputs(num: np.ndarray, den: np.ndarray, y: np.ndarray, u: np.ndar
 def output_error(theta0: np.ndarray, y: np.ndarray, u: np.ndarray, n: int,
                  psi_weight: float, structure: str = 'free') -> np.ndarray:
     """Refine theta by output error (scipy.optimize.least_squares, trust region)."""
+    import scipy.optimize
+
     def residuals(theta):
         num, den = _theta_to_poly(theta, n, structure)
         sim = simulate_outputs(num, den, y, u, psi_weight)

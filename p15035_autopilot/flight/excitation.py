@@ -9,7 +9,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.signal
 
 KINDS = ('none', 'prbs', '3211')
 
@@ -58,6 +57,7 @@ class Excitation:
         if self.kind == 'none' or a == 0:
             return np.zeros(steps)
         if self.kind == 'prbs':
+            import scipy.signal     # here: the p15035 parser imports this module
             bits, _ = scipy.signal.max_len_seq(self.nbits)
             start = int(np.random.default_rng(self.seed).integers(bits.size))
             n_bits = -(-steps // self.hold_steps)
