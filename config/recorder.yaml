@@ -5,3 +5,4 @@
     topics: ['']              # '' records every topic discovered
     discovery_period_s: 0.2   # graph polling period [s]
     depth: 1000               # subscription queue depth
+    diagnostics_period_s: 1.0  # recording state on /diagnostics [s]

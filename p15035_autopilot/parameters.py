@@ -412,6 +412,9 @@ RECORDER = _table(
       '(wall time)', bounds=(0.01, 10.0), read_only=True),
     P('depth', 'int', 1000, '', 'subscription queue depth (keep last)', bounds=(1, 100000),
       read_only=True),
+    P('diagnostics_period_s', 'float', 1.0, 's', 'how often the recording state (publishers '
+      'matched, messages written, last log time) is published on /diagnostics (wall time)',
+      bounds=(0.01, 60.0), read_only=True),
 )
 """recorder parameters."""
 

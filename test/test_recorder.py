@@ -153,8 +153,9 @@ class FoxgloveClient:
         from websockets.sync.client import connect
         self.ws = connect(f'ws://127.0.0.1:{port}',
                           subprotocols=['foxglove.sdk.v1', 'foxglove.websocket.v1'],
-                          open_timeout=10)
+                          open_timeout=60)
         self.channels, self.subscribed, self.messages = {}, {}, {}
+        self.advertised = threading.Event()  # set once the advertised channels are subscribed
         self.store = typesys.get_typestore(typesys.Stores.EMPTY)
         self.stop = False
         self.thread = threading.Thread(target=self._run, daemon=True)
@@ -181,6 +182,8 @@ class FoxgloveClient:
                             subs.append({'id': next_id, 'channelId': ch['id']})
                             next_id += 1
                         self.ws.send(json.dumps({'op': 'subscribe', 'subscriptions': subs}))
+                        if {'/imu', '/elevons'} <= {c['topic'] for c in self.channels.values()}:
+                            self.advertised.set()
                 elif frame and frame[0] == 0x01:  # message data
                     sub_id, _log_time = struct.unpack_from('<IQ', frame, 1)
                     ch = self.subscribed[sub_id]
@@ -205,8 +208,9 @@ def test_live_view_streams_decodable_roll_and_elevons(cleanup_probe):
     reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
     imu_pub = probe.node.create_publisher(Imu, 'imu', reliable)
     elevons_pub = probe.node.create_publisher(JointState, 'elevons', reliable)
-    assert wait_for(lambda: _port_open(port), 20.0), view.output()
+    assert wait_for(lambda: _port_open(port), 60.0), view.output()
     client = cleanup_probe(FoxgloveClient(port))
+    assert client.advertised.wait(60.0), client.channels
     roll_deg, left_deg = 7.5, 3.0
 
     def publish():
@@ -216,7 +220,7 @@ def test_live_view_streams_decodable_roll_and_elevons(cleanup_probe):
 
     probe.node.create_timer(0.05, publish)
     probe.wait_until(lambda: len(client.messages.get('/imu', [])) >= 5
-                     and len(client.messages.get('/elevons', [])) >= 5, 30,
+                     and len(client.messages.get('/elevons', [])) >= 5, 120,
                      'decoded imu and elevons on the WebSocket')
     imu = client.messages['/imu'][-1]
     q = imu.orientation
@@ -271,22 +275,33 @@ def test_shipped_foxglove_layout_plots_the_recorded_topics():
 
 
 def test_main_job_live_view_streams_roll_and_elevons_to_a_websocket_client(tmp_path):
-    """``closed_loop --foxglove``: a client connected during the run decodes imu and elevons."""
+    """``closed_loop --foxglove --foxglove-wait``: a connected client decodes imu and elevons.
+
+    Event driven, no sleeps: the client subscribes on the server's advertise; step 0
+    waits until the live view reports that subscription (its subscribe events), so the
+    client is there for the whole run whatever the load; generous timeouts.
+    """
     pytest.importorskip('foxglove', reason='foxglove-sdk not installed')
     pytest.importorskip('websockets', reason='websockets not installed')
     from p15035_autopilot.runners import closed_loop
     port = _free_port()
+    steps = 300
     result = {}
     runner = threading.Thread(target=lambda: result.update(m=closed_loop.run(
-        tmp_path, steps=300, domain_id=65, timeout_s=120.0, foxglove_port=port)), daemon=True)
+        tmp_path, steps=steps, domain_id=65, timeout_s=240.0, foxglove_port=port,
+        foxglove_wait=True)), daemon=True)
     runner.start()
-    assert wait_for(lambda: _port_open(port) or not runner.is_alive(), 60.0)
-    assert runner.is_alive(), result
-    client = FoxgloveClient(port)
+    client = None
     try:
-        runner.join(timeout=150)
+        assert wait_for(lambda: _port_open(port) or not runner.is_alive(), 120.0)
+        assert runner.is_alive(), result
+        client = FoxgloveClient(port)
+        assert client.advertised.wait(60.0), client.channels
+        runner.join(timeout=300)
+        assert not runner.is_alive(), 'the main job did not end'
     finally:
-        client.close()
+        if client is not None:
+            client.close()
     m = result['m']
     assert m['failed'] == [] and m['exit_codes']['live_view'] == 0, m
     imu, elevons = client.messages.get('/imu', []), client.messages.get('/elevons', [])
@@ -294,3 +309,5 @@ def test_main_job_live_view_streams_roll_and_elevons_to_a_websocket_client(tmp_p
     # Decoded values within the run's bounds: |roll| <= 10 deg reference + overshoot, limits.
     assert all(abs(e.position[0]) <= math.radians(25.0) for e in elevons)
     assert all(-0.2 <= q.orientation.x <= 0.2 for q in imu)
+    # Subscribed before step 0: the client saw the first samples (stamp 0) of the run.
+    assert min(q.header.stamp.sec * 10**9 + q.header.stamp.nanosec for q in imu) == 0

@@ -45,7 +45,7 @@ def test_lockstep_main_job_matches_simulate_and_records_mcap(tmp_path):
     assert m['steps_recorded_imu'] == m['steps_recorded_elevons'] == 300
     assert m['max_abs_lockstep_difference_phi_deg'] <= 1e-9
     assert m['max_abs_lockstep_difference_dD_deg'] <= 1e-9
-    assert m['exit_codes'] == {'plant_sim': 0, 'reference': 0, 'controller': 0}
+    assert m['exit_codes'] == {'recorder': 0, 'plant_sim': 0, 'reference': 0, 'controller': 0}
     assert m['left_running'] == []
     # MR-SMC tracks its reference model to rounding; the surfaces stay inside the limits.
     assert m['max_abs_tracking_error_deg'] < 1e-9
@@ -62,8 +62,18 @@ def test_lockstep_main_job_matches_simulate_and_records_mcap(tmp_path):
         assert topics[topic].message_encoding == 'cdr'
         assert summary.schemas[topics[topic].schema_id].encoding == 'ros2msg'
 
+    # The recorder node's bag: rosbag2 layout, offered QoS on every topic, log time on sim
+    # time from 0 to plant_sim's closing tick (300 steps * 0.2 s = 60 s).
+    rosbag2 = pytest.importorskip('rosbags.rosbag2', reason='rosbags not installed')
+    with rosbag2.Reader(tmp_path / 'bag') as reader:
+        assert all(c.ext.offered_qos_profiles for c in reader.connections), [
+            c.topic for c in reader.connections if not c.ext.offered_qos_profiles]
+        assert {'/imu', '/elevons', '/clock'} <= {c.topic for c in reader.connections}
+        assert reader.start_time == 0
+        assert abs(reader.duration - 300 * 200_000_000) <= 1  # rosbags: end exclusive (+1 ns)
+
     # A positive roll reference turns the aircraft right: ENU yaw decreases.
-    rec = closed_loop.load_recording(tmp_path / 'closed_loop.mcap', 300)
+    rec = closed_loop.load_recording(tmp_path / 'bag', 300)
     yaw = np.array([adapters.psi_deg_to_enu_yaw(p) for p in rec.psi])
     assert np.all(rec.roll_command[:50] > 0) and rec.phi[45] > 9.0
     assert yaw[49] < yaw[0] - math.radians(5.0)

@@ -156,12 +156,16 @@ def test_signal_during_start_up_still_exits_zero(tmp_path, name, sig):
         kill(pid)
 
 
-RUNNER_NODES = ('plant_sim', 'reference', 'controller')
+RUNNER_NODES = ('plant_sim', 'reference', 'controller', 'recorder')
 
 
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
 def test_closed_loop_stopped_mid_run_leaves_no_process(tmp_path, sig):
-    """The main job in the background, signalled mid-run: exit 0, its nodes reaped, MCAP done."""
+    """The main job in the background, signalled mid-run: exit 0, its nodes reaped, bag done.
+
+    Its four children (the three nodes and the recorder) stop together; the recorder
+    finishes the bag (MCAP summary, metadata.yaml) within the same 2 s.
+    """
     from mcap.reader import make_reader
     out = tmp_path / 'run'
     argv = [sys.executable, '-m', 'p15035_autopilot.runners.closed_loop', '--steps', '200000',
@@ -175,7 +179,7 @@ def test_closed_loop_stopped_mid_run_leaves_no_process(tmp_path, sig):
             assert time.monotonic() < end and wait_exit(pid, 0) is None, log.read_text()
             time.sleep(0.05)
         nodes = {p: reaper.command_line(p) for p in reaper.descendants(pid)}
-        assert sum(any(n in cmd for n in RUNNER_NODES) for cmd in nodes.values()) == 3, nodes
+        assert sum(any(n in cmd for n in RUNNER_NODES) for cmd in nodes.values()) == 4, nodes
         os.kill(pid, sig)
         code = wait_exit(pid, STOP_WITHIN_S)
         text = log.read_text(errors='replace')
@@ -184,9 +188,10 @@ def test_closed_loop_stopped_mid_run_leaves_no_process(tmp_path, sig):
         left = [p for p in nodes if Path(f'/proc/{p}').exists() and not
                 reaper.descendants().get(p, False)]
         assert left == [], [nodes[p] for p in left]
-        with open(out / 'closed_loop.mcap', 'rb') as f:  # finished: summary and index
+        with open(out / 'bag' / 'bag_0.mcap', 'rb') as f:  # finished: summary and index
             summary = make_reader(f).get_summary()
         assert summary is not None and summary.statistics.message_count >= 10
+        assert (out / 'bag' / 'metadata.yaml').is_file()
     finally:
         kill(pid)
         reaper.stop_all(grace_s=1.0)

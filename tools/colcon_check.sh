@@ -63,8 +63,11 @@ if [ "$run_tests" = 1 ]; then
     ${pytest_args[@]:+--pytest-args "${pytest_args[@]}"} >"$ws/test.log" 2>&1 \
     || { tail -60 "$ws/test.log" >&2; colcon test-result --verbose >&2 || true
          echo "FAIL: colcon test" >&2; exit 1; }
-  grep -E '^[0-9]+ passed|passed' "$ws/test.log" | tail -1
-  colcon test-result --all | tail -3
+  # console_direct- keeps pytest's own lines out of test.log: the summary comes from
+  # colcon test-result (the JUnit files of build/), which exits 1 on a failure too.
+  grep -E 'Finished <<<' "$ws/test.log" || true
+  summary="$(colcon test-result)" || { echo "$summary" >&2; echo "FAIL: colcon test-result" >&2; exit 1; }
+  echo "$summary" | tail -1
   echo "ok: colcon test"
 fi
 echo "colcon check passed"

@@ -9,13 +9,24 @@ encoding as a recording of the :mod:`~p15035_autopilot.nodes.recorder`, so the l
 ``config/foxglove_layout.json`` opens both (Foxglove app: Open connection -> Foxglove
 WebSocket ``ws://HOST:PORT``; or open the bag's .mcap file). Message times are the node
 clock (sim time with ``use_sim_time``).
+
+Publishes ``/diagnostics`` (status ``<fully qualified name>: live view``): the
+WebSocket subscriptions of each topic (``subscribers <topic>``, from the server's
+subscribe and unsubscribe events) and the messages forwarded, whenever a client
+subscribes or unsubscribes, and once a second. The main job's ``--foxglove-wait``
+holds step 0 until a client has subscribed to roll and elevons.
 """
 
 from __future__ import annotations
 
 import os
+import threading
+import time
 
+from diagnostic_msgs.msg import DiagnosticArray
 import foxglove
+from foxglove.websocket import ServerListener
+from msg_adapters import ros as adapters
 from msg_adapters import rosbag2
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -34,6 +45,33 @@ KNOWN_TYPES = {
 }
 """Types of the loop's topics (by last name token): subscribed at start, reliable."""
 START_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+DIAGNOSTICS_PERIOD_S = 1.0
+EVENT_POLL_S = 0.05
+"""How soon a client's subscribe or unsubscribe is reported on /diagnostics [s]."""
+
+
+class _Subscriptions(ServerListener):
+    """WebSocket subscriptions per topic, counted from the server's events (its thread)."""
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._by_topic: dict[str, set] = {}
+        self.changed = threading.Event()
+
+    def on_subscribe(self, client, channel) -> None:
+        with self._lock:
+            self._by_topic.setdefault(channel.topic, set()).add(client.id)
+        self.changed.set()
+
+    def on_unsubscribe(self, client, channel) -> None:
+        with self._lock:
+            self._by_topic.get(channel.topic, set()).discard(client.id)
+        self.changed.set()
+
+    def counts(self) -> dict[str, int]:
+        """Return the clients subscribed to each topic."""
+        with self._lock:
+            return {t: len(c) for t, c in self._by_topic.items()}
 
 
 class LiveView(Node):
@@ -47,10 +85,14 @@ class LiveView(Node):
         self.subscribed: dict[str, object] = {}
         self.counts: dict[str, int] = {}
         self.context_fg = foxglove.Context()
+        self.ws_subscriptions = _Subscriptions()
+        self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._last_diagnostics_ns = 0
         try:
             self.server = foxglove.start_server(
                 name=self.get_fully_qualified_name(), host=values['host'],
-                port=int(values['port']), context=self.context_fg)
+                port=int(values['port']), context=self.context_fg,
+                server_listener=self.ws_subscriptions)
         except Exception as exc:  # noqa: B902 (the SDK raises its own error types)
             raise ValueError(f'cannot serve on {values["host"]}:{values["port"]}: '
                              f'{" ".join(str(exc).split())}') from None
@@ -58,7 +100,9 @@ class LiveView(Node):
             known = KNOWN_TYPES.get(topic.rsplit('/', 1)[-1])
             if known:
                 self._subscribe(topic, known, [], START_QOS)
-        self.create_timer(0.2, self._discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        wall = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(0.2, self._discover, clock=wall)
+        self.create_timer(EVENT_POLL_S, self._on_diagnostics_timer, clock=wall)
         clock = 'sim time' if self.get_parameter('use_sim_time').value else 'wall time'
         self.get_logger().info(
             f'Foxglove WebSocket server on ws://{values["host"]}:{self.server.port} streaming '
@@ -93,6 +137,26 @@ class LiveView(Node):
         offered = [i.qos_profile for i in infos if i.topic_type == datatype]
         self.subscribed[topic] = self.create_subscription(
             cls, topic, forward, qos or subscription_qos(offered, 100), raw=True)
+
+    def _on_diagnostics_timer(self) -> None:
+        due = time.monotonic_ns() - self._last_diagnostics_ns >= DIAGNOSTICS_PERIOD_S * 1e9
+        if self.ws_subscriptions.changed.is_set() or due:
+            self._publish_diagnostics()
+
+    def _publish_diagnostics(self) -> None:
+        self.ws_subscriptions.changed.clear()
+        self._last_diagnostics_ns = time.monotonic_ns()
+        subscribers = self.ws_subscriptions.counts()
+        values = [('port', self.server.port)]
+        for topic in sorted(self.channels):
+            values.append((f'subscribers {topic}', subscribers.get(topic, 0)))
+            values.append((f'messages {topic}', self.counts.get(topic, 0)))
+        fqn = self.get_fully_qualified_name()
+        clients = max(subscribers.values(), default=0)
+        self.pub_diag.publish(adapters.diagnostic_array(
+            self.get_clock().now().nanoseconds, f'{fqn}: live view', fqn, 'OK',
+            f'streaming {len(self.channels)} topics on port {self.server.port} '
+            f'({clients} WebSocket clients subscribed)', values))
 
     def destroy_node(self) -> None:
         """Stop the WebSocket server, then destroy the node."""

@@ -14,7 +14,13 @@ messages that have one.
 
 Publishes ``/diagnostics`` (status ``<fully qualified name>: recorder``): the topics
 recorded, with the publishers matched by each subscription and the messages written,
-whenever a subscription matches a publisher, and about once a second.
+and the latest log time written (``log_time_end_ns``, -1 before the first message),
+whenever a subscription matches a publisher, and every ``diagnostics_period_s``. A
+runner reads them to know what the bag holds (the main job stops the loop once the
+bag has every step).
+
+Stopping: on SIGINT or SIGTERM the bag is finished (MCAP summary, ``metadata.yaml``)
+before anything else of the node is torn down.
 """
 
 from __future__ import annotations
@@ -33,7 +39,6 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from .params import declare
 from .spin import EXECUTOR_ENV, run_node
 
-DIAGNOSTICS_PERIOD_S = 1.0
 CLOCK_TYPE = 'rosgraph_msgs/msg/Clock'
 
 
@@ -63,10 +68,12 @@ class Recorder(Node):
         self.bag = rosbag2.BagWriter(path)  # ValueError if it exists
         self.subscriptions_by_topic: dict = {}
         self._last_diagnostics_ns = 0
+        self.diagnostics_period_ns = int(float(values['diagnostics_period_s']) * 1e9)
         self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(float(values['discovery_period_s']), self._discover, clock=wall)
-        self.create_timer(DIAGNOSTICS_PERIOD_S, self._on_diagnostics_timer, clock=wall)
+        self.create_timer(float(values['diagnostics_period_s']), self._on_diagnostics_timer,
+                          clock=wall)
         clock = 'sim time (/clock)' if self.get_parameter('use_sim_time').value else 'wall time'
         self.get_logger().info(
             f'recording {"every topic" if self.wanted is None else sorted(self.wanted)} '
@@ -127,13 +134,16 @@ class Recorder(Node):
                 if s is not None}
 
     def _on_diagnostics_timer(self) -> None:
-        if time.monotonic_ns() - self._last_diagnostics_ns >= DIAGNOSTICS_PERIOD_S * 1e9:
+        # A period since the last report (a match event may have published one since).
+        if time.monotonic_ns() - self._last_diagnostics_ns >= 0.9 * self.diagnostics_period_ns:
             self._publish_diagnostics()
 
     def _publish_diagnostics(self) -> None:
         self._last_diagnostics_ns = time.monotonic_ns()
         matched = self.publishers_matched()
-        values = [('bag', str(self.bag.path)), ('topics', len(matched))]
+        end = self.bag.end_ns
+        values = [('bag', str(self.bag.path)), ('topics', len(matched)),
+                  ('log_time_end_ns', -1 if end is None else end)]
         for topic in sorted(matched):
             values.append((f'publishers {topic}', matched[topic]))
             values.append((f'messages {topic}', self.bag.topics[topic].count

@@ -1,18 +1,21 @@
 """The main job: plant_sim, reference and controller as three processes over DDS.
 
 Runs the paper's MR-SMC square-wave scenario (``config/closed_loop.yaml``) in
-lockstep sim time on loopback, records every topic to an MCAP file, writes the
-tracking figures from the recording, prints a metrics summary (including the
-sample-for-sample comparison with ``p15035 simulate``) and stops the three
-processes with SIGINT, checking that each exits 0 and none is left::
+lockstep sim time on loopback, records every topic with the ``recorder`` node (a
+fourth process, as ``record:=`` in the launch file: a rosbag2 bag directory
+``OUT/bag`` with MCAP storage, log time on sim time), writes the tracking figures
+from the recording, prints a metrics summary (including the sample-for-sample
+comparison with ``p15035 simulate``) and stops the processes with SIGINT, checking
+that each exits 0 and none is left::
 
     python -m p15035_autopilot.runners.closed_loop --out out/closed_loop
     python -m p15035_autopilot.runners.closed_loop --foxglove 8765   # + live view
+    python -m p15035_autopilot.runners.closed_loop --foxglove 8765 --foxglove-wait
 
 Exit status 0 when every check passes, 1 otherwise, 2 for bad arguments.
 
 Signals: SIGINT and SIGTERM (whatever disposition was inherited) stop the run: the
-three processes are stopped and reaped, the MCAP file is finished, and the runner
+processes are stopped together and reaped, the recorder finishes the bag, and the runner
 exits 0 (the checks and figures of an interrupted run are skipped). The handlers
 are installed before anything else is imported.
 """
@@ -44,6 +47,7 @@ from ..simulation import simulate
 from ..stop import STOP
 
 NODES = ('plant_sim', 'reference', 'controller')
+# The topics of the loop and their types (the flight demo's in-process recorder).
 LOOP_TOPICS = {
     '/clock': 'rosgraph_msgs/msg/Clock',
     '/imu': 'sensor_msgs/msg/Imu',
@@ -107,61 +111,176 @@ def node_arguments(scenario_file: Path, steps: int, extra: dict[str, list[str]] 
     return args
 
 
+RECORDER_STATUS = '/recorder: recorder'
+CONTROLLER_STATUS = '/controller: lateral autopilot'
+LIVE_VIEW_STATUS = '/live_view: live view'
+WATCHED_TOPICS = ('/imu', '/elevons')
+"""With ``foxglove_wait``, step 0 waits for a WebSocket client subscribed to these."""
+RECORDER_DIAGNOSTICS_PERIOD_S = 0.1
+"""How often the recorder node reports what its bag holds (the runner waits on it)."""
+
+
+class LoopMonitor:
+    """The runner's own node: the latest diagnostics of each node, and the start message.
+
+    It reads only ``/diagnostics``: the recorder node's status (publishers matched and
+    messages written per topic, last log time: what the bag holds) and the
+    controller's (imu and reference writers matched). Spun in a thread of its own.
+    """
+
+    def __init__(self, context) -> None:
+        from diagnostic_msgs.msg import DiagnosticArray
+        from rclpy.node import Node
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+        from ..nodes.spin import make_executor
+
+        self.node = Node('closed_loop_monitor', context=context)
+        self._lock = threading.Lock()
+        self._status: dict[str, dict[str, str]] = {}
+        self._release = {}
+        self.node.create_subscription(
+            DiagnosticArray, '/diagnostics', self._on_diagnostics,
+            QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
+        self.executor = make_executor(context)
+        self.executor.add_node(self.node)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._thread.start()
+
+    def _spin(self) -> None:
+        while not self._stop.is_set():
+            self.executor.spin_once(timeout_sec=0.1)
+
+    def _on_diagnostics(self, msg) -> None:
+        with self._lock:
+            for status in msg.status:
+                self._status[status.name] = {kv.key: kv.value for kv in status.values}
+
+    def status(self, name: str) -> dict[str, str]:
+        """Key/value pairs of the latest status called ``name`` ({} before one arrived)."""
+        with self._lock:
+            return dict(self._status.get(name, {}))
+
+    def release(self, topic: str) -> None:
+        """Publish one std_msgs/Empty on ``topic``, e.g. plant_sim's ``start_topic``.
+
+        Reliable and transient local: kept for a reader that matches later.
+        """
+        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+        from std_msgs.msg import Empty
+        qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        if topic not in self._release:
+            self._release[topic] = self.node.create_publisher(Empty, topic, qos)
+        self._release[topic].publish(Empty())
+
+    def close(self) -> None:
+        """Stop spinning and destroy the node."""
+        self._stop.set()
+        self._thread.join(timeout=5)
+        self.executor.remove_node(self.node)
+        self.executor.shutdown()
+        self.node.destroy_node()
+
+
+def _int(values: dict[str, str], key: str, default: int = 0) -> int:
+    try:
+        return int(values.get(key, default))
+    except ValueError:
+        return default
+
+
+def recorder_publishers(monitor: LoopMonitor, topic: str) -> int:
+    """Writers the recorder node's reader of ``topic`` has matched (its latest report)."""
+    return _int(monitor.status(RECORDER_STATUS), f'publishers {topic}')
+
+
+def recorded(monitor: LoopMonitor, topic: str) -> int:
+    """Messages of ``topic`` the recorder node has written to the bag (its latest report)."""
+    return _int(monitor.status(RECORDER_STATUS), f'messages {topic}')
+
+
+def _matched_inputs(values: dict[str, str]) -> bool:
+    return _int(values, 'roll_reference_publishers') >= 1 and _int(values, 'imu_publishers') >= 1
+
+
 def _controller_matched_inputs(recorder) -> bool:
     """Tell whether the controller's latest diagnostics report matched imu and reference writers.
 
     Its readers' side of the match: the writers' subscription counts do not tell.
+    ``recorder``: a :class:`LoopMonitor` or an in-process
+    :class:`~p15035_autopilot.runners.recording.Recorder` (the flight demo's).
     """
+    if isinstance(recorder, LoopMonitor):
+        return _matched_inputs(recorder.status(CONTROLLER_STATUS))
     msg = recorder.last_message('/diagnostics')
-    values = adapters.diagnostic_values(msg) if msg is not None else {}
-    return (int(values.get('roll_reference_publishers', 0)) >= 1
-            and int(values.get('imu_publishers', 0)) >= 1)
+    return _matched_inputs(adapters.diagnostic_values(msg) if msg is not None else {})
 
 
-def _last_step_published(recorder, steps: int, tail_topics: tuple[str, ...]) -> bool:
-    """Every per-step output of the controller for k = steps - 1 has been recorded."""
-    return all(recorder.count(t) >= steps for t in tail_topics)
+def _last_step_recorded(monitor: LoopMonitor, steps: int, tail_topics: tuple[str, ...]) -> bool:
+    """Tell whether the bag holds the outputs of step steps - 1 and plant_sim's closing tick."""
+    end = _int(monitor.status(RECORDER_STATUS), 'log_time_end_ns', -1)
+    return (all(recorded(monitor, t) >= steps for t in tail_topics)
+            and end >= steps * round(TAU_S * 1e9))
+
+
+def _client_watching(monitor: LoopMonitor) -> bool:
+    """Tell whether the live view reports a WebSocket client subscribed to roll and elevons."""
+    values = monitor.status(LIVE_VIEW_STATUS)
+    return all(_int(values, f'subscribers {t}') >= 1 for t in WATCHED_TOPICS)
+
+
+def _remove_old_bag(bag: Path) -> None:
+    """Remove the bag directory of an earlier run (only rosbag2 files: else ValueError)."""
+    if not bag.exists():
+        return
+    names = [p.name for p in bag.iterdir()] if bag.is_dir() else [bag.name]
+    if not bag.is_dir() or any(n != 'metadata.yaml' and not n.endswith('.mcap') for n in names):
+        raise ValueError(f'{bag} exists and is not a bag directory of an earlier run')
+    for p in bag.iterdir():
+        p.unlink()
+    bag.rmdir()
 
 
 def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
              tail_topics: tuple[str, ...] = ('/elevon_difference', '/sliding_surface'),
-             foxglove_port: int | None = None) -> dict:
-    """Start recorder and nodes, wait for ``steps`` commands, stop; run facts.
+             foxglove_port: int | None = None, foxglove_wait: bool = False) -> dict:
+    """Start the recorder and the nodes, wait until the bag holds ``steps`` steps, stop; facts.
 
-    With ``foxglove_port`` the live view (``live_view`` node, a Foxglove WebSocket
-    server on that port) runs beside the nodes.
+    The recording is the ``recorder`` node's (a child process, as in the launch file):
+    the bag directory ``out/bag`` (``bag_0.mcap`` and ``metadata.yaml``, rosbag2
+    layout, log time on sim time). With ``foxglove_port`` the live view (``live_view``
+    node, a Foxglove WebSocket server on that port) runs beside the nodes; with
+    ``foxglove_wait`` too, step 0 also waits (within ``timeout_s``) until the live view
+    reports a WebSocket client subscribed to imu and elevons, so that the client sees
+    the whole run from its first sample.
 
-    No sample can be lost at the start: the three nodes start together, plant_sim
-    holding step 0 until the runner's start message (``start_topic``). The runner
-    sends it once every reader of the loop has matched every writer it reads, on the
-    reader's side: the recorder's subscriptions report a matched writer on every topic
-    the nodes publish, and the controller's diagnostics report matched imu and
-    roll_reference writers. plant_sim then also waits for its own endpoints (and the
-    reference's answers to its start-up ticks) before step 0.
+    No sample can be lost at the start: the recorder and the three nodes start
+    together, plant_sim holding step 0 until the runner's start message
+    (``start_topic``). The runner sends it once every reader of the loop has matched
+    every writer it reads, on the reader's side: the recorder's diagnostics report a
+    matched writer on every topic the nodes publish, and the controller's diagnostics
+    report matched imu and roll_reference writers. plant_sim then also waits for its
+    own endpoints (and the reference's answers to its start-up ticks) before step 0.
+    The run is complete when the recorder reports ``steps`` imu and elevons messages
+    written, then the last step's other outputs and the closing ``/clock`` tick.
+
+    Stopping (at the end, on a failure or on SIGINT/SIGTERM): SIGINT to every child at
+    once, then one shared wait (the recorder finishes its bag on the signal).
     """
     import rclpy
-
-    from ..parameters import config_dir
-    from ..nodes.spin import make_executor
-    from .recording import Recorder
 
     env = ros_environment(domain_id)
     os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE',
                                            'RMW_IMPLEMENTATION')})
-    mcap_path = out / 'closed_loop.mcap'
+    from ..parameters import config_dir
+    bag = out / 'bag'
+    _remove_old_bag(bag)
+    mcap_path = bag / f'{bag.name}_0.mcap'
     context = rclpy.Context()
     rclpy.init(context=context)
-    recorder = Recorder(mcap_path, LOOP_TOPICS, context=context)
-    executor = make_executor(context)
-    executor.add_node(recorder)
-    stop = threading.Event()
-
-    def spin() -> None:
-        while not stop.is_set():
-            executor.spin_once(timeout_sec=0.1)
-
-    spinner = threading.Thread(target=spin, daemon=True)
-    spinner.start()
+    monitor = LoopMonitor(context)
     procs = Children()
     t0 = time.monotonic()
     deadline = t0 + timeout_s
@@ -174,6 +293,10 @@ def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
     try:
         scenario_file = config_dir() / 'closed_loop.yaml'
         args = node_arguments(scenario_file, steps)
+        procs.start('recorder', [executable('recorder'), '--ros-args', '--params-file',
+                                 str(scenario_file), '-p', f'path:={bag}',
+                                 '-p', f'diagnostics_period_s:={RECORDER_DIAGNOSTICS_PERIOD_S}'],
+                    out, env=env)
         if foxglove_port is not None:
             # The live view reads imu too: stepping starts once it has matched as well.
             args['plant_sim'] += ['-p', 'min_imu_subscribers:=3']
@@ -183,36 +306,41 @@ def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
         for name in NODES:
             procs.start(name, [executable(name), *args[name]], out, env=env)
         topics = [t for name in PUBLISHED_BY for t in PUBLISHED_BY[name]]
-        if not wait(lambda: all(recorder.publishers_matched(t) >= 1 for t in topics)
-                    and _controller_matched_inputs(recorder), deadline):
-            unmatched = [t for t in topics if recorder.publishers_matched(t) < 1]
+        if not wait(lambda: all(recorder_publishers(monitor, t) >= 1 for t in topics)
+                    and _controller_matched_inputs(monitor), deadline):
+            unmatched = [t for t in topics if recorder_publishers(monitor, t) < 1]
             error = (f'the nodes were not matched before the deadline (recorder unmatched: '
                      f'{unmatched}; controller matched imu and reference: '
-                     f'{_controller_matched_inputs(recorder)})')
-        else:
-            recorder.release(START_TOPIC)
-            complete = wait(lambda: recorder.count('/elevons') >= steps
-                            and recorder.count('/imu') >= steps, deadline)
+                     f'{_controller_matched_inputs(monitor)})')
+        elif foxglove_port is not None and foxglove_wait and not _client_watching(monitor):
+            print(f'closed-loop: step 0 waits for a Foxglove client on ws://127.0.0.1:'
+                  f'{foxglove_port} subscribed to {" and ".join(WATCHED_TOPICS)}', flush=True)
+            if not wait(lambda: _client_watching(monitor), deadline):
+                error = 'no Foxglove client subscribed to the live view before the deadline'
+        if not error and not STOP:
+            monitor.release(START_TOPIC)
+            complete = wait(lambda: recorded(monitor, '/elevons') >= steps
+                            and recorded(monitor, '/imu') >= steps, deadline)
             loop_s = time.monotonic() - t0
-            if complete and not wait(lambda: _last_step_published(recorder, steps, tail_topics),
+            if complete and not wait(lambda: _last_step_recorded(monitor, steps, tail_topics),
                                      min(deadline, time.monotonic() + 10.0)):
                 error = 'the outputs of the last step were not all recorded'
+        if not complete and not error and not STOP:
+            dead = procs.dead()
+            error = (f'{", ".join(dead)} ended during the run' if dead else
+                     f'{steps} steps were not recorded before the deadline')
         if STOP:
             error = f'stopped by {signal_name(STOP.signal)}'
     finally:
-        # SIGINT to the nodes first, so that they tear down while the recorder does.
+        # SIGINT to every child at once (the recorder finishes its bag on it), then
+        # one shared wait; the runner's own node is torn down meanwhile.
         for child in procs:
             child.signal(signal.SIGINT)
-        stop.set()
-        spinner.join(timeout=5)
-        executor.remove_node(recorder)
-        executor.shutdown()
-        recorder.close()
-        recorder.destroy_node()
+        monitor.close()
         rclpy.try_shutdown(context=context)
         codes = procs.stop()
-    return {'mcap': str(mcap_path), 'complete': complete, 'error': error, 'wall_time_s': loop_s,
-            'exit_codes': codes, 'left_running': procs.alive(),
+    return {'mcap': str(mcap_path), 'bag': str(bag), 'complete': complete, 'error': error,
+            'wall_time_s': loop_s, 'exit_codes': codes, 'left_running': procs.alive(),
             'logs': {k: str(v) for k, v in procs.logs.items()}, 'stopped': bool(STOP)}
 
 
@@ -380,7 +508,7 @@ def checks(m: dict) -> list[str]:
 
 
 def run(out: Path, steps: int, domain_id: int, timeout_s: float = 120.0,
-        foxglove_port: int | None = None) -> dict:
+        foxglove_port: int | None = None, foxglove_wait: bool = False) -> dict:
     """Run the whole main job; return the metrics (with 'failed' checks)."""
     from ..parameters import config_dir
     out.mkdir(parents=True, exist_ok=True)
@@ -388,12 +516,17 @@ def run(out: Path, steps: int, domain_id: int, timeout_s: float = 120.0,
     sim = simulate(config, steps=steps, x0=x0, reference=reference, plant=options)
     tail = ('/elevon_difference', '/sliding_surface') + (
         ('/reference_model_roll',) if config.law == 'mrsmc' else ())
-    facts = run_loop(out, steps, domain_id, timeout_s, tail, foxglove_port)
+    facts = run_loop(out, steps, domain_id, timeout_s, tail, foxglove_port, foxglove_wait)
     if facts['stopped']:
-        return {'stopped': facts['error'], 'mcap': facts['mcap'],
+        return {'stopped': facts['error'], 'mcap': facts['mcap'], 'bag': facts['bag'],
                 'exit_codes': facts['exit_codes'], 'left_running': facts['left_running']}
+    if not Path(facts['mcap']).is_file():  # the recorder never started
+        return {'failed': [facts['error'] or f'no recording {facts["mcap"]}'],
+                'exit_codes': facts['exit_codes'], 'left_running': facts['left_running'],
+                'logs': facts['logs']}
     rec = load_recording(Path(facts['mcap']), steps)
     m = metrics(rec, sim, facts)
+    m['bag'] = facts['bag']
     m['figures'] = [str(p) for p in write_figures(rec, sim, out)]
     m['failed'] = checks(m)
     (out / 'metrics.json').write_text(json.dumps(m, indent=2) + '\n')
@@ -427,6 +560,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--foxglove', type=int, nargs='?', const=8765, default=None,
                         metavar='PORT', help='live view: a Foxglove WebSocket server on '
                         'ws://127.0.0.1:PORT (default 8765) streaming the loop topics')
+    parser.add_argument('--foxglove-wait', action='store_true',
+                        help='with --foxglove: step 0 waits (within --timeout) until a '
+                        'WebSocket client has subscribed to imu and elevons')
     parser.add_argument('--from-bag', type=Path, metavar='DIR',
                         help='only compute the metrics of a recording (a bag directory of '
                         'the recorder node, e.g. from the launch file) against simulate')
@@ -443,23 +579,26 @@ def main(argv: list[str] | None = None) -> int:
         return 0 if ok else 1
     if args.foxglove is not None and not 0 <= args.foxglove <= 65535:
         parser.error('--foxglove PORT must be in 0..65535')
+    if args.foxglove_wait and args.foxglove is None:
+        parser.error('--foxglove-wait needs --foxglove')
     if args.steps < 1:
         parser.error('--steps must be >= 1')
     if not 0 <= args.domain_id <= 101:
         parser.error('--domain-id must be in 0..101')
     try:
-        m = run(args.out, args.steps, args.domain_id, args.timeout, args.foxglove)
+        m = run(args.out, args.steps, args.domain_id, args.timeout, args.foxglove,
+                args.foxglove_wait)
     except (OSError, ValueError) as exc:
         print(f'closed-loop: {exc}', file=sys.stderr)
         return 1
     if 'stopped' in m:
         print(f'closed-loop: {m["stopped"]}; nodes stopped (exit codes {m["exit_codes"]}, '
-              f'left running: {m["left_running"]}); recording finished in {m["mcap"]}')
+              f'left running: {m["left_running"]}); recording finished in {m["bag"]}')
         return 0
     shown = {k: v for k, v in m.items() if k != 'messages_recorded'}
     for key, value in shown.items():
         print(f'{key:38s} {value}')
-    print(f'{"messages_recorded":38s} {json.dumps(m["messages_recorded"])}')
+    print(f'{"messages_recorded":38s} {json.dumps(m.get("messages_recorded", {}))}')
     print(f'metrics written to {args.out / "metrics.json"}')
     return 1 if m['failed'] else 0
 
