@@ -34,6 +34,8 @@ from ..stop import STOP
 
 SETTLE_S = 2.5
 """Samples this soon after a reference edge are not counted as tracking [s]."""
+START_TIMEOUT_S = 120.0
+"""Longest wait for the first roll sample (the four processes' start-up) [s]."""
 
 
 def _free_port() -> int:
@@ -97,7 +99,13 @@ def tracking(rows: list[tuple[float, float, float]], settle_s: float = SETTLE_S)
 def run(duration_s: float, out: Path, law: str = 'mrsmc', mode: str = 'rc_override',
         reference: str = 'square:10:20', domain_id: int | None = None,
         x0: str | None = None) -> dict:
-    """Start the four processes, record roll and reference, stop them; the report."""
+    """Start the four processes, record roll and reference, stop them; the report.
+
+    ``duration_s`` [s] of the loop are recorded, counted from the first roll sample
+    (with a reference): the start-up of the four processes (imports, discovery, the
+    MAVLink link; several seconds on a loaded machine) does not shorten the record. No
+    sample within ``START_TIMEOUT_S``: RuntimeError.
+    """
     import rclpy
     from rclpy.context import Context
     from sensor_msgs.msg import Imu
@@ -135,8 +143,14 @@ def run(duration_s: float, out: Path, law: str = 'mrsmc', mode: str = 'rc_overri
         lines = commands(_free_port(), key, out, law, mode, reference, x0)
         for name, cmd in lines.items():
             procs.start(name, cmd, out, env=env)
-        end = time.monotonic() + duration_s
-        while time.monotonic() < end and not STOP:
+        start_deadline = time.monotonic() + START_TIMEOUT_S
+        while not STOP:
+            now = time.monotonic()
+            if rows and now - t0 >= rows[0][0] + duration_s:
+                break
+            if not rows and now > start_deadline:
+                raise RuntimeError(f'no roll sample within {START_TIMEOUT_S:g} s; see '
+                                   f'{out}/<name>.log')
             executor.spin_once(timeout_sec=0.05)
             dead = procs.dead()
             if dead:
@@ -151,7 +165,8 @@ def run(duration_s: float, out: Path, law: str = 'mrsmc', mode: str = 'rc_overri
         w.writerow(['t_s', 'roll_deg', 'roll_reference_deg'])
         w.writerows(rows)
     report = {'law': law, 'output_mode': mode, 'reference': reference,
-              'duration_s': duration_s, 'exit_codes': codes, **tracking(rows)}
+              'duration_s': duration_s, 'exit_codes': codes,
+              'start_up_s': round(rows[0][0], 3) if rows else None, **tracking(rows)}
     if STOP:
         report['stopped_after_s'] = round(time.monotonic() - t0, 3)
     (out / 'report.json').write_text(json.dumps(report, indent=2) + '\n')
@@ -160,7 +175,8 @@ def run(duration_s: float, out: Path, law: str = 'mrsmc', mode: str = 'rc_overri
 
 def main(args=None) -> int:
     p = argparse.ArgumentParser(prog='mavlink_demo', description=__doc__.split('\n')[0])
-    p.add_argument('--duration-s', type=float, default=45.0)
+    p.add_argument('--duration-s', type=float, default=45.0,
+                   help='seconds of loop recorded, from the first roll sample (default 45)')
     p.add_argument('--out', type=Path, default=Path('out/mavlink'))
     p.add_argument('--law', default='mrsmc')
     p.add_argument('--output-mode', default='rc_override',
