@@ -17,15 +17,13 @@ if __name__ == '__main__':  # first act: the stop flag (issue 9)
     from p15035_autopilot.stop import install
     install()
 
-import argparse
 import json
 import os
 from pathlib import Path
 import sys
-import tempfile
 import time
 
-from common import update_results
+from common import parse_series, series_parser, update_results
 from p15035_autopilot.runners.processes import Child, Children
 from p15035_autopilot.stop import STOP
 
@@ -75,20 +73,10 @@ def series(runs: int, busy: int, root: Path, domain_id: int, steps: int,
 
 
 def main() -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument('--runs', type=int, default=20)
-    p.add_argument('--busy', type=int, nargs='*', default=[0, 2],
-                   help='busy processes of each series (default: 0, then 2)')
+    p = series_parser(__doc__.splitlines()[0], runs=20, domain_id=95)
     p.add_argument('--steps', type=int, default=400)
     p.add_argument('--timeout', type=float, default=120.0)
-    p.add_argument('--domain-id', type=int, default=95)
-    p.add_argument('--out', type=Path, default=None,
-                   help='output root (default: a new temporary directory)')
-    args = p.parse_args()
-    if args.runs < 1 or any(b < 0 for b in args.busy):
-        p.error('--runs must be >= 1 and --busy >= 0')
-    root = args.out or Path(tempfile.mkdtemp(prefix='closed_loop_repeat_'))
-    root.mkdir(parents=True, exist_ok=True)
+    args, root = parse_series(p, 'closed_loop_repeat_')
     rows, failed = [], []
     for busy in args.busy:
         results = series(args.runs, busy, root, args.domain_id, args.steps, args.timeout)

@@ -18,15 +18,13 @@ if __name__ == '__main__':  # first act: the stop flag (issue 9)
     from p15035_autopilot.stop import install
     install()
 
-import argparse
 import os
 from pathlib import Path
 import signal
 import sys
-import tempfile
 import time
 
-from common import update_results
+from common import parse_series, series_parser, update_results
 from p15035_autopilot.runners.processes import Child, Children
 from p15035_autopilot.stop import STOP
 
@@ -68,18 +66,8 @@ def one_stop(out: Path, sig: int, domain_id: int) -> dict:
 
 
 def main() -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument('--runs', type=int, default=6, help='stops per series (default 6)')
-    p.add_argument('--busy', type=int, nargs='*', default=[0, 2],
-                   help='busy processes of each series (default: 0, then 2)')
-    p.add_argument('--domain-id', type=int, default=96)
-    p.add_argument('--out', type=Path, default=None,
-                   help='output root (default: a new temporary directory)')
-    args = p.parse_args()
-    if args.runs < 1 or any(b < 0 for b in args.busy):
-        p.error('--runs must be >= 1 and --busy >= 0')
-    root = args.out or Path(tempfile.mkdtemp(prefix='closed_loop_stop_'))
-    root.mkdir(parents=True, exist_ok=True)
+    p = series_parser(__doc__.splitlines()[0], runs=6, domain_id=96)
+    args, root = parse_series(p, 'closed_loop_stop_')
     rows, failed = [], []
     for busy in args.busy:
         load = Children()

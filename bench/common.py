@@ -6,12 +6,14 @@ bench/RESULTS.md, leaving the other sections as they were.
 
 from __future__ import annotations
 
+import argparse
 from datetime import datetime, timezone
 import os
 from pathlib import Path
 import platform
 import re
 import sys
+import tempfile
 
 RESULTS = Path(__file__).resolve().parent / 'RESULTS.md'
 ORDER = ('(a)', '(b)', '(c)', '(d)', '(e)', '(f)', '(g)', '(h)', '(i)', '(j)')
@@ -50,3 +52,25 @@ def update_results(title: str, body: str) -> Path:
 
 def verdict(ok: bool) -> str:
     return 'meets target' if ok else 'misses target'
+
+
+def series_parser(description: str, *, runs: int, domain_id: int) -> argparse.ArgumentParser:
+    """Options of a benchmark run as series with 0, 2, ... busy processes beside it."""
+    p = argparse.ArgumentParser(description=description)
+    p.add_argument('--runs', type=int, default=runs, help=f'runs per series (default {runs})')
+    p.add_argument('--busy', type=int, nargs='*', default=[0, 2],
+                   help='busy processes of each series (default: 0, then 2)')
+    p.add_argument('--domain-id', type=int, default=domain_id)
+    p.add_argument('--out', type=Path, default=None,
+                   help='output root (default: a new temporary directory)')
+    return p
+
+
+def parse_series(p: argparse.ArgumentParser, prefix: str) -> tuple[argparse.Namespace, Path]:
+    """Parse and check the options of :func:`series_parser`; return them and the output root."""
+    args = p.parse_args()
+    if args.runs < 1 or any(b < 0 for b in args.busy):
+        p.error('--runs must be >= 1 and --busy >= 0')
+    root = args.out or Path(tempfile.mkdtemp(prefix=prefix))
+    root.mkdir(parents=True, exist_ok=True)
+    return args, root
