@@ -30,7 +30,7 @@ test: setup-test
 demo: setup
 	$(VENV)/bin/p15035 figures --out $(OUT)/figures
 	$(VENV)/bin/p15035 simulate --law dsmc --estimator true --out $(OUT)/dsmc --json
-	$(PY) -m p15035_autopilot.runners.closed_loop --out $(OUT)/closed_loop
+	$(PY) -m p15035_autopilot.cli.closed_loop --out $(OUT)/closed_loop
 
 figures: setup
 	$(VENV)/bin/p15035 figures --out $(OUT)/figures
@@ -42,7 +42,7 @@ clean:
 # <-> ROS 2 <-> controller + reference; report and CSV in $(OUT)/mavlink.
 .PHONY: mavlink-demo
 mavlink-demo: setup
-	$(PY) -m p15035_autopilot.runners.mavlink_demo --duration-s 45 --out $(OUT)/mavlink
+	$(PY) -m p15035_autopilot.cli.mavlink_demo --duration-s 45 --out $(OUT)/mavlink
 
 # The JSBSim flying wing (issue 10): identification flight, identify, then jsbsim_sim,
 # reference and controller as three processes over DDS (lockstep, MCAP in $(OUT)/flight).
@@ -50,7 +50,7 @@ mavlink-demo: setup
 flight-demo: setup
 	$(VENV)/bin/p15035 fly --law pid --excite prbs --duration-s 300 --out $(OUT)/flight/ident-flight --no-figures
 	$(VENV)/bin/p15035 identify --log $(OUT)/flight/ident-flight/trajectory.csv --out $(OUT)/flight/model.yaml
-	$(PY) -m p15035_autopilot.runners.flight_demo --model $(OUT)/flight/model.yaml --out $(OUT)/flight/ros
+	$(PY) -m p15035_autopilot.cli.flight_demo --model $(OUT)/flight/model.yaml --out $(OUT)/flight/ros
 
 # The robustness study of the README (issue 11): tune every law on the robust set's
 # training draws (seed 15035), evaluate on held-out draws (seed 4242) with the paper's

@@ -4,7 +4,7 @@
 
 The same closed loop (Gao DSMC on the steady-state Kalman estimate, printed plant,
 +-20 deg surface limits, 10 deg roll step) is simulated
-- by :func:`p15035_autopilot.batch.simulate_batch` for N runs at once (controller design
+- by :func:`p15035_autopilot.sim.batch.simulate_batch` for N runs at once (controller design
   included in the timed call), and
 - by python-control: the loop as one discrete ``control.nlsys`` (state = plant x and
   Kalman prior; update function = measure, estimate, law, mix, advance), simulated with
@@ -35,10 +35,10 @@ os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
 from common import update_results, verdict  # noqa: E402
 import numpy as np  # noqa: E402
-from p15035_autopilot.autopilot import AutopilotConfig, LateralAutopilot  # noqa: E402
-from p15035_autopilot.batch import BatchPlant, simulate_batch  # noqa: E402
-from p15035_autopilot.references import Reference  # noqa: E402
-from p15035_autopilot.simulation import PlantOptions  # noqa: E402
+from p15035_autopilot.control.autopilot import AutopilotConfig, LateralAutopilot  # noqa: E402
+from p15035_autopilot.model.references import Reference  # noqa: E402
+from p15035_autopilot.sim.batch import BatchPlant, simulate_batch  # noqa: E402
+from p15035_autopilot.sim.simulation import PlantOptions  # noqa: E402
 
 TARGET_RATE, TARGET_RATIO = 1e7, 1000.0
 CONFIG = AutopilotConfig(law='dsmc', elevon_limit_deg=20.0)

@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/closed_loop_repeat.py [--runs 20] [--busy 2] [--out DIR]
 
-Runs ``python -m p15035_autopilot.runners.closed_loop`` ``--runs`` times, one after
+Runs ``python -m p15035_autopilot.cli.closed_loop`` ``--runs`` times, one after
 the other, each in a fresh output directory (the first is the cold run: nothing of
 the previous runs is reused but the page cache). ``--busy N`` also starts N busy
 processes (a Python loop each) for the whole series, so that both cores of the
@@ -14,7 +14,7 @@ issue's criterion: ``failed []``). Domain ``--domain-id`` (loopback only).
 from __future__ import annotations
 
 if __name__ == '__main__':  # first act: the stop flag (issue 9)
-    from p15035_autopilot.stop import install
+    from p15035_autopilot.system.stop import install
     install()
 
 import json
@@ -25,7 +25,7 @@ import time
 
 from common import parse_series, series_parser, update_results
 from p15035_autopilot.runners.processes import Child, Children
-from p15035_autopilot.stop import STOP
+from p15035_autopilot.system.stop import STOP
 
 BUSY = 'while True: pass'
 
@@ -33,7 +33,7 @@ BUSY = 'while True: pass'
 def one_run(out: Path, domain_id: int, steps: int, timeout_s: float) -> dict:
     """Run the main job once; exit code, failed checks, samples, wall time."""
     t0 = time.monotonic()
-    child = Child([sys.executable, '-m', 'p15035_autopilot.runners.closed_loop', '--out',
+    child = Child([sys.executable, '-m', 'p15035_autopilot.cli.closed_loop', '--out',
                    str(out), '--domain-id', str(domain_id), '--steps', str(steps),
                    '--timeout', str(timeout_s)], name='closed_loop', log=out.parent /
                   f'{out.name}.log')

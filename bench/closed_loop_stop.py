@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/closed_loop_stop.py [--runs 6] [--busy 0 2] [--out DIR]
 
-Starts ``python -m p15035_autopilot.runners.closed_loop`` (its three nodes and the
+Starts ``python -m p15035_autopilot.cli.closed_loop`` (its three nodes and the
 recorder node as four children) for a run far longer than the measurement, waits
 until plant_sim has received the start message (the loop is stepping), sends SIGINT
 and SIGTERM in turn and measures the time until the runner has exited, i.e. until
@@ -15,7 +15,7 @@ did not exit 0 within 2 s or left an unfinished bag.
 from __future__ import annotations
 
 if __name__ == '__main__':  # first act: the stop flag (issue 9)
-    from p15035_autopilot.stop import install
+    from p15035_autopilot.system.stop import install
     install()
 
 import os
@@ -26,7 +26,7 @@ import time
 
 from common import parse_series, series_parser, update_results
 from p15035_autopilot.runners.processes import Child, Children
-from p15035_autopilot.stop import STOP
+from p15035_autopilot.system.stop import STOP
 
 BUSY = 'while True: pass'
 BUDGET_S = 2.0
@@ -45,7 +45,7 @@ def bag_finished(bag: Path) -> bool:
 
 def one_stop(out: Path, sig: int, domain_id: int) -> dict:
     """Start the main job, signal it once the loop steps; the stop time [s] and facts."""
-    child = Child([sys.executable, '-m', 'p15035_autopilot.runners.closed_loop', '--out',
+    child = Child([sys.executable, '-m', 'p15035_autopilot.cli.closed_loop', '--out',
                    str(out), '--domain-id', str(domain_id), '--steps', '1000000',
                    '--timeout', '600'], name='closed_loop', log=out.parent / f'{out.name}.log')
     plant_log = out / 'plant_sim.log'

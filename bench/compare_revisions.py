@@ -29,10 +29,10 @@ LAWS = ('dsmc', 'mrsmc', 'dsmc-de', 'pid', 'lqr')
 SNIPPET = r"""
 import gc, json, sys, time
 import numpy as np
-from p15035_autopilot.autopilot import AutopilotConfig, LateralAutopilot
-from p15035_autopilot.batch import BatchPlant, simulate_batch
-from p15035_autopilot.references import Reference
-from p15035_autopilot.simulation import PlantOptions
+from p15035_autopilot.control.autopilot import AutopilotConfig, LateralAutopilot
+from p15035_autopilot.sim.batch import BatchPlant, simulate_batch
+from p15035_autopilot.model.references import Reference
+from p15035_autopilot.sim.simulation import PlantOptions
 runs, samples = int(sys.argv[1]), int(sys.argv[2])
 out = {}
 for law in sys.argv[3].split(','):

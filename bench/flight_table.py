@@ -18,13 +18,14 @@ import json
 from pathlib import Path
 import sys
 
-from p15035_autopilot import lqr as _lqr, pid as _pid
-from p15035_autopilot.autopilot import DESIGN_FIELDS
-from p15035_autopilot.cli import build_parser, main
+from p15035_autopilot.cli.fly import flight_config
+from p15035_autopilot.cli.main import build_parser, main
+from p15035_autopilot.control.autopilot import DESIGN_FIELDS
 from p15035_autopilot.flight.aircraft import find_aircraft
-from p15035_autopilot.flight.fly import flight_config, fly, metrics, rms_tracking_error
-from p15035_autopilot.references import parse_reference
-from p15035_autopilot.simulation import simulate
+from p15035_autopilot.flight.fly import fly, metrics, rms_tracking_error
+from p15035_autopilot.laws import lqr as _lqr, pid as _pid
+from p15035_autopilot.model.references import parse_reference
+from p15035_autopilot.sim.simulation import simulate
 
 REFERENCE = 'square:15:20'
 _CORE_PID = {'pid_kp': _pid.PID_KP, 'pid_ki': _pid.PID_KI, 'pid_ff': _pid.PID_FF}
@@ -113,7 +114,7 @@ def _tuned_rows(model: Path) -> list:
     """Rows of pid and lqr tuned on the identified model by tools/tune_baselines.py."""
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'tools'))
     import tune_baselines as tb
-    from p15035_autopilot.autopilot import AutopilotConfig
+    from p15035_autopilot.control.autopilot import AutopilotConfig
     grids = {'pid': {'pid_time_constant_s': (0.4, 0.5, 0.6, 0.8, 1.0),
                      'pid_kp': (0.05, 0.1, 0.2, 0.3, 0.5),
                      'pid_ki': (0.1, 0.2, 0.3, 0.5, 0.7, 1.0),

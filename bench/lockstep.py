@@ -19,7 +19,7 @@ Targets: >= 1000 steps/s; >= 0.7 x the floor.
 from __future__ import annotations
 
 if __name__ == '__main__':  # first act: the stop flag (issue 9)
-    from p15035_autopilot.stop import install
+    from p15035_autopilot.system.stop import install
     install()
 
 import argparse

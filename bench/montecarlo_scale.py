@@ -27,7 +27,7 @@ from common import update_results, verdict
 ROBUST = Path(__file__).resolve().parents[1] / 'config' / 'scenarios' / 'robust.yaml'
 RSS_TARGET_MB = 1024.0
 SMALL_TARGET_S = 3.0
-P15035 = [sys.executable, '-m', 'p15035_autopilot.cli']
+P15035 = [sys.executable, '-m', 'p15035_autopilot.cli.main']
 
 
 def run(args: list[str]) -> float:

@@ -15,8 +15,8 @@ import tempfile
 import time
 
 from common import update_results, verdict
-from p15035_autopilot.montecarlo import DEFAULT_LAWS, montecarlo, run_study
-from p15035_autopilot.scenarios import load_scenario
+from p15035_autopilot.sim.scenarios import load_scenario
+from p15035_autopilot.study.montecarlo import DEFAULT_LAWS, montecarlo, run_study
 
 TARGET_S = 10.0
 ROBUST = Path(__file__).resolve().parents[1] / 'config' / 'scenarios' / 'robust.yaml'

@@ -15,7 +15,7 @@ making (the law's design). Target: first command < 2 s after the start.
 from __future__ import annotations
 
 if __name__ == '__main__':  # first act: the stop flag (issue 9)
-    from p15035_autopilot.stop import install
+    from p15035_autopilot.system.stop import install
     install()
 
 import argparse

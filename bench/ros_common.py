@@ -15,7 +15,7 @@ from pathlib import Path
 import sys
 
 from p15035_autopilot.runners import processes
-from p15035_autopilot.stop import STOP
+from p15035_autopilot.system.stop import STOP
 
 
 class Stopped(Exception):

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import sys
 
-from p15035_autopilot.stop import install
+from p15035_autopilot.system.stop import install
 
 TAU_NS = 200_000_000
 

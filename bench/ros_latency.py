@@ -20,7 +20,7 @@ measured the same way, alternating with the controller run by run. Targets: p99 
 from __future__ import annotations
 
 if __name__ == '__main__':  # first act: the stop flag (issue 9)
-    from p15035_autopilot.stop import install
+    from p15035_autopilot.system.stop import install
     install()
 
 import argparse

@@ -14,7 +14,7 @@ timeouts, the steps/s. Target: growth <= 5 MB for every process.
 from __future__ import annotations
 
 if __name__ == '__main__':  # first act: the stop flag (issue 9)
-    from p15035_autopilot.stop import install
+    from p15035_autopilot.system.stop import install
     install()
 
 import argparse

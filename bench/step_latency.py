@@ -24,9 +24,10 @@ DROPPED = [v for v in ('OPENBLAS_CORETYPE', 'OPENBLAS_L2_SIZE')
 
 from common import update_results, verdict  # noqa: E402
 import numpy as np  # noqa: E402
-from p15035_autopilot.autopilot import AutopilotConfig, LateralAutopilot, LAWS  # noqa: E402
-from p15035_autopilot.references import Reference  # noqa: E402
-from p15035_autopilot.simulation import PlantOptions  # noqa: E402
+from p15035_autopilot.control.autopilot import (  # noqa: E402
+    AutopilotConfig, LateralAutopilot, LAWS)
+from p15035_autopilot.model.references import Reference  # noqa: E402
+from p15035_autopilot.sim.simulation import PlantOptions  # noqa: E402
 
 TARGET_US = 5.0
 

@@ -26,7 +26,7 @@ TARGET_S = 15 * 60.0
 
 
 def main() -> None:
-    from p15035_autopilot.tune import SPACES
+    from p15035_autopilot.study.tune import SPACES
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument('--laws', default=','.join(SPACES))
     p.add_argument('--budget', type=int, default=200)
@@ -35,7 +35,7 @@ def main() -> None:
     load_start = os.getloadavg()[0]
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        subprocess.run([sys.executable, '-m', 'p15035_autopilot.cli', 'tune', '--scenario',
+        subprocess.run([sys.executable, '-m', 'p15035_autopilot.cli.main', 'tune', '--scenario',
                         str(ROBUST), '--laws', args.laws, '--budget', str(args.budget),
                         '--out', tmp, '--workers', str(args.workers)], check=True)
         wall = time.perf_counter() - t0

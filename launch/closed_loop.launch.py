@@ -17,7 +17,7 @@ launch arguments. Each node runs with its own SROS2 enclave
 those enclaves (README, section Security) the participants authenticate and encrypt;
 without security enabled the enclave argument is ignored.
 
-Without a ROS install, ``python -m p15035_autopilot.runners.closed_loop`` runs the same
+Without a ROS install, ``python -m p15035_autopilot.cli.closed_loop`` runs the same
 processes and also plots and compares them with ``p15035 simulate``.
 """
 

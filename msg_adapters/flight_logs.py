@@ -24,6 +24,8 @@ from pathlib import Path
 
 import numpy as np
 
+from p15035_autopilot.study.identify import FlightLog, LogError, read_csv_log, resample
+
 PWM_CENTRE_US = 1500.0
 PWM_HALF_RANGE_US = 500.0
 
@@ -158,3 +160,27 @@ def read_mcap(path: Path, imu_topic: str = '/imu', elevons_topic: str = '/elevon
         raise FlightLogError(f'{path}: MCAP has no {elevons_topic} (JointState) messages')
     a, s = np.array(att), np.array(surf)
     return a[:, 0], a[:, 1], a[:, 2], s[:, 0], s[:, 1]
+
+
+def load_log(path: Path, rate_hz: float = 5.0, **options) -> FlightLog:
+    """Read an identification log by its extension, resampled to ``rate_hz``.
+
+    .csv (this package), .mcap, .ulg (PX4), .bin/.log (ArduPilot DataFlash).
+    """
+    if not path.is_file():
+        raise LogError(f'log file {path} does not exist')
+    suffix = path.suffix.lower()
+    if suffix == '.csv':
+        log = read_csv_log(path)
+        if len(log.t) > 1 and not np.allclose(np.diff(log.t), 1.0 / rate_hz, rtol=1e-3):
+            return resample(log.t, log.phi, log.psi, log.t, log.u, rate_hz, log.source)
+        return log
+    readers = {'.mcap': read_mcap, '.ulg': read_ulog, '.bin': read_dataflash,
+               '.log': read_dataflash}
+    if suffix not in readers:
+        raise LogError(f'{path}: unknown log type {suffix!r}; use .csv, .mcap, .ulg or .bin')
+    try:
+        t_att, phi, psi, t_u, u = readers[suffix](path, **options)
+    except FlightLogError as exc:
+        raise LogError(str(exc)) from None
+    return resample(t_att, phi, psi, t_u, u, rate_hz, str(path))

@@ -28,7 +28,7 @@ import numpy as np
 
 os.environ.setdefault('MAVLINK20', '1')
 from pymavlink.dialects.v20 import common as mavlink  # noqa: E402, I100
-from p15035_autopilot.parameters import OUTPUT_MODES, output_parameters  # noqa: E402, I100
+from p15035_autopilot.params.tables import OUTPUT_MODES, output_parameters  # noqa: E402, I100
 from scipy.spatial.transform import Rotation  # noqa: E402, I100
 
 

@@ -37,7 +37,7 @@ from typing import Iterable, Sequence
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 import numpy as np
-from p15035_autopilot.angles import unwrap_deg, wrap_180, wrap_pi  # noqa: F401 (re-exported)
+from p15035_autopilot.model.angles import unwrap_deg, wrap_180, wrap_pi  # noqa: F401 (re-exported)
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64
 

@@ -7,7 +7,7 @@ import sys
 import warnings
 
 import numpy as np
-from p15035_autopilot.plant import factored_model, printed_model
+from p15035_autopilot.model.plant import factored_model, printed_model
 from p15035_autopilot.runners import processes
 import pytest
 from support import reaper

@@ -1,7 +1,7 @@
 """AffineRows: rows derived from a readable linear function, and their float compilation."""
 
 import numpy as np
-from p15035_autopilot.affine import AffineRows, compile_floats
+from p15035_autopilot.laws.affine import AffineRows, compile_floats
 import pytest
 
 

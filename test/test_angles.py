@@ -1,8 +1,8 @@
-"""Test the angle helpers of the core (p15035_autopilot.angles)."""
+"""Test the angle helpers of the core (p15035_autopilot.model.angles)."""
 
 import math
 
-from p15035_autopilot import angles as a
+from p15035_autopilot.model import angles as a
 import pytest
 
 

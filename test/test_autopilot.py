@@ -2,7 +2,7 @@
 
 import math
 
-from p15035_autopilot.autopilot import AutopilotConfig, LateralAutopilot, LAWS
+from p15035_autopilot.control.autopilot import AutopilotConfig, LateralAutopilot, LAWS
 import pytest
 
 # The examples: a value that belongs to another law than the one flying is refused

@@ -7,12 +7,13 @@ import re
 from typing import ClassVar
 
 import numpy as np
-from p15035_autopilot import autopilot, batch
-from p15035_autopilot.autopilot import AutopilotConfig, LAWS
-from p15035_autopilot.batch import BatchPlant, RECORDED, simulate_batch
-from p15035_autopilot.law import AffineLaw
-from p15035_autopilot.references import Reference
-from p15035_autopilot.simulation import Actuator, PlantOptions, simulate
+from p15035_autopilot.control import autopilot
+from p15035_autopilot.control.autopilot import AutopilotConfig, LAWS
+from p15035_autopilot.laws.law import AffineLaw
+from p15035_autopilot.model.references import Reference
+from p15035_autopilot.sim import batch
+from p15035_autopilot.sim.batch import BatchPlant, RECORDED, simulate_batch
+from p15035_autopilot.sim.simulation import Actuator, PlantOptions, simulate
 import pytest
 
 STEPS = 120

@@ -5,7 +5,7 @@ from pathlib import Path
 import subprocess
 import sys
 
-from p15035_autopilot.cli import main
+from p15035_autopilot.cli.main import main
 import pytest
 
 

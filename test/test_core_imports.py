@@ -14,7 +14,7 @@ import sys
 
 import p15035_autopilot
 
-OUTSIDE_CORE = ('nodes', 'runners', 'mavlink')
+OUTSIDE_CORE = ('nodes', 'runners', 'mavlink', 'cli')
 """Subpackages that may import rclpy, ROS messages or pymavlink."""
 
 BLOCKER = r"""
@@ -54,7 +54,8 @@ def core_modules() -> list[str]:
     prefix = p15035_autopilot.__name__ + '.'
     found = [prefix[:-1]]
     for info in pkgutil.walk_packages(p15035_autopilot.__path__, prefix):
-        if info.name[len(prefix):].split('.')[0] not in OUTSIDE_CORE:
+        if (info.name[len(prefix):].split('.')[0] not in OUTSIDE_CORE
+                and not info.name.endswith('.__main__')):
             found.append(info.name)
     return sorted(found)
 
@@ -69,8 +70,9 @@ def _import_blocked(modules: list[str]) -> dict:
 
 def test_the_walk_finds_the_core_and_leaves_out_ros_and_mavlink():
     modules = core_modules()
-    for name in ('autopilot', 'angles', 'heading', 'parameters', 'cli', 'simulation', 'plant',
-                 'failsafe', 'mixer', 'batch'):
+    for name in ('control.autopilot', 'model.angles', 'model.heading', 'params.tables',
+                 'sim.simulation', 'model.plant', 'control.failsafe', 'control.mixer',
+                 'sim.batch', 'study.identify'):
         assert f'p15035_autopilot.{name}' in modules
     assert not any(m.split('.')[1] in OUTSIDE_CORE for m in modules if m.count('.'))
     package = Path(p15035_autopilot.__file__).parent

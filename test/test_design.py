@@ -1,18 +1,19 @@
-"""The design carried out on an identified model (p15035_autopilot.design) and its loading."""
+"""The design carried out on an identified model (study/design.py) and its loading."""
 
 import math
 
 import numpy as np
-from p15035_autopilot import design as dz
-from p15035_autopilot import identify as ident
-from p15035_autopilot import parameters as P
-from p15035_autopilot import pid
-from p15035_autopilot.autopilot import apply_model_design, AutopilotConfig, DESIGN_FIELDS
-from p15035_autopilot.cli import build_parser, config_from_args
-from p15035_autopilot.lqr import LQRIntegral
-from p15035_autopilot.plant import get_model, model_design, printed_model
-from p15035_autopilot.references import parse_reference
-from p15035_autopilot.simulation import simulate
+from p15035_autopilot.cli.common import config_from_args
+from p15035_autopilot.cli.main import build_parser
+from p15035_autopilot.control.autopilot import apply_model_design, AutopilotConfig, DESIGN_FIELDS
+from p15035_autopilot.laws import pid
+from p15035_autopilot.laws.lqr import LQRIntegral
+from p15035_autopilot.model.plant import get_model, model_design, printed_model
+from p15035_autopilot.model.references import parse_reference
+from p15035_autopilot.params import tables as P
+from p15035_autopilot.sim.simulation import simulate
+from p15035_autopilot.study import design as dz
+from p15035_autopilot.study import identify as ident
 import pytest
 from support.flight_logs import paper_form_log
 import yaml
@@ -122,7 +123,7 @@ def test_simulate_fly_node_and_scenario_load_the_design(model_file, tmp_path):
         design['sliding_poles'])
     assert P.autopilot_config({'law': 'mrsmc', 'model': path, 'phi_r': 0.3}).phi_r == 0.3
     # A scenario's controller keys are explicit; the others come from the design.
-    from p15035_autopilot.scenarios import load_scenario
+    from p15035_autopilot.sim.scenarios import load_scenario
     scen = tmp_path / 's.yaml'
     scen.write_text(yaml.safe_dump({'name': 's', 'steps': 100, 'reference': 'step:5',
                                     'seed': 1, 'controller': {'model': path, 'q': 2.0},
@@ -152,7 +153,7 @@ def test_simulate_with_the_file_equals_simulate_with_its_values(model_file):
 def test_fly_uses_the_design(model_file, tmp_path):
     pytest.importorskip('jsbsim', reason='the flight studies need the jsbsim package')
     from p15035_autopilot.flight.aircraft import find_aircraft
-    from p15035_autopilot.flight.fly import flight_config
+    from p15035_autopilot.cli.fly import flight_config
     path, _ = model_file
     design = model_design(path)
     args = build_parser().parse_args(['fly', '--law', 'dsmc-de', '--model', path,
@@ -179,8 +180,8 @@ def test_design_without_a_log_leaves_the_filter_pole(model_file):
 
 
 def test_tune_keeps_the_heading_pole_of_an_identified_model(model_file, tmp_path):
-    from p15035_autopilot.scenarios import load_scenario
-    from p15035_autopilot.tune import Objective, point_of, SPACES
+    from p15035_autopilot.sim.scenarios import load_scenario
+    from p15035_autopilot.study.tune import Objective, point_of, SPACES
     path, _ = model_file
     p0 = dz.heading_pole(get_model(path))
     scen = tmp_path / 's.yaml'
@@ -191,7 +192,7 @@ def test_tune_keeps_the_heading_pole_of_an_identified_model(model_file, tmp_path
     base = scenario.config('mrsmc')
     x = point_of('mrsmc', base)
     assert x[[d.name for d in SPACES['mrsmc']].index('sliding_pole')] == pytest.approx(0.5)
-    from p15035_autopilot.tune import changes_of
+    from p15035_autopilot.study.tune import changes_of
     changes = changes_of('mrsmc', x, p0)
     assert changes['sliding_poles'] == pytest.approx((p0, 0.5, 0.5))
     assert changes['reference_poles'] == pytest.approx((p0, 0.6, 0.6, 0.6))

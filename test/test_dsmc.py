@@ -1,12 +1,13 @@
 """Gao's reaching law, the DSMC (19) and the disturbance-estimating DSMC."""
 
 import numpy as np
-from p15035_autopilot.autopilot import AutopilotConfig
-from p15035_autopilot.dsmc import DisturbanceEstimatingDSMC, DSMC, GaoReachingLaw, ReachingLawError
-from p15035_autopilot.law import LawStepper
-from p15035_autopilot.references import Reference
-from p15035_autopilot.simulation import PlantOptions, reaching_step, simulate
-from p15035_autopilot.surface import place_surface
+from p15035_autopilot.control.autopilot import AutopilotConfig
+from p15035_autopilot.laws.dsmc import (DisturbanceEstimatingDSMC, DSMC, GaoReachingLaw,
+                                        ReachingLawError)
+from p15035_autopilot.laws.law import LawStepper
+from p15035_autopilot.model.references import Reference
+from p15035_autopilot.model.surface import place_surface
+from p15035_autopilot.sim.simulation import PlantOptions, reaching_step, simulate
 import pytest
 
 NOMINAL = AutopilotConfig(law='dsmc', estimator='true')

@@ -1,10 +1,10 @@
 """dsmc-kf (Gao DSMC, Kalman disturbance estimate, boundary layer) and dsmc-hold."""
 
 import numpy as np
-from p15035_autopilot.autopilot import AutopilotConfig, LateralAutopilot
-from p15035_autopilot.law import LawStepper
-from p15035_autopilot.references import Reference
-from p15035_autopilot.simulation import PlantOptions, simulate
+from p15035_autopilot.control.autopilot import AutopilotConfig, LateralAutopilot
+from p15035_autopilot.laws.law import LawStepper
+from p15035_autopilot.model.references import Reference
+from p15035_autopilot.sim.simulation import PlantOptions, simulate
 import pytest
 
 STEP = Reference('step', 10.0)
@@ -69,7 +69,7 @@ def test_hold_with_unit_gain_and_no_filter_is_dsmc_kf():
 
 def test_hold_mode_lowers_the_noise_wander_of_a_strong_plant():
     """Strong elevons, slow poles: the corner where dsmc-kf follows its output noise."""
-    from p15035_autopilot.batch import BatchPlant, simulate_batch
+    from p15035_autopilot.sim.batch import BatchPlant, simulate_batch
     options = [PlantOptions(gain_scale=1.45, pole_scale=0.72, disturbance_deg=0.5,
                             noise_deg=0.2, seed=s) for s in range(16)]
     plant = BatchPlant.from_options(options, steps=300, tau_s=0.2)

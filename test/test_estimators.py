@@ -1,10 +1,10 @@
 """Steady-state Kalman filter and the exact two-sample reconstruction."""
 
 import numpy as np
-from p15035_autopilot.estimators import (
+from p15035_autopilot.control.estimators import (
     make_estimator, SteadyStateKalman, TrueState, TwoSampleReconstructor)
-from p15035_autopilot.law import EstimatorStepper
-from p15035_autopilot.plant import LateralModel
+from p15035_autopilot.laws.law import EstimatorStepper
+from p15035_autopilot.model.plant import LateralModel
 import pytest
 
 

@@ -1,8 +1,8 @@
-"""Test the controller's failsafe state machine (p15035_autopilot.failsafe)."""
+"""Test the controller's failsafe state machine (p15035_autopilot.control.failsafe)."""
 
 import math
 
-from p15035_autopilot.failsafe import Failsafe, HOLD, NEUTRAL, OK, WAITING
+from p15035_autopilot.control.failsafe import Failsafe, HOLD, NEUTRAL, OK, WAITING
 import pytest
 
 

@@ -2,7 +2,8 @@
 
 LateralAutopilot runs the rows derived from each law's and estimator's ``linear`` part,
 compiled to float arithmetic. Here the same controller runs through the reference forms
-(:class:`~p15035_autopilot.law.LawStepper`, :class:`~p15035_autopilot.law.EstimatorStepper`:
+(:class:`~p15035_autopilot.laws.law.LawStepper`,
+:class:`~p15035_autopilot.laws.law.EstimatorStepper`:
 ``linear`` evaluated in numpy every sample, as the paper's equations read), and both run the
 same long closed loops: every law x every estimator, mismatched plants, disturbance, output
 noise and active surface limits. Every signal must agree to 1e-12 relative to its size (see
@@ -12,11 +13,11 @@ FROM_STATES for the few measured against the size of the states they are formed 
 import math
 
 import numpy as np
-from p15035_autopilot.autopilot import AutopilotConfig, LateralAutopilot, LAWS
-from p15035_autopilot.law import EstimatorStepper, LawStepper
-from p15035_autopilot.mixer import ElevonCommand, ElevonMixer
-from p15035_autopilot.references import Reference
-from p15035_autopilot.simulation import PlantOptions
+from p15035_autopilot.control.autopilot import AutopilotConfig, LateralAutopilot, LAWS
+from p15035_autopilot.control.mixer import ElevonCommand, ElevonMixer
+from p15035_autopilot.laws.law import EstimatorStepper, LawStepper
+from p15035_autopilot.model.references import Reference
+from p15035_autopilot.sim.simulation import PlantOptions
 import pytest
 
 RTOL = 1e-12
@@ -206,8 +207,8 @@ def test_a_refused_step_changes_nothing(law, estimator):
 # --- the batch simulator's special paths --------------------------------------------------
 
 def _batch_vs_single(config, options, steps=150, x0=(1.0, 0.5, 0.0, 0.0)):
-    from p15035_autopilot.batch import RECORDED, BatchPlant, simulate_batch
-    from p15035_autopilot.simulation import simulate
+    from p15035_autopilot.sim.batch import RECORDED, BatchPlant, simulate_batch
+    from p15035_autopilot.sim.simulation import simulate
     reference = Reference('square', 8.0, 10.0)
     plant = BatchPlant.from_options(options, steps=steps, tau_s=config.tau_s, x0=x0)
     batch = simulate_batch(config, plant, steps=steps, reference=reference,
@@ -234,7 +235,7 @@ def test_batch_with_trim_and_a_shared_plant(law):
 
 def test_batch_plant_outside_companion_form():
     """A plant in other coordinates (x' = T x) takes the general update, same outputs."""
-    from p15035_autopilot.batch import BatchPlant, simulate_batch
+    from p15035_autopilot.sim.batch import BatchPlant, simulate_batch
     config = AutopilotConfig(law='dsmc', elevon_limit_deg=4.0)
     options = [PlantOptions(gain_scale=g, disturbance_deg=0.3, noise_deg=0.05, seed=s)
                for g, s in ((1.0, 1), (0.7, 2))]

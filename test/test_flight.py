@@ -4,16 +4,16 @@ import json
 import math
 
 import numpy as np
-from p15035_autopilot.autopilot import AutopilotConfig
-from p15035_autopilot.cli import main
+from p15035_autopilot.cli.main import main
+from p15035_autopilot.control.autopilot import AutopilotConfig
 from p15035_autopilot.flight import aircraft as ac
 from p15035_autopilot.flight.excitation import Excitation, parse_excitation
 from p15035_autopilot.flight.fly import fly, metrics, rms_tracking_error, tracking_mask
 from p15035_autopilot.flight.hold import LongitudinalHold
 from p15035_autopilot.flight.jsbsim_plant import JSBSimPlant
 from p15035_autopilot.flight.prior import prior_model
-from p15035_autopilot.plant import check_designable
-from p15035_autopilot.references import parse_reference
+from p15035_autopilot.model.plant import check_designable
+from p15035_autopilot.model.references import parse_reference
 import pytest
 
 # The flight modules import jsbsim only when a plant is built.

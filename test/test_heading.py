@@ -1,9 +1,9 @@
-"""Test the heading outer loop (p15035_autopilot.heading)."""
+"""Test the heading outer loop (p15035_autopilot.model.heading)."""
 
 import numpy as np
-from p15035_autopilot.autopilot import LateralAutopilot
-from p15035_autopilot.heading import HeadingLoop
-from p15035_autopilot.simulation import PlantOptions
+from p15035_autopilot.control.autopilot import LateralAutopilot
+from p15035_autopilot.model.heading import HeadingLoop
+from p15035_autopilot.sim.simulation import PlantOptions
 import pytest
 
 
@@ -18,7 +18,7 @@ def test_heading_loop_is_bank_limited_and_wraps():
 
 
 def _heading_run(psi_ref_deg, bank_limit_deg, samples=600):
-    from p15035_autopilot.autopilot import AutopilotConfig
+    from p15035_autopilot.control.autopilot import AutopilotConfig
     ap = LateralAutopilot(AutopilotConfig(law='mrsmc', elevon_limit_deg=25.0))
     loop = HeadingLoop(gain=1.0, integral_gain_per_s=0.2, bank_limit_deg=bank_limit_deg)
     sim = PlantOptions().build(None, 0.2)

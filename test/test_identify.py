@@ -3,11 +3,12 @@
 import json
 import math
 
+from msg_adapters import flight_logs
 import numpy as np
-from p15035_autopilot import identify as ident
-from p15035_autopilot.autopilot import AutopilotConfig, LateralAutopilot
-from p15035_autopilot.cli import main
-from p15035_autopilot.plant import get_model, model_design, ModelFileError
+from p15035_autopilot.cli.main import main
+from p15035_autopilot.control.autopilot import AutopilotConfig, LateralAutopilot
+from p15035_autopilot.model.plant import get_model, model_design, ModelFileError
+from p15035_autopilot.study import identify as ident
 import pytest
 from support.flight_logs import paper_form_log, write_dataflash, write_ulog
 import yaml
@@ -137,15 +138,15 @@ def test_csv_errors(tmp_path):
     path = tmp_path / 'x.csv'
     path.write_text('t,phi,dD\n0,0,0\n')
     with pytest.raises(ident.LogError, match='lacks the columns psi'):
-        ident.load_log(path)
+        flight_logs.load_log(path)
     t, phi, psi, u, _, _ = paper_form_log(steps=60)
     with pytest.raises(ident.LogError, match='too few'):
-        ident.identify(ident.load_log(_write_csv(path, t, phi, psi, u)))
+        ident.identify(flight_logs.load_log(_write_csv(path, t, phi, psi, u)))
     t, phi, psi, u, _, _ = paper_form_log()
     with pytest.raises(ident.LogError, match='no excitation'):
         ident.identify(ident.FlightLog(t, phi * 0, psi * 0, u * 0, 'flat'))
     with pytest.raises(ident.LogError, match='does not exist'):
-        ident.load_log(tmp_path / 'nothing.csv')
+        flight_logs.load_log(tmp_path / 'nothing.csv')
 
 
 def test_cli_identify_on_csv(tmp_path, capsys):
@@ -183,7 +184,7 @@ def test_ulog_servos_and_outputs(tmp_path):
     for servos in (True, False):
         path = write_ulog(tmp_path / f'log{servos}.ulg', t, phi, psi + 30.0,
                           u / 50.0, -u / 50.0, servos=servos)
-        log = ident.load_log(path, channels=(1, 2), range_deg=25.0)
+        log = flight_logs.load_log(path, channels=(1, 2), range_deg=25.0)
         n = min(len(log.u), len(u))
         assert np.allclose(log.u[:n - 1], u[:n - 1], atol=1e-3)
         assert np.allclose(log.phi[:n], phi[:n], atol=1e-3)
@@ -197,7 +198,7 @@ def test_ulog_without_surfaces_is_refused(tmp_path):
     path = tmp_path / 'broken.ulg'
     path.write_bytes(b'ULog\x01\x12\x35\x01' + bytes(8))
     with pytest.raises(ident.LogError, match='lacks vehicle_attitude'):
-        ident.load_log(path)
+        flight_logs.load_log(path)
 
 
 def test_dataflash_att_rcou(tmp_path):
@@ -205,13 +206,13 @@ def test_dataflash_att_rcou(tmp_path):
     # RCOU PWM: dD = (C1 - C2) / 500 * 25 deg -> C1 - C2 = 20 us per deg.
     path = write_dataflash(tmp_path / 'log.bin', t, phi, psi + 350.0,
                            1500 + 10 * u, 1500 - 10 * u)
-    log = ident.load_log(path, channels=(1, 2), range_deg=25.0)
+    log = flight_logs.load_log(path, channels=(1, 2), range_deg=25.0)
     n = min(len(log.u), len(u))
     assert np.allclose(log.u[:n - 1], u[:n - 1], atol=1e-6)
     assert np.allclose(log.psi[:n], psi[:n] - psi[0], atol=1e-3)   # unwrapped through 360
     assert ident.identify(log).report['held_out']['phi']['vaf_percent'] > 99.5
     with pytest.raises(ident.LogError, match='RCOU lacks C9'):
-        ident.load_log(path, channels=(9, 2))
+        flight_logs.load_log(path, channels=(9, 2))
 
 
 def test_mcap_recording(tmp_path):
@@ -243,7 +244,7 @@ def test_mcap_recording(tmp_path):
                 'position': [math.radians(u[k] / 2), math.radians(-u[k] / 2)]},
                 log_time=ns2, publish_time=ns2)
         writer.finish()
-    log = ident.load_log(path)
+    log = flight_logs.load_log(path)
     n = min(len(log.u), len(u))
     assert np.allclose(log.u[:n - 1], u[:n - 1], atol=1e-9)
     assert np.allclose(log.phi[:n], phi[:n], atol=1e-6)

@@ -5,9 +5,9 @@ import struct
 import traceback
 
 import numpy as np
-from p15035_autopilot.autopilot import AutopilotConfig, LateralAutopilot, LAWS
-from p15035_autopilot.inline import inline_float_ops
-from p15035_autopilot.law import FLOAT_OPS
+from p15035_autopilot.control.autopilot import AutopilotConfig, LateralAutopilot, LAWS
+from p15035_autopilot.laws.inline import inline_float_ops
+from p15035_autopilot.laws.law import FLOAT_OPS
 import pytest
 
 SPECIAL = (0.0, -0.0, 1.0, -1.0, 2.5, -2.5, 1e-13, -1e-13, 3.0, -3.0, math.inf, -math.inf,

@@ -3,13 +3,13 @@
 import json
 
 import numpy as np
-from p15035_autopilot.autopilot import AutopilotConfig, LateralAutopilot
-from p15035_autopilot.cli import main
-from p15035_autopilot.law import LawStepper
-from p15035_autopilot.lqr import lqr_gain, LQRIntegral
-from p15035_autopilot.plant import printed_model
-from p15035_autopilot.references import Reference
-from p15035_autopilot.simulation import PlantOptions, simulate
+from p15035_autopilot.cli.main import main
+from p15035_autopilot.control.autopilot import AutopilotConfig, LateralAutopilot
+from p15035_autopilot.laws.law import LawStepper
+from p15035_autopilot.laws.lqr import lqr_gain, LQRIntegral
+from p15035_autopilot.model.plant import printed_model
+from p15035_autopilot.model.references import Reference
+from p15035_autopilot.sim.simulation import PlantOptions, simulate
 import pytest
 
 STEP = Reference('step', 10.0)

@@ -4,7 +4,7 @@ sim_vehicle <-> MAVLink 2 (UDP, signed) <-> mavlink_bridge <-> ROS 2 <-> control
 (+ reference).
 """
 
-from p15035_autopilot.runners.mavlink_demo import run
+from p15035_autopilot.cli.mavlink_demo import run
 
 
 def test_roll_tracks_the_square_wave_through_mavlink(tmp_path):

@@ -215,7 +215,7 @@ def test_garbage_and_hostile_frames_do_not_kill_the_vehicle(vehicle):
                                   ['--autopilot', 'inav'], ['--system-id', '0'],
                                   ['--url', 'carrier-pigeon:1']])
 def test_bad_arguments_give_usage_and_exit_2(args):
-    proc = subprocess.run([sys.executable, '-m', 'p15035_autopilot.mavlink.sim_vehicle', *args,
+    proc = subprocess.run([sys.executable, '-m', 'p15035_autopilot.cli.sim_vehicle', *args,
                            '--duration-s', '1'], cwd=REPO, capture_output=True, text=True,
                           timeout=30)
     assert proc.returncode == 2, proc.stderr
@@ -224,7 +224,7 @@ def test_bad_arguments_give_usage_and_exit_2(args):
 
 def test_group_readable_key_file_refused_by_sim_vehicle(tmp_path):
     path = write_key(tmp_path / 'key', KEY, 0o640)
-    proc = subprocess.run([sys.executable, '-m', 'p15035_autopilot.mavlink.sim_vehicle',
+    proc = subprocess.run([sys.executable, '-m', 'p15035_autopilot.cli.sim_vehicle',
                            '--signing-key-file', str(path), '--duration-s', '1'],
                           cwd=REPO, capture_output=True, text=True, timeout=30)
     assert proc.returncode == 2 and 'chmod 600' in proc.stderr

@@ -3,8 +3,8 @@
 import math
 
 import numpy as np
-from p15035_autopilot import metrics
-from p15035_autopilot.metrics import evaluate, Spec
+from p15035_autopilot.sim import metrics
+from p15035_autopilot.sim.metrics import evaluate, Spec
 import pytest
 
 DT = 1e-3

@@ -3,10 +3,10 @@
 import math
 
 import numpy as np
-from p15035_autopilot.autopilot import AutopilotConfig
-from p15035_autopilot.mixer import ElevonMixer, unmix
-from p15035_autopilot.references import Reference
-from p15035_autopilot.simulation import simulate
+from p15035_autopilot.control.autopilot import AutopilotConfig
+from p15035_autopilot.control.mixer import ElevonMixer, unmix
+from p15035_autopilot.model.references import Reference
+from p15035_autopilot.sim.simulation import simulate
 import pytest
 
 

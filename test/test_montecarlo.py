@@ -7,11 +7,11 @@ import subprocess
 import sys
 
 import numpy as np
-from p15035_autopilot.cli import main
-from p15035_autopilot.metrics import evaluate
-from p15035_autopilot.montecarlo import HEADLINE, run_study, wilson_interval
-from p15035_autopilot.scenarios import load_scenario
-from p15035_autopilot.simulation import simulate
+from p15035_autopilot.cli.main import main
+from p15035_autopilot.sim.metrics import evaluate
+from p15035_autopilot.sim.scenarios import load_scenario
+from p15035_autopilot.sim.simulation import simulate
+from p15035_autopilot.study.montecarlo import HEADLINE, run_study, wilson_interval
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -69,7 +69,7 @@ def test_study_rows_replay_as_single_runs():
 
 def test_no_progress_bar_without_terminal_and_usage_errors(tmp_path):
     env_py = sys.executable
-    ok = subprocess.run([env_py, '-m', 'p15035_autopilot.cli', 'montecarlo', '--scenario',
+    ok = subprocess.run([env_py, '-m', 'p15035_autopilot.cli.main', 'montecarlo', '--scenario',
                          str(ROBUST), '--runs', '3', '--laws', 'pid', '--out',
                          str(tmp_path / 'a')], capture_output=True, text=True, timeout=120)
     assert ok.returncode == 0, ok.stderr
@@ -83,7 +83,7 @@ def test_no_progress_bar_without_terminal_and_usage_errors(tmp_path):
             base[2] = args[1]
         else:
             base += args
-        bad = subprocess.run([env_py, '-m', 'p15035_autopilot.cli', *base],
+        bad = subprocess.run([env_py, '-m', 'p15035_autopilot.cli.main', *base],
                              capture_output=True, text=True, timeout=120)
         assert bad.returncode == 2
         assert message in bad.stderr and 'Traceback' not in bad.stderr
@@ -135,7 +135,7 @@ def test_runs_csv_identical_on_dask_workers(tmp_path):
     pytest.importorskip('distributed', reason='dask.distributed runs the chunks')
     out = {}
     for workers in (1, 2):
-        res = subprocess.run([sys.executable, '-m', 'p15035_autopilot.cli', 'montecarlo',
+        res = subprocess.run([sys.executable, '-m', 'p15035_autopilot.cli.main', 'montecarlo',
                               '--scenario', str(ROBUST), '--runs', '23', '--laws',
                               'dsmc-de,pid', '--seed', '4242', '--chunk-runs', '4',
                               '--workers', str(workers), '--out', str(tmp_path / f'w{workers}')],
@@ -148,7 +148,7 @@ def test_runs_csv_identical_on_dask_workers(tmp_path):
 
 def test_unreachable_scheduler_is_one_line_exit_2(tmp_path):
     pytest.importorskip('distributed', reason='dask.distributed client')
-    bad = subprocess.run([sys.executable, '-m', 'p15035_autopilot.cli', 'montecarlo',
+    bad = subprocess.run([sys.executable, '-m', 'p15035_autopilot.cli.main', 'montecarlo',
                           '--scenario', str(ROBUST), '--runs', '2', '--laws', 'pid',
                           '--out', str(tmp_path / 'x'), '--scheduler', 'tcp://127.0.0.1:9'],
                          capture_output=True, text=True, timeout=120)

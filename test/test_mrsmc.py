@@ -1,12 +1,13 @@
 """Model-reference SMC: matched reference model, Theorem 1, laws (34)-(35)."""
 
 import numpy as np
-from p15035_autopilot.autopilot import AutopilotConfig, LateralAutopilot
-from p15035_autopilot.law import LawStepper
-from p15035_autopilot.mrsmc import design_reference_model, matching_gains, MatchingError, MRSMC
-from p15035_autopilot.references import Reference
-from p15035_autopilot.simulation import PlantOptions, simulate
-from p15035_autopilot.surface import place_surface
+from p15035_autopilot.control.autopilot import AutopilotConfig, LateralAutopilot
+from p15035_autopilot.laws.law import LawStepper
+from p15035_autopilot.laws.mrsmc import (design_reference_model, matching_gains, MatchingError,
+                                         MRSMC)
+from p15035_autopilot.model.references import Reference
+from p15035_autopilot.model.surface import place_surface
+from p15035_autopilot.sim.simulation import PlantOptions, simulate
 import pytest
 
 POLES = (0.9044, 0.6, 0.6, 0.6)

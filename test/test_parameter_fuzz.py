@@ -8,7 +8,7 @@ paper's and the laws' definitions. The two verdicts must agree, whatever law is 
 import math
 
 from hypothesis import given, HealthCheck, settings, strategies as st
-from p15035_autopilot.autopilot import AutopilotConfig, LateralAutopilot, LAWS
+from p15035_autopilot.control.autopilot import AutopilotConfig, LateralAutopilot, LAWS
 
 TAU = 0.2
 SPECIAL = st.sampled_from([math.nan, math.inf, -math.inf, 0.0, -1.0])

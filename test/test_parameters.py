@@ -1,4 +1,4 @@
-"""Test the parameter tables (p15035_autopilot.parameters) and what is made from them."""
+"""Test the parameter tables (p15035_autopilot.params.tables) and what is made from them."""
 
 import array
 from dataclasses import fields
@@ -7,9 +7,10 @@ from pathlib import Path
 import sys
 
 import numpy as np
-from p15035_autopilot import cli, parameters as P
-from p15035_autopilot.autopilot import AutopilotConfig, LateralAutopilot, LAWS
-from p15035_autopilot.simulation import PlantOptions
+from p15035_autopilot.cli import common as cli_common, main as cli
+from p15035_autopilot.control.autopilot import AutopilotConfig, LateralAutopilot, LAWS
+from p15035_autopilot.params import tables as P
+from p15035_autopilot.sim.simulation import PlantOptions
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -154,7 +155,7 @@ def test_cli_defaults_are_the_table_defaults():
         c['law'].default, c['estimator'].default, c['model'].default, c['surface'].default)
     # Design flags are None unless given (a model file's design fills them, else the table).
     assert (args.q, args.eps, args.phi_r, args.poles, args.de_filter_pole) == (None,) * 5
-    config = cli.config_from_args(args)
+    config = cli_common.config_from_args(args)
     assert (config.q, config.eps, config.phi_r) == (
         c['q_per_s'].default, c['eps'].default, c['phi_r'].default)
     assert config.sliding_poles == tuple(c['sliding_poles'].default)
@@ -162,7 +163,7 @@ def test_cli_defaults_are_the_table_defaults():
         0.0, 0.0, 0, 1.0, 1.0)
     # Offline runs have no deflection limit unless asked; otherwise the node's design.
     assert args.limit_deg == math.inf
-    assert cli.config_from_args(args) == P.autopilot_config(
+    assert cli_common.config_from_args(args) == P.autopilot_config(
         P.defaults('controller')).with_changes(elevon_limit_deg=math.inf)
 
 

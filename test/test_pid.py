@@ -3,14 +3,14 @@
 import json
 
 import numpy as np
-from p15035_autopilot.autopilot import AutopilotConfig, LateralAutopilot
-from p15035_autopilot.cli import main
-from p15035_autopilot.law import LawStepper
-from p15035_autopilot.metrics import evaluate
-from p15035_autopilot.pid import PIDRoll
-from p15035_autopilot.plant import printed_model
-from p15035_autopilot.references import Reference
-from p15035_autopilot.simulation import PlantOptions, simulate
+from p15035_autopilot.cli.main import main
+from p15035_autopilot.control.autopilot import AutopilotConfig, LateralAutopilot
+from p15035_autopilot.laws.law import LawStepper
+from p15035_autopilot.laws.pid import PIDRoll
+from p15035_autopilot.model.plant import printed_model
+from p15035_autopilot.model.references import Reference
+from p15035_autopilot.sim.metrics import evaluate
+from p15035_autopilot.sim.simulation import PlantOptions, simulate
 import pytest
 
 STEP = Reference('step', 10.0)
@@ -51,7 +51,7 @@ def test_roll_rate_is_the_backward_difference_of_roll():
 
 
 def _lag_model(pole: float, num_phi):
-    from p15035_autopilot.identify import shift_register
+    from p15035_autopilot.model.plant import shift_register
     den = np.poly([0.95, 0.6, 0.5, pole])
     num = np.array([num_phi, [0.0, -0.02, 0.03, 0.0, 0.0]])
     return shift_register(num, den, 'lag', 0.2)

@@ -1,8 +1,8 @@
 """The P15035 models against the paper's printed numbers, (3)-(4) and design facts."""
 
 import numpy as np
-from p15035_autopilot.plant import factored_polynomials, get_model, perturbed, PlantSimulator
-from p15035_autopilot.surface import controllability_matrix
+from p15035_autopilot.model.plant import factored_polynomials, get_model, perturbed, PlantSimulator
+from p15035_autopilot.model.surface import controllability_matrix
 import pytest
 
 

@@ -1,6 +1,6 @@
 """Reference signal shapes and their spec strings."""
 
-from p15035_autopilot.references import parse_reference, Reference
+from p15035_autopilot.model.references import parse_reference, Reference
 import pytest
 
 

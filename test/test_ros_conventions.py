@@ -52,7 +52,7 @@ def test_namespaced_controller_describes_all_laws_and_names_its_diagnostics(item
     future = client.call_async(DescribeParameters.Request(names=['law', 'reference_timeout_s']))
     probe.wait_until(future.done, 10, 'describe_parameters')
     law, timeout = future.result().descriptors
-    from p15035_autopilot.autopilot import LAWS
+    from p15035_autopilot.control.autopilot import LAWS
     assert law.additional_constraints == 'one of ' + ', '.join(LAWS)
     assert {'dsmc', 'mrsmc', 'dsmc-de', 'pid', 'lqr'} <= set(LAWS)
     assert timeout.floating_point_range[0].from_value == 0.0 and timeout.description.endswith(

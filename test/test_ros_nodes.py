@@ -81,8 +81,8 @@ def test_lockstep_main_job_matches_simulate_and_records_mcap(tmp_path):
 
 def _nominal_simulation(steps, x0):
     """``p15035 simulate`` with the controller's and plant_sim's default parameters."""
-    from p15035_autopilot.parameters import autopilot_config, defaults, plant_options
-    from p15035_autopilot.simulation import simulate
+    from p15035_autopilot.params.tables import autopilot_config, defaults, plant_options
+    from p15035_autopilot.sim.simulation import simulate
 
     config = autopilot_config(defaults('controller'))
     return simulate(config, steps=steps, x0=x0, plant=plant_options(defaults('plant_sim')))

@@ -4,7 +4,7 @@ import math
 from pathlib import Path
 
 import numpy as np
-from p15035_autopilot.scenarios import load_scenario, parse_scenario, ScenarioError, Uniform
+from p15035_autopilot.sim.scenarios import load_scenario, parse_scenario, ScenarioError, Uniform
 import pytest
 import yaml
 

@@ -168,7 +168,7 @@ def test_closed_loop_stopped_mid_run_leaves_no_process(tmp_path, sig):
     """
     from mcap.reader import make_reader
     out = tmp_path / 'run'
-    argv = [sys.executable, '-m', 'p15035_autopilot.runners.closed_loop', '--steps', '200000',
+    argv = [sys.executable, '-m', 'p15035_autopilot.cli.closed_loop', '--steps', '200000',
             '--domain-id', '89', '--out', str(out)]
     log = tmp_path / 'closed_loop.log'
     pid = start_in_background(argv, dict(os.environ), log)

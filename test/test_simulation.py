@@ -1,13 +1,13 @@
-"""Test the offline closed loop (p15035_autopilot.simulation): actuator, runs, CSV, summary."""
+"""Test the offline closed loop (p15035_autopilot.sim.simulation): actuator, runs, CSV, summary."""
 
 import csv
 import math
 
 import numpy as np
-from p15035_autopilot.autopilot import AutopilotConfig
-from p15035_autopilot.references import Reference
-from p15035_autopilot.simulation import (Actuator, CSV_COLUMNS, PlantOptions, reaching_step,
-                                         simulate, summary)
+from p15035_autopilot.control.autopilot import AutopilotConfig
+from p15035_autopilot.model.references import Reference
+from p15035_autopilot.sim.simulation import (Actuator, CSV_COLUMNS, PlantOptions, reaching_step,
+                                             simulate, summary)
 import pytest
 
 X0 = (10.0, 0.0, 0.0, 0.0)

@@ -1,7 +1,7 @@
 """Sliding-surface design by pole placement in regular form and LQ."""
 
 import numpy as np
-from p15035_autopilot.surface import (
+from p15035_autopilot.model.surface import (
     check_surface, lq_surface, place_surface, regular_form, sliding_poles, SurfaceDesignError)
 import pytest
 

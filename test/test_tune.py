@@ -4,12 +4,12 @@ import json
 from pathlib import Path
 
 import numpy as np
-from p15035_autopilot.autopilot import AutopilotConfig
-from p15035_autopilot.cli import main
-from p15035_autopilot.scenarios import load_scenario
-from p15035_autopilot.simulation import simulate
-from p15035_autopilot.tune import _de_shape, changes_of, point_of, score, SPACES, tune_law
-from p15035_autopilot.tuned import load_params, ParamsError, parse_params, read_params
+from p15035_autopilot.cli.main import main
+from p15035_autopilot.control.autopilot import AutopilotConfig
+from p15035_autopilot.params.files import load_params, ParamsError, parse_params, read_params
+from p15035_autopilot.sim.scenarios import load_scenario
+from p15035_autopilot.sim.simulation import simulate
+from p15035_autopilot.study.tune import _de_shape, changes_of, point_of, score, SPACES, tune_law
 import pytest
 import yaml
 
@@ -115,8 +115,8 @@ def test_shipped_tuned_sets_load():
 
 def test_tuned_file_is_a_controller_parameter_file(tmp_path):
     """What the node reads with --ros-args --params-file: its own table accepts the file."""
-    from p15035_autopilot.parameters import autopilot_config, check_values, load_parameters
-    from p15035_autopilot.tuned import to_yaml
+    from p15035_autopilot.params.tables import autopilot_config, check_values, load_parameters
+    from p15035_autopilot.params.files import to_yaml
     changes = {'q': 1.2, 'eps': 0.8, 'sliding_poles': (0.9, 0.4, 0.4), 'boundary_layer': 1.5,
                'disturbance_var_deg2': 2e-3}
     path = tmp_path / 'dsmc-kf.yaml'

@@ -3,9 +3,9 @@
 import math
 
 import numpy as np
-from p15035_autopilot.simulation import PlantOptions
-from p15035_autopilot.turbulence import (AIRSPEED_M_S, gusts, intensities, MATCHED_GAIN,
-                                         UNMATCHED_GAIN)
+from p15035_autopilot.model.turbulence import (AIRSPEED_M_S, gusts, intensities, MATCHED_GAIN,
+                                               UNMATCHED_GAIN)
+from p15035_autopilot.sim.simulation import PlantOptions
 import pytest
 
 

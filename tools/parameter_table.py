@@ -1,4 +1,4 @@
-"""Write the README's parameter tables from p15035_autopilot.parameters.
+"""Write the README's parameter tables from p15035_autopilot.params.tables.
 
     .venv/bin/python tools/parameter_table.py           # rewrite README.md between the markers
     .venv/bin/python tools/parameter_table.py --check   # exit 1 if README.md is out of date
@@ -13,7 +13,7 @@ import argparse
 from pathlib import Path
 import sys
 
-from p15035_autopilot.parameters import markdown_all
+from p15035_autopilot.params.tables import markdown_all
 
 BEGIN = '<!-- parameter-table:begin -->'
 END = '<!-- parameter-table:end -->'

@@ -21,10 +21,10 @@ import itertools
 
 import numpy as np
 
-from p15035_autopilot.autopilot import AutopilotConfig
-from p15035_autopilot.metrics import evaluate
-from p15035_autopilot.references import Reference
-from p15035_autopilot.simulation import PlantOptions, simulate
+from p15035_autopilot.control.autopilot import AutopilotConfig
+from p15035_autopilot.model.references import Reference
+from p15035_autopilot.sim.metrics import evaluate
+from p15035_autopilot.sim.simulation import PlantOptions, simulate
 
 STEP = Reference('step', 10.0)
 STEPS = 300

@@ -16,7 +16,7 @@ estimate. (The pid law reads the previous roll through C_phi A^-1, see pid.py; w
 T_servo = 0.02 s, a lag pole near z = 0, it fails on the prior: 33.5 deg rms on
 square:15:20 on the X8 with dD at the elevon limits, against 0.91 deg with 0.1 s; 120 s,
 no turbulence.) p15035 identify then replaces the prior with a fitted model. Like an
-identified model, the prior's file carries the design of :mod:`p15035_autopilot.design`
+identified model, the prior's file carries the design of :mod:`p15035_autopilot.study.design`
 (its PID gains scaled to the prior's roll-rate effectiveness fly the identification
 flight).
 """
@@ -26,8 +26,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.signal
 
-from ..identify import shift_register
-from ..plant import LateralModel
+from ..model.plant import LateralModel
+from ..model.plant import shift_register
 
 G_M_S2 = 9.80665
 

@@ -17,7 +17,7 @@ not a usable unit quaternion (non-finite, zero, norm not within 1 +- 0.1) is cou
 too and its error becomes the state, so the failsafe holds and names it. A reference
 that is not finite or larger than 1e6 rad is dropped (the previous one stays). The
 published stamps are always valid builtin_interfaces/Time. All math is the core's
-:class:`~p15035_autopilot.autopilot.LateralAutopilot`, the same code path as
+:class:`~p15035_autopilot.control.autopilot.LateralAutopilot`, the same code path as
 ``p15035 simulate``.
 """
 
@@ -40,9 +40,9 @@ from std_msgs.msg import Float64
 from .params import declare, on_set_validator
 from .qos import LOOP_WRITER
 from .spin import run_node
-from ..autopilot import LateralAutopilot
-from ..failsafe import Failsafe, HOLD, NEUTRAL, OK, WAITING
-from ..parameters import autopilot_config, CONTROLLER, heading_loop
+from ..control.autopilot import LateralAutopilot
+from ..control.failsafe import Failsafe, HOLD, NEUTRAL, OK, WAITING
+from ..params.tables import autopilot_config, CONTROLLER, heading_loop
 
 LOG_THROTTLE_S = 1.0
 DIAGNOSTICS_PERIOD_S = 1.0

@@ -20,7 +20,7 @@ from nav_msgs.msg import Odometry
 
 from .plant_sim import PlantSim, RELIABLE
 from .spin import run_node
-from ..plant import TAU_S
+from ..model.plant import TAU_S
 
 
 class JSBSimSim(PlantSim):

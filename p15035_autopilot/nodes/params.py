@@ -1,7 +1,7 @@
 """ROS side of the parameter tables: descriptors, declaration and set validation.
 
 The tables themselves (names, types, defaults, units, ranges, what each sets) are
-:mod:`p15035_autopilot.parameters`; the nodes declare every parameter of their table
+:mod:`p15035_autopilot.params.tables`; the nodes declare every parameter of their table
 with its default and a descriptor built here. ``config/<node>.yaml`` holds the same
 defaults (a test keeps them equal) for ``--params-file`` users; values given with
 ``--params-file`` or ``-p`` override the defaults as usual.
@@ -22,8 +22,8 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
 from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
                               ParameterException)
 
-from ..parameters import (autopilot_config, check, check_values, config_dir,  # noqa: F401
-                          defaults, load_parameters, Parameter, table)
+from ..params.tables import (autopilot_config, check, check_values, config_dir,  # noqa: F401
+                             defaults, load_parameters, Parameter, table)
 
 ROS_TYPES = {
     'bool': ParameterType.PARAMETER_BOOL,

@@ -4,8 +4,8 @@ Publishes ``imu`` (sensor_msgs/Imu, stamped, orientation only) and, in lockstep
 mode, ``/clock``; subscribes ``elevons`` (JointState) and applies dL - dR after
 its own per-surface actuator limits, so mixing and limits are inside the loop. A
 stale or non-finite command is not applied (dD = 0). The plant is the core's
-:class:`~p15035_autopilot.plant.PlantSimulator` built from
-:class:`~p15035_autopilot.simulation.PlantOptions`, as in ``p15035 simulate``.
+:class:`~p15035_autopilot.model.plant.PlantSimulator` built from
+:class:`~p15035_autopilot.sim.simulation.PlantOptions`, as in ``p15035 simulate``.
 
 Real time (``lockstep: false``): once ``min_imu_subscribers`` imu readers have
 matched, every 1/rate_hz s of wall time the latest fresh command is applied and the
@@ -45,8 +45,8 @@ from std_msgs.msg import Empty, Float64
 from .params import declare, on_set_validator
 from .qos import LOOP_WRITER
 from .spin import run_node
-from ..parameters import initial_state, plant_options, table
-from ..plant import TAU_S
+from ..model.plant import TAU_S
+from ..params.tables import initial_state, plant_options, table
 
 LOG_THROTTLE_S = 1.0
 STARTUP_CLOCK_PERIOD_S = 0.05

@@ -2,7 +2,7 @@
 
 Publishes ``roll_reference`` (std_msgs/Float64, FLU roll [rad]) or, with
 ``target: heading``, ``heading_reference`` (Float64, ENU yaw [rad]). The signal is
-:class:`p15035_autopilot.references.Reference` in degrees.
+:class:`p15035_autopilot.model.references.Reference` in degrees.
 
 Timing: without ``use_sim_time`` it publishes at ``rate_hz`` on the wall clock, with
 t counted from the node's start. With ``use_sim_time`` it publishes once for each
@@ -23,7 +23,7 @@ from std_msgs.msg import Float64
 from .params import declare, on_set_validator
 from .qos import LOOP_WRITER
 from .spin import run_node
-from ..parameters import REFERENCE, reference_signal
+from ..params.tables import REFERENCE, reference_signal
 
 
 class ReferenceNode(Node):

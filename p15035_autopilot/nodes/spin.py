@@ -6,7 +6,7 @@ entity (parameter services, timers, subscriptions) in Python on each wake-up as 
 ``SingleThreadedExecutor`` does. ``P15035_EXECUTOR=single`` selects the
 ``SingleThreadedExecutor`` instead (for comparisons).
 
-Signals: the stop flag (:mod:`p15035_autopilot.stop`) is installed first, by the
+Signals: the stop flag (:mod:`p15035_autopilot.system.stop`) is installed first, by the
 console script before any import of rclpy, else by :func:`run_node`; rclpy's own
 handlers are not installed. Theirs shut the context down from
 another thread while the executor runs, and raise KeyboardInterrupt wherever the main
@@ -42,8 +42,8 @@ from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedE
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
-from ..stop import install as install_stop_flag
-from ..stop import NODE_EXIT_AFTER_S, STOP_SIGNALS, StopFlag  # noqa: F401 (re-exported)
+from ..system.stop import install as install_stop_flag
+from ..system.stop import NODE_EXIT_AFTER_S, STOP_SIGNALS, StopFlag  # noqa: F401 (re-exported)
 
 WAKE_S = 0.1
 EXECUTOR_ENV = 'P15035_EXECUTOR'

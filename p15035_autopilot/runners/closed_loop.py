@@ -8,9 +8,9 @@ from the recording, prints a metrics summary (including the sample-for-sample
 comparison with ``p15035 simulate``) and stops the processes with SIGINT, checking
 that each exits 0 and none is left::
 
-    python -m p15035_autopilot.runners.closed_loop --out out/closed_loop
-    python -m p15035_autopilot.runners.closed_loop --foxglove 8765   # + live view
-    python -m p15035_autopilot.runners.closed_loop --foxglove 8765 --foxglove-wait
+    python -m p15035_autopilot.cli.closed_loop --out out/closed_loop
+    python -m p15035_autopilot.cli.closed_loop --foxglove 8765   # + live view
+    python -m p15035_autopilot.cli.closed_loop --foxglove 8765 --foxglove-wait
 
 Exit status 0 when every check passes, 1 otherwise, 2 for bad arguments.
 
@@ -22,11 +22,6 @@ are installed before anything else is imported.
 
 from __future__ import annotations
 
-if __name__ == '__main__':  # first act of the program: the stop flag (issue 9)
-    from p15035_autopilot.stop import install
-    install()
-
-import argparse
 from dataclasses import dataclass
 import json
 import math
@@ -41,10 +36,10 @@ from msg_adapters import ros as adapters
 import numpy as np
 
 from .processes import Children, executable, ros_environment, wait_for
-from .. import parameters
-from ..plant import TAU_S
-from ..simulation import simulate
-from ..stop import STOP
+from ..model.plant import TAU_S
+from ..params import tables as parameters
+from ..sim.simulation import simulate
+from ..system.stop import STOP
 
 NODES = ('plant_sim', 'reference', 'controller')
 # The topics of the loop and their types (the flight demo's in-process recorder).
@@ -274,7 +269,7 @@ def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
     env = ros_environment(domain_id)
     os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE',
                                            'RMW_IMPLEMENTATION')})
-    from ..parameters import config_dir
+    from ..params.tables import config_dir
     bag = out / 'bag'
     _remove_old_bag(bag)
     mcap_path = bag / f'{bag.name}_0.mcap'
@@ -510,7 +505,7 @@ def checks(m: dict) -> list[str]:
 def run(out: Path, steps: int, domain_id: int, timeout_s: float = 120.0,
         foxglove_port: int | None = None, foxglove_wait: bool = False) -> dict:
     """Run the whole main job; return the metrics (with 'failed' checks)."""
-    from ..parameters import config_dir
+    from ..params.tables import config_dir
     out.mkdir(parents=True, exist_ok=True)
     config, x0, reference, options = scenario(config_dir(), steps)
     sim = simulate(config, steps=steps, x0=x0, reference=reference, plant=options)
@@ -535,7 +530,7 @@ def run(out: Path, steps: int, domain_id: int, timeout_s: float = 120.0,
 
 def bag_metrics(bag: Path, steps: int, namespace: str = '') -> dict:
     """Metrics of a recording (e.g. of ``ros2 launch ... record:=DIR``) against ``simulate``."""
-    from ..parameters import config_dir
+    from ..params.tables import config_dir
     config, x0, reference, options = scenario(config_dir(), steps)
     sim = simulate(config, steps=steps, x0=x0, reference=reference, plant=options)
     rec = load_recording(Path(bag), steps, namespace)
@@ -544,63 +539,6 @@ def bag_metrics(bag: Path, steps: int, namespace: str = '') -> dict:
     for key in ('wall_time_s', 'real_time_factor', 'exit_codes', 'left_running', 'error'):
         m.pop(key)
     return m
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
-        prog='python -m p15035_autopilot.runners.closed_loop',
-        description='Run plant_sim, reference and controller over DDS (MR-SMC, lockstep), '
-                    'record MCAP, write figures and metrics.')
-    parser.add_argument('--out', type=Path, default=Path('out/closed_loop'), metavar='DIR')
-    parser.add_argument('--steps', type=int, default=400, help='samples at 5 Hz (default 400)')
-    parser.add_argument('--domain-id', type=int, default=DEFAULT_DOMAIN_ID,
-                        help=f'ROS_DOMAIN_ID of the run (default {DEFAULT_DOMAIN_ID})')
-    parser.add_argument('--timeout', type=float, default=120.0, metavar='S',
-                        help='give up after this many seconds of wall time')
-    parser.add_argument('--foxglove', type=int, nargs='?', const=8765, default=None,
-                        metavar='PORT', help='live view: a Foxglove WebSocket server on '
-                        'ws://127.0.0.1:PORT (default 8765) streaming the loop topics')
-    parser.add_argument('--foxglove-wait', action='store_true',
-                        help='with --foxglove: step 0 waits (within --timeout) until a '
-                        'WebSocket client has subscribed to imu and elevons')
-    parser.add_argument('--from-bag', type=Path, metavar='DIR',
-                        help='only compute the metrics of a recording (a bag directory of '
-                        'the recorder node, e.g. from the launch file) against simulate')
-    parser.add_argument('--namespace', default='', help='namespace of the recorded topics '
-                        '(with --from-bag)')
-    args = parser.parse_args(argv)
-    if args.from_bag is not None:
-        if not args.from_bag.is_dir() or not any(args.from_bag.glob('*.mcap')):
-            parser.error(f'--from-bag {args.from_bag}: not a bag directory with an .mcap file')
-        m = bag_metrics(args.from_bag, args.steps, args.namespace)
-        print(json.dumps({k: v for k, v in m.items() if k != 'messages_recorded'}, indent=2))
-        ok = m['lockstep_equal'] and m['steps_recorded_imu'] == m['steps_recorded_elevons'] \
-            == m['steps']
-        return 0 if ok else 1
-    if args.foxglove is not None and not 0 <= args.foxglove <= 65535:
-        parser.error('--foxglove PORT must be in 0..65535')
-    if args.foxglove_wait and args.foxglove is None:
-        parser.error('--foxglove-wait needs --foxglove')
-    if args.steps < 1:
-        parser.error('--steps must be >= 1')
-    if not 0 <= args.domain_id <= 101:
-        parser.error('--domain-id must be in 0..101')
-    try:
-        m = run(args.out, args.steps, args.domain_id, args.timeout, args.foxglove,
-                args.foxglove_wait)
-    except (OSError, ValueError) as exc:
-        print(f'closed-loop: {exc}', file=sys.stderr)
-        return 1
-    if 'stopped' in m:
-        print(f'closed-loop: {m["stopped"]}; nodes stopped (exit codes {m["exit_codes"]}, '
-              f'left running: {m["left_running"]}); recording finished in {m["bag"]}')
-        return 0
-    shown = {k: v for k, v in m.items() if k != 'messages_recorded'}
-    for key, value in shown.items():
-        print(f'{key:38s} {value}')
-    print(f'{"messages_recorded":38s} {json.dumps(m.get("messages_recorded", {}))}')
-    print(f'metrics written to {args.out / "metrics.json"}')
-    return 1 if m['failed'] else 0
 
 
 def exit_now(status: int) -> None:
@@ -612,7 +550,3 @@ def exit_now(status: int) -> None:
     sys.stdout.flush()
     sys.stderr.flush()
     os._exit(status)
-
-
-if __name__ == '__main__':
-    exit_now(main())

@@ -6,19 +6,17 @@ lockstep sim time; every topic is recorded to MCAP. Then the same controller is 
 offline by ``p15035 fly``'s loop and the two trajectories are compared sample for
 sample. The three processes are stopped with SIGINT; each must exit 0, none may be left::
 
-    python -m p15035_autopilot.runners.flight_demo --model out/model.yaml --out out/flight-demo
+    python -m p15035_autopilot.cli.flight_demo --model out/model.yaml --out out/flight-demo
 
 Exit status 0 when every check passes, 1 otherwise, 2 for bad arguments.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import os
 from pathlib import Path
-import sys
 import threading
 import time
 
@@ -28,7 +26,7 @@ import yaml
 from .closed_loop import (_controller_matched_inputs, load_recording, LOOP_TOPICS, POLL_S,
                           PUBLISHED_BY, signal_name, START_TOPIC)
 from .processes import Children, executable, ros_environment, wait_for
-from ..plant import get_model, TAU_S
+from ..model.plant import get_model, TAU_S
 
 NODES = ('jsbsim_sim', 'reference', 'controller')
 TOPICS = dict(LOOP_TOPICS, **{'/odom': 'nav_msgs/msg/Odometry'})
@@ -73,7 +71,7 @@ def run_loop(out: Path, params_file: Path, steps: int, domain_id: int, timeout_s
     import rclpy
 
     from ..nodes.spin import make_executor
-    from ..stop import STOP
+    from ..system.stop import STOP
     from .recording import Recorder
 
     env = ros_environment(domain_id)
@@ -143,8 +141,8 @@ def run(out: Path, model: str, steps: int, domain_id: int, turbulence: str = 'li
     """Run the demo; return the metrics (with 'failed' checks)."""
     from ..flight.aircraft import find_aircraft
     from ..flight.fly import fly, rms_tracking_error
-    from ..parameters import autopilot_config, defaults
-    from ..references import Reference
+    from ..params.tables import autopilot_config, defaults
+    from ..model.references import Reference
     out.mkdir(parents=True, exist_ok=True)
     params = scenario(model, steps, turbulence, law)
     params_file = out / 'flight_demo_params.yaml'
@@ -227,43 +225,3 @@ def _figure(rec, offline, out: Path) -> list[Path]:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return [path]
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
-        prog='python -m p15035_autopilot.runners.flight_demo',
-        description='Fly the JSBSim X8 with jsbsim_sim, reference and controller over DDS '
-                    '(lockstep), record MCAP, compare with the offline flight.')
-    parser.add_argument('--model', required=True, metavar='FILE', help='design model YAML')
-    parser.add_argument('--out', type=Path, default=Path('out/flight-demo'), metavar='DIR')
-    parser.add_argument('--law', default='mrsmc', help='control law (default mrsmc)')
-    parser.add_argument('--steps', type=int, default=300, help='samples at 5 Hz (default 300)')
-    parser.add_argument('--turbulence', default='light',
-                        choices=('none', 'light', 'moderate', 'severe'))
-    parser.add_argument('--domain-id', type=int, default=DEFAULT_DOMAIN_ID,
-                        help=f'ROS_DOMAIN_ID of the run (default {DEFAULT_DOMAIN_ID})')
-    parser.add_argument('--timeout', type=float, default=180.0, metavar='S')
-    args = parser.parse_args(argv)
-    if args.steps < 1:
-        parser.error('--steps must be >= 1')
-    if not 1 <= args.domain_id <= 101:
-        parser.error('--domain-id must be in 1..101')
-    try:
-        get_model(args.model)
-    except ValueError as exc:
-        parser.error(str(exc))
-    try:
-        m = run(args.out, args.model, args.steps, args.domain_id, args.turbulence, args.law,
-                args.timeout)
-    except (OSError, ValueError) as exc:
-        print(f'flight-demo: {exc}', file=sys.stderr)
-        return 1
-    for key, value in m.items():
-        if key != 'messages_recorded':
-            print(f'{key:40s} {value}')
-    print(f'{"messages_recorded":40s} {json.dumps(m["messages_recorded"])}')
-    return 1 if m['failed'] else 0
-
-
-if __name__ == '__main__':
-    sys.exit(main())

@@ -5,7 +5,7 @@ elevons) <-> controller (+ reference). This runner starts them, records the roll
 bridge publishes and the roll reference, stops everything with SIGINT and reports how
 well the roll tracks the square wave (JSON on stdout, CSV in ``--out``)::
 
-    python -m p15035_autopilot.runners.mavlink_demo --duration-s 45 --out out/mavlink
+    python -m p15035_autopilot.cli.mavlink_demo --duration-s 45 --out out/mavlink
 
 Signals: SIGINT and SIGTERM (whatever disposition was inherited) end the run early:
 the four processes are stopped and reaped, the CSV and the report of what was
@@ -14,11 +14,6 @@ recorded are written, exit 0. The handlers are installed before anything else.
 
 from __future__ import annotations
 
-if __name__ == '__main__':  # first act of the program: the stop flag (issue 9)
-    from p15035_autopilot.stop import install
-    install()
-
-import argparse
 import csv
 import json
 import math
@@ -30,7 +25,7 @@ import sys
 import time
 
 from .processes import Children, ros_environment
-from ..stop import STOP
+from ..system.stop import STOP
 
 SETTLE_S = 2.5
 """Samples this soon after a reference edge are not counted as tracking [s]."""
@@ -56,10 +51,10 @@ def commands(port: int, key: Path, out: Path, law: str, mode: str, reference: st
              x0: str | None = None) -> dict:
     """Return the four command lines (python -m: no install step needed).
 
-    Each starts through :mod:`p15035_autopilot.entry`, which installs the stop handlers
+    Each starts through :mod:`p15035_autopilot.cli.entry`, which installs the stop handlers
     before the heavy imports (a SIGINT during a child's start-up is not lost).
     """
-    py = [sys.executable, '-m', 'p15035_autopilot.entry']
+    py = [sys.executable, '-m', 'p15035_autopilot.cli.entry']
     shape, amplitude, period = (reference.split(':') + ['10', '20'])[:3]
     return {
         'sim_vehicle': [*py, 'sim_vehicle',
@@ -173,30 +168,6 @@ def run(duration_s: float, out: Path, law: str = 'mrsmc', mode: str = 'rc_overri
     return report
 
 
-def main(args=None) -> int:
-    p = argparse.ArgumentParser(prog='mavlink_demo', description=__doc__.split('\n')[0])
-    p.add_argument('--duration-s', type=float, default=45.0,
-                   help='seconds of loop recorded, from the first roll sample (default 45)')
-    p.add_argument('--out', type=Path, default=Path('out/mavlink'))
-    p.add_argument('--law', default='mrsmc')
-    p.add_argument('--output-mode', default='rc_override',
-                   choices=('rc_override', 'do_set_actuator', 'actuator_control_target',
-                            'servo'))
-    p.add_argument('--reference', default='square:10:20')
-    p.add_argument('--x0', help='initial plant state of sim_vehicle, e.g. 10,0,0,0')
-    opts = p.parse_args(args)
-    if not (math.isfinite(opts.duration_s) and opts.duration_s > 0):
-        p.error('--duration-s must be > 0')
-    try:
-        report = run(opts.duration_s, opts.out, opts.law, opts.output_mode, opts.reference,
-                     x0=opts.x0)
-    except RuntimeError as exc:
-        print(f'mavlink_demo: {exc}', file=sys.stderr)
-        return 1
-    print(json.dumps(report, indent=2))
-    return 0
-
-
 def exit_now(status: int) -> None:
     """Flush stdout and stderr and end the process (every file is closed by now).
 
@@ -206,7 +177,3 @@ def exit_now(status: int) -> None:
     sys.stdout.flush()
     sys.stderr.flush()
     os._exit(status)
-
-
-if __name__ == '__main__':
-    exit_now(main())

@@ -39,7 +39,7 @@ class Proc(Child):
 
 def sim_vehicle(port: int, *extra: str, url: str | None = None) -> Proc:
     """sim_vehicle sending to 127.0.0.1:port (udpout)."""
-    return Proc([sys.executable, '-m', 'p15035_autopilot.mavlink.sim_vehicle',
+    return Proc([sys.executable, '-m', 'p15035_autopilot.cli.sim_vehicle',
                  '--url', url or f'udpout:127.0.0.1:{port}', *extra], name='sim_vehicle')
 
 

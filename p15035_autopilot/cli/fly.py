@@ -1,0 +1,93 @@
+"""``p15035 fly``: fly the JSBSim flying wing with a lateral law."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+import sys
+
+from .common import add_controller_arguments, config_from_args, finite, model, reference
+from ..control.autopilot import AutopilotConfig
+from ..flight.aircraft import Aircraft, find_aircraft
+from ..flight.fly import (figures, FLIGHT_MEASUREMENT_VAR_DEG2, FLIGHT_PROCESS_VAR_DEG2, fly,
+                          metrics, write_prior)
+from ..flight.jsbsim_plant import TURBULENCE
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    """Add ``fly`` to the p15035 subcommands."""
+    p = subparsers.add_parser('fly', help='fly the JSBSim flying wing with a lateral law')
+    add_controller_arguments(p)
+    for action in p._actions:
+        if action.dest == 'model':
+            action.type = _model_or_prior
+            action.default = 'prior'
+            action.help = ("design model: prior (the aircraft's first-principles model, "
+                           'default), printed, factored or a model YAML from p15035 identify')
+    p.add_argument('--aircraft', default='x8',
+                   help='aircraft name or ROOT/aircraft/NAME/NAME.xml (default x8)')
+    p.add_argument('--reference', type=reference, default=None,
+                   metavar='SHAPE:AMPLITUDE_DEG:PERIOD_S', help='roll reference (default none)')
+    p.add_argument('--turbulence', choices=list(TURBULENCE), default='none',
+                   help='MIL-F-8785C / Tustin turbulence level')
+    p.add_argument('--duration-s', type=finite, default=60.0, help='flight time [s]')
+    p.add_argument('--fdm-rate-hz', type=finite, default=100.0, help='JSBSim rate [Hz]')
+    p.add_argument('--excite', default='none', metavar='KIND[:AMP_DEG[:HOLD]]',
+                   help='excitation on dD: none, prbs or 3211 (default amplitude 3 deg)')
+    p.add_argument('--excite-seed', type=int, default=0, help='PRBS seed')
+    p.add_argument('--out', type=Path, required=True, metavar='DIR',
+                   help='write DIR/trajectory.csv, DIR/metrics.json and figures')
+    p.add_argument('--no-figures', action='store_true', help='skip the PNG figures')
+    p.add_argument('--json', action='store_true', help='print the metrics as JSON')
+    return p
+
+
+def _model_or_prior(text: str) -> str:
+    if text == 'prior':
+        return text
+    return model(text)
+
+
+def flight_config(args: argparse.Namespace, aircraft: Aircraft) -> AutopilotConfig:
+    """Build the AutopilotConfig of ``p15035 fly`` from its arguments (see the CLI help)."""
+    if args.model == 'prior':
+        args.model = str(write_prior(aircraft, args.out / 'prior_model.yaml'))
+    config = config_from_args(args)
+    if args.process_var_deg2 is None:
+        config = config.with_changes(process_var_deg2=FLIGHT_PROCESS_VAR_DEG2)
+    if args.measurement_var_deg2 is None:
+        config = config.with_changes(measurement_var_deg2=FLIGHT_MEASUREMENT_VAR_DEG2)
+    if config.law == 'pid':
+        defaults = AutopilotConfig()
+        # The aircraft's PID gains unless the user chose others.
+        changes = {k: v for k, v in aircraft.operating.pid.items()
+                   if getattr(config, k) == getattr(defaults, k)}
+        config = config.with_changes(**changes)
+    return config
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``p15035 fly``; 0 on a completed flight (diverged or not)."""
+    from ..model.references import parse_reference
+    from ..flight.excitation import parse_excitation
+    aircraft = find_aircraft(args.aircraft)
+    config = flight_config(args, aircraft)
+    excitation = parse_excitation(args.excite, args.excite_seed)
+    reference = args.reference or parse_reference('none')
+    flight = fly(aircraft, config, reference, duration_s=args.duration_s,
+                 turbulence=args.turbulence, seed=args.seed, excitation=excitation,
+                 fdm_rate_hz=args.fdm_rate_hz)
+    report = metrics(flight)
+    report['excitation'] = args.excite
+    report['trajectory_csv'] = str(flight.write_csv(args.out / 'trajectory.csv'))
+    if not args.no_figures:
+        report['figures'] = [str(p) for p in figures(flight, args.out)]
+    (args.out / 'metrics.json').write_text(json.dumps(report, indent=2) + '\n')
+    if args.json:
+        json.dump(report, sys.stdout, indent=2)
+        sys.stdout.write('\n')
+    else:
+        for key, value in report.items():
+            print(f'{key:24s} {value}')
+    return 0

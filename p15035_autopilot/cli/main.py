@@ -1,0 +1,58 @@
+"""The ``p15035`` command: simulate, study, tune, identify and fly, offline.
+
+One module per subcommand in this folder, each with ``add_parser(subparsers)`` and
+``run(args)``; no library module imports this package. Bad arguments print a usage line
+and exit 2 (argparse), never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import os
+import sys
+
+# BLAS on one thread unless the user says otherwise, set before numpy loads OpenBLAS:
+# every product here is small (the batch's (rows x 10) @ (10 x runs), 5 x 5 Riccati
+# solves), and on a shared 2-core machine a second BLAS thread only spins (measured: one
+# tuning evaluation 0.54 s with the default threads, 0.25 s with one, at load 8). Dask
+# workers started from here inherit it.
+os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
+
+COMMANDS = ('simulate', 'figures', 'montecarlo', 'identify', 'fly', 'tune')
+"""Subcommands, each a module of this package."""
+
+
+def _modules() -> dict:
+    return {name: importlib.import_module(f'{__package__}.{name}') for name in COMMANDS}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the ``p15035`` parser with every subcommand."""
+    parser = argparse.ArgumentParser(
+        prog='p15035', description='P15035 lateral autopilot: DSMC and MR-SMC, offline.')
+    sub = parser.add_subparsers(dest='command', required=True)
+    for module in _modules().values():
+        module.add_parser(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return _modules()[args.command].run(args)
+    except ValueError as exc:
+        # A design the core refuses (poles outside the unit circle, 1 - q*tau <= 0, ...).
+        parser.error(str(exc))
+    except RuntimeError as exc:
+        # A Dask scheduler that cannot be reached (SchedulerError): one line, exit 2.
+        from ..study.montecarlo import SchedulerError
+        if not isinstance(exc, SchedulerError):
+            raise
+        print(f'{parser.prog}: error: {exc}', file=sys.stderr)
+        return 2
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,158 @@
+"""State estimation from measured roll and yaw.
+
+The four model states are not physical, so every state-based law runs on an estimate.
+Each estimator is linear in its own state e, the applied dD of the previous sample and the
+measured [phi, psi] [deg] (see :class:`~p15035_autopilot.laws.law.AffineEstimator`): it is
+written here as the textbook formulas read, and the controller step and the batch
+simulator run the rows derived from them.
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+
+import numpy as np
+import scipy.linalg
+
+from ..laws.law import AffineEstimator
+from ..model.plant import LateralModel
+
+
+class TrueState(AffineEstimator):
+    """Full-state mode: the law reads the plant state itself (simulation only)."""
+
+    name = 'true'
+    uses_true_state = True
+
+    def __init__(self, model: LateralModel):
+        self.n = self.size = model.n
+
+    def linear(self, e, u, y, x_true):
+        """e(k) = x(k)."""
+        return x_true
+
+    def output(self, e):
+        """x_hat = e."""
+        return e
+
+
+class SteadyStateKalman(AffineEstimator):
+    """Steady-state Kalman filter (current-estimate form), offset-free.
+
+    The model is augmented with a constant matched input disturbance d,
+    x(k+1) = A x + b (u + d), d(k+1) = d, so that a constant disturbance on dD biases
+    neither the state estimate nor, through it, the laws. The gain comes from
+    scipy.linalg.solve_discrete_are.
+
+    Parameters
+    ----------
+    model : LateralModel
+        Design model.
+    process_var_deg2 : float
+        Variance of white noise entering with dD [deg^2].
+    measurement_var_deg2 : float
+        Variance of the noise on each of phi and psi [deg^2].
+    disturbance_var_deg2 : float
+        Random-walk variance of the disturbance state per sample [deg^2];
+        0 removes the disturbance state.
+    """
+
+    name = 'kalman'
+
+    def __init__(self, model: LateralModel, *, process_var_deg2: float = 1e-2,
+                 measurement_var_deg2: float = 4e-2, disturbance_var_deg2: float = 1e-3):
+        for label, v in (('process_var_deg2', process_var_deg2),
+                         ('measurement_var_deg2', measurement_var_deg2)):
+            if not (np.isfinite(v) and v > 0):
+                raise ValueError(f'0 < {label} < inf failed ({label} = {v})')
+        if not (np.isfinite(disturbance_var_deg2) and disturbance_var_deg2 >= 0):
+            raise ValueError(f'0 <= disturbance_var_deg2 < inf failed '
+                             f'(disturbance_var_deg2 = {disturbance_var_deg2})')
+        n = self.n = model.n
+        self.augmented = disturbance_var_deg2 > 0
+        if self.augmented:
+            A = np.block([[model.A, model.b[:, None]], [np.zeros((1, n)), np.ones((1, 1))]])
+            b = np.concatenate([model.b, [0.0]])
+            C = np.hstack([model.C, np.zeros((2, 1))])
+            Q = np.zeros((n + 1, n + 1))
+            Q[:n, :n] = process_var_deg2 * np.outer(model.b, model.b)
+            Q[n, n] = disturbance_var_deg2
+        else:
+            A, b, C = model.A, model.b, model.C
+            Q = process_var_deg2 * np.outer(model.b, model.b)
+        R = measurement_var_deg2 * np.eye(2)
+        P = scipy.linalg.solve_discrete_are(A.T, C.T, Q, R)
+        self.gain = P @ C.T @ np.linalg.inv(C @ P @ C.T + R)
+        self.covariance = P
+        self.A, self.b, self.C = A, b, C
+        self.size = A.shape[0]
+        self.rows    # derive now
+
+    def linear(self, e, u, y, x_true):
+        """Predict x_hat(k|k-1) = A x_hat(k-1|k-1) + b u(k-1), then update with y(k)."""
+        prior = self.A @ e + self.b * u
+        return prior + self.gain @ (y - self.C @ prior)
+
+    def output(self, e):
+        """Return the model states of x_hat(k|k)."""
+        return e[:self.n]
+
+    def disturbance(self, e):
+        """Estimated matched disturbance on dD [deg] (0 without the disturbance state)."""
+        return e[self.n] if self.augmented else 0.0
+
+    def error_poles(self) -> np.ndarray:
+        """Eigenvalues of the estimation-error dynamics (I - L C) A."""
+        return np.linalg.eigvals((np.eye(self.size) - self.gain @ self.C) @ self.A)
+
+
+class TwoSampleReconstructor(AffineEstimator):
+    """Exact reconstruction from y(k) and y(k-2) for the shift-register model.
+
+    With x(k) = [v(k), v(k-1), v(k-2), v(k-3)] and C = [C2, 0], C2 invertible:
+    [v(k), v(k-1)] = C2^-1 y(k) and [v(k-2), v(k-3)] = C2^-1 y(k-2). No model of the
+    input is needed, and the estimate is exact after two samples, but the noise
+    gain is ||C2^-1|| (about 70 deg of state per deg of output on the printed model).
+    The estimator state holds C2^-1 y of the last three samples, newest first
+    (missing ones count as zero).
+    """
+
+    name = 'reconstruct'
+
+    def __init__(self, model: LateralModel):
+        if model.n != 4 or not model.is_shift_register() or np.any(model.C[:, 2:]):
+            raise ValueError('two-sample reconstruction needs the 4-state shift-register '
+                             'model with C = [C2, 0]')
+        C2 = model.C[:, :2]
+        if abs(np.linalg.det(C2)) < 1e-12:
+            raise ValueError('C[:, :2] is singular: reconstruction impossible')
+        self.inverse = np.linalg.inv(C2)
+        self.n, self.size = 4, 6
+        self.rows    # derive now
+
+    @cached_property
+    def noise_gain(self) -> float:
+        """||C2^-1||_2: state error per unit of output noise."""
+        return float(np.linalg.norm(self.inverse, 2))
+
+    def linear(self, e, u, y, x_true):
+        """[C2^-1 y(k), C2^-1 y(k-1), C2^-1 y(k-2)]."""
+        return np.concatenate([self.inverse @ y, e[0:2], e[2:4]])
+
+    def output(self, e):
+        """[C2^-1 y(k), C2^-1 y(k-2)]."""
+        return np.concatenate([e[0:2], e[4:6]])
+
+
+ESTIMATORS = ('true', 'kalman', 'reconstruct')
+
+
+def make_estimator(name: str, model: LateralModel, **kalman_options) -> AffineEstimator:
+    """Estimator by name: ``true``, ``kalman`` or ``reconstruct``."""
+    if name == 'true':
+        return TrueState(model)
+    if name == 'kalman':
+        return SteadyStateKalman(model, **kalman_options)
+    if name == 'reconstruct':
+        return TwoSampleReconstructor(model)
+    raise ValueError(f'unknown estimator {name!r}; choose one of {list(ESTIMATORS)}')

@@ -1,0 +1,232 @@
+"""Scenario files (YAML) for Monte Carlo studies, loaded with validation.
+
+A scenario fixes the roll command, the run length, the controller options shared by all
+laws, the plant (constants or ``{uniform: [low, high]}`` draws per run) and what counts as
+success::
+
+    name: robust
+    description: gain x U[0.5, 1.5], poles x U[0.7, 1.3], ...
+    steps: 300                    # samples at 5 Hz
+    reference: step:10            # spec string of p15035_autopilot.model.references
+    x0: [0, 0, 0, 0]              # optional initial plant state
+    seed: 15035                   # fixes every draw
+    controller:                   # AutopilotConfig fields except law
+      elevon_limit_deg: 20
+    plant:                        # PlantOptions fields except seed
+      gain_scale: {uniform: [0.5, 1.5]}
+      pole_scale: {uniform: [0.7, 1.3]}
+      disturbance_deg: 0.5
+      noise_deg: 0.2
+    spec:                         # p15035_autopilot.sim.metrics.Spec fields
+      settling_time_s: 10
+
+Draws: run i has its own generator ``rng = numpy.random.default_rng((seed, i))``; for each
+uniform field in the order of :class:`PlantOptions` fields, ``rng.uniform(low, high)``;
+then the run's noise seed ``rng.integers(0, 2**31 - 1)``. Run i's draws therefore depend
+only on (seed, i), not on how many runs a study has or how it is chunked, and run i is
+reproducible on its own with ``simulate(config, plant=plants[i])``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields, replace
+import math
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from .metrics import Spec
+from .simulation import PlantOptions
+from ..control.autopilot import apply_model_design, AutopilotConfig, LateralAutopilot
+from ..model.references import parse_reference, Reference
+
+TOP_KEYS = ('name', 'description', 'steps', 'reference', 'x0', 'seed', 'controller', 'plant',
+            'spec')
+_CONTROLLER_KEYS = tuple(f.name for f in fields(AutopilotConfig) if f.name != 'law')
+_PLANT_KEYS = tuple(f.name for f in fields(PlantOptions) if f.name != 'seed')
+_DRAWABLE = ('gain_scale', 'pole_scale', 'disturbance_deg', 'disturbance_sine_deg',
+             'disturbance_period_s', 'noise_deg')
+
+
+class ScenarioError(ValueError):
+    """A scenario file is missing, malformed or describes an invalid setup."""
+
+
+@dataclass(frozen=True)
+class Uniform:
+    """A per-run draw from U[low, high]."""
+
+    low: float
+    high: float
+
+
+@dataclass(frozen=True, eq=False)
+class Scenario:
+    """A validated scenario (see the module docstring for the file format)."""
+
+    name: str
+    description: str
+    steps: int
+    reference: Reference
+    reference_spec: str
+    x0: tuple | None
+    seed: int
+    controller: dict
+    plant: dict
+    spec: Spec
+
+    def config(self, law: str) -> AutopilotConfig:
+        """Return the controller of ``law`` with this scenario's options.
+
+        A model file's design fills the design fields the scenario's ``controller`` does
+        not set (:func:`~p15035_autopilot.control.autopilot.apply_model_design`).
+        """
+        return apply_model_design(AutopilotConfig(law=law, **self.controller),
+                                  explicit=self.controller)
+
+    def sample_plants(self, runs: int, start: int = 0) -> list[PlantOptions]:
+        """Draw the plants of runs ``start`` .. ``start + runs - 1``, reproducibly from ``seed``.
+
+        Run i's draws depend only on (seed, i) (see the module docstring), so any chunk of
+        a study draws exactly the runs the whole study would.
+        """
+        if runs < 1:
+            raise ScenarioError(f'runs >= 1 failed (runs = {runs})')
+        if start < 0:
+            raise ScenarioError(f'start >= 0 failed (start = {start})')
+        fixed = {k: v for k, v in self.plant.items() if not isinstance(v, Uniform)}
+        drawn = [(k, v) for k in _PLANT_KEYS
+                 if isinstance(v := self.plant.get(k), Uniform)]
+        plants = []
+        for i in range(start, start + runs):
+            rng = np.random.default_rng((self.seed, i))
+            values = {k: float(rng.uniform(u.low, u.high)) for k, u in drawn}
+            plants.append(PlantOptions(**fixed, **values,
+                                       seed=int(rng.integers(0, 2 ** 31 - 1))))
+        return plants
+
+    def with_seed(self, seed: int) -> 'Scenario':
+        """Return this scenario drawing from another seed (held-out or training draws)."""
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            raise ScenarioError(f'seed >= 0 (integer) failed (seed = {seed!r})')
+        return replace(self, seed=seed)
+
+
+def _number(where: str, v, *, positive: bool = False, nonneg: bool = False) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise ScenarioError(f'{where}: expected a number, got {v!r}')
+    v = float(v)
+    if math.isnan(v) or (positive and not v > 0) or (nonneg and not v >= 0):
+        cond = '> 0' if positive else '>= 0'
+        raise ScenarioError(f'{where} {cond} failed ({where} = {v})')
+    return v
+
+
+def _plant_value(key: str, v):
+    where = f'plant.{key}'
+    positive = key in ('gain_scale', 'pole_scale', 'disturbance_period_s', 'rate_limit_deg_s')
+    nonneg = key in ('noise_deg', 'dead_band_deg', 'measurement_delay_s',
+                     'measurement_jitter_s')
+    if key in ('model', 'turbulence', 'turbulence_channel'):
+        if not isinstance(v, str):
+            raise ScenarioError(f'{where}: expected a name, got {v!r}')
+        return v
+    if key == 'delay_steps':
+        if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+            raise ScenarioError(f'{where}: expected an integer >= 0, got {v!r}')
+        return v
+    if isinstance(v, dict):
+        if key not in _DRAWABLE:
+            raise ScenarioError(f'{where}: cannot be drawn per run (only {_DRAWABLE})')
+        if set(v) != {'uniform'} or not isinstance(v['uniform'], (list, tuple)) or len(
+                v['uniform']) != 2:
+            raise ScenarioError(f'{where}: a draw is written {{uniform: [low, high]}}, got {v!r}')
+        low, high = (_number(where, x, positive=positive, nonneg=nonneg) for x in v['uniform'])
+        if not low <= high:
+            raise ScenarioError(f'{where}: uniform needs low <= high, got [{low}, {high}]')
+        return Uniform(low, high)
+    if key == 'rate_limit_deg_s' and v in ('inf', '.inf'):
+        return math.inf
+    return _number(where, v, positive=positive, nonneg=nonneg)
+
+
+def _section(data: dict, key: str, allowed: tuple, source: str) -> dict:
+    sec = data.get(key) or {}
+    if not isinstance(sec, dict):
+        raise ScenarioError(f'{source}: {key} must be a mapping')
+    unknown = sorted(set(sec) - set(allowed))
+    if unknown:
+        raise ScenarioError(f'{source}: unknown {key} keys {unknown}; allowed: {list(allowed)}')
+    return sec
+
+
+def parse_scenario(data, source: str = '<scenario>') -> Scenario:
+    """Validate a scenario mapping (as read from YAML)."""
+    if not isinstance(data, dict):
+        raise ScenarioError(f'{source}: a scenario is a YAML mapping')
+    unknown = sorted(set(data) - set(TOP_KEYS))
+    if unknown:
+        raise ScenarioError(f'{source}: unknown keys {unknown}; allowed: {list(TOP_KEYS)}')
+    name = data.get('name')
+    if not isinstance(name, str) or not name:
+        raise ScenarioError(f'{source}: name (a non-empty string) is required')
+    steps = data.get('steps', 300)
+    if isinstance(steps, bool) or not isinstance(steps, int) or steps < 2:
+        raise ScenarioError(f'{source}: steps must be an integer >= 2, got {steps!r}')
+    ref_spec = str(data.get('reference', 'step:10'))
+    try:
+        reference = parse_reference(ref_spec)
+    except ValueError as exc:
+        raise ScenarioError(f'{source}: reference: {exc}') from None
+    x0 = data.get('x0')
+    if x0 is not None:
+        if not isinstance(x0, (list, tuple)):
+            raise ScenarioError(f'{source}: x0 must be a list of numbers')
+        x0 = tuple(_number('x0', v) for v in x0)
+    seed = data.get('seed', 0)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ScenarioError(f'{source}: seed must be an integer >= 0, got {seed!r}')
+    controller = dict(_section(data, 'controller', _CONTROLLER_KEYS, source))
+    for key in ('sliding_poles', 'reference_poles'):
+        if key in controller:
+            controller[key] = tuple(controller[key])
+    if controller.get('elevon_limit_deg') in ('inf', '.inf'):
+        controller['elevon_limit_deg'] = math.inf
+    plant = {k: _plant_value(k, v) for k, v in
+             _section(data, 'plant', _PLANT_KEYS, source).items()}
+    plant.setdefault('model', controller.get('model', 'printed'))
+    try:
+        spec = Spec(**{k: _number(f'spec.{k}', v, positive=True) for k, v in
+                       _section(data, 'spec', tuple(f.name for f in fields(Spec)),
+                                source).items()})
+    except ValueError as exc:
+        raise ScenarioError(f'{source}: {exc}') from None
+    scenario = Scenario(name, str(data.get('description', '')), steps, reference, ref_spec,
+                        x0, seed, controller, plant, spec)
+    # Build once: a controller or plant the core refuses is refused here, by name.
+    try:
+        config = scenario.config('dsmc')
+        LateralAutopilot(config)
+        if x0 is not None and len(x0) != 4:
+            raise ValueError(f'x0 must have 4 entries, got {len(x0)}')
+        nominal = {k: (v.low if isinstance(v, Uniform) else v) for k, v in plant.items()}
+        PlantOptions(**nominal).build(x0, config.tau_s)
+        PlantOptions(**nominal).actuator(config.tau_s)
+    except (TypeError, ValueError) as exc:
+        raise ScenarioError(f'{source}: {exc}') from None
+    return scenario
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario YAML file (ScenarioError on any problem)."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ScenarioError(f'cannot read scenario {path}: {exc.strerror}') from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ScenarioError(f'{path}: not valid YAML ({exc})') from None
+    return parse_scenario(data, str(path))

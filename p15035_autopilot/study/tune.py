@@ -1,0 +1,278 @@
+"""One tuning procedure for every law: differential evolution on training draws.
+
+Every law gets the same optimiser (``scipy.optimize.differential_evolution``, deferred
+updating, Latin-hypercube start with the law's current parameters as one member, no
+polishing), the same objective, the same evaluation budget and the same training draws
+of one scenario: ``train_runs`` runs drawn with the training seed (the scenario's seed
+unless told otherwise; the held-out evaluation uses another seed, e.g. ``montecarlo
+--seed 4242``, so nothing is tuned on the draws it is judged on).
+
+Objective (lower is better), computed over the training runs of a candidate::
+
+    J = 100 (1 - success rate)                      maximise success first,
+      + P95 of the RMS roll error [deg]             then minimise the tracking error,
+      + 10 max(0, P95 TV of dD / 60 deg - 1)        subject to a chattering cap
+      + 10 max(0, P95 max |dD| / 20 deg - 1)        and a peak-deflection cap.
+
+One run of 300 more or less weighs 0.33 deg of P95 RMS error, so success comes first. A
+design the core refuses (1 - q tau <= 0, a pole outside the unit circle, ...) scores
+1e6. The search space of each law is :data:`SPACES` (a few physically meaningful
+parameters; repeated poles are one parameter). The result is written as one ROS 2
+parameter file per law (:mod:`p15035_autopilot.params.files`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+from pathlib import Path
+import time
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from ..control.autopilot import AutopilotConfig
+from ..sim.scenarios import Scenario
+
+SUCCESS_WEIGHT = 100.0
+TV_CAP_DEG = 60.0
+PEAK_CAP_DEG = 20.0
+CAP_WEIGHT = 10.0
+INVALID = 1e6
+DEFAULT_TRAIN_RUNS = 300
+DEFAULT_BUDGET = 200
+
+
+@dataclass(frozen=True)
+class Dim:
+    """One search dimension: the parameter, its bounds and whether it is searched in log10."""
+
+    name: str
+    lo: float
+    hi: float
+    log: bool = False
+
+
+def _poles3(p):
+    return (p, p, p)
+
+
+SPACES: dict[str, tuple[Dim, ...]] = {
+    'dsmc': (Dim('q', 0.1, 4.5), Dim('eps', 0.05, 6.0), Dim('sliding_pole', 0.2, 0.95)),
+    'dsmc-de': (Dim('q', 0.1, 4.5), Dim('eps', 0.01, 3.0), Dim('sliding_pole', 0.2, 0.95),
+                Dim('de_filter_pole', 0.0, 0.95)),
+    'mrsmc': (Dim('phi_r', 0.05, 0.95), Dim('sliding_pole', 0.2, 0.95),
+              Dim('reference_pole', 0.3, 0.9)),
+    'pid': (Dim('pid_time_constant_s', 0.2, 2.0), Dim('pid_kp', 0.01, 0.6),
+            Dim('pid_ki', 0.0, 1.5), Dim('pid_ff', 0.0, 1.0)),
+    'lqr': (Dim('lqr_q_roll', 1e-2, 1e2, log=True), Dim('lqr_q_int', 1e-4, 1.0, log=True),
+            Dim('lqr_q_state', 1e-9, 1e-2, log=True)),
+    'dsmc-kf': (Dim('q', 0.1, 4.5), Dim('eps', 0.01, 3.0), Dim('sliding_pole', 0.2, 0.95),
+                Dim('sliding_pole_2', 0.2, 0.95), Dim('boundary_layer', 0.0, 3.0),
+                Dim('disturbance_var_deg2', 1e-4, 1.0, log=True),
+                Dim('process_var_deg2', 1e-4, 1.0, log=True)),
+    'dsmc-hold': (Dim('q', 0.1, 4.5), Dim('eps', 0.01, 3.0), Dim('sliding_pole', 0.2, 0.95),
+                  Dim('sliding_pole_2', 0.2, 0.95), Dim('boundary_layer', 0.0, 3.0),
+                  Dim('disturbance_var_deg2', 1e-4, 1.0, log=True),
+                  Dim('process_var_deg2', 1e-4, 1.0, log=True),
+                  Dim('hold_filter_pole', 0.0, 0.98), Dim('hold_gain', 0.2, 1.0)),
+}
+"""Search space of each law. ``sliding_pole`` p sets the sliding poles (p, p, p), or
+(p, p2, p2) with ``sliding_pole_2`` p2; ``reference_pole`` r sets the MR-SMC reference
+poles (0.9044, r, r, r) (the first one cancels the roll zero, see
+:data:`p15035_autopilot.control.autopilot.DEFAULT_REFERENCE_POLES`). On an identified model with
+a heading pole p0 (a model file from ``p15035 identify``) p0 stays the first pole of both:
+(p0, p, p) and (p0, r, r, r)."""
+
+
+def changes_of(law: str, x: Sequence[float], heading: float | None = None) -> dict:
+    """Return the AutopilotConfig changes of the point ``x`` of the law's search space.
+
+    ``heading``: the heading pole p0 of an identified design model (see
+    :func:`heading_of`); it stays the first sliding and reference pole, as the design
+    on such a model requires (:mod:`p15035_autopilot.study.design`, rule 1).
+    """
+    out = {}
+    first = 0.9044 if heading is None else heading
+    for dim, v in zip(SPACES[law], x):
+        v = float(10.0 ** v) if dim.log else float(v)
+        if dim.name == 'sliding_pole':
+            out['sliding_poles'] = _poles3(v) if heading is None else (heading, v, v)
+        elif dim.name == 'sliding_pole_2':
+            out['sliding_poles'] = (out['sliding_poles'][0], v, v)
+        elif dim.name == 'reference_pole':
+            out['reference_poles'] = (first, v, v, v)
+        else:
+            out[dim.name] = v
+    return out
+
+
+def heading_of(config: AutopilotConfig) -> float | None:
+    """Heading pole of the config's design model if it is an identified one, else None."""
+    from ..model.plant import MODELS
+    if config.model in MODELS:
+        return None
+    from .design import heading_pole
+    from ..model.plant import get_model
+    return heading_pole(get_model(config.model))
+
+
+def point_of(law: str, config: AutopilotConfig) -> np.ndarray:
+    """Return the point of the law's search space nearest to ``config`` (clipped)."""
+    x = []
+    skip = 0 if heading_of(config) is None else 1
+    for dim in SPACES[law]:
+        if dim.name == 'sliding_pole':
+            v = float(np.real(config.sliding_poles[skip]))
+        elif dim.name == 'sliding_pole_2':
+            v = float(np.mean(np.real(config.sliding_poles[1:])))
+        elif dim.name == 'reference_pole':
+            v = float(np.mean(config.reference_poles[1:]))
+        else:
+            v = float(getattr(config, dim.name))
+        v = math.log10(v) if dim.log else v
+        lo, hi = (math.log10(dim.lo), math.log10(dim.hi)) if dim.log else (dim.lo, dim.hi)
+        x.append(min(max(v, lo), hi))
+    return np.array(x)
+
+
+def bounds_of(law: str) -> list[tuple[float, float]]:
+    """Return the optimiser's bounds (log10 for the log dimensions)."""
+    return [(math.log10(d.lo), math.log10(d.hi)) if d.log else (d.lo, d.hi)
+            for d in SPACES[law]]
+
+
+def score(metrics: Mapping[str, np.ndarray]) -> dict:
+    """Return the objective and its parts from per-run metrics of the training draws."""
+    def p95(name):
+        v = np.asarray(metrics[name], dtype=float)
+        v = np.where(np.isnan(v), np.inf, v)
+        return float(np.quantile(v, 0.95, method='inverted_cdf'))
+
+    success = float(np.mean(metrics['success']))
+    rms, tv, peak = (p95('rms_tracking_error_deg'), p95('total_variation_deg'),
+                     p95('max_abs_dD_deg'))
+    j = (SUCCESS_WEIGHT * (1.0 - success) + min(rms, 1e3)
+         + CAP_WEIGHT * max(0.0, min(tv, 1e6) / TV_CAP_DEG - 1.0)
+         + CAP_WEIGHT * max(0.0, min(peak, 1e6) / PEAK_CAP_DEG - 1.0))
+    return {'objective': j, 'success_rate': success, 'p95_rms_tracking_error_deg': rms,
+            'p95_total_variation_deg': tv, 'p95_max_abs_dD_deg': peak}
+
+
+class Objective:
+    """J of a point of one law's search space on the training draws (picklable)."""
+
+    def __init__(self, scenario: Scenario, law: str, train_runs: int):
+        self.scenario, self.law, self.train_runs = scenario, law, train_runs
+        self._plants = None
+
+    def __getstate__(self) -> dict:
+        # The training plants are rebuilt where the objective runs (a Dask worker).
+        return {**self.__dict__, '_plants': None}
+
+    def details(self, x) -> dict:
+        from ..control.autopilot import LateralAutopilot
+        from .montecarlo import BATCH_ALIGN, batch_plants, law_metrics
+        base = self.scenario.config(self.law)
+        config = base.with_changes(**changes_of(self.law, x, heading_of(base)))
+        if self._plants is None:
+            # Built once: every candidate flies the same training plants, and building
+            # them costs several times one candidate's simulation.
+            padded = -(-self.train_runs // BATCH_ALIGN) * BATCH_ALIGN
+            self._plants = batch_plants(self.scenario, self.scenario.sample_plants(padded),
+                                        config.tau_s)
+        try:
+            LateralAutopilot(config)
+        except ValueError:
+            return {'objective': INVALID}
+        m = law_metrics(config, self.scenario, self._plants)
+        return score({k: v[:self.train_runs] for k, v in m.items()})
+
+    def __call__(self, x) -> float:
+        return self.details(x)['objective']
+
+
+def _de_shape(dims: int, budget: int) -> tuple[int, int]:
+    """(popsize multiplier, maxiter) with popsize * dims * (maxiter + 1) <= budget."""
+    popsize = max(2, min(15, budget // (dims * 8)))
+    maxiter = max(0, budget // (popsize * dims) - 1)
+    return popsize, maxiter
+
+
+def tune_law(scenario: Scenario, law: str, *, budget: int = DEFAULT_BUDGET,
+             train_runs: int = DEFAULT_TRAIN_RUNS, client=None) -> dict:
+    """Tune one law; return its parameters, objective parts, evaluations and wall time."""
+    from scipy.optimize import differential_evolution
+    if law not in SPACES:
+        raise ValueError(f'law {law!r} has no search space; tunable: {sorted(SPACES)}')
+    if budget < 2 * len(SPACES[law]):
+        raise ValueError(f'budget >= {2 * len(SPACES[law])} failed for {law} '
+                         f'(budget = {budget})')
+    objective = Objective(scenario, law, train_runs)
+    dims = len(SPACES[law])
+    popsize, maxiter = _de_shape(dims, budget)
+    workers = 1
+    if client is not None:
+        remote = client.scatter(objective, broadcast=True)
+
+        def workers(func, points):  # noqa: F811 - map-like for scipy, on Dask
+            futures = client.map(lambda o, x: o(x), [remote] * len(points), list(points),
+                                 pure=False)
+            return client.gather(futures)
+    t0 = time.perf_counter()
+    x0 = point_of(law, scenario.config(law))
+    heading = heading_of(scenario.config(law))
+    result = differential_evolution(objective, bounds_of(law), popsize=popsize,
+                                    maxiter=maxiter, init='latinhypercube', x0=x0,
+                                    polish=False, updating='deferred', workers=workers,
+                                    rng=np.random.default_rng(scenario.seed), tol=0.0,
+                                    atol=0.0)
+    seconds = time.perf_counter() - t0
+    best = objective.details(result.x)
+    default = objective.details(x0)
+    return {'law': law, 'changes': changes_of(law, result.x, heading), 'training': best,
+            'start': {'changes': changes_of(law, x0, heading), 'training': default},
+            'evaluations': int(result.nfev), 'budget': budget, 'popsize': popsize,
+            'generations': int(result.nit), 'seconds': round(seconds, 2)}
+
+
+def tune(scenario: Scenario, laws: Sequence[str], out_dir: str | Path, *,
+         budget: int = DEFAULT_BUDGET, train_runs: int = DEFAULT_TRAIN_RUNS, client=None,
+         scenario_path: str = '') -> dict:
+    """Tune every law of ``laws`` and write ``out_dir/LAW.yaml`` and ``out_dir/tune.json``."""
+    import json
+
+    from ..params.files import to_yaml
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    report = {'scenario': scenario.name, 'scenario_file': scenario_path,
+              'training_seed': scenario.seed, 'train_runs': train_runs, 'budget': budget,
+              'objective': (f'{SUCCESS_WEIGHT:g} (1 - success) + P95 RMS error [deg] + '
+                            f'{CAP_WEIGHT:g} max(0, P95 TV dD / {TV_CAP_DEG:g} - 1) + '
+                            f'{CAP_WEIGHT:g} max(0, P95 max|dD| / {PEAK_CAP_DEG:g} - 1)'),
+              'laws': {}}
+    t0 = time.perf_counter()
+    for law in laws:
+        r = tune_law(scenario, law, budget=budget, train_runs=train_runs, client=client)
+        t = r['training']
+        header = (f'Tuned by p15035 tune --scenario {scenario_path or scenario.name} '
+                  f'--budget {budget} (differential evolution, {r["evaluations"]} '
+                  f'evaluations)\non {train_runs} training runs, seed {scenario.seed}. '
+                  f'Objective J = {report["objective"]}\n'
+                  f'Training: J {t["objective"]:.4g}, success {t["success_rate"]:.1%}, '
+                  f'P95 RMS {t["p95_rms_tracking_error_deg"]:.4g} deg, P95 TV '
+                  f'{t["p95_total_variation_deg"]:.4g} deg, P95 max|dD| '
+                  f'{t["p95_max_abs_dD_deg"]:.4g} deg.\n'
+                  f'Load: p15035 simulate/montecarlo --params FILE; controller node: '
+                  f'--ros-args --params-file FILE.')
+        path = out_dir / f'{law}.yaml'
+        path.write_text(to_yaml(law, r['changes'], header))
+        r['file'] = str(path)
+        r['changes'] = {k: (list(v) if isinstance(v, tuple) else v)
+                        for k, v in r['changes'].items()}
+        r['start']['changes'] = {k: (list(v) if isinstance(v, tuple) else v)
+                                 for k, v in r['start']['changes'].items()}
+        report['laws'][law] = r
+    report['seconds'] = round(time.perf_counter() - t0, 2)
+    (out_dir / 'tune.json').write_text(json.dumps(report, indent=2) + '\n')
+    return report

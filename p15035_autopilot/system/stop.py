@@ -1,0 +1,105 @@
+"""The stop flag every executable installs as its first act (standard library only).
+
+SIGINT and SIGTERM only set a flag; the program checks it between callbacks or
+steps and stops in order, exit status 0. ``signal.signal`` replaces whatever
+disposition the process inherited, so a program started as ``cmd &`` from a
+script (SIGINT inherited as ignored) still stops on SIGINT. The console scripts
+(:mod:`p15035_autopilot.cli.entry`) install it before importing rclpy, numpy or
+scipy, so a signal during those imports is not lost either.
+
+A Python signal handler runs only when the main thread is back in the interpreter;
+a main thread stuck in C code (a DDS call that does not return, a teardown that
+hangs) would never see the flag. So the signal is also written, by the C-level
+handler, to a wake-up socket (``signal.set_wakeup_fd``) that a watcher thread
+reads: it sets the flag itself and, with ``exit_after_s``, ends the process with
+status 0 (``os._exit``) if it is still there that long after the first signal.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import sys
+import threading
+import time
+
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+NODE_EXIT_AFTER_S = 1.5
+"""A node still running this long after SIGINT/SIGTERM exits 0 at once (its teardown hung)."""
+
+
+class StopFlag:
+    """Set by SIGINT or SIGTERM (a Python handler: runs between callbacks, never in one)."""
+
+    def __init__(self) -> None:
+        self.signal: int | None = None
+        self.installed = False
+        self.exit_after_s: float | None = None
+        self._first_ns: int | None = None
+
+    def install(self, exit_after_s: float | None = None) -> 'StopFlag':
+        """Make SIGINT and SIGTERM set this flag, whatever their inherited disposition.
+
+        Parameters
+        ----------
+        exit_after_s : float or None
+            End the process (status 0) this long after the first signal if it is still
+            running [s]; None: never (the program stops its own way).
+        """
+        for sig in STOP_SIGNALS:
+            signal.signal(sig, self._on_signal)
+        self.exit_after_s = exit_after_s
+        reader, writer = socket.socketpair()
+        writer.setblocking(False)
+        signal.set_wakeup_fd(writer.fileno(), warn_on_full_buffer=False)
+        self._sockets = (reader, writer)  # kept open for the life of the process
+        threading.Thread(target=self._watch, args=(reader,), name='stop-watcher',
+                         daemon=True).start()
+        self.installed = True
+        return self
+
+    def _on_signal(self, signum, _frame) -> None:
+        self._set(signum)
+
+    def _set(self, signum: int) -> None:
+        if self.signal is None:
+            self.signal = signum
+            self._first_ns = time.monotonic_ns()
+
+    def _watch(self, reader: socket.socket) -> None:
+        """Read the wake-up socket: set the flag, and end a process that does not stop."""
+        while True:
+            data = reader.recv(64)
+            if not data:
+                return
+            stops = [s for s in data if s in STOP_SIGNALS]
+            if not stops:
+                continue
+            self._set(stops[0])
+            if self.exit_after_s is not None:
+                break
+        time.sleep(self.exit_after_s)
+        print(f'{os.path.basename(sys.argv[0])}: still running {self.exit_after_s} s after '
+              f'{signal.Signals(self.signal).name}: exiting', file=sys.stderr, flush=True)
+        os._exit(0)
+
+    def __bool__(self) -> bool:
+        return self.signal is not None
+
+
+STOP = StopFlag()
+"""The process's flag (installed by :func:`install`)."""
+
+
+def install(exit_after_s: float | None = None) -> StopFlag:
+    """Install :data:`STOP` for SIGINT and SIGTERM (idempotent); return it.
+
+    ``exit_after_s``: see :meth:`StopFlag.install` (a later call can set it).
+    """
+    if not STOP.installed:
+        STOP.install(exit_after_s)
+    elif exit_after_s is not None:
+        STOP.exit_after_s = exit_after_s
+    return STOP
