@@ -41,7 +41,7 @@ from p15035_autopilot.sim.batch import BatchPlant, simulate_batch  # noqa: E402
 from p15035_autopilot.sim.simulation import PlantOptions  # noqa: E402
 
 TARGET_RATE, TARGET_RATIO = 1e7, 1000.0
-CONFIG = AutopilotConfig(law='dsmc', elevon_limit_deg=20.0)
+CONFIG = AutopilotConfig.of(law='dsmc', elevon_limit_deg=20.0)
 REF_DEG = 10.0
 DEFAULT_RUNS = 5000      # rows of 40 kB: the working set stays in a 2 MB L2
 

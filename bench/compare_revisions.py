@@ -36,7 +36,7 @@ from p15035_autopilot.sim.simulation import PlantOptions
 runs, samples = int(sys.argv[1]), int(sys.argv[2])
 out = {}
 for law in sys.argv[3].split(','):
-    ap = LateralAutopilot(AutopilotConfig(law=law, elevon_limit_deg=20.0))
+    ap = LateralAutopilot(AutopilotConfig.of(law=law, elevon_limit_deg=20.0))
     sim = PlantOptions(noise_deg=0.1, seed=1).build(None, 0.2)
     ref = Reference('square', 10.0, 20.0)
     ys = []
@@ -65,7 +65,7 @@ for law in sys.argv[3].split(','):
     gc.enable()
     out['a_' + law] = float(np.median(t)) / 1000.0
     out['c_' + law] = float(np.median(blocks)) / 1000.0
-cfg = AutopilotConfig(law='dsmc', elevon_limit_deg=20.0)
+cfg = AutopilotConfig.of(law='dsmc', elevon_limit_deg=20.0)
 plant = BatchPlant.from_options([PlantOptions()] * runs, steps=300, tau_s=0.2)
 best = 0.0
 for _ in range(3):

@@ -124,7 +124,7 @@ def _tuned_rows(model: Path) -> list:
                      'lqr_q_state': (1e-9, 1e-6, 1e-4, 1e-2)}}
     rows = []
     for law, grid in grids.items():
-        best = tb.search(grid, AutopilotConfig(law=law, model=str(model)))
+        best = tb.search(grid, AutopilotConfig.of(law=law, model=str(model)))
         if best is not None:
             changes = {k: getattr(best[0], k) for k in grid}
             label = f'{law} tuned on the identified model (' + ', '.join(

@@ -33,7 +33,7 @@ TARGET_US = 5.0
 
 
 def measure(law: str, samples: int, *, read_arrays: bool = False) -> np.ndarray:
-    ap = LateralAutopilot(AutopilotConfig(law=law, elevon_limit_deg=20.0))
+    ap = LateralAutopilot(AutopilotConfig.of(law=law, elevon_limit_deg=20.0))
     sim = PlantOptions(noise_deg=0.1, seed=1).build(None, 0.2)
     ref = Reference('square', 10.0, 20.0)
     ys = []

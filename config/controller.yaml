@@ -33,7 +33,7 @@
     pid_max_rate_deg_s: 60.0
     lqr_q_roll: 1.0           # lqr weights: roll error, its integral, model state, input
     lqr_q_int: 0.03
-    lqr_q_state: 1.0e-06
+    lqr_q_state: 0.000001
     lqr_r_input: 1.0
     trigger: timer            # timer (5 Hz on the node clock) | imu (one step per imu sample)
     imu_qos: sensor_data      # sensor_data (best effort, MAVROS) | reliable

@@ -33,13 +33,13 @@ REFUSED = [
 @pytest.mark.parametrize('changes, message', REFUSED)
 def test_every_field_is_checked_whatever_the_law(changes, message):
     with pytest.raises(ValueError, match=message):
-        LateralAutopilot(AutopilotConfig(**changes))
+        LateralAutopilot(AutopilotConfig.of(**changes))
 
 
 @pytest.mark.parametrize('law', sorted(LAWS))
 def test_a_valid_config_builds_every_law(law):
     """What is accepted under one law is accepted under all: switching never fails."""
-    config = AutopilotConfig(law='dsmc', eps=2.6, q=1.0, de_filter_pole=0.8, pid_kp=0.2,
+    config = AutopilotConfig.of(law='dsmc', eps=2.6, q=1.0, de_filter_pole=0.8, pid_kp=0.2,
                              sliding_poles=(0.6, 0.5, 0.4), elevon_limit_deg=20.0)
     LateralAutopilot(config)
     ap = LateralAutopilot(config.with_changes(law=law))

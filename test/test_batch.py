@@ -73,7 +73,7 @@ def test_a_new_law_is_one_class_and_a_registry_entry(monkeypatch):
     """No batch code knows the law: single run and batch agree on a law they never saw."""
     monkeypatch.setitem(LAWS, 'leaky', _LeakyIntegralRoll)
     monkeypatch.setitem(autopilot._CHOICES, 'law', tuple(LAWS))
-    config = AutopilotConfig(law='leaky', elevon_limit_deg=2.0)
+    config = AutopilotConfig.of(law='leaky', elevon_limit_deg=2.0)
     worst, saturated = _worst_difference(config, OPTIONS)
     assert worst < 1e-9 and saturated > 0.02
     plant = BatchPlant.from_options(OPTIONS, steps=STEPS, tau_s=0.2, x0=X0)
@@ -89,7 +89,7 @@ def test_batch_reads_no_private_attribute_of_a_law_or_estimator():
 @pytest.mark.parametrize('law', sorted(LAWS))
 @pytest.mark.parametrize('estimator', ['kalman', 'reconstruct', 'true'])
 def test_batch_matches_single_run(law, estimator):
-    config = AutopilotConfig(law=law, estimator=estimator, elevon_limit_deg=2.0)
+    config = AutopilotConfig.of(law=law, estimator=estimator, elevon_limit_deg=2.0)
     worst, saturated = _worst_difference(config, OPTIONS)
     assert worst < 1e-9
     # The limits really were active, so the clamp feedback is exercised.
@@ -98,7 +98,7 @@ def test_batch_matches_single_run(law, estimator):
 
 @pytest.mark.parametrize('law', sorted(LAWS))
 def test_batch_matches_single_run_with_delay_and_rate_limit(law):
-    config = AutopilotConfig(law=law, elevon_limit_deg=3.0)
+    config = AutopilotConfig.of(law=law, elevon_limit_deg=3.0)
     options = [PlantOptions(gain_scale=g, disturbance_deg=0.5, noise_deg=0.05, seed=s,
                             delay_steps=1, rate_limit_deg_s=5.0)
                for g, s in ((1.0, 3), (0.8, 4))]
@@ -126,7 +126,7 @@ def test_actuator_delay_and_rate_limit():
 
 def test_default_plant_options_keep_simulate_unchanged():
     """Delay 0 and no rate limit: the plant receives exactly the mixer's dD."""
-    config = AutopilotConfig(law='dsmc', estimator='true')
+    config = AutopilotConfig.of(law='dsmc', estimator='true')
     a = simulate(config, steps=50, x0=(10, 0, 0, 0))
     b = simulate(config, steps=50, x0=(10, 0, 0, 0),
                  plant=PlantOptions(delay_steps=0, rate_limit_deg_s=math.inf))
@@ -140,9 +140,9 @@ def test_default_plant_options_keep_simulate_unchanged():
 def test_batch_refuses_bad_input():
     plant = BatchPlant.from_options([PlantOptions()], steps=10, tau_s=0.2)
     with pytest.raises(ValueError, match='shorter'):
-        simulate_batch(AutopilotConfig(), plant, steps=20)
+        simulate_batch(AutopilotConfig.of(), plant, steps=20)
     with pytest.raises(ValueError, match='unknown signals'):
-        simulate_batch(AutopilotConfig(), plant, steps=10, record=('nope',))
+        simulate_batch(AutopilotConfig.of(), plant, steps=10, record=('nope',))
     with pytest.raises(ValueError, match='share'):
         BatchPlant.from_options([PlantOptions(), PlantOptions(delay_steps=1)], steps=5,
                                 tau_s=0.2)
@@ -157,7 +157,7 @@ HARDER = [PlantOptions(gain_scale=g, disturbance_deg=0.3, noise_deg=0.05, seed=s
 
 @pytest.mark.parametrize('law', sorted(LAWS))
 def test_batch_matches_single_run_with_turbulence_dead_band_and_jitter(law):
-    config = AutopilotConfig(law=law, elevon_limit_deg=3.0)
+    config = AutopilotConfig.of(law=law, elevon_limit_deg=3.0)
     worst, _ = _worst_difference(config, HARDER, steps=100)
     assert worst < 1e-9
 
@@ -171,7 +171,7 @@ def test_actuator_dead_band_holds_small_changes():
 
 def test_measurement_lag_reads_old_outputs():
     """One sample of delay without jitter: the controller reads y(k-1) exactly."""
-    config = AutopilotConfig(law='pid')
+    config = AutopilotConfig.of(law='pid')
     lagged = PlantOptions(measurement_delay_s=0.2, seed=1)
     lags = lagged.measurement_lags(10, 0.2)
     np.testing.assert_allclose(lags, 1.0)

@@ -131,7 +131,7 @@ def test_simulate_fly_node_and_scenario_load_the_design(model_file, tmp_path):
     cfg = load_scenario(scen).config('dsmc')
     assert cfg.q == 2.0 and cfg.sliding_poles == tuple(design['sliding_poles'])
     # Named models have no design.
-    assert apply_model_design(AutopilotConfig(law='mrsmc')) == AutopilotConfig(law='mrsmc')
+    assert apply_model_design(AutopilotConfig.of(law='mrsmc')) == AutopilotConfig.of(law='mrsmc')
 
 
 def test_simulate_with_the_file_equals_simulate_with_its_values(model_file):
@@ -140,7 +140,7 @@ def test_simulate_with_the_file_equals_simulate_with_its_values(model_file):
     ref = parse_reference('square:10:20')
     via_file = config_from_args(build_parser().parse_args(['simulate', '--law', 'mrsmc',
                                                            '--model', path]))
-    by_hand = AutopilotConfig(law='mrsmc', model=path, **{
+    by_hand = AutopilotConfig.of(law='mrsmc', model=path, **{
         k: tuple(v) if isinstance(v, list) else v for k, v in design.items()})
     a = simulate(via_file, steps=200, reference=ref)
     b = simulate(by_hand, steps=200, reference=ref)
@@ -170,7 +170,7 @@ def test_a_design_with_an_unknown_field_is_refused(model_file, tmp_path):
     bad = tmp_path / 'bad.yaml'
     bad.write_text(yaml.safe_dump(data))
     with pytest.raises(ValueError, match='unknown fields gain_margin'):
-        apply_model_design(AutopilotConfig(law='dsmc', model=str(bad)))
+        apply_model_design(AutopilotConfig.of(law='dsmc', model=str(bad)))
 
 
 def test_design_without_a_log_leaves_the_filter_pole(model_file):

@@ -10,7 +10,7 @@ from p15035_autopilot.model.surface import place_surface
 from p15035_autopilot.sim.simulation import PlantOptions, reaching_step, simulate
 import pytest
 
-NOMINAL = AutopilotConfig(law='dsmc', estimator='true')
+NOMINAL = AutopilotConfig.of(law='dsmc', estimator='true')
 X0 = (10.0, 0.0, 0.0, 0.0)
 
 
@@ -83,7 +83,7 @@ def test_constant_matched_disturbance_leaves_the_predicted_offset(printed):
 
 @pytest.mark.parametrize('estimator', ['true', 'kalman', 'reconstruct'])
 def test_dsmc_de_removes_the_offset(estimator):
-    cfg = AutopilotConfig(law='dsmc-de', estimator=estimator)
+    cfg = AutopilotConfig.of(law='dsmc-de', estimator=estimator)
     r = simulate(cfg, steps=400, x0=X0, plant=PlantOptions(disturbance_deg=0.5))
     assert abs(r.phi[-1]) < 0.01
     assert np.max(np.abs(r.phi[-100:])) < 0.01
@@ -108,7 +108,7 @@ def test_sinusoidal_disturbance_rejected_better_by_dsmc_de():
     plant = PlantOptions(disturbance_sine_deg=0.5, disturbance_period_s=10.0)
     rms = {}
     for law in ('dsmc', 'dsmc-de'):
-        r = simulate(AutopilotConfig(law=law, estimator='true'), steps=400, plant=plant)
+        r = simulate(AutopilotConfig.of(law=law, estimator='true'), steps=400, plant=plant)
         rms[law] = np.sqrt(np.mean(r.phi[100:] ** 2))
     assert rms['dsmc-de'] < 0.5 * rms['dsmc']
 

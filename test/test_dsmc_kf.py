@@ -12,18 +12,18 @@ STEP = Reference('step', 10.0)
 
 def test_without_an_estimate_and_layer_it_is_gaos_dsmc():
     """Estimator 'true' has no disturbance estimate; boundary layer 0 keeps sgn(s)."""
-    a = simulate(AutopilotConfig(law='dsmc', estimator='true'), steps=150, reference=STEP)
-    b = simulate(AutopilotConfig(law='dsmc-kf', estimator='true'), steps=150, reference=STEP)
+    a = simulate(AutopilotConfig.of(law='dsmc', estimator='true'), steps=150, reference=STEP)
+    b = simulate(AutopilotConfig.of(law='dsmc-kf', estimator='true'), steps=150, reference=STEP)
     np.testing.assert_array_equal(a.dD, b.dD)
 
 
 def test_kalman_estimate_removes_the_disturbance_offset():
     plant = PlantOptions(disturbance_deg=0.5)
-    gao = simulate(AutopilotConfig(law='dsmc'), steps=300, reference=STEP, plant=plant)
-    kf = simulate(AutopilotConfig(law='dsmc-kf'), steps=300, reference=STEP, plant=plant)
+    gao = simulate(AutopilotConfig.of(law='dsmc'), steps=300, reference=STEP, plant=plant)
+    kf = simulate(AutopilotConfig.of(law='dsmc-kf'), steps=300, reference=STEP, plant=plant)
     assert abs(gao.phi[-30:].mean() - 10.0) > 0.5            # Gao: ~0.75 deg offset
     assert abs(kf.phi[-30:].mean() - 10.0) < 0.01
-    ap = LateralAutopilot(AutopilotConfig(law='dsmc-kf'))
+    ap = LateralAutopilot(AutopilotConfig.of(law='dsmc-kf'))
     y = np.zeros(2)
     for _ in range(3):
         ap.step(y, 0.0)
@@ -31,7 +31,7 @@ def test_kalman_estimate_removes_the_disturbance_offset():
 
 
 def test_boundary_layer_makes_the_switching_term_linear_inside():
-    config = AutopilotConfig(law='dsmc-kf', boundary_layer=2.0)
+    config = AutopilotConfig.of(law='dsmc-kf', boundary_layer=2.0)
     law = LateralAutopilot(config).law
     stepper = LawStepper(law)
     x = np.zeros(4)
@@ -47,7 +47,7 @@ def test_boundary_layer_makes_the_switching_term_linear_inside():
 
 def test_bad_boundary_layer_is_refused():
     with pytest.raises(ValueError, match='boundary_layer >= 0'):
-        LateralAutopilot(AutopilotConfig(law='dsmc-kf', boundary_layer=-1.0))
+        LateralAutopilot(AutopilotConfig.of(law='dsmc-kf', boundary_layer=-1.0))
 
 
 # --- dsmc-hold: dsmc-kf with a capture and a hold mode -----------------------------------
@@ -60,9 +60,9 @@ CAPTURE = {'q': 2.7, 'eps': 2.4, 'sliding_poles': (0.35, 0.87, 0.87), 'boundary_
 def test_hold_with_unit_gain_and_no_filter_is_dsmc_kf():
     plant = PlantOptions(gain_scale=1.3, pole_scale=0.8, disturbance_deg=0.5, noise_deg=0.2,
                          seed=7)
-    kf = simulate(AutopilotConfig(law='dsmc-kf', **CAPTURE), steps=300, reference=STEP,
+    kf = simulate(AutopilotConfig.of(law='dsmc-kf', **CAPTURE), steps=300, reference=STEP,
                   plant=plant)
-    hold = simulate(AutopilotConfig(law='dsmc-hold', hold_gain=1.0, hold_filter_pole=0.0,
+    hold = simulate(AutopilotConfig.of(law='dsmc-hold', hold_gain=1.0, hold_filter_pole=0.0,
                                     **CAPTURE), steps=300, reference=STEP, plant=plant)
     np.testing.assert_allclose(hold.dD, kf.dD, rtol=0, atol=1e-9)
 
@@ -75,7 +75,7 @@ def test_hold_mode_lowers_the_noise_wander_of_a_strong_plant():
     plant = BatchPlant.from_options(options, steps=300, tau_s=0.2)
     wander = {}
     for law in ('dsmc-kf', 'dsmc-hold'):
-        res = simulate_batch(AutopilotConfig(law=law, **CAPTURE), plant, steps=300,
+        res = simulate_batch(AutopilotConfig.of(law=law, **CAPTURE), plant, steps=300,
                              reference=STEP, record=('phi',))
         settled = res.phi[:, 100:] - 10.0                    # after 20 s
         assert np.all(np.abs(settled.mean(axis=1)) < 0.1)    # no offset either way
@@ -84,7 +84,7 @@ def test_hold_mode_lowers_the_noise_wander_of_a_strong_plant():
 
 
 def test_mode_holds_after_capture_and_releases_on_a_new_reference():
-    config = AutopilotConfig(law='dsmc-hold', **CAPTURE)
+    config = AutopilotConfig.of(law='dsmc-hold', **CAPTURE)
     ap = LateralAutopilot(config)
     sim = PlantOptions(disturbance_deg=0.5).build(None, config.tau_s)
     modes = []
@@ -115,4 +115,4 @@ def test_mode_holds_after_capture_and_releases_on_a_new_reference():
 ])
 def test_bad_hold_parameters_are_refused(change, message):
     with pytest.raises(ValueError, match=message):
-        LateralAutopilot(AutopilotConfig(law='dsmc-hold', **change))
+        LateralAutopilot(AutopilotConfig.of(law='dsmc-hold', **change))

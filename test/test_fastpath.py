@@ -101,7 +101,7 @@ PLANTS = {
 @pytest.mark.parametrize('estimator', ['kalman', 'reconstruct', 'true'])
 @pytest.mark.parametrize('law', sorted(LAWS))
 def test_fast_path_matches_the_formulas(law, estimator, plant):
-    config = AutopilotConfig(law=law, estimator=estimator, elevon_limit_deg=4.0, trim_deg=0.5)
+    config = AutopilotConfig.of(law=law, estimator=estimator, elevon_limit_deg=4.0, trim_deg=0.5)
     a, b = _run_both(config, PLANTS[plant])
     worst = _worst_relative(a, b)
     assert max(worst.values()) <= RTOL, worst
@@ -112,14 +112,14 @@ def test_fast_path_matches_the_formulas(law, estimator, plant):
 
 @pytest.mark.parametrize('law', sorted(LAWS))
 def test_fast_path_matches_without_the_disturbance_state(law):
-    config = AutopilotConfig(law=law, disturbance_var_deg2=0.0, elevon_limit_deg=6.0)
+    config = AutopilotConfig.of(law=law, disturbance_var_deg2=0.0, elevon_limit_deg=6.0)
     a, b = _run_both(config, PLANTS['noise+disturbance'], steps=600)
     assert max(_worst_relative(a, b).values()) <= RTOL
 
 
 @pytest.mark.parametrize('law', sorted(LAWS))
 def test_reset_replays_the_same_run(law):
-    config = AutopilotConfig(law=law, elevon_limit_deg=5.0)
+    config = AutopilotConfig.of(law=law, elevon_limit_deg=5.0)
     ys = np.random.default_rng(3).normal(0.0, 2.0, size=(80, 2))
     ap = LateralAutopilot(config)
     first = [ap.step(y, 5.0) for y in ys]
@@ -135,7 +135,7 @@ def test_reset_replays_the_same_run(law):
 
 
 def test_step_result_and_command_types():
-    ap = LateralAutopilot(AutopilotConfig(law='mrsmc', elevon_limit_deg=1.0))
+    ap = LateralAutopilot(AutopilotConfig.of(law='mrsmc', elevon_limit_deg=1.0))
     out = ap.step(np.array([3.0, -1.0]), 10.0)
     assert isinstance(out.x_hat, np.ndarray) and out.x_hat.shape == (4,)
     assert isinstance(out.reference_outputs, np.ndarray) and out.reference_outputs.shape == (2,)
@@ -168,7 +168,7 @@ BAD_INPUTS = [
 @pytest.mark.parametrize('law', sorted(LAWS))
 def test_a_refused_step_changes_nothing(law, estimator):
     """A refused call in the middle of a run: the run goes on as if it never happened."""
-    config = AutopilotConfig(law=law, estimator=estimator, elevon_limit_deg=4.0)
+    config = AutopilotConfig.of(law=law, estimator=estimator, elevon_limit_deg=4.0)
     sim = PlantOptions(noise_deg=0.1, seed=2).build((2.0, 1.0, 0.0, -1.0), 0.2)
     ref = Reference('square', 10.0, 8.0)
     ys, xs = [], []
@@ -226,17 +226,17 @@ def _batch_vs_single(config, options, steps=150, x0=(1.0, 0.5, 0.0, 0.0)):
 @pytest.mark.parametrize('law', sorted(LAWS))
 def test_batch_with_trim_and_a_shared_plant(law):
     """Trim != 0 (the general mixer) and identical plants (the shared-plant product)."""
-    config = AutopilotConfig(law=law, elevon_limit_deg=3.0, trim_deg=1.0)
+    config = AutopilotConfig.of(law=law, elevon_limit_deg=3.0, trim_deg=1.0)
     options = [PlantOptions(noise_deg=0.05, seed=s) for s in (1, 2, 3)]
     assert _batch_vs_single(config, options) < 1e-9
-    config = AutopilotConfig(law=law, elevon_limit_deg=3.0)
+    config = AutopilotConfig.of(law=law, elevon_limit_deg=3.0)
     assert _batch_vs_single(config, [PlantOptions()] * 3) < 1e-9
 
 
 def test_batch_plant_outside_companion_form():
     """A plant in other coordinates (x' = T x) takes the general update, same outputs."""
     from p15035_autopilot.sim.batch import BatchPlant, simulate_batch
-    config = AutopilotConfig(law='dsmc', elevon_limit_deg=4.0)
+    config = AutopilotConfig.of(law='dsmc', elevon_limit_deg=4.0)
     options = [PlantOptions(gain_scale=g, disturbance_deg=0.3, noise_deg=0.05, seed=s)
                for g, s in ((1.0, 1), (0.7, 2))]
     steps = 100

@@ -131,7 +131,7 @@ def test_fdm_rate_checks(x8):
     with pytest.raises(ValueError, match='fdm_rate_hz >= 100'):
         JSBSimPlant(x8, fdm_rate_hz=50)
     with pytest.raises(ValueError, match='whole number'):
-        fly(x8, AutopilotConfig(law='pid'), parse_reference('none'), duration_s=1,
+        fly(x8, AutopilotConfig.of(law='pid'), parse_reference('none'), duration_s=1,
             fdm_rate_hz=123)
 
 
@@ -167,7 +167,7 @@ def test_prior_model_is_designable(x8):
 
 
 def test_pid_flies_the_square_wave(x8, prior_yaml):
-    config = AutopilotConfig(law='pid', model=prior_yaml)
+    config = AutopilotConfig.of(law='pid', model=prior_yaml)
     flight = fly(x8, config, parse_reference('square:15:20'), duration_s=40)
     m = metrics(flight)
     assert not m['diverged']
@@ -186,7 +186,7 @@ def test_a_diverging_flight_stops(x8, prior_yaml):
     open(path, 'w').write(yaml.safe_dump(data))
     # (Every law leaves the envelope on this model: mrsmc, dsmc and dsmc-de after 1.2 s,
     # lqr after 2.4 s, pid after 9.2 s; mrsmc is the one checked here.)
-    config = AutopilotConfig(law='mrsmc', model=path)
+    config = AutopilotConfig.of(law='mrsmc', model=path)
     flight = fly(x8, config, parse_reference('step:10'), duration_s=60)
     m = metrics(flight)
     assert m['diverged'] is True and 'roll' in m['diverged_reason']

@@ -19,7 +19,7 @@ def test_heading_loop_is_bank_limited_and_wraps():
 
 def _heading_run(psi_ref_deg, bank_limit_deg, samples=600):
     from p15035_autopilot.control.autopilot import AutopilotConfig
-    ap = LateralAutopilot(AutopilotConfig(law='mrsmc', elevon_limit_deg=25.0))
+    ap = LateralAutopilot(AutopilotConfig.of(law='mrsmc', elevon_limit_deg=25.0))
     loop = HeadingLoop(gain=1.0, integral_gain_per_s=0.2, bank_limit_deg=bank_limit_deg)
     sim = PlantOptions().build(None, 0.2)
     rolls, psis = [], []

@@ -74,7 +74,7 @@ def test_model_file_round_trip_and_laws(tmp_path):
     assert np.allclose(model.A, result.model.A) and np.allclose(model.C, result.model.C)
     design = model_design(str(path))
     for law in ('dsmc', 'dsmc-de', 'mrsmc', 'pid', 'lqr'):
-        config = AutopilotConfig(law=law, model=str(path),
+        config = AutopilotConfig.of(law=law, model=str(path),
                                  sliding_poles=tuple(design['sliding_poles']),
                                  reference_poles=tuple(design['reference_poles']))
         ap = LateralAutopilot(config)

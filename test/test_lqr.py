@@ -36,10 +36,10 @@ def test_closed_loop_is_stable():
 
 
 def test_step_and_disturbance_rejection():
-    r = simulate(AutopilotConfig(law='lqr', estimator='true'), steps=2000, reference=STEP,
+    r = simulate(AutopilotConfig.of(law='lqr', estimator='true'), steps=2000, reference=STEP,
                  plant=PlantOptions(disturbance_deg=0.5))
     assert abs(r.phi[-1] - 10.0) < 0.01
-    nominal = simulate(AutopilotConfig(law='lqr'), steps=300, reference=STEP)
+    nominal = simulate(AutopilotConfig.of(law='lqr'), steps=300, reference=STEP)
     assert np.max(nominal.phi) < 11.0                  # overshoot <= 10 % (tuning constraint)
     assert abs(nominal.phi[-1] - 10.0) < 0.05
 
@@ -57,7 +57,7 @@ def test_integral_frozen_in_the_saturated_direction():
 
 def test_refuses_bad_weights():
     with pytest.raises(ValueError, match='q_roll'):
-        LateralAutopilot(AutopilotConfig(law='lqr', lqr_q_roll=0.0))
+        LateralAutopilot(AutopilotConfig.of(law='lqr', lqr_q_roll=0.0))
 
 
 def test_cli_simulate_lqr(capsys):

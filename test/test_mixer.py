@@ -47,7 +47,7 @@ def test_non_finite_demand_refused():
 
 
 def test_estimator_sees_the_applied_not_the_demanded_input():
-    cfg = AutopilotConfig(law='mrsmc', estimator='kalman', elevon_limit_deg=2.0)
+    cfg = AutopilotConfig.of(law='mrsmc', estimator='kalman', elevon_limit_deg=2.0)
     r = simulate(cfg, steps=200, reference=Reference('square', 10.0, 20.0))
     assert np.max(np.abs(r.dL)) <= 2.0 and np.max(np.abs(r.dR)) <= 2.0
     saturated = np.abs(r.dD - r.dD_demanded) > 1e-9

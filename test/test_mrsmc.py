@@ -48,7 +48,7 @@ def test_unmatched_models_refused_with_the_failed_condition(printed):
 
 @pytest.mark.parametrize('estimator', ['true', 'kalman', 'reconstruct'])
 def test_tracking_error_is_zero_once_sigma_is_zero(estimator):
-    r = simulate(AutopilotConfig(law='mrsmc', estimator=estimator), steps=300, reference=SQUARE)
+    r = simulate(AutopilotConfig.of(law='mrsmc', estimator=estimator), steps=300, reference=SQUARE)
     assert np.max(np.abs(r.phi - r.phi_ref)) <= 1e-9
     assert np.max(np.abs(r.psi - r.psi_ref)) <= 1e-9
     # and the reference model really follows the square wave
@@ -74,7 +74,7 @@ def test_linear_reaching_law_from_a_nonzero_error(printed):
 
 
 def test_noisy_tracking_is_bounded():
-    cfg = AutopilotConfig(law='mrsmc', estimator='kalman')
+    cfg = AutopilotConfig.of(law='mrsmc', estimator='kalman')
     r = simulate(cfg, steps=300, reference=SQUARE, plant=PlantOptions(noise_deg=0.05, seed=3))
     err = r.phi - r.phi_ref
     assert np.sqrt(np.mean(err ** 2)) < 0.5

@@ -68,7 +68,7 @@ def _valid(c) -> bool:
 @given(CONFIGS)
 def test_accepted_exactly_when_every_condition_holds(changes):
     try:
-        LateralAutopilot(AutopilotConfig(**changes))
+        LateralAutopilot(AutopilotConfig.of(**changes))
         accepted, reason = True, ''
     except ValueError as exc:
         accepted, reason = False, str(exc)

@@ -22,7 +22,7 @@ def _metrics(result):
 
 
 def test_nominal_step_meets_the_tuning_constraints():
-    m = _metrics(simulate(AutopilotConfig(law='pid'), steps=300, reference=STEP))
+    m = _metrics(simulate(AutopilotConfig.of(law='pid'), steps=300, reference=STEP))
     assert m['overshoot_pct'] <= 10.0
     assert m['settling_time_s'] <= 5.0
     assert m['max_abs_dD_deg'] <= 10.0
@@ -30,7 +30,7 @@ def test_nominal_step_meets_the_tuning_constraints():
 
 
 def test_integral_action_removes_a_constant_matched_disturbance():
-    r = simulate(AutopilotConfig(law='pid', estimator='true'), steps=400, reference=STEP,
+    r = simulate(AutopilotConfig.of(law='pid', estimator='true'), steps=400, reference=STEP,
                  plant=PlantOptions(disturbance_deg=0.5))
     assert abs(r.phi[-1] - 10.0) < 1e-3
     # The integrator holds the trim input minus the disturbance.
@@ -39,7 +39,7 @@ def test_integral_action_removes_a_constant_matched_disturbance():
 
 def test_roll_rate_is_the_backward_difference_of_roll():
     """p(k) read from x(k) alone equals (phi(k) - phi(k-1)) / tau on the true state."""
-    r = simulate(AutopilotConfig(law='pid', estimator='true'), steps=60, reference=STEP,
+    r = simulate(AutopilotConfig.of(law='pid', estimator='true'), steps=60, reference=STEP,
                  x0=(1.0, 0.3, -0.2, 0.1), plant=PlantOptions(disturbance_deg=0.2))
     m = printed_model()
     law = LawStepper(PIDRoll(m.A, m.b, m.C, 0.2))
@@ -110,7 +110,7 @@ def test_integrator_is_clamped():
 
 def test_saturation_does_not_wind_up():
     """With a tight limit the overshoot stays small thanks to the frozen integrator."""
-    r = simulate(AutopilotConfig(law='pid', elevon_limit_deg=1.0), steps=300, reference=STEP)
+    r = simulate(AutopilotConfig.of(law='pid', elevon_limit_deg=1.0), steps=300, reference=STEP)
     m = _metrics(r)
     assert m['saturated_fraction'] > 0.01
     assert m['overshoot_pct'] < 10.0
@@ -121,7 +121,7 @@ def test_saturation_does_not_wind_up():
                                          ('pid_integrator_limit_deg', -1.0)])
 def test_refuses_bad_gains(field, value):
     with pytest.raises(ValueError, match=field.removeprefix('pid_')):
-        LateralAutopilot(AutopilotConfig(law='pid', **{field: value}))
+        LateralAutopilot(AutopilotConfig.of(law='pid', **{field: value}))
 
 
 def test_cli_simulate_pid(capsys):

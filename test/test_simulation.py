@@ -36,7 +36,7 @@ def test_bad_actuator_settings_are_refused_naming_the_condition(kwargs, message)
 
 
 def test_a_delayed_plant_receives_the_command_one_sample_late():
-    cfg = AutopilotConfig(estimator='true')
+    cfg = AutopilotConfig.of(estimator='true')
     base = simulate(cfg, steps=30, x0=X0)
     late = simulate(cfg, steps=30, x0=X0, plant=PlantOptions(delay_steps=1))
     # Same first sample, then the delayed loop leaves the undelayed trajectory.
@@ -45,7 +45,7 @@ def test_a_delayed_plant_receives_the_command_one_sample_late():
 
 
 def test_runs_are_reproducible_and_refuse_no_steps():
-    cfg = AutopilotConfig()
+    cfg = AutopilotConfig.of()
     plant = PlantOptions(noise_deg=0.1, seed=4)
     a = simulate(cfg, steps=50, x0=X0, plant=plant)
     b = simulate(cfg, steps=50, x0=X0, plant=plant)
@@ -61,7 +61,7 @@ def test_reaching_step_is_the_first_sign_change():
 
 
 def test_trajectory_csv_has_every_sample_and_the_recorded_values(tmp_path):
-    r = simulate(AutopilotConfig(law='mrsmc'), steps=20, reference=Reference('step', 5.0))
+    r = simulate(AutopilotConfig.of(law='mrsmc'), steps=20, reference=Reference('step', 5.0))
     path = r.write_csv(tmp_path / 'sub' / 'trajectory.csv')
     with path.open() as f:
         rows = list(csv.reader(f))
@@ -71,9 +71,9 @@ def test_trajectory_csv_has_every_sample_and_the_recorded_values(tmp_path):
 
 
 def test_summary_reports_the_band_facts_of_gao_laws_only():
-    dsmc = summary(simulate(AutopilotConfig(), steps=400, x0=X0))
+    dsmc = summary(simulate(AutopilotConfig.of(), steps=400, x0=X0))
     assert dsmc['law'] == 'dsmc' and dsmc['steps'] == 400
     assert dsmc['qsm_band_measured'] == pytest.approx(2 * 0.3 * 0.2 / (2 - 0.4 * 0.2),
                                                       rel=0.02)
-    pid = summary(simulate(AutopilotConfig(law='pid'), steps=100, x0=X0))
+    pid = summary(simulate(AutopilotConfig.of(law='pid'), steps=100, x0=X0))
     assert pid['law'] == 'pid' and pid.get('qsm_band_measured') is None

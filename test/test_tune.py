@@ -59,8 +59,8 @@ def test_directory_file_names_must_match_the_law(tmp_path):
 
 def test_search_space_round_trip():
     for law in SPACES:
-        x = point_of(law, AutopilotConfig(law=law))
-        again = point_of(law, AutopilotConfig(law=law).with_changes(**changes_of(law, x)))
+        x = point_of(law, AutopilotConfig.of(law=law))
+        again = point_of(law, AutopilotConfig.of(law=law).with_changes(**changes_of(law, x)))
         assert np.allclose(x, again)
     for dims in (3, 4, 5):
         popsize, maxiter = _de_shape(dims, 200)
@@ -100,7 +100,7 @@ def test_tune_writes_loadable_files_and_simulate_uses_them(tmp_path, capsys):
     assert main(['simulate', '--params', str(out / 'dsmc.yaml'), '--estimator', 'true',
                  '--json']) == 0
     via_cli = json.loads(capsys.readouterr().out)
-    direct = simulate(AutopilotConfig(law='dsmc', estimator='true', **changes),
+    direct = simulate(AutopilotConfig.of(law='dsmc', estimator='true', **changes),
                       steps=via_cli['steps'], x0=(10.0, 0.0, 0.0, 0.0))
     assert via_cli['eps'] == changes['eps']
     assert via_cli['phi_final_deg'] == pytest.approx(float(direct.phi[-1]), abs=1e-12)

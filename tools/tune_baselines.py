@@ -94,7 +94,7 @@ def main(argv=None) -> None:
                 'pid_kp': (0.05, 0.1, 0.2, 0.3, 0.5),
                 'pid_ki': (0.1, 0.2, 0.3, 0.5, 0.7, 1.0),
                 'pid_ff': (0.2, 0.3, 0.4, 0.5, 0.6)}
-    best = search(pid_grid, AutopilotConfig(law='pid', model=model))
+    best = search(pid_grid, AutopilotConfig.of(law='pid', model=model))
     if best is None:
         print('pid: no admissible point in the grid')
     else:
@@ -102,7 +102,7 @@ def main(argv=None) -> None:
     lqr_grid = {'lqr_q_roll': (0.1, 0.3, 1.0, 3.0, 10.0),
                 'lqr_q_int': (1e-3, 3e-3, 1e-2, 3e-2, 0.1),
                 'lqr_q_state': (1e-9, 1e-6, 1e-4, 1e-2)}
-    best = search(lqr_grid, AutopilotConfig(law='lqr', model=model))
+    best = search(lqr_grid, AutopilotConfig.of(law='lqr', model=model))
     if best is None:
         print('lqr: no admissible point in the grid')
     else:

@@ -5,11 +5,12 @@ from __future__ import annotations
 import argparse
 import math
 
-from ..control.autopilot import apply_model_design, AutopilotConfig, LAWS
+from ..control.autopilot import (apply_model_design, AutopilotConfig, LAWS,
+                                 parameter_declarations)
 from ..control.estimators import ESTIMATORS
 from ..model.plant import get_model, MODELS
 from ..model.references import parse_reference
-from ..params.tables import CONTROLLER, PLANT_SIM, SURFACES
+from ..params.tables import CONTROLLER, PLANT_SIM
 
 
 def floats(count: int | None):
@@ -87,41 +88,54 @@ def _default(name: str):
     return tuple(value) if isinstance(value, list) else value
 
 
+def flag(name: str) -> str:
+    """The command-line flag of a parameter: ``q_per_s`` -> ``--q-per-s``."""
+    return '--' + name.replace('_', '-')
+
+
+def _parameter_type(d):
+    if d.kind == 'float[]':
+        return floats(d.length)
+    if d.kind == 'float':
+        return finite_or_inf if d.default == math.inf else finite
+    if d.kind == 'int':
+        return int
+    return str
+
+
+def finite_or_inf(text: str) -> float:
+    """A finite number or inf."""
+    return math.inf if text.strip().lower() in ('inf', '+inf') else finite(text)
+
+
+_SHARED_FLAGS = ('law', 'model', 'estimator', 'tau_s')
+
+
 def add_controller_arguments(p: argparse.ArgumentParser) -> None:
-    """Options that define the controller and the simulated plant (defaults: the tables)."""
+    """Options that define the controller and the simulated plant.
+
+    One flag per declared parameter (``--q-per-s``, ``--pid-kp-s``...), from the
+    declarations (:func:`~p15035_autopilot.control.autopilot.parameter_declarations`);
+    unset flags keep the declared defaults, or those a model file designs.
+    """
     p.add_argument('--law', choices=sorted(LAWS), default=_default('law'), help='control law')
     p.add_argument('--estimator', choices=ESTIMATORS, default=_default('estimator'),
                    help='state estimate the law runs on (true = full state)')
     p.add_argument('--model', type=model, default=_default('model'), metavar='NAME|FILE',
                    help=f'design and plant model: {", ".join(sorted(MODELS))} or a model '
                         'YAML written by p15035 identify')
-    p.add_argument('--poles', type=floats(3), default=None, metavar='P1,P2,P3',
-                   help=f'sliding poles (default {_default("sliding_poles")}, or those a '
-                        'model file designs)')
-    p.add_argument('--reference-poles', type=floats(4), default=None, metavar='P1,P2,P3,P4',
-                   help='MR-SMC reference-model poles (default: the controller table, or '
-                        'those a model file designs)')
-    p.add_argument('--surface', choices=SURFACES, default=_default('surface'),
-                   help='sliding-surface design (pole placement or LQ-optimal)')
-    p.add_argument('--q', type=finite, default=None,
-                   help=f'reaching rate q [1/s] (controller parameter q_per_s; default '
-                        f'{_default("q_per_s")}, or a model file\'s design)')
-    p.add_argument('--eps', type=finite, default=None,
-                   help=f'switching gain eps (default {_default("eps")}, or a model '
-                        "file's design)")
-    p.add_argument('--phi-r', type=finite, default=None,
-                   help=f'MR-SMC reaching pole (default {_default("phi_r")}, or a model '
-                        "file's design)")
-    p.add_argument('--de-filter-pole', type=finite, default=None,
-                   help=f'dsmc-de disturbance-estimate filter pole (default '
-                        f'{_default("de_filter_pole")}, or a model file\'s design)')
-    p.add_argument('--process-var-deg2', type=finite, default=None,
-                   help='Kalman process-noise variance [deg^2] (default: the controller table)')
-    p.add_argument('--measurement-var-deg2', type=finite, default=None,
-                   help='Kalman measurement-noise variance [deg^2] (default: the table)')
-    # Offline studies run without a deflection limit unless asked (the node's is 25 deg).
-    p.add_argument('--limit-deg', type=finite, default=math.inf,
-                   help='per-elevon deflection limit [deg] (default none)')
+    group = p.add_argument_group('controller parameters (defaults: the declarations, or '
+                                 "a model file's design)")
+    for name, d in parameter_declarations().items():
+        if name in _SHARED_FLAGS:
+            continue
+        unit = f' [{d.unit}]' if d.unit else ''
+        default = list(d.default) if isinstance(d.default, tuple) else d.default
+        group.add_argument(flag(name), dest=name, type=_parameter_type(d), default=None,
+                           choices=d.choices,
+                           metavar='V,V,...' if d.kind == 'float[]' else None,
+                           help=f'{d.why}{unit}; {d.constraints() or "any"} '
+                                f'(default {default})')
     p.add_argument('--disturbance', type=finite, default=PLANT_SIM['disturbance_deg'].default,
                    metavar='DEG', help='constant matched disturbance on dD [deg]')
     p.add_argument('--noise', type=finite, default=PLANT_SIM['noise_deg'].default,
@@ -133,29 +147,15 @@ def add_controller_arguments(p: argparse.ArgumentParser) -> None:
                    help='plant mismatch: continuous-equivalent pole multiplier')
 
 
-_DESIGN_FLAGS = {'poles': ('sliding_poles', 'sliding_poles'),
-                 'reference_poles': ('reference_poles', 'reference_poles'),
-                 'q': ('q', 'q_per_s'), 'eps': ('eps', 'eps'), 'phi_r': ('phi_r', 'phi_r'),
-                 'de_filter_pole': ('de_filter_pole', 'de_filter_pole')}
-"""Flag -> (AutopilotConfig field, controller parameter whose default it has)."""
-
-
 def config_from_args(args: argparse.Namespace) -> AutopilotConfig:
     """Build the AutopilotConfig from parsed controller options.
 
     The design of a model file (:func:`~p15035_autopilot.control.autopilot.apply_model_design`)
-    fills every design field whose flag was not given; an explicit flag always wins.
+    fills every law parameter whose flag was not given; an explicit flag always wins. A
+    value the declarations refuse raises ValueError naming the condition.
     """
-    given = {}
-    for flag, (field, param) in _DESIGN_FLAGS.items():
-        value = getattr(args, flag, None)
-        if value is not None:
-            given[field] = tuple(value) if isinstance(value, (list, tuple)) else value
-    noise = {k: getattr(args, k) for k in ('process_var_deg2', 'measurement_var_deg2')
-             if getattr(args, k, None) is not None}
-    base = {field: _default(param) for field, param in _DESIGN_FLAGS.values()}
-    base.update(given)
-    config = AutopilotConfig(law=args.law, model=args.model, surface=args.surface,
-                             estimator=args.estimator, elevon_limit_deg=args.limit_deg,
-                             **base, **noise)
+    given = {name: getattr(args, name) for name in parameter_declarations()
+             if name not in _SHARED_FLAGS and getattr(args, name, None) is not None}
+    config = AutopilotConfig.of(law=args.law, model=args.model, estimator=args.estimator,
+                                **given)
     return apply_model_design(config, explicit=given)

@@ -29,7 +29,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument('--out', type=Path, default=None, metavar='DIR',
                    help='write DIR/trajectory.csv')
     p.add_argument('--params', type=Path, default=None, metavar='FILE',
-                   help='tuned-parameter file (p15035 tune); its law replaces --law')
+                   help='controller parameter file (ROS 2 format: config/controller.yaml, p15035 '
+                        'tune output); its values replace the flags')
     p.add_argument('--json', action='store_true', help='print the summary as JSON')
     return p
 
@@ -39,8 +40,8 @@ def run(args: argparse.Namespace) -> int:
     if args.params is not None:
         from ..params.files import read_params
         law, changes = read_params(args.params)
-        config = config.with_changes(law=law, **changes)
-        args.law = law
+        config = config.with_changes(**changes, **({} if law is None else {'law': law}))
+        args.law = config.law
     tracking = args.law == 'mrsmc'
     reference = args.reference or parse_reference(
         DEFAULT_MRSMC_REFERENCE if tracking else 'none')

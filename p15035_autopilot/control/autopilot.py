@@ -7,181 +7,226 @@ simulator runs the same laws and estimators (their rows) on many runs at once.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, replace
 import functools
 import math
+from typing import Any
 
 import numpy as np
 
-from .estimators import ESTIMATORS, make_estimator, SteadyStateKalman
-from .mixer import ElevonCommand, ElevonMixer
-from ..laws import lqr as _lqr
-from ..laws import pid as _pid
-from ..laws.affine import compile_floats
+from .estimators import ESTIMATORS, KalmanParams, make_estimator, SteadyStateKalman
+from .mixer import ElevonCommand, ElevonMixer, MixerParams
 from ..laws.dsmc import DisturbanceEstimatingDSMC, DSMC
 from ..laws.dsmc_kf import CaptureHoldDSMC, KalmanDisturbanceDSMC
-from ..laws.inline import inline_float_ops
 from ..laws.law import Estimator, FLOAT_OPS, Law
+from ..laws.lqr import LQRIntegral
 from ..laws.mrsmc import MRSMC
+from ..laws.pid import PIDRoll
+from ..model.declare import Declaration, declarations, param
 from ..model.plant import get_model, LateralModel, MODELS
-from ..model.surface import check_poles, SURFACES
+from ..model.surface import check_poles
 
-DEFAULT_SLIDING_POLES = (0.5, 0.5, 0.5)
-# One reference pole cancels the roll zero at 0.9044, so the roll reference is a
-# clean third-order response (time constant about 0.45 s) instead of overshooting.
-DEFAULT_REFERENCE_POLES = (0.9044, 0.6, 0.6, 0.6)
+LAWS: dict[str, type] = {
+    'dsmc': DSMC,
+    'mrsmc': MRSMC,
+    'dsmc-de': DisturbanceEstimatingDSMC,
+    'pid': PIDRoll,
+    'lqr': LQRIntegral,
+    'dsmc-kf': KalmanDisturbanceDSMC,
+    'dsmc-hold': CaptureHoldDSMC,
+}
+"""The registry: law classes by name. A new law is one module (an
+:class:`~p15035_autopilot.laws.law.AffineLaw` with a ``Params`` dataclass declaring its
+parameters and ``from_config(config, model)``) and an entry here; see docs/parameters.md."""
+
+
+@dataclass(frozen=True)
+class SharedParams:
+    """What every controller has, whatever its law (declared here, the one place)."""
+
+    law: str = param('dsmc', why='the control law (a name of the LAWS registry)')
+    model: str = param('printed', why='design model: printed (5), factored (3)-(4) or a '
+                                      'model YAML file (p15035 identify)')
+    tau_s: float = param(0.2, unit='s', low=0.0, low_open=True,
+                         why='sample period; must be the design model period')
+    estimator: str = param('kalman', choices=ESTIMATORS,
+                           why='state estimate the law runs on (true: simulation only)')
+
+
+SHARED = {d.name: d for d in declarations(SharedParams)}
+
+
+def law_class(name: str) -> type:
+    """Return the registered law class ``name`` (ValueError naming the choices)."""
+    try:
+        return LAWS[name]
+    except (KeyError, TypeError):
+        raise ValueError(f'unknown law {name!r}; choose one of {list(LAWS)}') from None
+
+
+def law_declarations() -> dict[str, Declaration]:
+    """Every law parameter of every registered law, by name (first declaration wins)."""
+    out: dict[str, Declaration] = {}
+    for law in LAWS.values():
+        for d in declarations(law.Params):
+            out.setdefault(d.name, d)
+    return out
+
+
+def parameter_declarations() -> dict[str, Declaration]:
+    """Every AutopilotConfig parameter: shared, estimator, mixer, then the laws'."""
+    return {**SHARED, **{d.name: d for d in declarations(KalmanParams)},
+            **{d.name: d for d in declarations(MixerParams)}, **law_declarations()}
+
+
+def renamed() -> dict[str, str]:
+    """Old name -> new name of every declaration that says what it was called."""
+    return {old: d.name for d in parameter_declarations().values() for old in d.was}
+
+
+def check_names(names, where: str = '') -> None:
+    """Raise ValueError for a name that is not a parameter ("renamed to NEW" for old ones)."""
+    known, old = parameter_declarations(), renamed()
+    for name in names:
+        if name in known:
+            continue
+        prefix = f'{where}: ' if where else ''
+        if name in old:
+            raise ValueError(f'{prefix}{name} renamed to {old[name]}')
+        raise ValueError(f'{prefix}unknown parameter {name!r}')
 
 
 @dataclass(frozen=True)
 class AutopilotConfig:
     """Everything that defines a lateral controller.
 
+    What is shared (law, design model, sample period, estimator and its variances, mixer)
+    plus the flying law's parameters as that law's dataclass (``gains``, a
+    ``LAWS[law].Params``; its declared defaults when not given). Build one from flat
+    parameter names with :meth:`of` and change it with :meth:`with_changes`; every name
+    is the one its declaration gives (``q_per_s``, ``pid_kp_s``...).
+
     Parameters
     ----------
     law : str
-        ``dsmc``, ``mrsmc``, ``dsmc-de`` (or a law registered in :data:`LAWS`).
+        A law registered in :data:`LAWS`.
     model : str
-        Design model name, ``printed`` (default) or ``factored``.
-    q, eps, tau_s : float
-        Gao reaching law (17): rate [1/s], switching gain, sample period [s].
-    sliding_poles : tuple of float
-        Poles of the ideal sliding mode (n-1 of them).
-    surface : str
-        ``place`` (pole placement) or ``lq`` (LQ-optimal with identity weight).
-    reference_poles : tuple of float
-        MR-SMC reference-model poles (n of them).
-    phi_r : float
-        MR-SMC linear reaching-law pole, 0 < phi_r < 1.
-    de_filter_pole : float
-        dsmc-de disturbance-estimate low-pass pole, 0 <= a < 1.
-    boundary_layer : float
-        dsmc-kf saturation width replacing sgn(s) [units of s], >= 0 (0: sgn).
-    capture_band_deg, release_band_deg, capture_time_s : float
-        dsmc-hold mode switch: hold after the estimated roll error has stayed below
-        capture_band_deg [deg] for capture_time_s [s]; capture again beyond
-        release_band_deg [deg].
-    hold_filter_pole, hold_gain, hold_ramp_s : float
-        dsmc-hold: disturbance-estimate low-pass pole (0 <= a < 1) and feedback scale
-        (0 < kappa <= 1) in full hold, reached gradually over hold_ramp_s [s].
+        Design model name (``printed``, ``factored``) or model file.
+    tau_s : float
+        Sample period [s] (the model's).
     estimator : str
         ``kalman``, ``reconstruct`` or ``true`` (simulation only).
-    process_var_deg2, measurement_var_deg2, disturbance_var_deg2 : float
+    kalman : KalmanParams
         Kalman filter noise variances.
-    elevon_limit_deg : float
-        Per-surface deflection limit [deg] (inf for none).
-    trim_deg : float
-        Elevon average held for pitch trim [deg].
-    pid_time_constant_s, pid_kp, pid_ki, pid_kd, pid_ff : float
-        ``pid`` law (see :mod:`p15035_autopilot.laws.pid`): angle-loop time constant [s], rate
-        P [deg/(deg/s)], I [deg/deg], D [deg/(deg/s^2)] and feed-forward [deg/(deg/s)].
-    pid_integrator_limit_deg, pid_max_rate_deg_s : float
-        ``pid`` integrator clamp [deg of dD] and rate-demand limit [deg/s].
-    lqr_q_roll, lqr_q_int, lqr_q_state, lqr_r_input : float
-        ``lqr`` law weights (see :mod:`p15035_autopilot.laws.lqr`).
+    mixer : MixerParams
+        Elevon limit and trim.
+    gains : dataclass
+        The law's parameters (``LAWS[law].Params``).
     """
 
     law: str = 'dsmc'
     model: str = 'printed'
-    q: float = 0.4
-    eps: float = 0.3
     tau_s: float = 0.2
-    sliding_poles: tuple = DEFAULT_SLIDING_POLES
-    surface: str = 'place'
-    reference_poles: tuple = DEFAULT_REFERENCE_POLES
-    phi_r: float = 0.5
-    de_filter_pole: float = 0.0
-    boundary_layer: float = 0.0
-    capture_band_deg: float = 0.3
-    release_band_deg: float = 1.0
-    capture_time_s: float = 1.0
-    hold_filter_pole: float = 0.9
-    hold_gain: float = 0.5
-    hold_ramp_s: float = 2.0
     estimator: str = 'kalman'
-    process_var_deg2: float = 1e-2
-    measurement_var_deg2: float = 4e-2
-    disturbance_var_deg2: float = 1e-3
-    elevon_limit_deg: float = math.inf
-    trim_deg: float = 0.0
-    pid_time_constant_s: float = _pid.PID_TIME_CONSTANT_S
-    pid_kp: float = _pid.PID_KP
-    pid_ki: float = _pid.PID_KI
-    pid_kd: float = _pid.PID_KD
-    pid_ff: float = _pid.PID_FF
-    pid_integrator_limit_deg: float = _pid.PID_INTEGRATOR_LIMIT_DEG
-    pid_max_rate_deg_s: float = _pid.PID_MAX_RATE_DEG_S
-    lqr_q_roll: float = _lqr.LQR_Q_ROLL
-    lqr_q_int: float = _lqr.LQR_Q_INTEGRAL
-    lqr_q_state: float = _lqr.LQR_Q_STATE
-    lqr_r_input: float = _lqr.LQR_R_INPUT
+    kalman: KalmanParams = KalmanParams()
+    mixer: MixerParams = MixerParams()
+    gains: Any = None
+
+    def __post_init__(self) -> None:
+        params = law_class(self.law).Params
+        if self.gains is None:
+            object.__setattr__(self, 'gains', params())
+        elif type(self.gains) is not params:
+            raise ValueError(f'gains of {self.law} must be a {params.__name__}, got '
+                             f'{type(self.gains).__name__}')
+
+    @classmethod
+    def of(cls, **values) -> 'AutopilotConfig':
+        """Build from flat parameter names; every value is checked by its declaration.
+
+        Values of parameters the flying law does not declare are checked (with the
+        conditions of every law that declares them) and otherwise ignored, so that one
+        set of values (a node's, a scenario's) serves every law. An unknown name raises
+        ValueError; an old name says what it was renamed to.
+        """
+        check_names(values)
+        law = values.get('law', SHARED['law'].default)
+        cls_ = law_class(law)
+        known = parameter_declarations()
+        checked = {k: known[k].check(v) for k, v in values.items()}
+        tau_s = checked.get('tau_s', SHARED['tau_s'].default)
+        for other in LAWS.values():
+            names = {d.name for d in declarations(other.Params)}
+            given = {k: v for k, v in checked.items() if k in names}
+            if given and other is not cls_:
+                other.Params(**given).check_with(tau_s)
+
+        def part(params):
+            names = {d.name for d in declarations(params)}
+            return params(**{k: v for k, v in checked.items() if k in names})
+
+        gains = part(cls_.Params)
+        gains.check_with(tau_s)
+        shared = {k: v for k, v in checked.items() if k in SHARED}
+        return cls(**shared, kalman=part(KalmanParams), mixer=part(MixerParams), gains=gains)
 
     def with_changes(self, **changes) -> 'AutopilotConfig':
-        """Return a copy with some fields changed (not yet validated)."""
-        return replace(self, **changes)
+        """Return a copy with some parameters changed (flat names; see :meth:`of`)."""
+        return AutopilotConfig.of(**{**self.values(), **changes})
+
+    def values(self) -> dict:
+        """Every parameter of this controller by name: shared, estimator, mixer, law."""
+        return {'law': self.law, 'model': self.model, 'tau_s': self.tau_s,
+                'estimator': self.estimator, **self.kalman.values(), **self.mixer.values(),
+                **self.gains.values()}
+
+    def value(self, name: str):
+        """Return one parameter by name (ValueError if this controller has none so named)."""
+        values = self.values()
+        if name not in values:
+            check_names([name])
+            raise ValueError(f'law {self.law} has no parameter {name}')
+        return values[name]
 
 
-DESIGN_FIELDS = ('sliding_poles', 'reference_poles', 'phi_r', 'q', 'eps', 'de_filter_pole',
-                 'pid_time_constant_s', 'pid_kp', 'pid_ki', 'pid_kd', 'pid_ff',
-                 'lqr_q_roll', 'lqr_q_int', 'lqr_q_state', 'lqr_r_input')
-"""AutopilotConfig fields a model file's ``design`` may set (see study/design.py)."""
+def design_names() -> tuple:
+    """Parameters a model file's ``design`` may set: every law parameter (see study/design.py)."""
+    return tuple(law_declarations())
 
 
 def apply_model_design(config: AutopilotConfig, explicit=()) -> AutopilotConfig:
     """Return ``config`` with the design values of its model file (``design`` mapping).
 
-    A field named in ``explicit`` (given by the user: a command-line flag, a scenario's
-    controller key, a node parameter set away from its default) keeps its value; every
-    other design field takes the file's. Named models (printed, factored) have no design
-    and ``config`` is returned as it is. An unknown field in the file raises ValueError
-    naming it.
+    A parameter named in ``explicit`` (given by the user: a command-line flag, a
+    scenario's controller key, a node parameter set away from its default) keeps its
+    value; every other law parameter takes the file's. Named models (printed, factored)
+    have no design and ``config`` is returned as it is. An unknown name in the file raises
+    ValueError naming it (an old one: what it was renamed to).
     """
     from ..model.plant import model_design
     design = model_design(config.model)
-    unknown = sorted(set(design) - set(DESIGN_FIELDS))
+    allowed = design_names()
+    check_names(design, config.model)
+    unknown = sorted(set(design) - set(allowed))
     if unknown:
-        raise ValueError(f'{config.model}: design sets unknown fields {", ".join(unknown)} '
-                         f'(allowed: {", ".join(DESIGN_FIELDS)})')
-    changes = {}
-    for name, value in design.items():
-        if name in explicit:
-            continue
-        if isinstance(value, (list, tuple)):
-            value = tuple(float(v) for v in value)
-        changes[name] = value
-    return replace(config, **changes) if changes else config
+        raise ValueError(f'{config.model}: design sets {", ".join(unknown)}, which are not '
+                         f'law parameters (allowed: {", ".join(allowed)})')
+    changes = {k: v for k, v in design.items() if k not in explicit}
+    return config.with_changes(**changes) if changes else config
 
-
-LAWS: dict[str, type] = {
-    'dsmc': DSMC,
-    'mrsmc': MRSMC,
-    'dsmc-de': DisturbanceEstimatingDSMC,
-    'pid': _pid.PIDRoll,
-    'lqr': _lqr.LQRIntegral,
-    'dsmc-kf': KalmanDisturbanceDSMC,
-    'dsmc-hold': CaptureHoldDSMC,
-}
-"""The registry: law classes by name, each with ``from_config(config, model)``. A new law
-is one module (a :class:`~p15035_autopilot.laws.law.AffineLaw`) and an entry here."""
 
 SLIDING_LAWS = tuple(name for name, law in LAWS.items() if law.sliding)
 """Laws whose sigma is a sliding variable (for the others it is the roll error)."""
 
-_CHOICES = {'law': tuple(LAWS), 'estimator': ESTIMATORS, 'surface': SURFACES}
 
+def validate_config(config: AutopilotConfig) -> tuple[LateralModel, Law, Estimator]:
+    """Check ``config`` and build its design model, law and estimator.
 
-def validate_config(config: AutopilotConfig) -> tuple[LateralModel, dict[str, Law],
-                                                      SteadyStateKalman]:
-    """Check every field of ``config`` against its own conditions, whatever the law.
-
-    Every registered law is built from the configuration (and the Kalman filter, whatever
-    the estimator), so that a value accepted now can never make a later change of ``law``
-    or ``estimator`` fail. Returns the design model, the laws and the Kalman filter built.
-    Raises ValueError
-    naming the first condition that fails.
-
-    The designs are immutable, so the result is kept for the last configurations with a
-    named model (tuning and Monte Carlo build the same controller again and again; a
-    model file is read anew each time, its content may have changed).
+    Only the flying law is designed (no Riccati solve for a law that is not flying) and
+    the Kalman filter only when it is the estimator. Raises ValueError naming the first
+    condition that fails. The designs are immutable, so the result is kept for the last
+    configurations with a named model (tuning and Monte Carlo build the same controller
+    again and again; a model file is read anew each time, its content may have changed).
     """
     try:
         if config.model in MODELS:
@@ -191,25 +236,21 @@ def validate_config(config: AutopilotConfig) -> tuple[LateralModel, dict[str, La
     return _validate(config)
 
 
-def _validate(config: AutopilotConfig) -> tuple[LateralModel, dict[str, Law],
-                                                SteadyStateKalman]:
-    for name, choices in _CHOICES.items():
-        value = getattr(config, name)
-        if value not in choices:
-            raise ValueError(f'unknown {name} {value!r}; choose one of {list(choices)}')
-    for f in fields(config):
-        value = getattr(config, f.name)
-        if f.type in ('float', float):
-            require_finite_or_inf(f.name, value, allow_inf=f.name == 'elevon_limit_deg')
+def _validate(config: AutopilotConfig) -> tuple[LateralModel, Law, Estimator]:
+    law_class(config.law)
+    for name in ('model', 'tau_s', 'estimator'):
+        SHARED[name].check(getattr(config, name))
     model = get_model(config.model)
     if not math.isclose(config.tau_s, model.tau_s):
         raise ValueError(f'tau_s = {config.tau_s} must equal the model sample period '
                          f'{model.tau_s} s')
-    check_poles(config.sliding_poles, model.n - 1, what='sliding')
-    laws = {name: law.from_config(config, model) for name, law in LAWS.items()}
-    kalman = _kalman(config, model)
-    ElevonMixer(config.elevon_limit_deg, config.trim_deg)
-    return model, laws, kalman
+    config.gains.check_with(config.tau_s)
+    if 'sliding_poles' in config.gains.values():
+        check_poles(config.gains.sliding_poles, model.n - 1, what='sliding')
+    law = LAWS[config.law].from_config(config, model)
+    estimator = make_estimator(config.estimator, model, config.kalman)
+    ElevonMixer(config.mixer.elevon_limit_deg, config.mixer.trim_deg)
+    return model, law, estimator
 
 
 _validated = functools.lru_cache(maxsize=32)(_validate)
@@ -225,12 +266,6 @@ def require_finite_or_inf(name: str, value, *, allow_inf: bool = False) -> None:
     if not ok:
         bound = 'finite or inf' if allow_inf else 'finite'
         raise ValueError(f'{name} must be a {bound} number (got {value!r})')
-
-
-def _kalman(config: AutopilotConfig, model: LateralModel) -> SteadyStateKalman:
-    return SteadyStateKalman(model, process_var_deg2=config.process_var_deg2,
-                             measurement_var_deg2=config.measurement_var_deg2,
-                             disturbance_var_deg2=config.disturbance_var_deg2)
 
 
 class StepResult:
@@ -286,54 +321,47 @@ class StepResult:
                 f'x_hat={self.x_hat!r}, reference_outputs={self.reference_outputs!r})')
 
 
-def _names(prefix: str, count: int) -> list[str]:
-    return [f'{prefix}{i}' for i in range(count)]
-
-
 class LateralAutopilot:
     """Estimator, law and mixer of one lateral controller.
 
-    Construction validates the whole configuration (:func:`validate_config`): an invalid
-    one raises ValueError naming the condition that failed, before anything is replaced.
-    The estimator's and the law's rows are compiled into float arithmetic
-    (:func:`~p15035_autopilot.laws.affine.compile_floats`); the step keeps only floats.
+    Construction validates the configuration (:func:`validate_config`): an invalid one
+    raises ValueError naming the condition that failed, before anything is replaced.
+    The step evaluates the estimator's and the law's rows as one matrix product (the
+    rows fused, as the batch simulator does) and then runs the law's own ``control`` and
+    ``advance`` on floats (:data:`~p15035_autopilot.laws.law.FLOAT_OPS`).
     """
 
     def __init__(self, config: AutopilotConfig):
-        self.model, laws, kalman = validate_config(config)
+        self.model, self.law, self.estimator = validate_config(config)
         self.config = config
-        self.law: Law = laws[config.law]
-        self.estimator: Estimator = (kalman if config.estimator == 'kalman'
-                                     else make_estimator(config.estimator, self.model))
-        self.mixer = ElevonMixer(config.elevon_limit_deg, config.trim_deg)
+        self.mixer = ElevonMixer(config.mixer.elevon_limit_deg, config.mixer.trim_deg)
         est, law = self.estimator, self.law
-        n = self.model.n
+        n = self._n = self.model.n
         if not est.uses_true_state and np.any(est.rows.block('x_true')):
             raise ValueError(f'estimator {est.name} reads x_true but does not declare it')
-        p, t = _names('p', est.size), _names('t', n)     # p: e(k-1), t: x_true(k)
-        e, x, m = _names('e', est.size), _names('x', n), _names('m', len(law.memory_names))
-        # A law that reads the disturbance estimate takes [x_hat; d_hat] (d0: d_hat).
-        self._reads_d = bool(getattr(law, 'reads_disturbance', False))
-        xl = x + ['d0'] if self._reads_d else x
         self._uses_true = est.uses_true_state
-        out = est.output_rows
-        estimate = [('e', est.rows, p + ['u', 'y0', 'y1'] + t),
-                    ('x', out.take(0, n), e), ('d', out.take(n, n + 1), e)]
-        inputs = [p, 'u', 'y0', 'y1', t if self._uses_true else ()]
-        # The first sample after a reset needs x_hat before the law's memory exists
-        # (law.start); every other sample runs estimator and law rows in one function.
-        self._estimate = compile_floats(estimate, inputs, ('e', 'x', 'd'), 'estimate',
-                                        total='e')
-        self._law_rows = compile_floats([('l', law.rows, xl + m + ['r'])],
-                                        [x, 'd0', m, 'r'] if self._reads_d else [x, m, 'r'],
-                                        ('l',), 'law_rows')
-        self._fused = compile_floats(estimate + [('l', law.rows, xl + m + ['r'])],
-                                     inputs + [m, 'r'], ('e', 'x', 'd', 'l'), 'estimate_law',
-                                     total='e')
-        self._n = n
-        # control/advance with FLOAT_OPS inlined: the same floats, fewer calls per step.
-        self._control = inline_float_ops(type(law).control).__get__(law)
-        self._advance = inline_float_ops(type(law).advance).__get__(law)
+        # A law that reads the disturbance estimate takes [x_hat; d_hat].
+        self._reads_d = bool(getattr(law, 'reads_disturbance', False))
+        m, p = est.size, len(law.memory_names)
+        nt = n if self._uses_true else 0
+        E = est.rows.matrix[:, :m + 3 + nt]                 # [e(k-1) | u | y | x_true]
+        out = est.output_rows.matrix[:n + int(self._reads_d)]     # x_hat (and d_hat) of e
+        L = law.rows
+        # z = [e(k-1), u, y0, y1, x_true, memory, r] -> [e(k); x_hat; d_hat; lin]
+        width = m + 3 + nt + p + 1
+        first = np.zeros((m + n + 1, width))
+        first[:m, :m + 3 + nt] = E
+        first[m:, :m + 3 + nt] = est.output_rows.matrix @ E
+        self._first = first[:, :m + 3 + nt]  # e, x_hat, d_hat without the law (k = 0)
+        fused = np.zeros((len(L.names), width))
+        fused[:, :m + 3 + nt] = L.block('x') @ out @ E
+        fused[:, m + 3 + nt:m + 3 + nt + p] = L.block('memory')
+        fused[:, -1] = L.block('r')[:, 0]
+        self._fused = np.vstack([first, fused])
+        self._law_rows = L.matrix            # lin of [x_hat (, d_hat); memory; r]
+        self._m = m
+        self._Lin, self._Memory = law.Lin, law.Memory
+        self._control, self._advance = law.control, law.advance
         self.reset()
 
     def reset(self) -> None:
@@ -375,14 +403,22 @@ class LateralAutopilot:
         if not (r.__class__ is float and -_HUGE < r < _HUGE):
             r = _finite_float(r, 'roll_ref_deg')
         true = _vector(x_true, self._n, 'x_true') if self._uses_true else ()
-        law, memory = self.law, self._memory
+        law, memory, m, n = self.law, self._memory, self._m, self._n
+        z = [*self._e, self._u, y0, y1, *true]
         if memory is None:
-            e, x_hat, d, total = self._estimate(self._e, self._u, y0, y1, true)
+            values = (self._first @ z).tolist()
+            x_hat = values[m:m + n]
             memory = tuple(map(float, law.start(x_hat)))
-            lin = (self._law_rows(x_hat, d[0], memory, r) if self._reads_d
-                   else self._law_rows(x_hat, memory, r))
+            xl = values[m:m + n + 1] if self._reads_d else x_hat
+            lin = self._Lin._make((self._law_rows @ [*xl, *memory, r]).tolist())
         else:
-            e, x_hat, d, lin, total = self._fused(self._e, self._u, y0, y1, true, memory, r)
+            z.extend(memory)
+            z.append(r)
+            values = (self._fused @ z).tolist()
+            lin = self._Lin._make(values[m + n + 1:])
+        e, x_hat, d = values[:m], values[m:m + n], values[m + n]
+        total = sum(e)
+        memory = self._Memory._make(memory)
         demanded, pending = self._control(lin, memory, r, FLOAT_OPS)
         # Finite inputs and rows can only give a non-finite value by overflow, which
         # reaches the estimate, sigma or the command (the memory is made of them).
@@ -391,9 +427,9 @@ class LateralAutopilot:
                                      'unchanged')
         command = self.mixer.mix(demanded)
         applied = command.dD_deg
-        memory = self._advance(lin, memory, pending, demanded, applied, FLOAT_OPS)
-        self._e, self._u, self._memory, self._disturbance = e, applied, memory, d[0]
-        return StepResult(command, lin[0], x_hat, lin[1:3])
+        memory = tuple(self._advance(lin, memory, pending, demanded, applied, FLOAT_OPS))
+        self._e, self._u, self._memory, self._disturbance = e, applied, memory, d
+        return StepResult(command, lin.sigma, x_hat, (lin.phi_ref, lin.psi_ref))
 
 
 _HUGE = math.inf

@@ -9,13 +9,31 @@ simulator run the rows derived from them.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 import scipy.linalg
 
 from ..laws.law import AffineEstimator
+from ..model.declare import Declared, param
 from ..model.plant import LateralModel
+
+
+@dataclass(frozen=True)
+class KalmanParams(Declared):
+    """Noise variances of the steady-state Kalman filter (:class:`SteadyStateKalman`)."""
+
+    process_var_deg2: float = param(1e-2, unit='deg^2', low=0.0, low_open=True,
+                                    tune=(1e-4, 1.0), tune_log=True,
+                                    why='variance of white noise entering with dD')
+    measurement_var_deg2: float = param(4e-2, unit='deg^2', low=0.0, low_open=True,
+                                        why='variance of the noise on each of phi and psi')
+    disturbance_var_deg2: float = param(1e-3, unit='deg^2', low=0.0, tune=(1e-4, 1.0),
+                                        tune_log=True,
+                                        why='random-walk variance of the matched '
+                                            'disturbance per sample (0: no disturbance '
+                                            'state)')
 
 
 class TrueState(AffineEstimator):
@@ -48,26 +66,19 @@ class SteadyStateKalman(AffineEstimator):
     ----------
     model : LateralModel
         Design model.
-    process_var_deg2 : float
-        Variance of white noise entering with dD [deg^2].
-    measurement_var_deg2 : float
-        Variance of the noise on each of phi and psi [deg^2].
-    disturbance_var_deg2 : float
-        Random-walk variance of the disturbance state per sample [deg^2];
-        0 removes the disturbance state.
+    variances : KalmanParams
+        Process, measurement and disturbance variances [deg^2] (a disturbance variance
+        of 0 removes the disturbance state).
     """
 
     name = 'kalman'
 
-    def __init__(self, model: LateralModel, *, process_var_deg2: float = 1e-2,
-                 measurement_var_deg2: float = 4e-2, disturbance_var_deg2: float = 1e-3):
-        for label, v in (('process_var_deg2', process_var_deg2),
-                         ('measurement_var_deg2', measurement_var_deg2)):
-            if not (np.isfinite(v) and v > 0):
-                raise ValueError(f'0 < {label} < inf failed ({label} = {v})')
-        if not (np.isfinite(disturbance_var_deg2) and disturbance_var_deg2 >= 0):
-            raise ValueError(f'0 <= disturbance_var_deg2 < inf failed '
-                             f'(disturbance_var_deg2 = {disturbance_var_deg2})')
+    def __init__(self, model: LateralModel, variances: KalmanParams = KalmanParams()):
+        variances = KalmanParams(**variances.values())       # checks a replaced one too
+        process_var_deg2 = variances.process_var_deg2
+        measurement_var_deg2 = variances.measurement_var_deg2
+        disturbance_var_deg2 = variances.disturbance_var_deg2
+        self.variances = variances
         n = self.n = model.n
         self.augmented = disturbance_var_deg2 > 0
         if self.augmented:
@@ -147,12 +158,13 @@ class TwoSampleReconstructor(AffineEstimator):
 ESTIMATORS = ('true', 'kalman', 'reconstruct')
 
 
-def make_estimator(name: str, model: LateralModel, **kalman_options) -> AffineEstimator:
+def make_estimator(name: str, model: LateralModel,
+                   variances: KalmanParams = KalmanParams()) -> AffineEstimator:
     """Estimator by name: ``true``, ``kalman`` or ``reconstruct``."""
     if name == 'true':
         return TrueState(model)
     if name == 'kalman':
-        return SteadyStateKalman(model, **kalman_options)
+        return SteadyStateKalman(model, variances)
     if name == 'reconstruct':
         return TwoSampleReconstructor(model)
     raise ValueError(f'unknown estimator {name!r}; choose one of {list(ESTIMATORS)}')

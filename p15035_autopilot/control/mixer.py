@@ -12,6 +12,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 
+from ..model.declare import Declared, param
+
 
 class ElevonCommand:
     """One mixed command [deg] (immutable).
@@ -79,6 +81,20 @@ class ElevonCommand:
     def __repr__(self) -> str:
         return (f'ElevonCommand(left_deg={self._left!r}, right_deg={self._right!r}, '
                 f'demanded_dD_deg={self._demanded!r})')
+
+
+@dataclass(frozen=True)
+class MixerParams(Declared):
+    """What the mixer needs: the surface limit and the pitch trim."""
+
+    elevon_limit_deg: float = param(math.inf, unit='deg', low=0.0, low_open=True,
+                                    why='per-surface deflection limit (inf: none)')
+    trim_deg: float = param(0.0, unit='deg',
+                            why='elevon average dA held for pitch trim; |trim| < the limit')
+
+    def check_more(self) -> None:
+        """|trim_deg| < elevon_limit_deg (through the mixer's own check)."""
+        ElevonMixer(self.elevon_limit_deg, self.trim_deg)
 
 
 @dataclass(frozen=True)

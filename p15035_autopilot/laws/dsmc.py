@@ -23,11 +23,36 @@ from typing import ClassVar
 import numpy as np
 
 from .law import AffineLaw
-from ..model.surface import design_surface
+from ..model.declare import param
+from ..model.surface import design_surface, SurfaceParams
 
 
 class ReachingLawError(ValueError):
     """Reaching-law parameters violate eps > 0, q tau > 0, 1 - q tau > 0."""
+
+
+@dataclass(frozen=True)
+class GaoParams(SurfaceParams):
+    """Parameters of Gao's DSMC: the sliding surface and the reaching law (17)."""
+
+    q_per_s: float = param(0.4, unit='1/s', low=0.0, low_open=True, tune=(0.1, 4.5),
+                           was=('q',), why="Gao's exponential reaching rate q (17); 1 - q tau_s > 0 too")
+    eps: float = param(0.3, low=0.0, low_open=True, tune=(0.01, 6.0),
+                       why='Gao switching gain (17), in units of the sliding variable per '
+                           'second')
+
+    def check_with(self, tau_s: float) -> None:
+        """1 - q tau > 0 (and the rest of Gao's conditions) with the sample period."""
+        GaoReachingLaw(self.q_per_s, self.eps, tau_s)
+
+
+@dataclass(frozen=True)
+class DEParams(GaoParams):
+    """Parameters of ``dsmc-de``: Gao's and the disturbance-estimate filter pole."""
+
+    de_filter_pole: float = param(0.0, low=0.0, high=1.0, high_open=True, tune=(0.0, 0.95),
+                                  why='low-pass pole of the one-step disturbance estimate '
+                                      '(0: unfiltered); a pole at 1 never updates')
 
 
 @dataclass(frozen=True)
@@ -36,7 +61,7 @@ class GaoReachingLaw:
 
     Parameters
     ----------
-    q : float
+    q_per_s : float
         Exponential reaching rate [1/s].
     eps : float
         Switching gain [units of s per second].
@@ -44,12 +69,12 @@ class GaoReachingLaw:
         Sample period [s].
     """
 
-    q: float = 0.4
+    q_per_s: float = 0.4
     eps: float = 0.3
     tau_s: float = 0.2
 
     def __post_init__(self) -> None:
-        q, eps, tau = self.q, self.eps, self.tau_s
+        q, eps, tau = self.q_per_s, self.eps, self.tau_s
         if not all(np.isfinite([q, eps, tau])):
             raise ReachingLawError('q, eps and tau must be finite')
         if not tau > 0:
@@ -62,9 +87,14 @@ class GaoReachingLaw:
             raise ReachingLawError(f'1 - q*tau > 0 failed (1 - q*tau = {1 - q * tau})')
 
     @property
+    def q(self) -> float:
+        """Return q [1/s] (the paper's symbol)."""
+        return self.q_per_s
+
+    @property
     def band_theory(self) -> float:
         """Gao's QSM band width 2 eps tau / (1 - q tau) (0.1304 for q=0.4, eps=0.3)."""
-        return 2 * self.eps * self.tau_s / (1 - self.q * self.tau_s)
+        return 2 * self.eps * self.tau_s / (1 - self.q_per_s * self.tau_s)
 
     @property
     def band_invariant(self) -> float:
@@ -74,11 +104,11 @@ class GaoReachingLaw:
     @property
     def cycle_amplitude(self) -> float:
         """Amplitude of the steady 2-cycle s = +-eps tau / (2 - q tau)."""
-        return self.eps * self.tau_s / (2 - self.q * self.tau_s)
+        return self.eps * self.tau_s / (2 - self.q_per_s * self.tau_s)
 
     def increment(self, s: float) -> float:
         """s(k+1) - s(k) demanded by the law."""
-        return -self.q * self.tau_s * s - self.eps * self.tau_s * np.sign(s)
+        return -self.q_per_s * self.tau_s * s - self.eps * self.tau_s * np.sign(s)
 
 
 @dataclass(frozen=True, eq=False)
@@ -103,6 +133,7 @@ class DSMC(AffineLaw):
     """
 
     name: ClassVar[str] = 'dsmc'
+    Params: ClassVar[type] = GaoParams
     outputs: ClassVar[tuple] = (('u_linear', None),)
 
     A: np.ndarray
@@ -113,10 +144,11 @@ class DSMC(AffineLaw):
 
     @classmethod
     def from_config(cls, config, model) -> 'DSMC':
-        """Build from an AutopilotConfig (q, eps, tau_s, surface, sliding_poles)."""
+        """Build from an AutopilotConfig (its tau_s and ``gains``, a :class:`GaoParams`)."""
+        p = config.gains
         return cls(model.A, model.b, model.C,
-                   design_surface(config.surface, model.A, model.b, config.sliding_poles),
-                   GaoReachingLaw(config.q, config.eps, config.tau_s))
+                   design_surface(p.surface, model.A, model.b, p.sliding_poles),
+                   GaoReachingLaw(p.q_per_s, p.eps, config.tau_s))
 
     def __post_init__(self) -> None:
         if abs(self.cb) < 1e-12:
@@ -140,7 +172,7 @@ class DSMC(AffineLaw):
         x_ss = g * u_ss
         e = x - x_ss
         s = self.c @ e
-        q, tau = self.reaching.q, self.reaching.tau_s
+        q, tau = self.reaching.q_per_s, self.reaching.tau_s
         u = u_ss - (self.c @ self.A @ e - s + q * tau * s) / self.cb            # (19)
         phi_ref, psi_ref = self.C @ x_ss
         return s, phi_ref, psi_ref, u
@@ -152,7 +184,7 @@ class DSMC(AffineLaw):
 
     def control(self, lin, memory, r, ops):
         """(19): the linear part minus (eps tau / c^T b) sgn(s)."""
-        return lin[3] - self.switching_gain * ops.sign(lin[0]), None
+        return lin.u_linear - self.switching_gain * ops.sign(lin.sigma), None
 
 
 @dataclass(frozen=True, eq=False)
@@ -172,6 +204,7 @@ class DisturbanceEstimatingDSMC(DSMC):
     """
 
     name: ClassVar[str] = 'dsmc-de'
+    Params: ClassVar[type] = DEParams
     outputs: ClassVar[tuple] = (('u_linear', None), ('d_now', None), ('d_model', None))
     memory: ClassVar[tuple] = (('d_hat', None), ('predicted', None), ('started', None))
 
@@ -179,14 +212,15 @@ class DisturbanceEstimatingDSMC(DSMC):
 
     @classmethod
     def from_config(cls, config, model) -> 'DisturbanceEstimatingDSMC':
-        """Build from an AutopilotConfig (Gao's fields and de_filter_pole)."""
+        """Build from an AutopilotConfig (Gao's parameters and the filter pole)."""
         gao = DSMC.from_config(config, model)
-        return cls(gao.A, gao.b, gao.C, gao.c, gao.reaching, filter_pole=config.de_filter_pole)
+        return cls(gao.A, gao.b, gao.C, gao.c, gao.reaching,
+                   filter_pole=config.gains.de_filter_pole)
 
     def __post_init__(self) -> None:
         a = self.filter_pole
         if not (math.isfinite(a) and 0.0 <= a < 1.0):
-            raise ValueError(f'0 <= de_filter_pole < 1 failed (de_filter_pole = {a})')
+            raise ValueError(f'0 <= filter_pole < 1 failed (filter_pole = {a})')
         super().__post_init__()
 
     def linear(self, x, memory, r):
@@ -196,13 +230,12 @@ class DisturbanceEstimatingDSMC(DSMC):
 
     def control(self, lin, memory, r, ops):
         """u_gao(k) - d_f(k); the estimate is returned for :meth:`advance`."""
-        d_hat, predicted, started = memory[0], memory[1], memory[2]
-        raw = started * (lin[4] - predicted)
+        raw = memory.started * (lin.d_now - memory.predicted)
         a = self.filter_pole
-        d_f = a * d_hat + (1 - a) * raw
+        d_f = a * memory.d_hat + (1 - a) * raw
         u_gao, _ = super().control(lin, memory, r, ops)
         return u_gao - d_f, d_f
 
     def advance(self, lin, memory, pending, demanded, applied, ops):
         """Remember d_f(k) and (c^T b)^-1 c^T (A x(k) + b u(k)) (c^T b / c^T b = 1)."""
-        return pending, lin[5] + applied, 1.0
+        return pending, lin.d_model + applied, 1.0

@@ -30,7 +30,46 @@ from dataclasses import dataclass
 import math
 from typing import ClassVar
 
-from .dsmc import DSMC
+from .dsmc import DSMC, GaoParams
+from ..model.declare import param
+
+
+@dataclass(frozen=True)
+class KFParams(GaoParams):
+    """Parameters of ``dsmc-kf``: Gao's and the boundary layer."""
+
+    boundary_layer: float = param(0.0, low=0.0, tune=(0.0, 3.0),
+                                  why='width of the saturation replacing sgn(s), in units of '
+                                      'the sliding variable (0: sgn)')
+
+
+@dataclass(frozen=True)
+class HoldParams(KFParams):
+    """Parameters of ``dsmc-hold``: dsmc-kf's and the capture/hold schedule."""
+
+    capture_band_deg: float = param(0.3, unit='deg', low=0.0, low_open=True,
+                                    why='estimated roll error below which samples count '
+                                        'towards the hold mode')
+    release_band_deg: float = param(1.0, unit='deg', low=0.0, low_open=True,
+                                    why='estimated roll error beyond which the law returns '
+                                        'to capture; > capture_band_deg')
+    capture_time_s: float = param(1.0, unit='s', low=0.0,
+                                  why='time inside capture_band_deg before hold (at least '
+                                      'one sample)')
+    hold_filter_pole: float = param(0.9, low=0.0, high=1.0, high_open=True,
+                                    tune=(0.0, 0.98),
+                                    why='disturbance-estimate low-pass pole in full hold')
+    hold_gain: float = param(0.5, low=0.0, high=1.0, low_open=True, tune=(0.2, 1.0),
+                             why='feedback scale in full hold (1: no change)')
+    hold_ramp_s: float = param(2.0, unit='s', low=0.0,
+                               why='time over which the hold reaches full strength (at '
+                                   'least one sample)')
+
+    def check_more(self) -> None:
+        """release_band_deg > capture_band_deg."""
+        if not self.release_band_deg > self.capture_band_deg:
+            raise ValueError(f'release_band_deg > capture_band_deg failed '
+                             f'({self.release_band_deg!r} <= {self.capture_band_deg!r})')
 
 
 @dataclass(frozen=True, eq=False)
@@ -44,21 +83,24 @@ class KalmanDisturbanceDSMC(DSMC):
     """
 
     name: ClassVar[str] = 'dsmc-kf'
+    Params: ClassVar[type] = KFParams
+    tunes_estimator: ClassVar[bool] = True
+    split_poles: ClassVar[bool] = True
     reads_disturbance: ClassVar[bool] = True
 
     boundary_layer: float = 0.0
 
     @classmethod
     def from_config(cls, config, model) -> 'KalmanDisturbanceDSMC':
-        """Build from an AutopilotConfig (Gao's fields and boundary_layer)."""
+        """Build from an AutopilotConfig (Gao's parameters and the boundary layer)."""
         gao = DSMC.from_config(config, model)
         return cls(gao.A, gao.b, gao.C, gao.c, gao.reaching,
-                   boundary_layer=config.boundary_layer)
+                   boundary_layer=config.gains.boundary_layer)
 
     def __post_init__(self) -> None:
         w = self.boundary_layer
         if not (isinstance(w, (int, float)) and math.isfinite(w) and w >= 0.0):
-            raise ValueError(f'boundary_layer >= 0 failed (boundary_layer = {w!r})')
+            raise ValueError(f'0 <= boundary layer failed (got {w!r})')
         super().__post_init__()
 
     def linear(self, x, memory, r):
@@ -69,8 +111,9 @@ class KalmanDisturbanceDSMC(DSMC):
     def control(self, lin, memory, r, ops):
         """Return the linear part minus (eps tau / c^T b) sat(s / boundary_layer)."""
         w = self.boundary_layer
-        switch = ops.sign(lin[0]) if w == 0.0 else ops.clip(lin[0] / w, -1.0, 1.0)
-        return lin[3] - self.switching_gain * switch, None
+        s = lin.sigma
+        switch = ops.sign(s) if w == 0.0 else ops.clip(s / w, -1.0, 1.0)
+        return lin.u_linear - self.switching_gain * switch, None
 
 
 @dataclass(frozen=True, eq=False)
@@ -118,6 +161,7 @@ class CaptureHoldDSMC(KalmanDisturbanceDSMC):
     """
 
     name: ClassVar[str] = 'dsmc-hold'
+    Params: ClassVar[type] = HoldParams
     outputs: ClassVar[tuple] = (('u_linear', None), ('d_hat', None), ('u_ss', None),
                                 ('roll_error', None))
     memory: ClassVar[tuple] = (('d_filtered', None), ('inside', None), ('hold', None),
@@ -132,32 +176,25 @@ class CaptureHoldDSMC(KalmanDisturbanceDSMC):
 
     @classmethod
     def from_config(cls, config, model) -> 'CaptureHoldDSMC':
-        """Build from an AutopilotConfig (dsmc-kf's fields and the hold fields)."""
+        """Build from an AutopilotConfig (dsmc-kf's parameters and the hold schedule)."""
         kf = KalmanDisturbanceDSMC.from_config(config, model)
-        for name in ('capture_time_s', 'hold_ramp_s'):
-            if not getattr(config, name) >= 0.0:
-                raise ValueError(f'{name} >= 0 failed ({name} = {getattr(config, name)!r})')
-        samples = max(1, int(round(config.capture_time_s / config.tau_s)))
-        ramp = max(1, int(round(config.hold_ramp_s / config.tau_s)))
+        p = config.gains
+        samples = max(1, int(round(p.capture_time_s / config.tau_s)))
+        ramp = max(1, int(round(p.hold_ramp_s / config.tau_s)))
         return cls(kf.A, kf.b, kf.C, kf.c, kf.reaching, boundary_layer=kf.boundary_layer,
-                   capture_band_deg=config.capture_band_deg,
-                   release_band_deg=config.release_band_deg, capture_samples=samples,
-                   ramp_samples=ramp, hold_filter_pole=config.hold_filter_pole,
-                   hold_gain=config.hold_gain)
+                   capture_band_deg=p.capture_band_deg, release_band_deg=p.release_band_deg,
+                   capture_samples=samples, ramp_samples=ramp,
+                   hold_filter_pole=p.hold_filter_pole, hold_gain=p.hold_gain)
 
     def __post_init__(self) -> None:
-        checks = (
-            ('capture_band_deg > 0', 'capture_band_deg', self.capture_band_deg > 0.0),
-            ('release_band_deg > capture_band_deg', 'release_band_deg',
-             self.release_band_deg > self.capture_band_deg),
-            ('capture_samples >= 1', 'capture_samples', self.capture_samples >= 1),
-            ('ramp_samples >= 1', 'ramp_samples', self.ramp_samples >= 1),
-            ('0 <= hold_filter_pole < 1', 'hold_filter_pole',
-             0.0 <= self.hold_filter_pole < 1.0),
-            ('0 < hold_gain <= 1', 'hold_gain', 0.0 < self.hold_gain <= 1.0))
-        for label, name, ok in checks:
-            if not ok:
-                raise ValueError(f'{label} failed ({name} = {getattr(self, name)!r})')
+        # The declarations (HoldParams) check the configured values; these are the
+        # conditions on the law's own fields (in samples), for a law built directly.
+        ok = (self.capture_band_deg > 0.0 and self.release_band_deg > self.capture_band_deg
+              and self.capture_samples >= 1 and self.ramp_samples >= 1
+              and 0.0 <= self.hold_filter_pole < 1.0 and 0.0 < self.hold_gain <= 1.0)
+        if not ok:
+            raise ValueError('dsmc-hold: 0 < capture band < release band, capture and ramp '
+                             '>= 1 sample, 0 <= filter pole < 1, 0 < gain <= 1 failed')
         super().__post_init__()
 
     def linear(self, x, memory, r):
@@ -172,20 +209,19 @@ class CaptureHoldDSMC(KalmanDisturbanceDSMC):
 
     def control(self, lin, memory, r, ops):
         """Mode from the error, then u(k) of the class docstring; the memory as pending."""
-        d_f, inside, hold, held = memory[0], memory[1], memory[2], memory[3]
-        err = ops.abs(lin[6])
-        inside = ops.where(err < self.capture_band_deg, inside + 1.0, 0.0)
+        err = ops.abs(lin.roll_error)
+        inside = ops.where(err < self.capture_band_deg, memory.inside + 1.0, 0.0)
         hold = ops.where(err > self.release_band_deg, 0.0,
-                         ops.where(inside >= self.capture_samples, 1.0, hold))
-        held = hold * (held + 1.0)
+                         ops.where(inside >= self.capture_samples, 1.0, memory.hold))
+        held = hold * (memory.held + 1.0)
         rho = ops.clip(held / self.ramp_samples, 0.0, 1.0)
         a = self.hold_filter_pole * rho
-        d_f = a * d_f + (1.0 - a) * lin[4]
+        d_f = a * memory.d_filtered + (1.0 - a) * lin.d_hat
         kappa = 1.0 + (self.hold_gain - 1.0) * rho
-        w = self.boundary_layer
-        switch = ops.sign(lin[0]) if w == 0.0 else ops.clip(lin[0] / w, -1.0, 1.0)
-        u_ss = lin[5]
-        u = u_ss + kappa * (lin[3] - u_ss - self.switching_gain * switch) - d_f
+        w, s = self.boundary_layer, lin.sigma
+        switch = ops.sign(s) if w == 0.0 else ops.clip(s / w, -1.0, 1.0)
+        u_ss = lin.u_ss
+        u = u_ss + kappa * (lin.u_linear - u_ss - self.switching_gain * switch) - d_f
         return u, (d_f, inside, hold, held)
 
     def advance(self, lin, memory, pending, demanded, applied, ops):

@@ -29,7 +29,8 @@ way.
 
 from __future__ import annotations
 
-from functools import cached_property
+from collections import namedtuple
+from functools import cached_property, lru_cache
 from types import SimpleNamespace
 from typing import Any, ClassVar, Protocol, Sequence
 
@@ -93,6 +94,12 @@ def _expand(blocks: Sequence[tuple[str, int | None]]) -> tuple[str, ...]:
     return tuple(names)
 
 
+@lru_cache(maxsize=None)
+def named(kind: str, names: tuple) -> type:
+    """A namedtuple type with fields ``names`` (a law's rows or memory, read by name)."""
+    return namedtuple(kind, names)
+
+
 class Law(Protocol):
     """What the controller step and the batch simulator need of a law."""
 
@@ -122,8 +129,11 @@ class AffineLaw:
     """Base of the laws: derives :attr:`rows` from :meth:`linear`.
 
     Subclasses set ``name``, ``sliding``, ``outputs`` (blocks after sigma, phi_ref,
-    psi_ref) and ``memory`` (blocks of the memory), and write :meth:`linear`,
-    :meth:`control` and :meth:`advance`. ``n`` is the model order.
+    psi_ref), ``memory`` (blocks of the memory) and ``Params`` (the dataclass declaring
+    their parameters, :mod:`p15035_autopilot.model.declare`), and write :meth:`linear`,
+    :meth:`control` and :meth:`advance`. ``n`` is the model order. ``control`` and
+    ``advance`` get ``lin`` as a :attr:`Lin` and the memory as a :attr:`Memory`, so they
+    read both by name (``lin.sigma``, ``memory.integrator``).
     """
 
     name: ClassVar[str]
@@ -141,6 +151,22 @@ class AffineLaw:
     def memory_names(self) -> tuple:
         """Names of the memory entries, in order."""
         return _expand(self.memory)
+
+    @cached_property
+    def Lin(self) -> type:
+        """The namedtuple of ``lin``: one field per row of :attr:`rows`."""
+        return named('Lin', self.rows.names)
+
+    @cached_property
+    def Memory(self) -> type:
+        """The namedtuple of the memory: one field per entry of :attr:`memory_names`."""
+        return named('Memory', self.memory_names)
+
+    def block(self, lin, name: str) -> tuple:
+        """The entries of the vector output ``name`` of ``lin`` (``w_next0``, ...)."""
+        size = dict(self.outputs)[name]
+        start = self.rows.index(f'{name}0')
+        return tuple(lin[start:start + size])
 
     @cached_property
     def rows(self) -> AffineRows:
@@ -248,14 +274,16 @@ class LawStepper:
         out = self.law.linear(x_hat, np.array(self.memory), float(r))
         self.lin = tuple(np.concatenate([np.atleast_1d(np.asarray(v, dtype=float)).ravel()
                                          for v in out]).tolist())
-        self._demanded, self._pending = self.law.control(self.lin, self.memory, r, FLOAT_OPS)
+        self.lin = self.law.Lin._make(self.lin)
+        self._demanded, self._pending = self.law.control(
+            self.lin, self.law.Memory._make(self.memory), r, FLOAT_OPS)
         return self._demanded
 
     def applied(self, u_applied: float) -> None:
         """Take the dD really applied at this sample (after the limits)."""
         self.memory = tuple(map(float, self.law.advance(
-            self.lin, self.memory, self._pending, self._demanded, float(u_applied),
-            FLOAT_OPS)))
+            self.lin, self.law.Memory._make(self.memory), self._pending, self._demanded,
+            float(u_applied), FLOAT_OPS)))
 
 
 class EstimatorStepper:

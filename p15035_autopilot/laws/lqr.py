@@ -38,23 +38,29 @@ import numpy as np
 import scipy.linalg
 
 from .law import AffineLaw
+from ..model.declare import Declared, param
 
-# Result of the tuning procedure above (see tools/tune_baselines.py).
-LQR_Q_ROLL = 1.0
-LQR_Q_INTEGRAL = 0.03
-LQR_Q_STATE = 1e-6
-LQR_R_INPUT = 1.0
+@dataclass(frozen=True)
+class LQRParams(Declared):
+    """LQ weights of the integral LQR; defaults: the tuning procedure above."""
+
+    lqr_q_roll: float = param(1.0, unit='1/deg^2', low=0.0, low_open=True,
+                              tune=(1e-2, 1e2), tune_log=True, why='weight on the roll error')
+    lqr_q_int: float = param(0.03, unit='1/(deg s)^2', low=0.0, low_open=True,
+                             tune=(1e-4, 1.0), tune_log=True,
+                             why='weight on the integral of the roll error')
+    lqr_q_state: float = param(0.000001, low=0.0, tune=(1e-9, 1e-2), tune_log=True,
+                               why='weight on every model state (a well-posed Riccati '
+                                   'equation)')
+    lqr_r_input: float = param(1.0, unit='1/deg^2', low=0.0, low_open=True,
+                               why='weight on dD')
 
 
-def lqr_gain(A: np.ndarray, b: np.ndarray, C: np.ndarray, tau_s: float, *,
-             q_roll: float = LQR_Q_ROLL, q_int: float = LQR_Q_INTEGRAL,
-             q_state: float = LQR_Q_STATE, r_input: float = LQR_R_INPUT) -> np.ndarray:
+def lqr_gain(A: np.ndarray, b: np.ndarray, C: np.ndarray, tau_s: float,
+             weights: LQRParams = LQRParams()) -> np.ndarray:
     """LQ gain [K_x, k_i] (n + 1,) of the integral-augmented model."""
-    for name, v in (('q_roll', q_roll), ('q_int', q_int), ('r_input', r_input)):
-        if not (math.isfinite(v) and v > 0):
-            raise ValueError(f'lqr {name} > 0 failed ({name} = {v})')
-    if not (math.isfinite(q_state) and q_state >= 0):
-        raise ValueError(f'lqr q_state >= 0 failed (q_state = {q_state})')
+    q_roll, q_int = weights.lqr_q_roll, weights.lqr_q_int
+    q_state, r_input = weights.lqr_q_state, weights.lqr_r_input
     A = np.asarray(A, dtype=float)
     n = A.shape[0]
     c_phi = np.asarray(C, dtype=float)[0]
@@ -82,12 +88,12 @@ class LQRIntegral(AffineLaw):
         Design model.
     tau_s : float
         Sample period [s].
-    q_roll, q_int, q_state, r_input : float
-        LQ weights on roll error [1/deg^2], its integral [1/(deg s)^2], every model state,
-        and dD [1/deg^2].
+    weights : LQRParams
+        LQ weights on roll error, its integral, every model state and dD.
     """
 
     name: ClassVar[str] = 'lqr'
+    Params: ClassVar[type] = LQRParams
     sliding: ClassVar[bool] = False
     outputs: ClassVar[tuple] = (('u', None),)
     memory: ClassVar[tuple] = (('xi', None),)
@@ -96,17 +102,12 @@ class LQRIntegral(AffineLaw):
     b: np.ndarray
     C: np.ndarray
     tau_s: float
-    q_roll: float = LQR_Q_ROLL
-    q_int: float = LQR_Q_INTEGRAL
-    q_state: float = LQR_Q_STATE
-    r_input: float = LQR_R_INPUT
+    weights: LQRParams = LQRParams()
 
     @classmethod
     def from_config(cls, config, model) -> 'LQRIntegral':
-        """Build from an AutopilotConfig (tau_s and the lqr_* fields)."""
-        return cls(model.A, model.b, model.C, config.tau_s, q_roll=config.lqr_q_roll,
-                   q_int=config.lqr_q_int, q_state=config.lqr_q_state,
-                   r_input=config.lqr_r_input)
+        """Build from an AutopilotConfig (tau_s and ``gains``, a :class:`LQRParams`)."""
+        return cls(model.A, model.b, model.C, config.tau_s, config.gains)
 
     def __post_init__(self) -> None:
         self.rows      # derive now (solves the DARE): a design that cannot be built fails here
@@ -114,8 +115,7 @@ class LQRIntegral(AffineLaw):
     @cached_property
     def gain(self) -> np.ndarray:
         """[K_x, k_i] of the integral-augmented model."""
-        return lqr_gain(self.A, self.b, self.C, self.tau_s, q_roll=self.q_roll,
-                        q_int=self.q_int, q_state=self.q_state, r_input=self.r_input)
+        return lqr_gain(self.A, self.b, self.C, self.tau_s, self.weights)
 
     @property
     def K_x(self) -> np.ndarray:
@@ -145,18 +145,18 @@ class LQRIntegral(AffineLaw):
         u_ss = r / float(c_phi @ g)
         x_ss = g * u_ss
         phi_ref, psi_ref = self.C @ x_ss
-        u = u_ss - self.K_x @ (x - x_ss) - self.k_i * memory[0]
+        u = u_ss - self.K_x @ (x - x_ss) - self.k_i * memory[self.memory_names.index('xi')]
         return c_phi @ x - r, phi_ref, psi_ref, u
 
     def control(self, lin, memory, r, ops):
         """Return the control row (the control is linear)."""
-        return lin[3], None
+        return lin.u, None
 
     def advance(self, lin, memory, pending, demanded, applied, ops):
         """Advance the integral unless that pushes u further into the limit."""
         diff = demanded - applied                    # nonzero: the limit cut the command
-        d_xi = self.tau_s * lin[0]
+        d_xi = self.tau_s * lin.sigma
         # u changes by -k_i d_xi: skip when that moves u further past the limit.
         into_limit = (ops.abs(diff) > 1e-12) & (diff * (-self.k_i * d_xi) > 0)
-        xi = memory[0]
+        xi = memory.xi
         return (ops.where(into_limit, xi, xi + d_xi),)

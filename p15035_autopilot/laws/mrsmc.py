@@ -20,8 +20,24 @@ from typing import ClassVar
 import numpy as np
 
 from .law import AffineLaw
+from ..model.declare import param
 from ..model.surface import (_ackermann, check_controllable, check_poles, design_surface,
-                             SurfaceDesignError)
+                             SurfaceDesignError, SurfaceParams)
+
+
+@dataclass(frozen=True)
+class MRSMCParams(SurfaceParams):
+    """Parameters of MR-SMC: the sliding surface, the reference model and the reaching pole.
+
+    One default reference pole cancels the roll zero at 0.9044, so the roll reference is
+    a clean third-order response (time constant about 0.45 s) instead of overshooting.
+    """
+
+    reference_poles: tuple = param((0.9044, 0.6, 0.6, 0.6), low=-1.0, high=1.0,
+                                   low_open=True, high_open=True, tune=(0.3, 0.9),
+                                   why='reference-model poles (n), inside the unit circle')
+    phi_r: float = param(0.5, low=0.0, high=1.0, low_open=True, high_open=True,
+                         tune=(0.05, 0.95), why='linear reaching-law pole (34)')
 
 
 class MatchingError(ValueError):
@@ -108,6 +124,7 @@ class MRSMC(AffineLaw):
     """
 
     name: ClassVar[str] = 'mrsmc'
+    Params: ClassVar[type] = MRSMCParams
 
     A: np.ndarray
     b: np.ndarray
@@ -117,14 +134,15 @@ class MRSMC(AffineLaw):
 
     @classmethod
     def from_config(cls, config, model) -> 'MRSMC':
-        """Build from an AutopilotConfig (reference_poles, phi_r, surface, sliding_poles)."""
-        reference = design_reference_model(model.A, model.b, model.C, config.reference_poles)
-        S = design_surface(config.surface, model.A, model.b, config.sliding_poles)
-        return cls(model.A, model.b, S, reference, config.phi_r)
+        """Build from an AutopilotConfig (``gains``, an :class:`MRSMCParams`)."""
+        p = config.gains
+        reference = design_reference_model(model.A, model.b, model.C, p.reference_poles)
+        S = design_surface(p.surface, model.A, model.b, p.sliding_poles)
+        return cls(model.A, model.b, S, reference, p.phi_r)
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.phi_r) and 0.0 < self.phi_r < 1.0):
-            raise ValueError(f'0 < phi_r < 1 failed (phi_r = {self.phi_r})')
+            raise ValueError(f'0 < reaching pole < 1 failed (got {self.phi_r})')
         matching_gains(self.A, self.b, self.reference.G, self.reference.H)
         if abs(self.Sb) < 1e-12:
             raise ValueError('S b = 0: the control law (35) is undefined')
@@ -161,8 +179,8 @@ class MRSMC(AffineLaw):
 
     def control(self, lin, memory, r, ops):
         """(35) is linear: the control is its row."""
-        return lin[3], None
+        return lin.u, None
 
     def advance(self, lin, memory, pending, demanded, applied, ops):
         """w(k+1), open loop."""
-        return lin[4:4 + self.n]
+        return self.block(lin, 'w_next')

@@ -49,15 +49,28 @@ from typing import ClassVar
 import numpy as np
 
 from .law import AffineLaw
+from ..model.declare import Declared, param
 
-# Result of the tuning procedure above (see tools/tune_baselines.py).
-PID_TIME_CONSTANT_S = 0.6
-PID_KP = 0.1
-PID_KI = 0.3
-PID_KD = 0.0
-PID_FF = 0.4
-PID_INTEGRATOR_LIMIT_DEG = 5.0
-PID_MAX_RATE_DEG_S = 60.0
+@dataclass(frozen=True)
+class PIDParams(Declared):
+    """Parameters of the roll PID; defaults: the tuning procedure above."""
+
+    pid_time_constant_s: float = param(0.6, unit='s', low=0.0, low_open=True,
+                                       tune=(0.2, 2.0),
+                                       why='roll-angle loop time constant (ROLL_TCONST)')
+    pid_kp_s: float = param(0.1, unit='s', low=0.0, tune=(0.01, 0.6), was=('pid_kp',),
+                            why='rate P gain [deg dD per deg/s]')
+    pid_ki: float = param(0.3, low=0.0, tune=(0.0, 1.5),
+                          why='rate I gain [deg dD per deg of integrated rate error]')
+    pid_kd_s2: float = param(0.0, unit='s^2', low=0.0, was=('pid_kd',),
+                             why='rate D gain [deg dD per deg/s^2] (0: a 5 Hz rate derivative '
+                                 'amplifies noise)')
+    pid_ff_s: float = param(0.4, unit='s', low=0.0, tune=(0.0, 1.0), was=('pid_ff',),
+                            why='rate feed-forward [deg dD per deg/s of rate demand]')
+    pid_integrator_limit_deg: float = param(5.0, unit='deg', low=0.0, low_open=True,
+                                            why='integrator clamp (IMAX), deg of dD')
+    pid_max_rate_deg_s: float = param(60.0, unit='deg/s', low=0.0, low_open=True,
+                                      why='roll-rate demand limit (RLL_RATE_MAX)')
 
 
 @dataclass(frozen=True, eq=False)
@@ -87,6 +100,7 @@ class PIDRoll(AffineLaw):
     """
 
     name: ClassVar[str] = 'pid'
+    Params: ClassVar[type] = PIDParams
     sliding: ClassVar[bool] = False
     outputs: ClassVar[tuple] = (('phi', None), ('rate', None))
     memory: ClassVar[tuple] = (('integrator', None), ('u_prev', None), ('err_prev', None),
@@ -96,33 +110,16 @@ class PIDRoll(AffineLaw):
     b: np.ndarray
     C: np.ndarray
     tau_s: float
-    time_constant_s: float = PID_TIME_CONSTANT_S
-    kp: float = PID_KP
-    ki: float = PID_KI
-    kd: float = PID_KD
-    ff: float = PID_FF
-    integrator_limit_deg: float = PID_INTEGRATOR_LIMIT_DEG
-    max_rate_deg_s: float = PID_MAX_RATE_DEG_S
+    gains: PIDParams = PIDParams()
 
     @classmethod
     def from_config(cls, config, model) -> 'PIDRoll':
-        """Build from an AutopilotConfig (tau_s and the pid_* fields)."""
-        return cls(model.A, model.b, model.C, config.tau_s,
-                   time_constant_s=config.pid_time_constant_s, kp=config.pid_kp,
-                   ki=config.pid_ki, kd=config.pid_kd, ff=config.pid_ff,
-                   integrator_limit_deg=config.pid_integrator_limit_deg,
-                   max_rate_deg_s=config.pid_max_rate_deg_s)
+        """Build from an AutopilotConfig (tau_s and ``gains``, a :class:`PIDParams`)."""
+        return cls(model.A, model.b, model.C, config.tau_s, config.gains)
 
     def __post_init__(self) -> None:
-        for name in ('tau_s', 'time_constant_s', 'integrator_limit_deg', 'max_rate_deg_s'):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and v > 0):
-                label = name if name == 'tau_s' else f'pid_{name}'
-                raise ValueError(f'0 < {label} < inf failed ({label} = {v})')
-        for name in ('kp', 'ki', 'kd', 'ff'):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and v >= 0):
-                raise ValueError(f'0 <= pid_{name} < inf failed (pid_{name} = {v})')
+        if not (math.isfinite(self.tau_s) and self.tau_s > 0):
+            raise ValueError(f'0 < tau_s < inf failed (tau_s = {self.tau_s})')
         self.rows      # derive now: a design that cannot be built fails here
 
     @cached_property
@@ -148,7 +145,7 @@ class PIDRoll(AffineLaw):
         same estimate, so the rate is the backward difference of the estimated roll.
         """
         c_phi = self.C[0]
-        u_prev = memory[1]
+        u_prev = memory[self.memory_names.index('u_prev')]
         phi = c_phi @ x
         phi_prev = self.previous_roll_row @ (x - self.b * u_prev)
         rate = (phi - phi_prev) / self.tau_s
@@ -158,23 +155,17 @@ class PIDRoll(AffineLaw):
 
     def control(self, lin, memory, r, ops):
         """Angle loop, rate loop P/I/D + FF, integrator frozen into a limit and clamped."""
-        integrator, _, err_prev, sat_dir, started = memory
-        phi, rate = lin[3], lin[4]
-        tc, kp, ki, kd, ff, lim, ilim, tau = self.gains
-        rate_dem = ops.clip((r - phi) / tc, -lim, lim)
-        err = rate_dem - rate
-        d_int = ki * err * tau
-        integrator = ops.where(sat_dir * d_int > 0, integrator,
-                               ops.clip(integrator + d_int, -ilim, ilim))
-        deriv = started * (err - err_prev) / tau       # no derivative on the first sample
-        u = ff * rate_dem + kp * err + integrator + kd * deriv
+        g, tau = self.gains, self.tau_s
+        lim, ilim = g.pid_max_rate_deg_s, g.pid_integrator_limit_deg
+        rate_dem = ops.clip((r - lin.phi) / g.pid_time_constant_s, -lim, lim)
+        err = rate_dem - lin.rate
+        d_int = g.pid_ki * err * tau
+        integrator = ops.where(memory.sat_dir * d_int > 0, memory.integrator,
+                               ops.clip(memory.integrator + d_int, -ilim, ilim))
+        # no derivative on the first sample
+        deriv = memory.started * (err - memory.err_prev) / tau
+        u = g.pid_ff_s * rate_dem + g.pid_kp_s * err + integrator + g.pid_kd_s2 * deriv
         return u, (integrator, err)
-
-    @cached_property
-    def gains(self) -> tuple:
-        """Return (time_constant_s, kp, ki, kd, ff, max_rate_deg_s, integrator_limit, tau)."""
-        return (self.time_constant_s, self.kp, self.ki, self.kd, self.ff, self.max_rate_deg_s,
-                self.integrator_limit_deg, self.tau_s)
 
     def advance(self, lin, memory, pending, demanded, applied, ops):
         """Record the saturation direction and u(k-1) for the rate."""

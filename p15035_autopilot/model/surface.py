@@ -8,8 +8,12 @@ s = c^T x with c^T = [K, 1] T, scaled so that c^T b = 1.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import scipy.linalg
+
+from .declare import Declared, param
 
 
 class SurfaceDesignError(ValueError):
@@ -158,3 +162,14 @@ def design_surface(kind: str, A: np.ndarray, b: np.ndarray, sliding_poles) -> np
     if kind == 'lq':
         return lq_surface(A, b)
     raise SurfaceDesignError(f'unknown surface design {kind!r}; choose one of {list(SURFACES)}')
+
+
+@dataclass(frozen=True)
+class SurfaceParams(Declared):
+    """The sliding surface every sliding-mode law designs (its poles and method)."""
+
+    sliding_poles: tuple = param(
+        (0.5, 0.5, 0.5), low=-1.0, high=1.0, low_open=True, high_open=True, tune=(0.2, 0.95),
+        why='poles of the ideal sliding mode (n - 1 of them), inside the unit circle')
+    surface: str = param('place', choices=SURFACES,
+                         why='sliding-surface design: pole placement or LQ-optimal')

@@ -360,7 +360,7 @@ class Controller(Node):
 
     def _safe(self, command):
         """Return the command if finite and within limits, else neutral surfaces."""
-        lim = self.autopilot.config.elevon_limit_deg
+        lim = self.autopilot.config.mixer.elevon_limit_deg
         ok = all(math.isfinite(v) and abs(v) <= lim + 1e-9
                  for v in (command.left_deg, command.right_deg))
         return command if ok else self.autopilot.mixer.neutral()

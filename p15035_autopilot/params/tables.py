@@ -15,20 +15,22 @@ tests read the tables without a ROS install.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, replace
 import math
 from pathlib import Path
-import re
 import sys
 from typing import Any, Mapping
 
 import yaml
 
-from ..control.autopilot import apply_model_design, AutopilotConfig, LAWS
+from ..control.autopilot import (apply_model_design, AutopilotConfig, LAWS,
+                                 parameter_declarations, SHARED)
+from ..control.mixer import MixerParams
+from ..model.declare import Declaration, declarations
 from ..model.heading import HeadingLoop
 from ..model.plant import MODELS
 from ..model.references import Reference, SHAPES
-from ..model.surface import SURFACES
+from ..model.surface import SURFACES  # noqa: F401 (re-exported for the command line)
 from ..sim.simulation import PlantOptions
 
 PACKAGE = 'p15035_autopilot'
@@ -71,7 +73,10 @@ class Parameter:
     read_only : bool
         A change needs a restart.
     sets : str
-        The core field it sets, e.g. ``AutopilotConfig.q`` ('' for node wiring).
+        The core object it sets, e.g. ``AutopilotConfig.eps`` ('' for node wiring).
+    declaration : Declaration, optional
+        The core's declaration (:mod:`p15035_autopilot.model.declare`): its range, with
+        open or closed ends, replaces ``bounds``.
     """
 
     name: str
@@ -84,6 +89,7 @@ class Parameter:
     length: int | None = None
     read_only: bool = False
     sets: str = ''
+    declaration: Declaration | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in TYPES:
@@ -97,6 +103,8 @@ class Parameter:
 
     def constraints(self) -> str:
         """Describe the allowed values (also the ROS descriptor's additional_constraints)."""
+        if self.declaration is not None:
+            return self.declaration.constraints()
         parts = []
         if self.choices:
             parts.append('one of ' + ', '.join(self.choices))
@@ -146,90 +154,52 @@ def check(param: Parameter, value) -> None:
             raise ValueError(f'{lo} <= {name} <= {hi} failed ({name} = {value})')
     if param.choices is not None and value not in param.choices:
         raise ValueError(f'{name} must be one of {", ".join(param.choices)}; got {value!r}')
+    if param.declaration is not None:
+        param.declaration.check(value)
 
 
 def _table(*params: Parameter) -> dict[str, Parameter]:
     return {p.name: p for p in params}
 
 
-_CONFIG_DEFAULTS = {f.name: f.default for f in fields(AutopilotConfig)}
-
-
-def _law(name: str, kind: str, unit: str, description: str, field: str | None = None,
-         default=None, **kw) -> Parameter:
-    """Describe a controller parameter setting an AutopilotConfig field (default: its)."""
-    field = field or name
-    value = _CONFIG_DEFAULTS[field] if default is None else default
-    if kind == 'float[]':
-        value = [float(v) for v in value]
-    return Parameter(name, kind, value, unit, description, sets=f'AutopilotConfig.{field}',
-                     **kw)
+def _declared(d: Declaration, *, sets: str = 'AutopilotConfig', **changes) -> Parameter:
+    """A controller parameter from a core declaration (name, default, unit, range, why)."""
+    default = list(d.default) if isinstance(d.default, tuple) else d.default
+    kw = dict(kind=d.kind, default=default, unit=d.unit, description=d.why,
+              choices=d.choices, length=d.length, sets=f'{sets}.{d.name}', declaration=d)
+    kw.update(changes)
+    if 'default' in changes:
+        kw['declaration'] = replace(d, default=changes['default'])
+    return Parameter(d.name, **kw)
 
 
 P = Parameter
 
-CONTROLLER = _table(
-    _law('law', 'str', '', 'control law', choices=tuple(LAWS)),
-    _law('model', 'str', '', 'design model: printed (5), factored (3)-(4) or a model YAML '
-         'file (p15035 identify), checked when the law is designed'),
-    _law('estimator', 'str', '', 'state estimate the law runs on', choices=NODE_ESTIMATORS),
-    _law('q_per_s', 'float', '1/s', 'Gao reaching rate q; 1 - q*tau_s > 0', 'q',
-         bounds=(0.0, 50.0)),
-    _law('eps', 'float', '', 'Gao switching gain eps (> 0), in units of the sliding variable '
-         'per second', bounds=(0.0, 10.0)),
-    _law('tau_s', 'float', 's', 'sample period; must be the model period',
-         bounds=(0.01, 10.0), read_only=True),
-    _law('sliding_poles', 'float[]', '', 'sliding-mode poles (inside the unit circle)',
-         length=3),
-    _law('surface', 'str', '', 'sliding-surface design: pole placement or LQ-optimal',
-         choices=SURFACES),
-    _law('reference_poles', 'float[]', '', 'MR-SMC reference-model poles (inside the unit '
-         'circle)', length=4),
-    _law('phi_r', 'float', '', 'MR-SMC linear reaching pole, 0 < phi_r < 1',
-         bounds=(0.0, 1.0)),
-    _law('de_filter_pole', 'float', '', 'dsmc-de disturbance-estimate filter pole, '
-         '0 <= a < 1', bounds=(0.0, 1.0)),
-    _law('boundary_layer', 'float', '', 'dsmc-kf boundary layer: sgn(s) becomes '
-         'sat(s / boundary_layer), in units of the sliding variable (0: sgn)',
-         bounds=(0.0, 100.0)),
-    _law('capture_band_deg', 'float', 'deg', 'dsmc-hold: estimated roll error below which '
-         'samples count towards the hold mode', bounds=(0.0, 90.0)),
-    _law('release_band_deg', 'float', 'deg', 'dsmc-hold: estimated roll error beyond which '
-         'the law returns to capture (> capture_band_deg)', bounds=(0.0, 90.0)),
-    _law('capture_time_s', 'float', 's', 'dsmc-hold: time inside capture_band_deg before hold',
-         bounds=(0.0, 100.0)),
-    _law('hold_filter_pole', 'float', '', 'dsmc-hold: disturbance-estimate low-pass pole '
-         'in full hold, 0 <= a < 1', bounds=(0.0, 1.0)),
-    _law('hold_gain', 'float', '', 'dsmc-hold: feedback scale in full hold, 0 < kappa <= 1',
-         bounds=(0.0, 1.0)),
-    _law('hold_ramp_s', 'float', 's', 'dsmc-hold: time over which hold reaches full '
-         'strength', bounds=(0.0, 100.0)),
-    _law('process_var_deg2', 'float', 'deg^2', 'Kalman process variance', bounds=(0.0, 1e6)),
-    _law('measurement_var_deg2', 'float', 'deg^2', 'Kalman measurement variance',
-         bounds=(0.0, 1e6)),
-    _law('disturbance_var_deg2', 'float', 'deg^2', 'Kalman disturbance variance',
-         bounds=(0.0, 1e6)),
-    _law('elevon_limit_deg', 'float', 'deg', 'per-surface deflection limit', default=25.0,
-         bounds=(0.5, 90.0)),
-    _law('trim_deg', 'float', 'deg', 'elevon average dA held for pitch trim',
-         bounds=(-45.0, 45.0)),
-    _law('pid_time_constant_s', 'float', 's', 'pid: roll-angle loop time constant',
-         bounds=(0.01, 100.0)),
-    _law('pid_kp_s', 'float', 's', 'pid: rate P gain [deg dD per deg/s]', 'pid_kp',
-         bounds=(0.0, 100.0)),
-    _law('pid_ki', 'float', '', 'pid: rate I gain [deg dD per deg]', bounds=(0.0, 100.0)),
-    _law('pid_kd_s2', 'float', 's^2', 'pid: rate D gain [deg dD per deg/s^2]', 'pid_kd',
-         bounds=(0.0, 100.0)),
-    _law('pid_ff_s', 'float', 's', 'pid: rate feed-forward [deg dD per deg/s]', 'pid_ff',
-         bounds=(0.0, 100.0)),
-    _law('pid_integrator_limit_deg', 'float', 'deg', 'pid: integrator clamp (deg of dD)',
-         bounds=(0.0, 90.0)),
-    _law('pid_max_rate_deg_s', 'float', 'deg/s', 'pid: roll-rate demand limit',
-         bounds=(0.0, 1000.0)),
-    _law('lqr_q_roll', 'float', '', 'lqr: roll-error weight', bounds=(0.0, 1e6)),
-    _law('lqr_q_int', 'float', '', 'lqr: roll-error integral weight', bounds=(0.0, 1e6)),
-    _law('lqr_q_state', 'float', '', 'lqr: weight on the model state', bounds=(0.0, 1e6)),
-    _law('lqr_r_input', 'float', '', 'lqr: input weight (> 0)', bounds=(0.0, 1e6)),
+
+def _controller_core() -> tuple[Parameter, ...]:
+    """The controller parameters that set AutopilotConfig, from the declarations."""
+    shared = SHARED
+    out = [_declared(shared['law'], choices=tuple(LAWS)),
+           _declared(shared['model'], description=shared['model'].why + ', checked when '
+                     'the law is designed'),
+           _declared(shared['estimator'], choices=NODE_ESTIMATORS),
+           _declared(shared['tau_s'], read_only=True)]
+    for name, d in parameter_declarations().items():
+        if name in shared:
+            continue
+        if name == MIXER_LIMIT:
+            # A node always limits the surfaces (the core's default, inf, is for studies).
+            out.append(_declared(d, default=NODE_ELEVON_LIMIT_DEG))
+        else:
+            out.append(_declared(d))
+    return tuple(out)
+
+
+MIXER_LIMIT = declarations(MixerParams)[0].name
+NODE_ELEVON_LIMIT_DEG = 25.0
+"""The controller node's elevon limit default [deg] (offline studies: none)."""
+
+_NODE_WIRING = (
     P('trigger', 'str', 'timer', '', 'timer: step at 1/tau_s on the node clock; imu: step on '
       'each imu sample (simulated loops, lockstep)', choices=('timer', 'imu'),
       read_only=True),
@@ -259,6 +229,33 @@ CONTROLLER = _table(
     P('yaw_origin_rad', 'float', math.pi / 2, 'rad', 'ENU yaw of psi = 0 (pi/2: north, psi '
       '= heading)', bounds=(-2 * math.pi, 2 * math.pi)),
 )
+"""The controller's node wiring parameters (the core's come from the declarations)."""
+
+
+class _ControllerTable(Mapping):
+    """The controller's table, rebuilt when the law registry changes (a law added later)."""
+
+    def __init__(self):
+        self._key, self._table = None, {}
+
+    def _current(self) -> dict[str, Parameter]:
+        key = tuple(LAWS.items())
+        if key != self._key:
+            self._table = _table(*_controller_core(), *_NODE_WIRING)
+            self._key = key
+        return self._table
+
+    def __getitem__(self, name):
+        return self._current()[name]
+
+    def __iter__(self):
+        return iter(self._current())
+
+    def __len__(self):
+        return len(self._current())
+
+
+CONTROLLER: Mapping[str, Parameter] = _ControllerTable()
 """controller parameters."""
 
 PLANT_SIM = _table(
@@ -523,7 +520,7 @@ def autopilot_config(values: Mapping[str, Any]) -> AutopilotConfig:
     default from one not set; set it slightly apart to override the design with it).
     """
     fields_ = _fields('controller', values, 'AutopilotConfig')
-    config = AutopilotConfig(**fields_)
+    config = AutopilotConfig.of(**fields_)
     if config.model in MODELS:
         return config
     params = table('controller')
@@ -595,37 +592,14 @@ def config_dir() -> Path:
     raise FileNotFoundError(f'no config directory among {[str(p) for p in candidates]}')
 
 
-def key_matches(key: str, fully_qualified_name: str) -> bool:
-    """Tell whether a params-file key (``/**/controller``, ``/*/plant_sim``...) names a node.
-
-    rcl's rules: a key without a leading ``/`` is absolute (``controller`` is
-    ``/controller``), ``*`` matches one name token, ``**`` any number of tokens.
-    """
-    key = key if key.startswith('/') else '/' + key
-    pattern = ''
-    for part in re.split(r'(/\*\*(?=/|$)|\*)', key):
-        if part == '/**':
-            pattern += '(/[^/]+)*'
-        elif part == '*':
-            pattern += '[^/]+'
-        else:
-            pattern += re.escape(part)
-    return re.fullmatch(pattern, fully_qualified_name) is not None
-
-
 def load_parameters(path: str | Path, node: str, namespace: str = '/') -> dict[str, Any]:
     """Return the ``ros__parameters`` for node ``node`` in ``namespace`` of a ROS 2 params file.
 
-    Every key that names the node (:func:`key_matches`) contributes, in file order (a later
-    section overrides an earlier one, as rcl applies them).
+    The one reader (:func:`p15035_autopilot.params.files.load_parameters`): rcl's
+    node-name rules, later sections override earlier ones.
     """
-    data = yaml.safe_load(Path(path).read_text()) or {}
-    fqn = namespace.rstrip('/') + '/' + node
-    section = {}
-    for key, value in data.items():
-        if key_matches(str(key), fqn):
-            section.update((value or {}).get('ros__parameters', {}))
-    return section
+    from .files import load_parameters as read
+    return read(path, node, namespace)
 
 
 # --- documentation ----------------------------------------------------------------------

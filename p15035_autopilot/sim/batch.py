@@ -221,12 +221,15 @@ class _Controller:
 
     def control(self, r: float):
         """Demanded dD (R,) and the law's pending values."""
-        return self.law.control(self.lin, self.memory, r, ARRAY_OPS)
+        law = self.law
+        return law.control(law.Lin._make(self.lin), law.Memory._make(self.memory), r,
+                           ARRAY_OPS)
 
     def advance(self, pending, demanded, applied) -> None:
         """Law memory for the next sample (``applied`` is already in place); swap buffers."""
-        memory = self.law.advance(self.lin, self.memory, pending, demanded, applied,
-                                  ARRAY_OPS)
+        law = self.law
+        memory = law.advance(law.Lin._make(self.lin), law.Memory._make(self.memory), pending,
+                             demanded, applied, ARRAY_OPS)
         for row, value in zip(self.memory_next, memory):
             row[...] = value
         self.i = 1 - self.i

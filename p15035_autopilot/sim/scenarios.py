@@ -38,12 +38,14 @@ import yaml
 
 from .metrics import Spec
 from .simulation import PlantOptions
-from ..control.autopilot import apply_model_design, AutopilotConfig, LateralAutopilot
+from ..control.autopilot import (apply_model_design, AutopilotConfig, check_names,
+                                 LateralAutopilot, parameter_declarations)
 from ..model.references import parse_reference, Reference
 
 TOP_KEYS = ('name', 'description', 'steps', 'reference', 'x0', 'seed', 'controller', 'plant',
             'spec')
-_CONTROLLER_KEYS = tuple(f.name for f in fields(AutopilotConfig) if f.name != 'law')
+def _controller_keys() -> tuple:
+    return tuple(n for n in parameter_declarations() if n != 'law')
 _PLANT_KEYS = tuple(f.name for f in fields(PlantOptions) if f.name != 'seed')
 _DRAWABLE = ('gain_scale', 'pole_scale', 'disturbance_deg', 'disturbance_sine_deg',
              'disturbance_period_s', 'noise_deg')
@@ -82,7 +84,7 @@ class Scenario:
         A model file's design fills the design fields the scenario's ``controller`` does
         not set (:func:`~p15035_autopilot.control.autopilot.apply_model_design`).
         """
-        return apply_model_design(AutopilotConfig(law=law, **self.controller),
+        return apply_model_design(AutopilotConfig.of(law=law, **self.controller),
                                   explicit=self.controller)
 
     def sample_plants(self, runs: int, start: int = 0) -> list[PlantOptions]:
@@ -187,12 +189,19 @@ def parse_scenario(data, source: str = '<scenario>') -> Scenario:
     seed = data.get('seed', 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ScenarioError(f'{source}: seed must be an integer >= 0, got {seed!r}')
-    controller = dict(_section(data, 'controller', _CONTROLLER_KEYS, source))
-    for key in ('sliding_poles', 'reference_poles'):
-        if key in controller:
-            controller[key] = tuple(controller[key])
-    if controller.get('elevon_limit_deg') in ('inf', '.inf'):
-        controller['elevon_limit_deg'] = math.inf
+    try:
+        check_names(data.get('controller') or {}, f'{source}: controller')
+    except ValueError as exc:
+        raise ScenarioError(str(exc)) from None
+    controller = dict(_section(data, 'controller', _controller_keys(), source))
+    known = parameter_declarations()
+    for key, value in controller.items():
+        if value in ('inf', '.inf') and known[key].kind == 'float':
+            value = math.inf
+        try:
+            controller[key] = known[key].check(value)
+        except ValueError as exc:
+            raise ScenarioError(f'{source}: controller: {exc}') from None
     plant = {k: _plant_value(k, v) for k, v in
              _section(data, 'plant', _PLANT_KEYS, source).items()}
     plant.setdefault('model', controller.get('model', 'printed'))

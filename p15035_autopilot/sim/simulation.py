@@ -315,7 +315,8 @@ def summary(result: SimulationResult) -> dict:
     tail = s[-max(2, result.steps // 4):]
     sliding = cfg.law in SLIDING_LAWS
     # Gao's band facts belong to the laws that use the reaching law (17).
-    gao = GaoReachingLaw(cfg.q, cfg.eps, cfg.tau_s) if cfg.law in GAO_LAWS else None
+    gao = (GaoReachingLaw(cfg.gains.q_per_s, cfg.gains.eps, cfg.tau_s)
+           if cfg.law in GAO_LAWS else None)
     tracking = None
     if cfg.law == 'mrsmc':
         tracking = float(np.max(np.abs(result.phi - result.phi_ref)))
@@ -324,10 +325,8 @@ def summary(result: SimulationResult) -> dict:
         'estimator': cfg.estimator,
         'model': cfg.model,
         'steps': result.steps,
-        'q': cfg.q,
-        'eps': cfg.eps,
         'tau': cfg.tau_s,
-        'sliding_poles': [float(p) for p in np.real(cfg.sliding_poles)],
+        **{k: list(v) if isinstance(v, tuple) else v for k, v in cfg.gains.values().items()},
         'qsm_band_theory': gao.band_theory if gao else None,
         'qsm_band_invariant': gao.band_invariant if gao else None,
         'qsm_cycle_theory': 2 * gao.cycle_amplitude if gao else None,

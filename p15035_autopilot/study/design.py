@@ -127,12 +127,15 @@ def filter_pole(d: np.ndarray, upper: float) -> tuple[float, dict]:
 
 
 def lqr_weights(model, heading: float | None, slow: float) -> tuple[dict, dict]:
-    """Rule 5: (lqr_* fields, closed-loop poles) for ``model``."""
-    from ..laws.lqr import LQRIntegral
+    """Rule 5: (lqr weights by name, closed-loop poles) for ``model``."""
+    from ..laws.lqr import LQRIntegral, LQRParams
+
+    def weights(q_roll, q_int):
+        return LQRParams(lqr_q_roll=float(q_roll), lqr_q_int=float(q_int), lqr_q_state=0.0,
+                         lqr_r_input=1.0)
 
     def split(q_roll, q_int):
-        law = LQRIntegral(model.A, model.b, model.C, model.tau_s, q_roll=q_roll,
-                          q_int=q_int, q_state=0.0)
+        law = LQRIntegral(model.A, model.b, model.C, model.tau_s, weights(q_roll, q_int))
         poles = sorted(np.abs(law.closed_loop_poles()), reverse=True)
         if heading is not None:
             i = int(np.argmin([abs(p - heading) for p in poles]))
@@ -142,8 +145,7 @@ def lqr_weights(model, heading: float | None, slow: float) -> tuple[dict, dict]:
     q_roll = next((q for q in _GRID if max(split(q, 1e-3)[1]) <= REFERENCE_POLE), _GRID[-1])
     q_int = next((q for q in _GRID if split(q_roll, q)[0] <= slow), _GRID[-1])
     integral, rest = split(q_roll, q_int)
-    return ({'lqr_q_roll': float(q_roll), 'lqr_q_int': float(q_int), 'lqr_q_state': 0.0,
-             'lqr_r_input': 1.0},
+    return (weights(q_roll, q_int).values(),
             {'lqr_integral_pole': float(integral), 'lqr_fastest_other_pole_abs':
              float(max(rest))})
 
@@ -166,40 +168,44 @@ def design(model, phi=None, u=None) -> tuple[dict, dict]:
     basis : dict
         The numbers the rules used.
     """
-    from ..laws import pid
-    from ..control.autopilot import DEFAULT_REFERENCE_POLES
+    from ..laws.dsmc import DEParams, GaoParams
+    from ..laws.mrsmc import MRSMCParams
+    from ..laws.pid import PIDParams
     from ..model.plant import printed_model
     p0 = heading_pole(model)
     lam = SLIDING_POLE
-    out = {}
     if p0 is not None:
-        out['sliding_poles'] = [p0, lam, lam]
-        out['reference_poles'] = [p0, REFERENCE_POLE, REFERENCE_POLE, REFERENCE_POLE]
+        sliding = (p0, lam, lam)
+        reference = (p0, REFERENCE_POLE, REFERENCE_POLE, REFERENCE_POLE)
     else:
-        out['sliding_poles'] = [lam, lam, lam]
-        out['reference_poles'] = list(DEFAULT_REFERENCE_POLES)
+        sliding = (lam, lam, lam)
+        reference = MRSMCParams().reference_poles
     rho = lam ** 2
-    out['phi_r'] = rho
-    out['q'] = (1.0 - rho) / model.tau_s
-    out['eps'] = PAPER_EPS
+    gao = GaoParams(sliding_poles=sliding, q_per_s=(1.0 - rho) / model.tau_s, eps=PAPER_EPS)
+    out = {**gao.values(),
+           **MRSMCParams(sliding_poles=sliding, reference_poles=reference,
+                         phi_r=rho).values()}
     slow = slowest_roll_pole(model)
     basis = {'heading_pole': p0, 'sliding_pole': lam, 'reaching_pole': rho,
              'slowest_roll_pole': slow}
     if phi is not None and u is not None:
         d = input_residual(model, phi, u)
         a, info = filter_pole(d, min(slow, 0.99))
-        out['de_filter_pole'] = a
+        out.update(DEParams(**gao.values(), de_filter_pole=float(a)).values())
         basis.update(info)
     k_model = roll_rate_gain(model)
     k_printed = roll_rate_gain(printed_model())
     scale = k_printed / k_model
-    out.update({'pid_kp': pid.PID_KP * scale, 'pid_ki': pid.PID_KI * scale,
-                'pid_kd': pid.PID_KD * scale, 'pid_ff': pid.PID_FF * scale})
+    tuned = PIDParams()          # the printed model's gains, scaled to this model
+    out.update(PIDParams(pid_time_constant_s=tuned.pid_time_constant_s,
+                         pid_kp_s=tuned.pid_kp_s * scale, pid_ki=tuned.pid_ki * scale,
+                         pid_kd_s2=tuned.pid_kd_s2 * scale,
+                         pid_ff_s=tuned.pid_ff_s * scale).values())
     basis.update({'roll_rate_gain_deg_s_per_deg': k_model,
                   'printed_roll_rate_gain_deg_s_per_deg': k_printed, 'pid_gain_scale': scale})
     weights, poles = lqr_weights(model, p0, slow)
     out.update(weights)
     basis.update(poles)
-    return ({k: (v if isinstance(v, list) else float(v)) for k, v in out.items()},
+    return ({k: (list(v) if isinstance(v, tuple) else v) for k, v in out.items()},
             {k: (None if v is None else float(v)) for k, v in basis.items()
              if not (isinstance(v, float) and math.isnan(v))})

@@ -31,7 +31,9 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from ..control.autopilot import AutopilotConfig
+from ..control.autopilot import AutopilotConfig, law_class, LAWS, parameter_declarations
+from ..control.estimators import KalmanParams
+from ..model.declare import declarations
 from ..sim.scenarios import Scenario
 
 SUCCESS_WEIGHT = 100.0
@@ -45,65 +47,99 @@ DEFAULT_BUDGET = 200
 
 @dataclass(frozen=True)
 class Dim:
-    """One search dimension: the parameter, its bounds and whether it is searched in log10."""
+    """One search dimension: the parameter, its bounds and whether it is searched in log10.
+
+    ``part`` 1 and 2 split a pole set: part 1 is its first searched pole, part 2 the
+    others (0: one pole for the whole set).
+    """
 
     name: str
     lo: float
     hi: float
     log: bool = False
+    part: int = 0
 
 
-def _poles3(p):
-    return (p, p, p)
+def space(law: str) -> tuple[Dim, ...]:
+    """Search space of ``law``, from the declarations of its parameters.
+
+    Every declared parameter with a ``tune`` interval is searched; a law with
+    ``tunes_estimator`` also searches the Kalman variances that have one, and a law with
+    ``split_poles`` searches its sliding poles as two (p, p2, p2).
+    """
+    cls = law_class(law)
+    decls = declarations(cls.Params)
+    if getattr(cls, 'tunes_estimator', False):
+        decls += declarations(KalmanParams)
+    dims = []
+    for d in decls:
+        if d.tune is None:
+            continue
+        if d.kind == 'float[]' and getattr(cls, 'split_poles', False) and _repeated(d):
+            dims += [Dim(d.name, *d.tune, d.tune_log, 1), Dim(d.name, *d.tune, d.tune_log, 2)]
+        else:
+            dims.append(Dim(d.name, *d.tune, d.tune_log))
+    return tuple(dims)
 
 
-SPACES: dict[str, tuple[Dim, ...]] = {
-    'dsmc': (Dim('q', 0.1, 4.5), Dim('eps', 0.05, 6.0), Dim('sliding_pole', 0.2, 0.95)),
-    'dsmc-de': (Dim('q', 0.1, 4.5), Dim('eps', 0.01, 3.0), Dim('sliding_pole', 0.2, 0.95),
-                Dim('de_filter_pole', 0.0, 0.95)),
-    'mrsmc': (Dim('phi_r', 0.05, 0.95), Dim('sliding_pole', 0.2, 0.95),
-              Dim('reference_pole', 0.3, 0.9)),
-    'pid': (Dim('pid_time_constant_s', 0.2, 2.0), Dim('pid_kp', 0.01, 0.6),
-            Dim('pid_ki', 0.0, 1.5), Dim('pid_ff', 0.0, 1.0)),
-    'lqr': (Dim('lqr_q_roll', 1e-2, 1e2, log=True), Dim('lqr_q_int', 1e-4, 1.0, log=True),
-            Dim('lqr_q_state', 1e-9, 1e-2, log=True)),
-    'dsmc-kf': (Dim('q', 0.1, 4.5), Dim('eps', 0.01, 3.0), Dim('sliding_pole', 0.2, 0.95),
-                Dim('sliding_pole_2', 0.2, 0.95), Dim('boundary_layer', 0.0, 3.0),
-                Dim('disturbance_var_deg2', 1e-4, 1.0, log=True),
-                Dim('process_var_deg2', 1e-4, 1.0, log=True)),
-    'dsmc-hold': (Dim('q', 0.1, 4.5), Dim('eps', 0.01, 3.0), Dim('sliding_pole', 0.2, 0.95),
-                  Dim('sliding_pole_2', 0.2, 0.95), Dim('boundary_layer', 0.0, 3.0),
-                  Dim('disturbance_var_deg2', 1e-4, 1.0, log=True),
-                  Dim('process_var_deg2', 1e-4, 1.0, log=True),
-                  Dim('hold_filter_pole', 0.0, 0.98), Dim('hold_gain', 0.2, 1.0)),
-}
-"""Search space of each law. ``sliding_pole`` p sets the sliding poles (p, p, p), or
-(p, p2, p2) with ``sliding_pole_2`` p2; ``reference_pole`` r sets the MR-SMC reference
-poles (0.9044, r, r, r) (the first one cancels the roll zero, see
-:data:`p15035_autopilot.control.autopilot.DEFAULT_REFERENCE_POLES`). On an identified model with
-a heading pole p0 (a model file from ``p15035 identify``) p0 stays the first pole of both:
+class _Spaces(Mapping):
+    """law -> search space, read from the registry each time (a law registered later too)."""
+
+    def __getitem__(self, law):
+        if law not in LAWS:
+            raise KeyError(law)
+        dims = space(law)
+        if not dims:
+            raise KeyError(law)
+        return dims
+
+    def __iter__(self):
+        return (law for law in LAWS if space(law))
+
+    def __len__(self):
+        return sum(1 for _ in self)
+
+
+SPACES: Mapping[str, tuple[Dim, ...]] = _Spaces()
+"""Search space of each law (:func:`space`). A float[] parameter (a pole set) is one
+repeated pole p: (p, p, p); a set whose declared default has a different first pole
+keeps that one, (0.9044, r, r, r) (it cancels the roll zero, see
+:class:`~p15035_autopilot.laws.mrsmc.MRSMCParams`). On an identified model with a heading
+pole p0 (a model file from ``p15035 identify``) p0 stays the first pole of each set:
 (p0, p, p) and (p0, r, r, r)."""
+
+
+def _repeated(d) -> bool:
+    return len(set(d.default)) == 1
+
+
+def _declared(name: str):
+    return parameter_declarations()[name]
 
 
 def changes_of(law: str, x: Sequence[float], heading: float | None = None) -> dict:
     """Return the AutopilotConfig changes of the point ``x`` of the law's search space.
 
     ``heading``: the heading pole p0 of an identified design model (see
-    :func:`heading_of`); it stays the first sliding and reference pole, as the design
-    on such a model requires (:mod:`p15035_autopilot.study.design`, rule 1).
+    :func:`heading_of`); it stays the first pole of each pole set, as the design on such
+    a model requires (:mod:`p15035_autopilot.study.design`, rule 1).
     """
     out = {}
-    first = 0.9044 if heading is None else heading
-    for dim, v in zip(SPACES[law], x):
+    for dim, v in zip(space(law), x):
         v = float(10.0 ** v) if dim.log else float(v)
-        if dim.name == 'sliding_pole':
-            out['sliding_poles'] = _poles3(v) if heading is None else (heading, v, v)
-        elif dim.name == 'sliding_pole_2':
-            out['sliding_poles'] = (out['sliding_poles'][0], v, v)
-        elif dim.name == 'reference_pole':
-            out['reference_poles'] = (first, v, v, v)
-        else:
+        d = _declared(dim.name)
+        if d.kind != 'float[]':
             out[dim.name] = v
+            continue
+        size = len(d.default)
+        if dim.part == 2:
+            out[dim.name] = (out[dim.name][0],) + (v,) * (size - 1)
+        elif heading is not None:
+            out[dim.name] = (heading,) + (v,) * (size - 1)
+        elif _repeated(d):
+            out[dim.name] = (v,) * size
+        else:
+            out[dim.name] = (d.default[0],) + (v,) * (size - 1)
     return out
 
 
@@ -120,16 +156,19 @@ def heading_of(config: AutopilotConfig) -> float | None:
 def point_of(law: str, config: AutopilotConfig) -> np.ndarray:
     """Return the point of the law's search space nearest to ``config`` (clipped)."""
     x = []
-    skip = 0 if heading_of(config) is None else 1
-    for dim in SPACES[law]:
-        if dim.name == 'sliding_pole':
-            v = float(np.real(config.sliding_poles[skip]))
-        elif dim.name == 'sliding_pole_2':
-            v = float(np.mean(np.real(config.sliding_poles[1:])))
-        elif dim.name == 'reference_pole':
-            v = float(np.mean(config.reference_poles[1:]))
+    heading = heading_of(config) is not None
+    values = config.values()
+    for dim in space(law):
+        d = _declared(dim.name)
+        value = values[dim.name]
+        if d.kind != 'float[]':
+            v = float(value)
+        elif dim.part == 2:
+            v = float(np.mean(np.real(value[1:])))
+        elif dim.part == 1 or (_repeated(d) and not heading):
+            v = float(np.real(value[0 if not heading else 1]))
         else:
-            v = float(getattr(config, dim.name))
+            v = float(np.mean(np.real(value[1:])))
         v = math.log10(v) if dim.log else v
         lo, hi = (math.log10(dim.lo), math.log10(dim.hi)) if dim.log else (dim.lo, dim.hi)
         x.append(min(max(v, lo), hi))
@@ -139,7 +178,7 @@ def point_of(law: str, config: AutopilotConfig) -> np.ndarray:
 def bounds_of(law: str) -> list[tuple[float, float]]:
     """Return the optimiser's bounds (log10 for the log dimensions)."""
     return [(math.log10(d.lo), math.log10(d.hi)) if d.log else (d.lo, d.hi)
-            for d in SPACES[law]]
+            for d in space(law)]
 
 
 def score(metrics: Mapping[str, np.ndarray]) -> dict:
@@ -174,7 +213,10 @@ class Objective:
         from ..control.autopilot import LateralAutopilot
         from .montecarlo import BATCH_ALIGN, batch_plants, law_metrics
         base = self.scenario.config(self.law)
-        config = base.with_changes(**changes_of(self.law, x, heading_of(base)))
+        try:
+            config = base.with_changes(**changes_of(self.law, x, heading_of(base)))
+        except ValueError:
+            return {'objective': INVALID}
         if self._plants is None:
             # Built once: every candidate flies the same training plants, and building
             # them costs several times one candidate's simulation.

@@ -7,4 +7,4 @@ controller:
     law: lqr
     lqr_q_roll: 7.965755659576668
     lqr_q_int: 0.004200752804996524
-    lqr_q_state: 4.766851325202019e-08
+    lqr_q_state: 0.00000004766851325202019
