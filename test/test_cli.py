@@ -24,7 +24,7 @@ def test_dsmc_reports_the_papers_band(capsys):
     assert out['max_abs_s_after_crossing'] <= out['qsm_band_invariant']
     assert out['reaching_step'] > 0
     assert out['max_abs_tracking_error_deg'] is None
-    for key in ('law', 'steps', 'q', 'eps', 'tau', 'phi_final_deg', 'psi_final_deg',
+    for key in ('law', 'steps', 'q_per_s', 'eps', 'tau', 'phi_final_deg', 'psi_final_deg',
                 'max_abs_dD_deg'):
         assert key in out
 

@@ -5,7 +5,7 @@ import math
 import numpy as np
 from p15035_autopilot.cli.common import config_from_args
 from p15035_autopilot.cli.main import build_parser
-from p15035_autopilot.control.autopilot import apply_model_design, AutopilotConfig, DESIGN_FIELDS
+from p15035_autopilot.control.autopilot import apply_model_design, AutopilotConfig, design_names
 from p15035_autopilot.laws import pid
 from p15035_autopilot.laws.lqr import LQRIntegral
 from p15035_autopilot.model.plant import get_model, model_design, printed_model
@@ -34,19 +34,19 @@ def test_rules_on_the_identified_model(model_file):
     path, result = model_file
     model = get_model(path)
     design = model_design(path)
-    assert set(design) <= set(DESIGN_FIELDS)
+    assert set(design) <= set(design_names())
     p0 = dz.heading_pole(model)
     assert p0 is not None and 0.99 < p0 < 1.0
     assert design['sliding_poles'] == pytest.approx([p0, 0.5, 0.5])
     assert design['reference_poles'] == pytest.approx([p0, 0.6, 0.6, 0.6])
     # Rule 2: the reaching pole lambda^2 for both reaching laws.
     assert design['phi_r'] == pytest.approx(0.25)
-    assert 1 - design['q'] * model.tau_s == pytest.approx(0.25)
+    assert 1 - design['q_per_s'] * model.tau_s == pytest.approx(0.25)
     assert design['eps'] == pytest.approx(0.3)
     # Rule 4: the PID's loop gain kept: gains x effectiveness equal the core's on (5).
     k_model = dz.roll_rate_gain(model)
     k_printed = dz.roll_rate_gain(printed_model())
-    for name, core in (('pid_kp', pid.PID_KP), ('pid_ki', pid.PID_KI), ('pid_ff', pid.PID_FF)):
+    for name, core in (('pid_kp_s', pid.PID_KP), ('pid_ki', pid.PID_KI), ('pid_ff_s', pid.PID_FF)):
         assert design[name] * k_model == pytest.approx(core * k_printed, rel=1e-9)
 
 
@@ -118,7 +118,7 @@ def test_simulate_fly_node_and_scenario_load_the_design(model_file, tmp_path):
     # Explicit options win, even when they equal the core's default.
     config = config_from_args(build_parser().parse_args(
         ['simulate', '--law', 'mrsmc', '--model', path, '--phi-r', '0.5', '--q', '1']))
-    assert (config.phi_r, config.q) == (0.5, 1.0)
+    assert (config.phi_r, config.q_per_s) == (0.5, 1.0)
     assert config.eps == design['eps'] and config.sliding_poles == tuple(
         design['sliding_poles'])
     assert P.autopilot_config({'law': 'mrsmc', 'model': path, 'phi_r': 0.3}).phi_r == 0.3
@@ -126,7 +126,7 @@ def test_simulate_fly_node_and_scenario_load_the_design(model_file, tmp_path):
     from p15035_autopilot.sim.scenarios import load_scenario
     scen = tmp_path / 's.yaml'
     scen.write_text(yaml.safe_dump({'name': 's', 'steps': 100, 'reference': 'step:5',
-                                    'seed': 1, 'controller': {'model': path, 'q': 2.0},
+                                    'seed': 1, 'controller': {'model': path, 'q_per_s': 2.0},
                                     'plant': {'model': path}}))
     cfg = load_scenario(scen).config('dsmc')
     assert cfg.q == 2.0 and cfg.sliding_poles == tuple(design['sliding_poles'])
@@ -159,8 +159,8 @@ def test_fly_uses_the_design(model_file, tmp_path):
     args = build_parser().parse_args(['fly', '--law', 'dsmc-de', '--model', path,
                                       '--out', str(tmp_path)])
     config = flight_config(args, find_aircraft('x8'))
-    assert (config.q, config.de_filter_pole, config.phi_r) == (
-        design['q'], design['de_filter_pole'], design['phi_r'])
+    assert (config.q_per_s, config.de_filter_pole, config.phi_r) == (
+        design['q_per_s'], design['de_filter_pole'], design['phi_r'])
 
 
 def test_a_design_with_an_unknown_field_is_refused(model_file, tmp_path):

@@ -25,9 +25,9 @@ def test_band_formulas_for_the_papers_values():
 @pytest.mark.parametrize('kwargs, failed', [
     ({'eps': 0.0}, 'eps > 0'),
     ({'eps': -0.3}, 'eps > 0'),
-    ({'q': -0.4}, 'q\\*tau > 0'),
-    ({'q': 5.0}, '1 - q\\*tau > 0'),
-    ({'q': 6.0}, '1 - q\\*tau > 0'),
+    ({'q_per_s': -0.4}, 'q\\*tau > 0'),
+    ({'q_per_s': 5.0}, '1 - q\\*tau > 0'),
+    ({'q_per_s': 6.0}, '1 - q\\*tau > 0'),
     ({'tau_s': 0.0}, 'tau > 0'),
 ])
 def test_reaching_law_refusals_name_the_condition(kwargs, failed):

@@ -52,7 +52,7 @@ def test_bad_boundary_layer_is_refused():
 
 # --- dsmc-hold: dsmc-kf with a capture and a hold mode -----------------------------------
 
-CAPTURE = {'q': 2.7, 'eps': 2.4, 'sliding_poles': (0.35, 0.87, 0.87), 'boundary_layer': 2.25,
+CAPTURE = {'q_per_s': 2.7, 'eps': 2.4, 'sliding_poles': (0.35, 0.87, 0.87), 'boundary_layer': 2.25,
            'disturbance_var_deg2': 0.01, 'process_var_deg2': 0.17, 'elevon_limit_deg': 20.0}
 """A fast capture design (near the tuned dsmc-kf of the robust set)."""
 
@@ -95,7 +95,7 @@ def test_mode_holds_after_capture_and_releases_on_a_new_reference():
         modes.append(ap.law_memory['hold'])
     modes = np.array(modes)
     samples = ap.law.capture_samples
-    assert samples == round(config.capture_time_s / config.tau_s)
+    assert samples == round(config.gains.capture_time_s / config.tau_s)
     assert modes[0] == 0.0 and modes[149] == 1.0           # captured, then held
     first = int(np.argmax(modes))
     assert first >= samples                                # never before capture_samples
@@ -105,13 +105,13 @@ def test_mode_holds_after_capture_and_releases_on_a_new_reference():
 
 
 @pytest.mark.parametrize('change, message', [
-    ({'capture_band_deg': 0.0}, 'capture_band_deg > 0'),
+    ({'capture_band_deg': 0.0}, '0 < capture_band_deg'),
     ({'release_band_deg': 0.2}, 'release_band_deg > capture_band_deg'),
     ({'hold_filter_pole': 1.0}, '0 <= hold_filter_pole < 1'),
     ({'hold_gain': 0.0}, '0 < hold_gain <= 1'),
     ({'hold_gain': 1.5}, '0 < hold_gain <= 1'),
-    ({'capture_time_s': -1.0}, 'capture_time_s >= 0'),
-    ({'hold_ramp_s': -1.0}, 'hold_ramp_s >= 0'),
+    ({'capture_time_s': -1.0}, '0 <= capture_time_s'),
+    ({'hold_ramp_s': -1.0}, '0 <= hold_ramp_s'),
 ])
 def test_bad_hold_parameters_are_refused(change, message):
     with pytest.raises(ValueError, match=message):

@@ -1,7 +1,7 @@
 """Steady-state Kalman filter and the exact two-sample reconstruction."""
 
 import numpy as np
-from p15035_autopilot.control.estimators import (
+from p15035_autopilot.control.estimators import (KalmanParams,
     make_estimator, SteadyStateKalman, TrueState, TwoSampleReconstructor)
 from p15035_autopilot.laws.law import EstimatorStepper
 from p15035_autopilot.model.plant import LateralModel
@@ -42,7 +42,7 @@ def test_kalman_is_offset_free_under_a_matched_disturbance(printed):
     err = _open_loop(printed, kf, 400, x0=[0, 0, 0, 0], d=0.5)
     assert err[-1] < 1e-6
     assert run.disturbance_estimate == pytest.approx(0.5, abs=1e-6)
-    plain = SteadyStateKalman(printed, disturbance_var_deg2=0.0)
+    plain = SteadyStateKalman(printed, KalmanParams(disturbance_var_deg2=0.0))
     err = _open_loop(printed, plain, 400, x0=[0, 0, 0, 0], d=0.5)
     assert err[-1] > 1e-2   # without the disturbance state the estimate is biased
 
@@ -54,7 +54,7 @@ def test_kalman_is_offset_free_under_a_matched_disturbance(printed):
 ])
 def test_kalman_refuses_bad_variances(printed, kwargs, name):
     with pytest.raises(ValueError, match=name):
-        SteadyStateKalman(printed, **kwargs)
+        SteadyStateKalman(printed, KalmanParams(**kwargs))
 
 
 def test_reconstruction_is_exact_after_two_samples(printed):

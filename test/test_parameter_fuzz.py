@@ -28,14 +28,14 @@ POLE = _maybe(st.floats(-0.95, 0.95),
 
 CONFIGS = st.fixed_dictionaries({
     'law': st.sampled_from(sorted(LAWS)),
-    'q': _value(0.05, 4.9, 5.0, 9.0),                  # valid: 0 < q tau < 1
+    'q_per_s': _value(0.05, 4.9, 5.0, 9.0),                  # valid: 0 < q tau < 1
     'eps': _value(0.01, 3.0, -3.0, 0.0),
     'sliding_poles': st.tuples(POLE, POLE, POLE),
     'reference_poles': st.tuples(POLE, POLE, POLE, POLE),
     'phi_r': _value(0.01, 0.99, 1.0, 2.0),
     'de_filter_pole': _value(0.0, 0.99, 1.0, 2.0),
     'pid_time_constant_s': _value(0.05, 3.0, -3.0, 0.0),
-    'pid_kp': _value(0.0, 1.0, -1.0, -1e-6),
+    'pid_kp_s': _value(0.0, 1.0, -1.0, -1e-6),
     'pid_ki': _value(0.0, 1.0, -1.0, -1e-6),
     'lqr_q_roll': _value(0.01, 5.0, -1.0, 0.0),
     'measurement_var_deg2': _value(1e-3, 1.0, -1.0, 0.0),
@@ -51,14 +51,14 @@ def _inside(poles):
 
 def _valid(c) -> bool:
     finite = all(math.isfinite(c[k]) for k in (
-        'q', 'eps', 'phi_r', 'de_filter_pole', 'pid_time_constant_s', 'pid_kp', 'pid_ki',
+        'q', 'eps', 'phi_r', 'de_filter_pole', 'pid_time_constant_s', 'pid_kp_s', 'pid_ki',
         'lqr_q_roll', 'measurement_var_deg2', 'trim_deg'))
     return (finite
-            and c['eps'] > 0 and 0 < c['q'] * TAU < 1                     # Gao (17)
+            and c['eps'] > 0 and 0 < c['q_per_s'] * TAU < 1                     # Gao (17)
             and _inside(c['sliding_poles']) and _inside(c['reference_poles'])
             and 0 < c['phi_r'] < 1                                          # (34)
             and 0 <= c['de_filter_pole'] < 1
-            and c['pid_time_constant_s'] > 0 and c['pid_kp'] >= 0 and c['pid_ki'] >= 0
+            and c['pid_time_constant_s'] > 0 and c['pid_kp_s'] >= 0 and c['pid_ki'] >= 0
             and c['lqr_q_roll'] > 0 and c['measurement_var_deg2'] > 0
             and c['elevon_limit_deg'] > 0 and abs(c['trim_deg']) < c['elevon_limit_deg'])
 

@@ -116,7 +116,7 @@ def test_values_as_rclpy_and_the_core_hand_them_are_accepted():
                                   'use_sim_time': True})
     config = P.autopilot_config({'sliding_poles': array.array('d', [0.4, 0.5, 0.6]),
                                  'q_per_s': 1})
-    assert config.sliding_poles == (0.4, 0.5, 0.6) and type(config.q) is float
+    assert config.sliding_poles == (0.4, 0.5, 0.6) and type(config.q_per_s) is float
     with pytest.raises(ValueError, match='unknown node'):
         P.defaults('autopilot')
 
@@ -156,7 +156,7 @@ def test_cli_defaults_are_the_table_defaults():
     # Design flags are None unless given (a model file's design fills them, else the table).
     assert (args.q, args.eps, args.phi_r, args.poles, args.de_filter_pole) == (None,) * 5
     config = cli_common.config_from_args(args)
-    assert (config.q, config.eps, config.phi_r) == (
+    assert (config.q_per_s, config.eps, config.phi_r) == (
         c['q_per_s'].default, c['eps'].default, c['phi_r'].default)
     assert config.sliding_poles == tuple(c['sliding_poles'].default)
     assert (args.disturbance, args.noise, args.seed, args.gain_scale, args.pole_scale) == (

@@ -6,7 +6,7 @@ import numpy as np
 from p15035_autopilot.cli.main import main
 from p15035_autopilot.control.autopilot import AutopilotConfig, LateralAutopilot
 from p15035_autopilot.laws.law import LawStepper
-from p15035_autopilot.laws.pid import PIDRoll
+from p15035_autopilot.laws.pid import PIDParams, PIDRoll
 from p15035_autopilot.model.plant import printed_model
 from p15035_autopilot.model.references import Reference
 from p15035_autopilot.sim.metrics import evaluate
@@ -86,7 +86,7 @@ def test_a_model_whose_previous_roll_is_not_in_the_state_is_refused():
 
 def test_no_integration_in_the_saturated_direction():
     m = printed_model()
-    law = LawStepper(PIDRoll(m.A, m.b, m.C, 0.2, ki=1.0))
+    law = LawStepper(PIDRoll(m.A, m.b, m.C, 0.2, PIDParams(pid_ki=1.0)))
     x = np.zeros(4)
     u = law.command(x, 10.0)                    # large positive demand
     law.applied(min(u, 0.5))                    # clamped high
@@ -101,7 +101,8 @@ def test_no_integration_in_the_saturated_direction():
 
 def test_integrator_is_clamped():
     m = printed_model()
-    law = LawStepper(PIDRoll(m.A, m.b, m.C, 0.2, ki=10.0, integrator_limit_deg=2.0))
+    law = LawStepper(PIDRoll(m.A, m.b, m.C, 0.2,
+                                PIDParams(pid_ki=10.0, pid_integrator_limit_deg=2.0)))
     x = np.zeros(4)
     for _ in range(50):
         law.applied(law.command(x, 30.0))
@@ -117,7 +118,7 @@ def test_saturation_does_not_wind_up():
     assert m['steady_error_deg'] < 1e-3
 
 
-@pytest.mark.parametrize('field,value', [('pid_kp', -1.0), ('pid_time_constant_s', 0.0),
+@pytest.mark.parametrize('field,value', [('pid_kp_s', -1.0), ('pid_time_constant_s', 0.0),
                                          ('pid_integrator_limit_deg', -1.0)])
 def test_refuses_bad_gains(field, value):
     with pytest.raises(ValueError, match=field.removeprefix('pid_')):

@@ -61,7 +61,7 @@ def _base():
     ({'plant': {'delay_steps': 0.5}}, 'delay_steps'),
     ({'plant': {'seed': 3}}, 'unknown plant keys'),
     ({'controller': {'law': 'pid'}}, 'unknown controller keys'),
-    ({'controller': {'q': 10.0}}, '1 - q\\*tau'),
+    ({'controller': {'q_per_s': 10.0}}, '1 - q\\*tau'),
     ({'steps': 0}, 'steps'),
     ({'reference': 'zigzag:1'}, 'reference'),
     ({'spec': {'overshoot_pct': -1}}, 'overshoot_pct'),

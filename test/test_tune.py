@@ -42,7 +42,7 @@ def test_bad_parameter_files_are_refused_naming_the_key(body, message):
 def test_parameter_file_sections():
     body = {'law': 'pid', 'pid_ki': 0.2, 'pid_kp_s': 0.3}
     assert parse_params({'/**': {'ros__parameters': body}}) == (
-        'pid', {'pid_ki': 0.2, 'pid_kp': 0.3})
+        'pid', {'pid_ki': 0.2, 'pid_kp_s': 0.3})
     with pytest.raises(ParamsError, match='unknown node sections'):
         parse_params({'plant_sim': {'ros__parameters': {'law': 'pid'}}})
     with pytest.raises(ParamsError, match='exactly a ros__parameters mapping'):
@@ -117,7 +117,7 @@ def test_tuned_file_is_a_controller_parameter_file(tmp_path):
     """What the node reads with --ros-args --params-file: its own table accepts the file."""
     from p15035_autopilot.params.tables import autopilot_config, check_values, load_parameters
     from p15035_autopilot.params.files import to_yaml
-    changes = {'q': 1.2, 'eps': 0.8, 'sliding_poles': (0.9, 0.4, 0.4), 'boundary_layer': 1.5,
+    changes = {'q_per_s': 1.2, 'eps': 0.8, 'sliding_poles': (0.9, 0.4, 0.4), 'boundary_layer': 1.5,
                'disturbance_var_deg2': 2e-3}
     path = tmp_path / 'dsmc-kf.yaml'
     path.write_text(to_yaml('dsmc-kf', changes, 'header'))
@@ -125,5 +125,5 @@ def test_tuned_file_is_a_controller_parameter_file(tmp_path):
     check_values('controller', values)
     config = autopilot_config(values)
     assert config.law == 'dsmc-kf' and config.boundary_layer == 1.5
-    assert config.sliding_poles == (0.9, 0.4, 0.4) and config.q == 1.2
+    assert config.sliding_poles == (0.9, 0.4, 0.4) and config.q_per_s == 1.2
     assert read_params(path) == ('dsmc-kf', changes)

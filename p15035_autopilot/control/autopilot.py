@@ -180,6 +180,17 @@ class AutopilotConfig:
                 'estimator': self.estimator, **self.kalman.values(), **self.mixer.values(),
                 **self.gains.values()}
 
+    def __getattr__(self, name: str):
+        # Flat read access by the declared name (config.q_per_s); only for names that
+        # are not fields, and never during construction or unpickling.
+        if name.startswith('_') or name in ('kalman', 'mixer', 'gains'):
+            raise AttributeError(name)
+        try:
+            return self.values()[name]
+        except (KeyError, AttributeError):
+            raise AttributeError(f'{type(self).__name__} of law {self.__dict__.get("law")!r} '
+                                 f'has no parameter {name!r}') from None
+
     def value(self, name: str):
         """Return one parameter by name (ValueError if this controller has none so named)."""
         values = self.values()

@@ -220,7 +220,7 @@ class DisturbanceEstimatingDSMC(DSMC):
     def __post_init__(self) -> None:
         a = self.filter_pole
         if not (math.isfinite(a) and 0.0 <= a < 1.0):
-            raise ValueError(f'0 <= filter_pole < 1 failed (filter_pole = {a})')
+            raise ValueError(f'0 <= de_filter_pole < 1 failed (de_filter_pole = {a})')
         super().__post_init__()
 
     def linear(self, x, memory, r):

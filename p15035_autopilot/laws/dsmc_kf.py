@@ -100,7 +100,7 @@ class KalmanDisturbanceDSMC(DSMC):
     def __post_init__(self) -> None:
         w = self.boundary_layer
         if not (isinstance(w, (int, float)) and math.isfinite(w) and w >= 0.0):
-            raise ValueError(f'0 <= boundary layer failed (got {w!r})')
+            raise ValueError(f'boundary_layer >= 0 failed (boundary_layer = {w!r})')
         super().__post_init__()
 
     def linear(self, x, memory, r):

@@ -142,7 +142,7 @@ class MRSMC(AffineLaw):
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.phi_r) and 0.0 < self.phi_r < 1.0):
-            raise ValueError(f'0 < reaching pole < 1 failed (got {self.phi_r})')
+            raise ValueError(f'0 < phi_r < 1 failed (phi_r = {self.phi_r})')
         matching_gains(self.A, self.b, self.reference.G, self.reference.H)
         if abs(self.Sb) < 1e-12:
             raise ValueError('S b = 0: the control law (35) is undefined')

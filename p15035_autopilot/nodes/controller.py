@@ -147,11 +147,7 @@ class Controller(Node):
         """Build what a set of ``values`` would fly (raise with the reason if refused)."""
         config = autopilot_config(values)
         if config != self.autopilot.config:
-            LateralAutopilot(config)
-        if config.law != 'mrsmc' and (config.reference_poles, config.phi_r) != (
-                self.autopilot.config.reference_poles, self.autopilot.config.phi_r):
-            # Check the reference model now, so a later switch to mrsmc cannot fail.
-            LateralAutopilot(config.with_changes(law='mrsmc'))
+            LateralAutopilot(config)        # designs the flying law only
         heading_loop(values)
 
     def _on_parameters_set(self, parameters) -> None:
