@@ -7,7 +7,6 @@ import re
 from typing import ClassVar
 
 import numpy as np
-from p15035_autopilot.control import autopilot
 from p15035_autopilot.control.autopilot import AutopilotConfig, LAWS
 from p15035_autopilot.laws.law import AffineLaw
 from p15035_autopilot.model.references import Reference
@@ -72,7 +71,6 @@ class _LeakyIntegralRoll(AffineLaw):
 def test_a_new_law_is_one_class_and_a_registry_entry(monkeypatch):
     """No batch code knows the law: single run and batch agree on a law they never saw."""
     monkeypatch.setitem(LAWS, 'leaky', _LeakyIntegralRoll)
-    monkeypatch.setitem(autopilot._CHOICES, 'law', tuple(LAWS))
     config = AutopilotConfig.of(law='leaky', elevon_limit_deg=2.0)
     worst, saturated = _worst_difference(config, OPTIONS)
     assert worst < 1e-9 and saturated > 0.02

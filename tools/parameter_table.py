@@ -1,7 +1,7 @@
-"""Write the README's parameter tables from p15035_autopilot.params.tables.
+"""Write docs/parameters.md's tables and config/controller.yaml from the declarations.
 
-    .venv/bin/python tools/parameter_table.py           # rewrite README.md between the markers
-    .venv/bin/python tools/parameter_table.py --check   # exit 1 if README.md is out of date
+    .venv/bin/python tools/parameter_table.py           # rewrite both
+    .venv/bin/python tools/parameter_table.py --check   # exit 1 if either is out of date
 
 The tables go between the lines ``<!-- parameter-table:begin -->`` and
 ``<!-- parameter-table:end -->``.
@@ -13,11 +13,13 @@ import argparse
 from pathlib import Path
 import sys
 
-from p15035_autopilot.params.tables import markdown_all
+from p15035_autopilot.params.tables import defaults_yaml, markdown_all
 
 BEGIN = '<!-- parameter-table:begin -->'
 END = '<!-- parameter-table:end -->'
-README = Path(__file__).resolve().parents[1] / 'README.md'
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / 'docs' / 'parameters.md'
+CONTROLLER_YAML = ROOT / 'config' / 'controller.yaml'
 
 
 def render(text: str) -> str:
@@ -32,22 +34,33 @@ def render(text: str) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--check', action='store_true', help='only check, write nothing')
-    parser.add_argument('--readme', type=Path, default=README)
+    parser.add_argument('--readme', type=Path, default=README,
+                        help='markdown file with the table markers (default docs/parameters.md)')
+    parser.add_argument('--config', type=Path, default=None,
+                        help='also write the controller defaults here (default '
+                             'config/controller.yaml when --readme is the default)')
     args = parser.parse_args(argv)
+    config = args.config or (CONTROLLER_YAML if args.readme == README else None)
     text = args.readme.read_text()
     try:
         new = render(text)
     except ValueError as exc:
         parser.error(str(exc))
+    outputs = [(args.readme, text, new)]
+    if config is not None:
+        old = config.read_text() if config.exists() else ''
+        outputs.append((config, old, defaults_yaml('controller')))
+    stale = [path for path, old, fresh in outputs if fresh != old]
     if args.check:
-        if new != text:
-            print(f'{args.readme}: parameter tables out of date; run tools/parameter_table.py',
-                  file=sys.stderr)
-            return 1
-        return 0
-    if new != text:
-        args.readme.write_text(new)
-        print(f'{args.readme}: parameter tables written')
+        for path in stale:
+            print(f'{path}: out of date; run tools/parameter_table.py', file=sys.stderr)
+        return 1 if stale else 0
+    for path, _, fresh in outputs:
+        if path in stale:
+            tmp = path.with_suffix(path.suffix + '.tmp')
+            tmp.write_text(fresh)
+            tmp.replace(path)
+            print(f'{path}: written')
     return 0
 
 

@@ -30,6 +30,7 @@ way.
 from __future__ import annotations
 
 from collections import namedtuple
+from dataclasses import dataclass
 from functools import cached_property, lru_cache
 from types import SimpleNamespace
 from typing import Any, ClassVar, Protocol, Sequence
@@ -37,6 +38,7 @@ from typing import Any, ClassVar, Protocol, Sequence
 import numpy as np
 
 from .affine import AffineRows
+from ..model.declare import Declared
 
 LEAD_OUTPUTS = ('sigma', 'phi_ref', 'psi_ref')
 """Every law's first three outputs."""
@@ -125,6 +127,11 @@ class Estimator(Protocol):
     output_rows: AffineRows
 
 
+@dataclass(frozen=True)
+class NoParams(Declared):
+    """The parameters of a law that has none of its own."""
+
+
 class AffineLaw:
     """Base of the laws: derives :attr:`rows` from :meth:`linear`.
 
@@ -137,6 +144,7 @@ class AffineLaw:
     """
 
     name: ClassVar[str]
+    Params: ClassVar[type] = NoParams
     sliding: ClassVar[bool] = True
     reads_disturbance: ClassVar[bool] = False
     outputs: ClassVar[tuple] = ()

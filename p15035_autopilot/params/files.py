@@ -213,3 +213,9 @@ def _float(dumper, value: float):
 
 
 _Dumper.add_representer(float, _float)
+
+
+def yaml_scalar(value) -> str:
+    """One YAML scalar as :func:`to_yaml` writes it (floats positional, strings quoted)."""
+    return yaml.dump(value, Dumper=_Dumper, default_flow_style=True).strip().removesuffix(
+        '\n...').removesuffix('...').strip()

@@ -629,6 +629,24 @@ def markdown(node: str) -> str:
     return '\n'.join(rows)
 
 
+def defaults_yaml(node: str) -> str:
+    """Return ``config/<node>.yaml``: every parameter at its default, one comment each.
+
+    Floats are written so that rclpy reads them back as doubles (0.000001, not 1e-06).
+    """
+    from .files import yaml_scalar
+    lines = [f'# Defaults of the {node} node (p15035_autopilot {node}), generated from the',
+             '# declarations by tools/parameter_table.py: do not edit. Units in the names.',
+             f'/**/{node}:', '  ros__parameters:']
+    for p in table(node).values():
+        value = p.default
+        text = ('[' + ', '.join(yaml_scalar(v) for v in value) + ']'
+                if isinstance(value, list) else yaml_scalar(value))
+        note = p.description.split(';')[0] + (f' [{p.unit}]' if p.unit else '')
+        lines.append(f'    {p.name}: {text}  # {note}')
+    return '\n'.join(lines) + '\n'
+
+
 def markdown_all() -> str:
     """Return the README tables of every node, separated by blank lines."""
     return '\n\n'.join(markdown(node) for node in TABLES)
