@@ -43,16 +43,22 @@ PLANTS = (
 
 # Run in the tree under test (this file is executed with that tree's PYTHONPATH).
 RUNNER = r'''
-import importlib, json, sys
+import importlib, json, os, sys
 import numpy as np
 
+TREE = os.path.realpath(sys.argv[2])
+
 def find(*names):
+    # Only modules of the tree under test: an editable install of another tree could
+    # otherwise answer for a module path this tree does not have.
     for name in names:
         try:
-            return importlib.import_module(name)
+            module = importlib.import_module(name)
         except ImportError:
-            pass
-    raise ImportError(names)
+            continue
+        if os.path.realpath(module.__file__).startswith(TREE + os.sep):
+            return module
+    raise ImportError(f'none of {names} in {TREE}')
 
 ap = find('p15035_autopilot.control.autopilot', 'p15035_autopilot.autopilot')
 sim = find('p15035_autopilot.sim.simulation', 'p15035_autopilot.simulation')
@@ -89,6 +95,7 @@ for law in laws:
             key = f'{law}|{est}|batch|{i}'
             out[key] = np.concatenate([b.phi[i], b.psi[i], b.dD[i], b.dD_demanded[i],
                                        b.s[i], np.ravel(b.x[i]), np.ravel(b.x_hat[i])])
+out['__files__'] = np.array([m.__file__ for m in (ap, sim, batch)])
 np.savez(spec['out'], **out)
 '''
 
@@ -99,12 +106,17 @@ def run_tree(tree: Path, spec: dict, out: Path) -> dict:
     env = dict(os.environ, PYTHONPATH=str(tree), OMP_NUM_THREADS='1',
                OPENBLAS_NUM_THREADS='1')
     spec = dict(spec, out=str(out))
-    proc = subprocess.run([sys.executable, '-c', RUNNER, json.dumps(spec)], env=env,
+    proc = subprocess.run([sys.executable, '-c', RUNNER, json.dumps(spec), str(tree)], env=env,
                           cwd=str(tree), capture_output=True, text=True)
     if proc.returncode != 0:
         raise SystemExit(f'runs in {tree} failed:\n{proc.stderr.strip()[-2000:]}')
     with np.load(out) as data:
-        return {k: data[k] for k in data.files}
+        runs = {k: data[k] for k in data.files if k != '__files__'}
+        files = [str(f) for f in data['__files__']]
+    root = str(Path(tree).resolve())
+    if not all(str(Path(f).resolve()).startswith(root) for f in files):
+        raise SystemExit(f'{tree}: the runs used modules of another tree: {files}')
+    return runs
 
 
 def export(revision: str, into: Path) -> Path:

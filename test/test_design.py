@@ -7,7 +7,7 @@ from p15035_autopilot.cli.common import config_from_args
 from p15035_autopilot.cli.main import build_parser
 from p15035_autopilot.control.autopilot import apply_model_design, AutopilotConfig, design_names
 from p15035_autopilot.laws import pid
-from p15035_autopilot.laws.lqr import LQRIntegral
+from p15035_autopilot.laws.lqr import LQRIntegral, LQRParams
 from p15035_autopilot.model.plant import get_model, model_design, printed_model
 from p15035_autopilot.model.references import parse_reference
 from p15035_autopilot.params import tables as P
@@ -46,8 +46,10 @@ def test_rules_on_the_identified_model(model_file):
     # Rule 4: the PID's loop gain kept: gains x effectiveness equal the core's on (5).
     k_model = dz.roll_rate_gain(model)
     k_printed = dz.roll_rate_gain(printed_model())
-    for name, core in (('pid_kp_s', pid.PID_KP), ('pid_ki', pid.PID_KI), ('pid_ff_s', pid.PID_FF)):
-        assert design[name] * k_model == pytest.approx(core * k_printed, rel=1e-9)
+    core = pid.PIDParams()
+    for name, value in (('pid_kp_s', core.pid_kp_s), ('pid_ki', core.pid_ki),
+                        ('pid_ff_s', core.pid_ff_s)):
+        assert design[name] * k_model == pytest.approx(value * k_printed, rel=1e-9)
 
 
 def test_roll_rate_gain_is_the_steepest_slope_of_the_step_response():
@@ -65,16 +67,18 @@ def test_lqr_weights_meet_their_pole_conditions(model_file):
     model = get_model(path)
     d = model_design(path)
     assert d['lqr_q_state'] == 0.0
-    law = LQRIntegral(model.A, model.b, model.C, 0.2, q_roll=d['lqr_q_roll'],
-                      q_int=d['lqr_q_int'], q_state=0.0)
+    law = LQRIntegral(model.A, model.b, model.C, 0.2,
+                      LQRParams(lqr_q_roll=d['lqr_q_roll'], lqr_q_int=d['lqr_q_int'],
+                                lqr_q_state=0.0))
     poles = sorted(np.abs(law.closed_loop_poles()), reverse=True)
     p0 = dz.heading_pole(model)
     poles.pop(int(np.argmin([abs(p - p0) for p in poles])))    # the heading mode stays
     assert poles[0] <= dz.slowest_roll_pole(model) + 1e-12       # the integral mode
     assert max(poles[1:]) <= 0.6 + 1e-12
     # The smallest weights on the grid: a quarter decade less misses the condition.
-    weaker = LQRIntegral(model.A, model.b, model.C, 0.2, q_roll=d['lqr_q_roll'] / 10 ** 0.25,
-                         q_int=1e-3, q_state=0.0)
+    weaker = LQRIntegral(model.A, model.b, model.C, 0.2,
+                         LQRParams(lqr_q_roll=d['lqr_q_roll'] / 10 ** 0.25, lqr_q_int=1e-3,
+                                   lqr_q_state=0.0))
     rest = sorted(np.abs(weaker.closed_loop_poles()), reverse=True)
     rest.pop(int(np.argmin([abs(p - p0) for p in rest])))
     assert max(rest[1:]) > 0.6
@@ -110,6 +114,8 @@ def test_simulate_fly_node_and_scenario_load_the_design(model_file, tmp_path):
         config = config_from_args(build_parser().parse_args(['simulate', '--law', law,
                                                              '--model', path]))
         for name, value in design.items():
+            if name not in config.values():
+                continue                    # a parameter of another law
             got = getattr(config, name)
             assert (list(got) if isinstance(got, tuple) else got) == pytest.approx(value)
         # The node's parameters give the same controller.
@@ -117,8 +123,11 @@ def test_simulate_fly_node_and_scenario_load_the_design(model_file, tmp_path):
         assert node == config.with_changes(elevon_limit_deg=node.elevon_limit_deg)
     # Explicit options win, even when they equal the core's default.
     config = config_from_args(build_parser().parse_args(
-        ['simulate', '--law', 'mrsmc', '--model', path, '--phi-r', '0.5', '--q', '1']))
-    assert (config.phi_r, config.q_per_s) == (0.5, 1.0)
+        ['simulate', '--law', 'mrsmc', '--model', path, '--phi-r', '0.5']))
+    assert config.phi_r == 0.5
+    config = config_from_args(build_parser().parse_args(
+        ['simulate', '--law', 'dsmc', '--model', path, '--q-per-s', '1']))
+    assert config.q_per_s == 1.0
     assert config.eps == design['eps'] and config.sliding_poles == tuple(
         design['sliding_poles'])
     assert P.autopilot_config({'law': 'mrsmc', 'model': path, 'phi_r': 0.3}).phi_r == 0.3
@@ -129,7 +138,7 @@ def test_simulate_fly_node_and_scenario_load_the_design(model_file, tmp_path):
                                     'seed': 1, 'controller': {'model': path, 'q_per_s': 2.0},
                                     'plant': {'model': path}}))
     cfg = load_scenario(scen).config('dsmc')
-    assert cfg.q == 2.0 and cfg.sliding_poles == tuple(design['sliding_poles'])
+    assert cfg.q_per_s == 2.0 and cfg.sliding_poles == tuple(design['sliding_poles'])
     # Named models have no design.
     assert apply_model_design(AutopilotConfig.of(law='mrsmc')) == AutopilotConfig.of(law='mrsmc')
 
@@ -159,8 +168,8 @@ def test_fly_uses_the_design(model_file, tmp_path):
     args = build_parser().parse_args(['fly', '--law', 'dsmc-de', '--model', path,
                                       '--out', str(tmp_path)])
     config = flight_config(args, find_aircraft('x8'))
-    assert (config.q_per_s, config.de_filter_pole, config.phi_r) == (
-        design['q_per_s'], design['de_filter_pole'], design['phi_r'])
+    assert (config.q_per_s, config.de_filter_pole) == (
+        design['q_per_s'], design['de_filter_pole'])
 
 
 def test_a_design_with_an_unknown_field_is_refused(model_file, tmp_path):
@@ -169,7 +178,7 @@ def test_a_design_with_an_unknown_field_is_refused(model_file, tmp_path):
     data['design']['gain_margin'] = 2.0
     bad = tmp_path / 'bad.yaml'
     bad.write_text(yaml.safe_dump(data))
-    with pytest.raises(ValueError, match='unknown fields gain_margin'):
+    with pytest.raises(ValueError, match="unknown parameter 'gain_margin'"):
         apply_model_design(AutopilotConfig.of(law='dsmc', model=str(bad)))
 
 
@@ -191,7 +200,7 @@ def test_tune_keeps_the_heading_pole_of_an_identified_model(model_file, tmp_path
     scenario = load_scenario(scen)
     base = scenario.config('mrsmc')
     x = point_of('mrsmc', base)
-    assert x[[d.name for d in SPACES['mrsmc']].index('sliding_pole')] == pytest.approx(0.5)
+    assert x[[d.name for d in SPACES['mrsmc']].index('sliding_poles')] == pytest.approx(0.5)
     from p15035_autopilot.study.tune import changes_of
     changes = changes_of('mrsmc', x, p0)
     assert changes['sliding_poles'] == pytest.approx((p0, 0.5, 0.5))

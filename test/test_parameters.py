@@ -1,14 +1,14 @@
 """Test the parameter tables (p15035_autopilot.params.tables) and what is made from them."""
 
 import array
-from dataclasses import fields
 import math
 from pathlib import Path
 import sys
 
 import numpy as np
 from p15035_autopilot.cli import common as cli_common, main as cli
-from p15035_autopilot.control.autopilot import AutopilotConfig, LateralAutopilot, LAWS
+from p15035_autopilot.control.autopilot import (AutopilotConfig, LateralAutopilot, LAWS,
+                                                parameter_declarations)
 from p15035_autopilot.params import tables as P
 from p15035_autopilot.sim.simulation import PlantOptions
 import pytest
@@ -38,8 +38,8 @@ def test_closed_loop_yaml_only_sets_known_parameters_to_allowed_values():
         P.check_values(node, P.load_parameters(ROOT / 'config' / 'closed_loop.yaml', node))
 
 
-def test_readme_parameter_tables_are_current():
-    text = (ROOT / 'README.md').read_text()
+def test_docs_parameter_tables_and_controller_yaml_are_current():
+    text = (ROOT / 'docs' / 'parameters.md').read_text()
     assert parameter_table.render(text) == text, 'run .venv/bin/python tools/parameter_table.py'
     for node in P.TABLES:
         assert P.markdown(node) in text
@@ -58,9 +58,9 @@ def test_readme_tool_refuses_a_readme_without_markers(tmp_path):
     assert readme.read_text().startswith('x\n') and readme.read_text().endswith('\ny\n')
 
 
-def test_every_autopilot_config_field_is_set_by_exactly_one_controller_parameter():
+def test_every_autopilot_config_parameter_is_set_by_exactly_one_controller_parameter():
     sets = [p.field for p in P.CONTROLLER.values() if p.sets.startswith('AutopilotConfig.')]
-    assert sorted(sets) == sorted(f.name for f in fields(AutopilotConfig))
+    assert sorted(sets) == sorted(parameter_declarations())
     ctl = P.defaults('controller')
     config = P.autopilot_config(ctl)
     # The node's defaults are the core's, except a finite deflection limit on an aircraft.
@@ -95,7 +95,7 @@ def test_every_parameter_with_a_unit_carries_it_in_its_name(node):
     ('law', 'nope', 'law must be one of dsmc, mrsmc, dsmc-de, pid, lqr'),
     ('q_per_s', math.nan, 'q_per_s must be finite'),
     ('q_per_s', 'fast', 'q_per_s must be of type float'),
-    ('q_per_s', 51.0, '0.0 <= q_per_s <= 50.0 failed'),
+    ('q_per_s', 0.0, '0 < q_per_s failed'),
     ('sliding_poles', [0.5, 0.5], 'sliding_poles needs 3 values, got 2'),
     ('sliding_poles', [0.5, math.inf, 0.5], 'sliding_poles must be finite'),
     ('sliding_poles', 'abc', 'sliding_poles must be of type float'),
@@ -151,18 +151,21 @@ def test_output_parameters_are_the_bridge_table_output_entries():
 def test_cli_defaults_are_the_table_defaults():
     args = cli.build_parser().parse_args(['simulate'])
     c = P.CONTROLLER
-    assert (args.law, args.estimator, args.model, args.surface) == (
-        c['law'].default, c['estimator'].default, c['model'].default, c['surface'].default)
-    # Design flags are None unless given (a model file's design fills them, else the table).
-    assert (args.q, args.eps, args.phi_r, args.poles, args.de_filter_pole) == (None,) * 5
+    assert (args.law, args.estimator, args.model) == (
+        c['law'].default, c['estimator'].default, c['model'].default)
+    # Parameter flags are None unless given (a model file's design fills them, else the
+    # declarations): one flag per declared parameter, named after it.
+    for name in parameter_declarations():
+        if name not in ('law', 'model', 'estimator', 'tau_s'):
+            assert getattr(args, name) is None, name
+    assert cli_common.flag('q_per_s') == '--q-per-s'
     config = cli_common.config_from_args(args)
-    assert (config.q_per_s, config.eps, config.phi_r) == (
-        c['q_per_s'].default, c['eps'].default, c['phi_r'].default)
+    assert (config.q_per_s, config.eps) == (c['q_per_s'].default, c['eps'].default)
     assert config.sliding_poles == tuple(c['sliding_poles'].default)
     assert (args.disturbance, args.noise, args.seed, args.gain_scale, args.pole_scale) == (
         0.0, 0.0, 0, 1.0, 1.0)
     # Offline runs have no deflection limit unless asked; otherwise the node's design.
-    assert args.limit_deg == math.inf
+    assert cli_common.config_from_args(args).elevon_limit_deg == math.inf
     assert cli_common.config_from_args(args) == P.autopilot_config(
         P.defaults('controller')).with_changes(elevon_limit_deg=math.inf)
 

@@ -25,13 +25,14 @@ def _file(body: dict) -> dict:
 @pytest.mark.parametrize('body, message', [
     ({'law': 'pid', 'pid_kp_typo': 0.1}, "unknown key 'pid_kp_typo'"),
     ({'law': 'pid', 'pid_kp_s': 'fast'}, 'pid_kp_s must be of type float'),
-    ({'law': 'pid', 'pid_kp_s': -0.1}, '0.0 <= pid_kp_s <= 100.0 failed'),
-    ({'law': 'pid', 'trigger': 'imu'}, "unknown key 'trigger'"),
+    ({'law': 'pid', 'pid_kp_s': -0.1}, '0 <= pid_kp_s failed'),
+    ({'law': 'pid', 'pid_kp': 0.1}, 'pid_kp renamed to pid_kp_s'),
+    ({'law': 'dsmc', 'q': 0.1}, 'q renamed to q_per_s'),
+    ({'law': 'pid', 'trigger': 'sometimes'}, 'trigger must be one of'),
     ({'law': 'dsmc', 'sliding_poles': [0.5, 0.5]}, 'sliding_poles needs 3 values'),
-    ({'law': 'dsmc', 'sliding_poles': [0.5, 0.5, 1.2]}, 'inside the unit circle'),
+    ({'law': 'dsmc', 'sliding_poles': [0.5, 0.5, 1.2]}, '-1 < sliding_poles < 1 failed'),
     ({'law': 'dsmc', 'q_per_s': 6.0}, '1 - q*tau'),
     ({'law': 'nope'}, 'law must be one of'),
-    ({'pid_ki': 0.1}, 'law is required'),
 ])
 def test_bad_parameter_files_are_refused_naming_the_key(body, message):
     with pytest.raises(ParamsError, match=message.replace('(', r'\(').replace(')', r'\)')
@@ -43,7 +44,12 @@ def test_parameter_file_sections():
     body = {'law': 'pid', 'pid_ki': 0.2, 'pid_kp_s': 0.3}
     assert parse_params({'/**': {'ros__parameters': body}}) == (
         'pid', {'pid_ki': 0.2, 'pid_kp_s': 0.3})
-    with pytest.raises(ParamsError, match='unknown node sections'):
+    # rcl's node-name rules; node wiring is checked and left out of the changes.
+    for key in ('controller', '/controller', '/**', '/**/controller', '/wing1/controller'):
+        assert parse_params({key: {'ros__parameters': dict(body, trigger='imu')}}) == (
+            'pid', {'pid_ki': 0.2, 'pid_kp_s': 0.3})
+    assert parse_params(_file({'pid_ki': 0.1})) == (None, {'pid_ki': 0.1})
+    with pytest.raises(ParamsError, match='no section for the controller node'):
         parse_params({'plant_sim': {'ros__parameters': {'law': 'pid'}}})
     with pytest.raises(ParamsError, match='exactly a ros__parameters mapping'):
         parse_params({'controller': {'law': 'pid'}})
@@ -117,8 +123,8 @@ def test_tuned_file_is_a_controller_parameter_file(tmp_path):
     """What the node reads with --ros-args --params-file: its own table accepts the file."""
     from p15035_autopilot.params.tables import autopilot_config, check_values, load_parameters
     from p15035_autopilot.params.files import to_yaml
-    changes = {'q_per_s': 1.2, 'eps': 0.8, 'sliding_poles': (0.9, 0.4, 0.4), 'boundary_layer': 1.5,
-               'disturbance_var_deg2': 2e-3}
+    changes = {'q_per_s': 1.2, 'eps': 0.8, 'sliding_poles': (0.9, 0.4, 0.4),
+               'boundary_layer': 1.5, 'disturbance_var_deg2': 2e-3, 'lqr_q_state': 1e-6}
     path = tmp_path / 'dsmc-kf.yaml'
     path.write_text(to_yaml('dsmc-kf', changes, 'header'))
     values = load_parameters(path, 'controller')
@@ -127,3 +133,4 @@ def test_tuned_file_is_a_controller_parameter_file(tmp_path):
     assert config.law == 'dsmc-kf' and config.boundary_layer == 1.5
     assert config.sliding_poles == (0.9, 0.4, 0.4) and config.q_per_s == 1.2
     assert read_params(path) == ('dsmc-kf', changes)
+    assert 'e-0' not in path.read_text()     # rclpy would read 1e-06 back as a string

@@ -44,16 +44,14 @@ from ..model.declare import Declared, param
 class LQRParams(Declared):
     """LQ weights of the integral LQR; defaults: the tuning procedure above."""
 
-    lqr_q_roll: float = param(1.0, unit='1/deg^2', low=0.0, low_open=True,
-                              tune=(1e-2, 1e2), tune_log=True, why='weight on the roll error')
-    lqr_q_int: float = param(0.03, unit='1/(deg s)^2', low=0.0, low_open=True,
-                             tune=(1e-4, 1.0), tune_log=True,
-                             why='weight on the integral of the roll error')
+    lqr_q_roll: float = param(1.0, low=0.0, low_open=True, tune=(1e-2, 1e2), tune_log=True,
+                              why='weight on the roll error [1/deg^2]')
+    lqr_q_int: float = param(0.03, low=0.0, low_open=True, tune=(1e-4, 1.0), tune_log=True,
+                             why='weight on the integral of the roll error [1/(deg s)^2]')
     lqr_q_state: float = param(0.000001, low=0.0, tune=(1e-9, 1e-2), tune_log=True,
                                why='weight on every model state (a well-posed Riccati '
                                    'equation)')
-    lqr_r_input: float = param(1.0, unit='1/deg^2', low=0.0, low_open=True,
-                               why='weight on dD')
+    lqr_r_input: float = param(1.0, low=0.0, low_open=True, why='weight on dD [1/deg^2]')
 
 
 def lqr_gain(A: np.ndarray, b: np.ndarray, C: np.ndarray, tau_s: float,

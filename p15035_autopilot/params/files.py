@@ -117,17 +117,16 @@ def parse_params(data, where: str = '<params>') -> tuple[str | None, dict]:
     ``trigger`` is checked and left out). ``law`` is None when the file does not set it.
     """
     from .tables import CONTROLLER, check
-    from ..control.autopilot import AutopilotConfig, check_names, LateralAutopilot
+    from ..control.autopilot import AutopilotConfig, LateralAutopilot, renamed
     section = node_sections(data, NODE, None, where)
     if not section:
         raise ParamsError(f"{where}: no section for the {NODE} node (a key such as "
                           f"'{NODE}', '/{NODE}', '/**' or '/**/{NODE}')")
     for key in section:
         if key not in CONTROLLER:
-            try:
-                check_names([key], where)
-            except ValueError as exc:
-                raise ParamsError(str(exc)) from None
+            old = renamed()
+            if key in old:
+                raise ParamsError(f'{where}: {key} renamed to {old[key]}')
             raise ParamsError(f'{where}: unknown key {key!r}; allowed: {sorted(CONTROLLER)}')
     changes = {}
     for key, value in section.items():

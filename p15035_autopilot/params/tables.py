@@ -103,11 +103,12 @@ class Parameter:
 
     def constraints(self) -> str:
         """Describe the allowed values (also the ROS descriptor's additional_constraints)."""
-        if self.declaration is not None:
-            return self.declaration.constraints()
         parts = []
         if self.choices:
             parts.append('one of ' + ', '.join(self.choices))
+        d = self.declaration
+        if d is not None and (d.low is not None or d.high is not None):
+            parts.append(d.condition())
         if self.bounds is not None:
             parts.append(f'{_number(self.bounds[0])} .. {_number(self.bounds[1])}')
         if self.length is not None:
