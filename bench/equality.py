@@ -42,7 +42,7 @@ PLANTS = (
 """The five plants (PlantOptions fields); each also gets SEEDS noise seeds."""
 
 # Run in the tree under test (this file is executed with that tree's PYTHONPATH).
-RUNNER = r'''
+RUNNER = r"""
 import importlib, json, os, sys
 import numpy as np
 
@@ -97,7 +97,7 @@ for law in laws:
                                        b.s[i], np.ravel(b.x[i]), np.ravel(b.x_hat[i])])
 out['__files__'] = np.array([m.__file__ for m in (ap, sim, batch)])
 np.savez(spec['out'], **out)
-'''
+"""
 
 
 def run_tree(tree: Path, spec: dict, out: Path) -> dict:

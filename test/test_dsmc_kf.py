@@ -63,7 +63,7 @@ def test_hold_with_unit_gain_and_no_filter_is_dsmc_kf():
     kf = simulate(AutopilotConfig.of(law='dsmc-kf', **CAPTURE), steps=300, reference=STEP,
                   plant=plant)
     hold = simulate(AutopilotConfig.of(law='dsmc-hold', hold_gain=1.0, hold_filter_pole=0.0,
-                                    **CAPTURE), steps=300, reference=STEP, plant=plant)
+                                       **CAPTURE), steps=300, reference=STEP, plant=plant)
     np.testing.assert_allclose(hold.dD, kf.dD, rtol=0, atol=1e-9)
 
 

@@ -1,8 +1,9 @@
 """Steady-state Kalman filter and the exact two-sample reconstruction."""
 
 import numpy as np
-from p15035_autopilot.control.estimators import (KalmanParams,
-    make_estimator, SteadyStateKalman, TrueState, TwoSampleReconstructor)
+from p15035_autopilot.control.estimators import (KalmanParams, make_estimator,
+                                                 SteadyStateKalman, TrueState,
+                                                 TwoSampleReconstructor)
 from p15035_autopilot.laws.law import EstimatorStepper
 from p15035_autopilot.model.plant import LateralModel
 import pytest

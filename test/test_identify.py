@@ -75,8 +75,8 @@ def test_model_file_round_trip_and_laws(tmp_path):
     design = model_design(str(path))
     for law in ('dsmc', 'dsmc-de', 'mrsmc', 'pid', 'lqr'):
         config = AutopilotConfig.of(law=law, model=str(path),
-                                 sliding_poles=tuple(design['sliding_poles']),
-                                 reference_poles=tuple(design['reference_poles']))
+                                    sliding_poles=tuple(design['sliding_poles']),
+                                    reference_poles=tuple(design['reference_poles']))
         ap = LateralAutopilot(config)
         out = ap.step(np.zeros(2), 5.0)
         assert math.isfinite(out.command.dD_deg)

@@ -6,7 +6,7 @@ import numpy as np
 from p15035_autopilot.cli.main import main
 from p15035_autopilot.control.autopilot import AutopilotConfig, LateralAutopilot
 from p15035_autopilot.laws.law import LawStepper
-from p15035_autopilot.laws.lqr import lqr_gain, LQRParams, LQRIntegral
+from p15035_autopilot.laws.lqr import lqr_gain, LQRIntegral, LQRParams
 from p15035_autopilot.model.plant import printed_model
 from p15035_autopilot.model.references import Reference
 from p15035_autopilot.sim.simulation import PlantOptions, simulate
@@ -19,7 +19,7 @@ def test_gain_matches_python_control_dlqr():
     control = pytest.importorskip('control', reason='python-control cross-check')
     m = printed_model()
     K = lqr_gain(m.A, m.b, m.C, 0.2, LQRParams(lqr_q_roll=2.0, lqr_q_int=0.05,
-                                                lqr_q_state=1e-4, lqr_r_input=0.5))
+                                               lqr_q_state=1e-4, lqr_r_input=0.5))
     n = 4
     Aa = np.block([[m.A, np.zeros((n, 1))], [0.2 * m.C[:1], np.ones((1, 1))]])
     Ba = np.concatenate([m.b, [0.0]])[:, None]

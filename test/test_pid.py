@@ -102,7 +102,7 @@ def test_no_integration_in_the_saturated_direction():
 def test_integrator_is_clamped():
     m = printed_model()
     law = LawStepper(PIDRoll(m.A, m.b, m.C, 0.2,
-                                PIDParams(pid_ki=10.0, pid_integrator_limit_deg=2.0)))
+                             PIDParams(pid_ki=10.0, pid_integrator_limit_deg=2.0)))
     x = np.zeros(4)
     for _ in range(50):
         law.applied(law.command(x, 30.0))

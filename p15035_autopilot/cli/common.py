@@ -89,7 +89,7 @@ def _default(name: str):
 
 
 def flag(name: str) -> str:
-    """The command-line flag of a parameter: ``q_per_s`` -> ``--q-per-s``."""
+    """Return the command-line flag of a parameter: ``q_per_s`` -> ``--q-per-s``."""
     return '--' + name.replace('_', '-')
 
 
@@ -104,7 +104,7 @@ def _parameter_type(d):
 
 
 def finite_or_inf(text: str) -> float:
-    """A finite number or inf."""
+    """Parse a finite number or inf."""
     return math.inf if text.strip().lower() in ('inf', '+inf') else finite(text)
 
 

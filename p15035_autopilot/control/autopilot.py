@@ -7,14 +7,14 @@ simulator runs the same laws and estimators (their rows) on many runs at once.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 import functools
 import math
 from typing import Any
 
 import numpy as np
 
-from .estimators import ESTIMATORS, KalmanParams, make_estimator, SteadyStateKalman
+from .estimators import ESTIMATORS, KalmanParams, make_estimator
 from .mixer import ElevonCommand, ElevonMixer, MixerParams
 from ..laws.dsmc import DisturbanceEstimatingDSMC, DSMC
 from ..laws.dsmc_kf import CaptureHoldDSMC, KalmanDisturbanceDSMC

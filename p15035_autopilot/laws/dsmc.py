@@ -36,7 +36,8 @@ class GaoParams(SurfaceParams):
     """Parameters of Gao's DSMC: the sliding surface and the reaching law (17)."""
 
     q_per_s: float = param(0.4, unit='1/s', low=0.0, low_open=True, tune=(0.1, 4.5),
-                           was=('q',), why="Gao's exponential reaching rate q (17); 1 - q tau_s > 0 too")
+                           was=('q',),
+                           why="Gao's exponential reaching rate q (17); 1 - q tau_s > 0 too")
     eps: float = param(0.3, low=0.0, low_open=True, tune=(0.01, 6.0),
                        why='Gao switching gain (17), in units of the sliding variable per '
                            'second')

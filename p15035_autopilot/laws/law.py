@@ -98,7 +98,7 @@ def _expand(blocks: Sequence[tuple[str, int | None]]) -> tuple[str, ...]:
 
 @lru_cache(maxsize=None)
 def named(kind: str, names: tuple) -> type:
-    """A namedtuple type with fields ``names`` (a law's rows or memory, read by name)."""
+    """Return a namedtuple type with fields ``names`` (a law's rows or memory, read by name)."""
     return namedtuple(kind, names)
 
 
@@ -171,7 +171,7 @@ class AffineLaw:
         return named('Memory', self.memory_names)
 
     def block(self, lin, name: str) -> tuple:
-        """The entries of the vector output ``name`` of ``lin`` (``w_next0``, ...)."""
+        """Return the entries of the vector output ``name`` of ``lin`` (``w_next0``, ...)."""
         size = dict(self.outputs)[name]
         start = self.rows.index(f'{name}0')
         return tuple(lin[start:start + size])

@@ -31,7 +31,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
-import math
 from typing import ClassVar
 
 import numpy as np
@@ -39,6 +38,7 @@ import scipy.linalg
 
 from .law import AffineLaw
 from ..model.declare import Declared, param
+
 
 @dataclass(frozen=True)
 class LQRParams(Declared):

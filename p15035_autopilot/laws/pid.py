@@ -51,6 +51,7 @@ import numpy as np
 from .law import AffineLaw
 from ..model.declare import Declared, param
 
+
 @dataclass(frozen=True)
 class PIDParams(Declared):
     """Parameters of the roll PID; defaults: the tuning procedure above."""

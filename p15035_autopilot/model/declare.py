@@ -50,7 +50,7 @@ class Declaration:
     was: tuple = ()
 
     def condition(self) -> str:
-        """The range as text, e.g. ``0 < eps`` or ``0 <= hold_filter_pole < 1``."""
+        """Return the range as text, e.g. ``0 < eps`` or ``0 <= hold_filter_pole < 1``."""
         parts = []
         if self.low is not None:
             parts.append(f'{_num(self.low)} {"<" if self.low_open else "<="} ')
@@ -60,7 +60,7 @@ class Declaration:
         return ''.join(parts)
 
     def constraints(self) -> str:
-        """Allowed values as one line (the ROS descriptor's additional_constraints)."""
+        """Return the allowed values as one line (the ROS descriptor's additional_constraints)."""
         out = []
         if self.choices:
             out.append('one of ' + ', '.join(self.choices))
@@ -148,7 +148,7 @@ def _kind(default) -> str:
 def param(default, *, unit: str = '', low=None, high=None, low_open: bool = False,
           high_open: bool = False, choices=None, why: str = '', tune=None,
           tune_log: bool = False, was: tuple = ()):
-    """A dataclass field that carries its :class:`Declaration` (name filled in later).
+    """Return a dataclass field that carries its :class:`Declaration` (name filled in later).
 
     Parameters
     ----------
@@ -172,12 +172,13 @@ def param(default, *, unit: str = '', low=None, high=None, low_open: bool = Fals
         Former names, refused with "renamed to NAME".
     """
     kind = _kind(default)
-    meta = {'declaration': dict(
-        kind=kind, default=default, unit=unit, low=low, high=high, low_open=low_open,
-        high_open=high_open, choices=None if choices is None else tuple(choices),
-        length=len(default) if kind == 'float[]' else None, why=why,
-        tune=None if tune is None else (float(tune[0]), float(tune[1])), tune_log=tune_log,
-        was=tuple(was))}
+    meta = {'declaration': {
+        'kind': kind, 'default': default, 'unit': unit, 'low': low, 'high': high,
+        'low_open': low_open, 'high_open': high_open,
+        'choices': None if choices is None else tuple(choices),
+        'length': len(default) if kind == 'float[]' else None, 'why': why,
+        'tune': None if tune is None else (float(tune[0]), float(tune[1])),
+        'tune_log': tune_log, 'was': tuple(was)}}
     return field(default=default, metadata=meta)
 
 

@@ -21,8 +21,7 @@ from pathlib import Path
 import sys
 from typing import Any, Mapping
 
-import yaml
-
+from .reader import load_parameters as read_parameters, yaml_scalar
 from ..control.autopilot import (apply_model_design, AutopilotConfig, LAWS,
                                  parameter_declarations, SHARED)
 from ..control.mixer import MixerParams
@@ -30,7 +29,6 @@ from ..model.declare import Declaration, declarations
 from ..model.heading import HeadingLoop
 from ..model.plant import MODELS
 from ..model.references import Reference, SHAPES
-from ..model.surface import SURFACES  # noqa: F401 (re-exported for the command line)
 from ..sim.simulation import PlantOptions
 
 PACKAGE = 'p15035_autopilot'
@@ -164,10 +162,11 @@ def _table(*params: Parameter) -> dict[str, Parameter]:
 
 
 def _declared(d: Declaration, *, sets: str = 'AutopilotConfig', **changes) -> Parameter:
-    """A controller parameter from a core declaration (name, default, unit, range, why)."""
+    """Return a controller parameter from a core declaration (name, default, unit, range, why)."""
     default = list(d.default) if isinstance(d.default, tuple) else d.default
-    kw = dict(kind=d.kind, default=default, unit=d.unit, description=d.why,
-              choices=d.choices, length=d.length, sets=f'{sets}.{d.name}', declaration=d)
+    kw = {'kind': d.kind, 'default': default, 'unit': d.unit, 'description': d.why,
+          'choices': d.choices, 'length': d.length, 'sets': f'{sets}.{d.name}',
+          'declaration': d}
     kw.update(changes)
     if 'default' in changes:
         kw['declaration'] = replace(d, default=changes['default'])
@@ -178,7 +177,7 @@ P = Parameter
 
 
 def _controller_core() -> tuple[Parameter, ...]:
-    """The controller parameters that set AutopilotConfig, from the declarations."""
+    """Return the controller parameters that set AutopilotConfig, from the declarations."""
     shared = SHARED
     out = [_declared(shared['law'], choices=tuple(LAWS)),
            _declared(shared['model'], description=shared['model'].why + ', checked when '
@@ -599,8 +598,7 @@ def load_parameters(path: str | Path, node: str, namespace: str = '/') -> dict[s
     The one reader (:func:`p15035_autopilot.params.files.load_parameters`): rcl's
     node-name rules, later sections override earlier ones.
     """
-    from .files import load_parameters as read
-    return read(path, node, namespace)
+    return read_parameters(path, node, namespace)
 
 
 # --- documentation ----------------------------------------------------------------------
@@ -635,7 +633,6 @@ def defaults_yaml(node: str) -> str:
 
     Floats are written so that rclpy reads them back as doubles (0.000001, not 1e-06).
     """
-    from .files import yaml_scalar
     lines = [f'# Defaults of the {node} node (p15035_autopilot {node}), generated from the',
              '# declarations by tools/parameter_table.py: do not edit. Units in the names.',
              f'/**/{node}:', '  ros__parameters:']

@@ -44,8 +44,12 @@ from ..model.references import parse_reference, Reference
 
 TOP_KEYS = ('name', 'description', 'steps', 'reference', 'x0', 'seed', 'controller', 'plant',
             'spec')
+
+
 def _controller_keys() -> tuple:
     return tuple(n for n in parameter_declarations() if n != 'law')
+
+
 _PLANT_KEYS = tuple(f.name for f in fields(PlantOptions) if f.name != 'seed')
 _DRAWABLE = ('gain_scale', 'pole_scale', 'disturbance_deg', 'disturbance_sine_deg',
              'disturbance_period_s', 'noise_deg')
