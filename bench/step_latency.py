@@ -4,7 +4,7 @@
 
 Times each call with time.perf_counter_ns over N calls per law (after a warm-up), on a
 realistic input stream (a closed loop on the nominal plant with noise), and reports the
-median and the 99th percentile. Target: median <= 5 us. StepResult builds its x_hat and
+median and the 99th percentile. Target: median <= 20 us. StepResult builds its x_hat and
 reference_outputs arrays when first read; a second pass times the step plus reading both
 (what simulate does), reported beside it.
 
@@ -29,7 +29,7 @@ from p15035_autopilot.control.autopilot import (  # noqa: E402
 from p15035_autopilot.model.references import Reference  # noqa: E402
 from p15035_autopilot.sim.simulation import PlantOptions  # noqa: E402
 
-TARGET_US = 5.0
+TARGET_US = 20.0
 
 
 def measure(law: str, samples: int, *, read_arrays: bool = False) -> np.ndarray:

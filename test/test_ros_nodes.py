@@ -256,9 +256,9 @@ def test_controller_failsafe_recovery_and_validated_parameters(cleanup):
     assert client.wait_for_service(timeout_sec=5.0)
     refused = _set(probe, client, q_per_s=10.0)
     assert not refused.successful and '1 - q' in refused.reason
-    for bad, why in (({'sliding_poles': [1.5, 0.5, 0.5]}, 'unit circle'), ({'eps': 0.0}, 'eps'),
-                     ({'reference_poles': [0.5, 0.5, 0.5]}, 'pole'),
-                     ({'elevon_limit_deg': 500.0}, 'range'), ({'law': 'pid-xyz'}, 'law')):
+    for bad, why in (({'sliding_poles': [1.5, 0.5, 0.5]}, '-1 < sliding_poles < 1'),
+                     ({'eps': 0.0}, 'eps'), ({'reference_poles': [0.5, 0.5, 0.5]}, 'pole'),
+                     ({'elevon_limit_deg': -1.0}, 'range'), ({'law': 'pid-xyz'}, 'law')):
         result = _set(probe, client, **bad)
         assert not result.successful and why in result.reason.lower(), (bad, result.reason)
     n = len(rec.elevons)

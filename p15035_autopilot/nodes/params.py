@@ -14,6 +14,7 @@ the would-be values and refuses with the reason); the post-set callback applies.
 from __future__ import annotations
 
 import re
+import sys
 from typing import Any, Callable, Iterable
 
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
@@ -42,14 +43,31 @@ def descriptor(param: Parameter) -> ParameterDescriptor:
     d = ParameterDescriptor(name=param.name, type=ROS_TYPES[param.kind], description=text,
                             read_only=param.read_only,
                             additional_constraints=param.constraints())
-    if param.bounds is not None:
-        lo, hi = param.bounds
+    bounds = _bounds(param)
+    if bounds is not None:
+        lo, hi = bounds
         if param.kind == 'int':
             d.integer_range = [IntegerRange(from_value=int(lo), to_value=int(hi), step=1)]
         else:
             d.floating_point_range = [FloatingPointRange(from_value=float(lo),
                                                          to_value=float(hi), step=0.0)]
     return d
+
+
+def _bounds(param: Parameter) -> tuple | None:
+    """The ROS range of a number: the table's bounds, or the declaration's range.
+
+    A ROS range is closed; an open end of a declaration (0 < eps) is refused by the
+    on-set check (the declaration's), so the node accepts exactly what the core does.
+    An unbounded end is the largest finite double.
+    """
+    if param.bounds is not None:
+        return param.bounds
+    d = param.declaration
+    if d is None or param.kind not in ('float', 'int') or (d.low is None and d.high is None):
+        return None
+    big = sys.float_info.max
+    return (-big if d.low is None else d.low, big if d.high is None else d.high)
 
 
 def descriptors(node: str) -> dict[str, ParameterDescriptor]:
@@ -82,6 +100,8 @@ def _declare_error(param: Parameter, exc: Exception) -> str:
     given = re.match(r'Invalid parameter value \((.*?)\) for parameter', text)
     if isinstance(exc, InvalidParameterValueException) and given:
         value = given.group(1)
+        if param.declaration is not None and param.declaration.condition() != param.name:
+            return f'{param.declaration.condition()} failed ({param.name} = {value})'
         if param.bounds is not None:
             lo, hi = param.bounds
             return f'{lo} <= {param.name} <= {hi} failed ({param.name} = {value})'
