@@ -40,9 +40,9 @@ ROWS = (
     ('pid', 'pid', (), {}),
     ('lqr', 'lqr', (), {}),
     ("mrsmc --phi-r 0.5 (the core's default)", 'mrsmc', ('--phi-r', '0.5'), {}),
-    ("dsmc --q 0.4 (the paper's)", 'dsmc', ('--q', '0.4'), {}),
-    ("dsmc-de --q 0.4 --de-filter-pole 0 (the core's)", 'dsmc-de',
-     ('--q', '0.4', '--de-filter-pole', '0'), {}),
+    ("dsmc --q-per-s 0.4 (the paper's)", 'dsmc', ('--q-per-s', '0.4'), {}),
+    ("dsmc-de --q-per-s 0.4 --de-filter-pole 0 (the core's)", 'dsmc-de',
+     ('--q-per-s', '0.4', '--de-filter-pole', '0'), {}),
     ("pid, the core's gains (tuned on the printed model)", 'pid', (), _CORE_PID),
     ("lqr, the core's weights (tuned on the printed model)", 'lqr', (), _CORE_LQR),
 )

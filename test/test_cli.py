@@ -44,7 +44,7 @@ def test_dsmc_de_under_disturbance(capsys):
 
 def test_trajectory_csv(tmp_path, capsys):
     out = _simulate(capsys, '--law', 'dsmc', '--steps', '50', '--out', str(tmp_path),
-                    '--poles', '0.4,0.5,0.6', '--x0', '1,2,3,4', '--model', 'factored',
+                    '--sliding-poles', '0.4,0.5,0.6', '--x0', '1,2,3,4', '--model', 'factored',
                     '--noise', '0.01', '--reference', 'square:2:4')
     lines = Path(out['trajectory_csv']).read_text().splitlines()
     assert lines[0] == 'k,t,phi,psi,phi_ref,psi_ref,roll_command,s,dD,dL,dR'
@@ -62,13 +62,13 @@ def test_figures(tmp_path, capsys):
 
 @pytest.mark.parametrize('argv', [
     ['simulate', '--law', 'pidx'],
-    ['simulate', '--poles', '0.5,0.5'],
+    ['simulate', '--sliding-poles', '0.5,0.5'],
     ['simulate', '--steps', '0'],
     ['simulate', '--x0', '1,2,three,4'],
     ['simulate', '--reference', 'triangle:1:2'],
     ['simulate', '--eps', '-1'],
-    ['simulate', '--q', '5'],
-    ['simulate', '--poles', '1.5,0.5,0.5'],
+    ['simulate', '--q-per-s', '5'],
+    ['simulate', '--sliding-poles', '1.5,0.5,0.5'],
     ['frobnicate'],
     [],
 ])
@@ -86,4 +86,4 @@ def test_console_script_exit_code():
         pytest.skip('p15035 console script not installed in this environment (make setup)')
     proc = subprocess.run([str(exe), 'simulate', '--eps', '0'], capture_output=True, text=True)
     assert proc.returncode == 2
-    assert 'eps > 0 failed' in proc.stderr and 'Traceback' not in proc.stderr
+    assert '0 < eps failed' in proc.stderr and 'Traceback' not in proc.stderr

@@ -51,7 +51,7 @@ def _inside(poles):
 
 def _valid(c) -> bool:
     finite = all(math.isfinite(c[k]) for k in (
-        'q', 'eps', 'phi_r', 'de_filter_pole', 'pid_time_constant_s', 'pid_kp_s', 'pid_ki',
+        'q_per_s', 'eps', 'phi_r', 'de_filter_pole', 'pid_time_constant_s', 'pid_kp_s', 'pid_ki',
         'lqr_q_roll', 'measurement_var_deg2', 'trim_deg'))
     return (finite
             and c['eps'] > 0 and 0 < c['q_per_s'] * TAU < 1                     # Gao (17)

@@ -24,7 +24,7 @@ from ..laws.mrsmc import MRSMC
 from ..laws.pid import PIDRoll
 from ..model.declare import Declaration, declarations, param
 from ..model.plant import get_model, LateralModel, MODELS
-from ..model.surface import check_poles
+from ..model.surface import check_poles, SurfaceParams
 
 LAWS: dict[str, type] = {
     'dsmc': DSMC,
@@ -256,7 +256,7 @@ def _validate(config: AutopilotConfig) -> tuple[LateralModel, Law, Estimator]:
         raise ValueError(f'tau_s = {config.tau_s} must equal the model sample period '
                          f'{model.tau_s} s')
     config.gains.check_with(config.tau_s)
-    if 'sliding_poles' in config.gains.values():
+    if isinstance(config.gains, SurfaceParams):
         check_poles(config.gains.sliding_poles, model.n - 1, what='sliding')
     law = LAWS[config.law].from_config(config, model)
     estimator = make_estimator(config.estimator, model, config.kalman)

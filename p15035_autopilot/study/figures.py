@@ -24,7 +24,7 @@ def _caption(result: SimulationResult, extra: str = '') -> str:
     if c.law == 'mrsmc':
         law = f'MR-SMC, phi_r={c.phi_r:g}, reference poles {tuple(c.reference_poles)}'
     else:
-        law = f'DSMC (Gao), q={c.q:g}, eps={c.eps:g}, tau={c.tau_s:g} s'
+        law = f'DSMC (Gao), q={c.q_per_s:g}, eps={c.eps:g}, tau={c.tau_s:g} s'
     poles = ', '.join(f'{p:g}' for p in np.real(c.sliding_poles))
     return (f'{law}; sliding poles ({poles}); {c.model} model (5); '
             f'estimator {c.estimator}{extra}')
@@ -42,7 +42,7 @@ def _save(fig, out: Path, name: str, caption: str) -> Path:
 def plot_regulation(result: SimulationResult, out: Path) -> list[Path]:
     """Fig. 3 (roll and yaw) and Fig. 4 (input, sliding surface with Gao's band)."""
     c = result.config
-    gao = GaoReachingLaw(c.q, c.eps, c.tau_s)
+    gao = GaoReachingLaw(c.q_per_s, c.eps, c.tau_s)
     cap = _caption(result, f'; x0 = {tuple(result.x[0])}')
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8))
     a.plot(result.t, result.phi)

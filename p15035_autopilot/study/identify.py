@@ -320,8 +320,8 @@ def design_poles(model: LateralModel, sliding: float = 0.5, reference: float = 0
     p0 = heading_pole(model)
     if p0 is None:
         return {}
-    return {'sliding_poles': [p0, sliding, sliding],
-            'reference_poles': [p0, reference, reference, reference]}
+    return dict(sliding_poles=[p0, sliding, sliding],
+                reference_poles=[p0, reference, reference, reference])  # noqa: C408 (names)
 
 
 def write_model(result: Identification, path: Path) -> Path:
