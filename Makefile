@@ -52,10 +52,10 @@ flight-demo: setup
 	$(VENV)/bin/p15035 identify --log $(OUT)/flight/ident-flight/trajectory.csv --out $(OUT)/flight/model.yaml
 	$(PY) -m p15035_autopilot.cli.flight_demo --model $(OUT)/flight/model.yaml --out $(OUT)/flight/ros
 
-# The robustness study of the README (issue 11): tune every law on the robust set's
+# The robustness study (issue 11, docs/study.md): tune every law on the robust set's
 # training draws (seed 15035), evaluate on held-out draws (seed 4242) with the paper's
-# parameters and with the tuned ones, score the tuned laws on the harder sets, and print
-# the README tables. `make study TUNE=1` also re-tunes config/tuned/robust (~4 min).
+# parameters and with the tuned ones, score the tuned laws on the harder sets, and write
+# the tables into docs/study.md. `make study TUNE=1` also re-tunes config/tuned/robust (~4 min).
 STUDY_LAWS ?= dsmc,mrsmc,dsmc-de,pid,lqr,dsmc-kf,dsmc-hold
 HARDER ?= turbulence_matched_light turbulence_matched_moderate turbulence_unmatched_light turbulence_unmatched_moderate actuator measurement_delay everything
 .PHONY: study

@@ -33,7 +33,7 @@ DROPPED = [v for v in ('OPENBLAS_CORETYPE', 'OPENBLAS_L2_SIZE')
            if os.environ.pop(v, None) is not None]
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
-from common import update_results, verdict  # noqa: E402
+from common import add_results_option, update_results, verdict  # noqa: E402
 import numpy as np  # noqa: E402
 from p15035_autopilot.control.autopilot import AutopilotConfig, LateralAutopilot  # noqa: E402
 from p15035_autopilot.model.references import Reference  # noqa: E402
@@ -143,6 +143,7 @@ def run_batch(runs: int, steps: int) -> tuple[np.ndarray, float]:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_results_option(p)
     p.add_argument('--runs', type=int, default=DEFAULT_RUNS)
     p.add_argument('--steps', type=int, default=300)
     p.add_argument('--repeats', type=int, default=21)
@@ -192,7 +193,8 @@ def main() -> None:
         body.append(f'| python-control nlsys + input_output_response, {label} | '
                     f'{rate[k]:.3g} ({best[k]:.3g}) | {ratio[k]:.3g} x | >= {TARGET_RATIO:g} x '
                     f'| {verdict(ratio[k] >= TARGET_RATIO)} |')
-    update_results('(b) Batch throughput against python-control', '\n'.join(body))
+    update_results('(b) Batch throughput against python-control', '\n'.join(body),
+                   update=args.update_results)
 
 
 if __name__ == '__main__':

@@ -99,7 +99,8 @@ def main() -> int:
             f'codes, processes left). Failed runs: {failed}.', '',
             '| busy processes | runs | passed | failed runs | main loop wall time [s] |',
             '| --- | --- | --- | --- | --- |', *rows]
-    update_results('(h) Main job, repeated', '\n'.join(body))
+    update_results('(h) Main job, repeated', '\n'.join(body),
+                   update=args.update_results)
     return 0
 
 

@@ -108,7 +108,8 @@ def main() -> int:
             f'{BUDGET_S:g} s, on a non-zero exit or an unfinished bag. Failed runs: {failed}.',
             '', '| busy processes | stops | max [s] | mean [s] |', '| --- | --- | --- | --- |',
             *rows]
-    update_results('(k) Main job, stop on a signal', '\n'.join(body))
+    update_results('(k) Main job, stop on a signal', '\n'.join(body),
+                   update=args.update_results)
     return 0
 
 

@@ -28,7 +28,7 @@ import statistics
 import sys
 import time
 
-from common import update_results, verdict
+from common import add_results_option, update_results, verdict
 from ros_common import ros_env, run_main, Spinner, start_floor, start_node, stop_node, wait_for
 
 TARGET = 1000.0
@@ -87,6 +87,7 @@ def measure(steps: int, domain_id: int = 92, floor: bool = False) -> tuple[int, 
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_results_option(p)
     p.add_argument('--steps', type=int, default=3000)
     p.add_argument('--repeats', type=int, default=3)
     args = p.parse_args()
@@ -129,7 +130,8 @@ def main() -> None:
                     f'{max(rates):.0f}) | {ratio if mine else 1:.2f} | '
                     f'{f">= {TARGET:g}, >= {TARGET_RATIO} x floor" if mine else "—"} | '
                     f'{verdict(ok) if mine else "—"} |')
-    update_results('(d) Lockstep closed loop over DDS', '\n'.join(body))
+    update_results('(d) Lockstep closed loop over DDS', '\n'.join(body),
+                   update=args.update_results)
 
 
 if __name__ == '__main__':

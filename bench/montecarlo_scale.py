@@ -22,7 +22,7 @@ import sys
 import tempfile
 import time
 
-from common import update_results, verdict
+from common import add_results_option, update_results, verdict
 
 ROBUST = Path(__file__).resolve().parents[1] / 'config' / 'scenarios' / 'robust.yaml'
 RSS_TARGET_MB = 1024.0
@@ -38,6 +38,7 @@ def run(args: list[str]) -> float:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_results_option(p)
     p.add_argument('--runs', default='10,1000,10000,100000,1000000')
     p.add_argument('--dask-runs', type=int, default=20000)
     p.add_argument('--law', default='dsmc')
@@ -79,7 +80,8 @@ def main() -> None:
              f'{dask[0][1]:.2f} s ({args.dask_runs / dask[0][1]:.0f} runs/s), on a LocalCluster '
              f'of 2 workers (`--workers 2`, start-up included) {dask[1][1]:.2f} s '
              f'({args.dask_runs / dask[1][1]:.0f} runs/s); runs.csv byte-identical: {same}.']
-    update_results('(i) Monte Carlo scale and Dask', '\n'.join(body))
+    update_results('(i) Monte Carlo scale and Dask', '\n'.join(body),
+                   update=args.update_results)
 
 
 if __name__ == '__main__':

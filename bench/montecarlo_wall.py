@@ -14,7 +14,7 @@ from pathlib import Path
 import tempfile
 import time
 
-from common import update_results, verdict
+from common import add_results_option, update_results, verdict
 from p15035_autopilot.sim.scenarios import load_scenario
 from p15035_autopilot.study.montecarlo import DEFAULT_LAWS, montecarlo, run_study
 
@@ -24,6 +24,7 @@ ROBUST = Path(__file__).resolve().parents[1] / 'config' / 'scenarios' / 'robust.
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_results_option(p)
     p.add_argument('--runs', type=int, default=1000)
     p.add_argument('--out', type=Path, default=None)
     args = p.parse_args()
@@ -47,7 +48,8 @@ def main() -> None:
             f'| whole study (+ runs.csv, summary.md, box plots) | {total_s:.2f} | '
             f'<= {TARGET_S:g} s | {verdict(total_s <= TARGET_S)} |', '',
             f'Per law (simulation + metrics): {per_law}.']
-    update_results('(e) Monte Carlo wall time', '\n'.join(body))
+    update_results('(e) Monte Carlo wall time', '\n'.join(body),
+                   update=args.update_results)
 
 
 if __name__ == '__main__':

@@ -26,7 +26,7 @@ import subprocess
 import sys
 import time
 
-from common import update_results, verdict
+from common import add_results_option, update_results, verdict
 from ros_common import ros_env, run_main, Spinner, start_node, wait_for
 
 TARGET_S = 2.0
@@ -107,6 +107,7 @@ def measure(repeats: int) -> list[tuple[float, float, float]]:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_results_option(p)
     p.add_argument('--repeats', type=int, default=5)
     args = p.parse_args()
     load = os.getloadavg()[0]
@@ -130,7 +131,8 @@ def main() -> None:
             'verdict |', '| --- | --- | --- | --- | --- | --- |',
             f'| {med[0]:.2f} | {med[1]:.2f} | {med[2]:.2f} | {worst:.2f} | < {TARGET_S:g} s | '
             f'{verdict(ok)} |']
-    update_results('(f) Controller restart to first command', '\n'.join(body))
+    update_results('(f) Controller restart to first command', '\n'.join(body),
+                   update=args.update_results)
 
 
 if __name__ == '__main__':

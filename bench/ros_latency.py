@@ -28,7 +28,7 @@ import os
 import sys
 import time
 
-from common import update_results, verdict
+from common import add_results_option, update_results, verdict
 import numpy as np
 from ros_common import ros_env, run_main, Spinner, start_floor, start_node, stop_node, wait_for
 
@@ -98,6 +98,7 @@ def _row(runs: np.ndarray) -> tuple[np.ndarray, str]:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_results_option(p)
     p.add_argument('--samples-5hz', type=int, default=150)
     p.add_argument('--samples-200hz', type=int, default=4000)
     p.add_argument('--repeats', type=int, default=3)
@@ -142,7 +143,8 @@ def main() -> None:
         body.append(f'| {rate:g} Hz | bare relay (floor) | {n} | {btext} | 1 | — | — |')
         print(f'{rate:g} Hz median p99: controller {med[2]:.3f} ms, bare relay {bmed[2]:.3f} '
               f'ms, ratio {ratio:.2f} (target <= {TARGET_RATIO}: {verdict(ok)})')
-    update_results('(c) ROS closed-loop latency', '\n'.join(body))
+    update_results('(c) ROS closed-loop latency', '\n'.join(body),
+                   update=args.update_results)
 
 
 if __name__ == '__main__':

@@ -23,7 +23,7 @@ from pathlib import Path
 import sys
 import time
 
-from common import update_results, verdict
+from common import add_results_option, update_results, verdict
 from ros_common import ros_env, run_main, Spinner, start_node, stop_node, wait_for
 
 TARGET_MB = 5.0
@@ -45,6 +45,7 @@ def _pid(proc) -> int:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_results_option(p)
     p.add_argument('--steps', type=int, default=432_000)
     p.add_argument('--warmup', type=int, default=5000)
     p.add_argument('--samples', type=int, default=12)
@@ -123,7 +124,8 @@ def main() -> None:
     for n in first:
         body.append(f'| {n} | {first[n]:.1f} | {last[n]:.1f} | {growth[n]:+.2f} | '
                     f'{peak[n]:+.2f} | <= {TARGET_MB:g} MB | {verdict(growth[n] <= TARGET_MB)} |')
-    update_results('(g) Soak: RSS over 24 h of simulated time', '\n'.join(body))
+    update_results('(g) Soak: RSS over 24 h of simulated time', '\n'.join(body),
+                   update=args.update_results)
 
 
 if __name__ == '__main__':

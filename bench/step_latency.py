@@ -22,7 +22,7 @@ import time
 DROPPED = [v for v in ('OPENBLAS_CORETYPE', 'OPENBLAS_L2_SIZE')
            if os.environ.pop(v, None) is not None]
 
-from common import update_results, verdict  # noqa: E402
+from common import add_results_option, update_results, verdict  # noqa: E402
 import numpy as np  # noqa: E402
 from p15035_autopilot.control.autopilot import (  # noqa: E402
     AutopilotConfig, LateralAutopilot, LAWS)
@@ -67,6 +67,7 @@ def measure(law: str, samples: int, *, read_arrays: bool = False) -> np.ndarray:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_results_option(p)
     p.add_argument('--samples', type=int, default=20000)
     args = p.parse_args()
     rows = []
@@ -92,7 +93,8 @@ def main() -> None:
             '| --- | --- | --- | --- | --- | --- |']
     body += [f'| {law} | {m:.2f} | {q:.2f} | <= {TARGET_US:g} us | {verdict(m <= TARGET_US)} '
              f'| {mr:.2f} |' for law, m, q, mr in rows]
-    update_results('(a) Controller step latency', '\n'.join(body))
+    update_results('(a) Controller step latency', '\n'.join(body),
+                   update=args.update_results)
 
 
 if __name__ == '__main__':

@@ -18,7 +18,7 @@ import sys
 import tempfile
 import time
 
-from common import update_results, verdict
+from common import add_results_option, update_results, verdict
 
 ROOT = Path(__file__).resolve().parents[1]
 ROBUST = ROOT / 'config' / 'scenarios' / 'robust.yaml'
@@ -28,6 +28,7 @@ TARGET_S = 15 * 60.0
 def main() -> None:
     from p15035_autopilot.study.tune import SPACES
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_results_option(p)
     p.add_argument('--laws', default=','.join(SPACES))
     p.add_argument('--budget', type=int, default=200)
     p.add_argument('--workers', type=int, default=1)
@@ -55,7 +56,8 @@ def main() -> None:
             '| --- | --- | --- | --- | --- |',
             f'| {n} | {args.budget} | {wall:.0f} | < {TARGET_S:.0f} s | '
             f'{verdict(wall < TARGET_S)} |', '', f'Per law: {per_law}. One-minute {load}.']
-    update_results('(j) Tuning wall time', '\n'.join(body))
+    update_results('(j) Tuning wall time', '\n'.join(body),
+                   update=args.update_results)
 
 
 if __name__ == '__main__':

@@ -38,24 +38,30 @@ def test_closed_loop_yaml_only_sets_known_parameters_to_allowed_values():
         P.check_values(node, P.load_parameters(ROOT / 'config' / 'closed_loop.yaml', node))
 
 
-def test_readme_parameter_tables_are_current():
-    text = (ROOT / 'README.md').read_text()
+def test_docs_parameter_tables_are_current():
+    text = (ROOT / 'docs' / 'parameters.md').read_text()
+    assert parameter_table.DOC == ROOT / 'docs' / 'parameters.md'
     assert parameter_table.render(text) == text, 'run .venv/bin/python tools/parameter_table.py'
     for node in P.TABLES:
         assert P.markdown(node) in text
     assert parameter_table.main(['--check']) == 0
 
 
-def test_readme_tool_refuses_a_readme_without_markers(tmp_path):
-    readme = tmp_path / 'README.md'
-    readme.write_text('# no markers\n')
+def test_parameter_table_tool_refuses_a_file_without_markers(tmp_path, capsys):
+    doc = tmp_path / 'parameters.md'
+    doc.write_text('# no markers\n')
     with pytest.raises(ValueError, match='parameter-table:begin'):
-        parameter_table.render(readme.read_text())
-    readme.write_text(f'x\n{parameter_table.BEGIN}\nold\n{parameter_table.END}\ny\n')
-    assert parameter_table.main(['--check', '--readme', str(readme)]) == 1
-    assert parameter_table.main(['--readme', str(readme)]) == 0
-    assert parameter_table.main(['--check', '--readme', str(readme)]) == 0
-    assert readme.read_text().startswith('x\n') and readme.read_text().endswith('\ny\n')
+        parameter_table.render(doc.read_text())
+    with pytest.raises(SystemExit) as exit_:
+        parameter_table.main(['--check', '--file', str(doc)])
+    assert exit_.value.code != 0
+    assert 'parameter-table:begin' in capsys.readouterr().err
+    doc.write_text(f'x\n{parameter_table.BEGIN}\nold\n{parameter_table.END}\ny\n')
+    assert parameter_table.main(['--check', '--file', str(doc)]) == 1
+    assert parameter_table.main(['--file', str(doc)]) == 0
+    assert parameter_table.main(['--check', '--file', str(doc)]) == 0
+    assert doc.read_text().startswith('x\n') and doc.read_text().endswith('\ny\n')
+    assert [f.name for f in tmp_path.iterdir()] == ['parameters.md'], 'no temporary left'
 
 
 def test_every_autopilot_config_field_is_set_by_exactly_one_controller_parameter():

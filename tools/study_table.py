@@ -1,19 +1,28 @@
-"""Write the README study tables from ``p15035 montecarlo --json`` reports.
+"""Write the study tables of docs/study.md from ``p15035 montecarlo --json`` reports.
 
     .venv/bin/python tools/study_table.py --tuned out/study/tuned.json \
-        --paper out/study/paper.json [--scenario NAME=FILE.json ...]
+        --paper out/study/paper.json [--scenario NAME=FILE.json ...] [--stdout]
 
-Prints markdown: for every law the paper-parameter and the tuned result side by side
-(success rate with its 95 % Wilson interval, P50 / P95 of the headline metrics), and for
+Markdown tables: for every law the paper-parameter and the tuned result side by side
+(success rate with its 95 % Wilson interval, P50 / P95 of the headline metrics), for
 every law whether it wins or loses against the tuned PID and LQR on each metric (lower
-is better; success higher is better; a tie within the intervals is said to be one).
+is better; success higher is better; a tie within the intervals is said to be one), and
+with ``--scenario`` every law on each harder scenario. Each table replaces the lines
+between ``<!-- study-table:NAME:begin -->`` and ``<!-- study-table:NAME:end -->`` in
+docs/study.md (NAME: robust, verdicts, harder); ``--stdout`` prints them instead.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 from pathlib import Path
+import re
+import sys
+import tempfile
+
+DOC = Path(__file__).resolve().parents[1] / 'docs' / 'study.md'
 
 METRICS = (('rms_tracking_error_deg', 'RMS error [deg]'),
            ('settling_time_spec_s', 'settling, success band [s]'),
@@ -94,22 +103,58 @@ def scenario_table(reports: dict) -> list[str]:
     return lines
 
 
-def main() -> None:
+def replace_block(text: str, name: str, lines: list[str]) -> str:
+    """Return ``text`` with the block ``name`` between its markers replaced by ``lines``."""
+    begin, end = f'<!-- study-table:{name}:begin -->', f'<!-- study-table:{name}:end -->'
+    pattern = re.compile(re.escape(begin) + '.*?' + re.escape(end), flags=re.S)
+    if len(pattern.findall(text)) != 1:
+        raise ValueError(f'needs one {begin} line followed by one {end} line')
+    return pattern.sub(lambda _: '\n'.join([begin, *lines, end]), text)
+
+
+def _write(path: Path, text: str) -> None:
+    # A temporary name in the same folder, renamed once complete.
+    fd, tmp = tempfile.mkstemp(prefix=f'.{path.name}.', dir=path.parent)
+    try:
+        with os.fdopen(fd, 'w') as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+
+
+def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument('--tuned', type=Path, required=True)
     p.add_argument('--paper', type=Path, required=True)
     p.add_argument('--scenario', action='append', default=[], metavar='NAME=FILE')
-    args = p.parse_args()
-    tuned, paper = (json.loads(f.read_text()) for f in (args.tuned, args.paper))
-    out = side_by_side(paper, tuned) + [''] + verdicts(tuned)
-    if args.scenario:
-        reports = {}
-        for item in args.scenario:
-            name, _, path = item.partition('=')
-            reports[name] = json.loads(Path(path).read_text())
-        out += [''] + scenario_table(reports)
-    print('\n'.join(out))
+    p.add_argument('--doc', type=Path, default=DOC, help='markdown file with the markers')
+    p.add_argument('--stdout', action='store_true', help='print the tables, write nothing')
+    args = p.parse_args(argv)
+    try:
+        tuned, paper = (json.loads(f.read_text()) for f in (args.tuned, args.paper))
+        blocks = {'robust': side_by_side(paper, tuned), 'verdicts': verdicts(tuned)}
+        if args.scenario:
+            reports = {}
+            for item in args.scenario:
+                name, _, path = item.partition('=')
+                reports[name] = json.loads(Path(path).read_text())
+            blocks['harder'] = scenario_table(reports)
+        if args.stdout:
+            print('\n\n'.join('\n'.join(lines) for lines in blocks.values()))
+            return 0
+        text = args.doc.read_text()
+        new = text
+        for name, lines in blocks.items():
+            new = replace_block(new, name, lines)
+    except (OSError, ValueError, KeyError, StopIteration) as exc:
+        p.error(f'{type(exc).__name__}: {exc}')
+    if new != text:
+        _write(args.doc, new)
+    print(f'{args.doc}: study tables written ({", ".join(blocks)})')
+    return 0
 
 
 if __name__ == '__main__':
-    main()
+    sys.exit(main())

@@ -19,15 +19,21 @@ FIGURE_NAMES = ('fig3_dsmc_roll_yaw.png', 'fig4_dsmc_input_surface.png',
                 'fig5_mrsmc_input.png', 'fig6_mrsmc_roll.png', 'fig7_mrsmc_yaw.png')
 
 
-def _caption(result: SimulationResult, extra: str = '') -> str:
+def _numbers(values) -> str:
+    """``(10, 0, 0, 0)``: plain numbers, whatever numpy scalar type they come as."""
+    return '(' + ', '.join(f'{float(v):g}' for v in np.real(np.asarray(values))) + ')'
+
+
+def caption(result: SimulationResult, *, with_x0: bool = False) -> str:
+    """Return the one-line caption of a figure: law, parameters, model, estimator (, x0)."""
     c = result.config
     if c.law == 'mrsmc':
-        law = f'MR-SMC, phi_r={c.phi_r:g}, reference poles {tuple(c.reference_poles)}'
+        law = f'MR-SMC, phi_r={c.phi_r:g}, reference poles {_numbers(c.reference_poles)}'
     else:
         law = f'DSMC (Gao), q={c.q:g}, eps={c.eps:g}, tau={c.tau_s:g} s'
-    poles = ', '.join(f'{p:g}' for p in np.real(c.sliding_poles))
-    return (f'{law}; sliding poles ({poles}); {c.model} model (5); '
-            f'estimator {c.estimator}{extra}')
+    x0 = f'; x0 = {_numbers(result.x[0])}' if with_x0 else ''
+    return (f'{law}; sliding poles {_numbers(c.sliding_poles)}; {c.model} model (5); '
+            f'estimator {c.estimator}{x0}')
 
 
 def _save(fig, out: Path, name: str, caption: str) -> Path:
@@ -43,7 +49,7 @@ def plot_regulation(result: SimulationResult, out: Path) -> list[Path]:
     """Fig. 3 (roll and yaw) and Fig. 4 (input, sliding surface with Gao's band)."""
     c = result.config
     gao = GaoReachingLaw(c.q, c.eps, c.tau_s)
-    cap = _caption(result, f'; x0 = {tuple(result.x[0])}')
+    cap = caption(result, with_x0=True)
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8))
     a.plot(result.t, result.phi)
     a.set(title='Fig. 3 (left): roll stabilisation, DSMC', xlabel='time [s]',
@@ -81,7 +87,7 @@ def plot_regulation(result: SimulationResult, out: Path) -> list[Path]:
 
 def plot_tracking(result: SimulationResult, out: Path) -> list[Path]:
     """Fig. 5 (MR-SMC input), Fig. 6 (roll tracking), Fig. 7 (yaw tracking)."""
-    cap = _caption(result)
+    cap = caption(result)
     paths = []
     fig, ax = plt.subplots(figsize=(7, 3.8))
     ax.step(result.t, result.dD, where='post')
