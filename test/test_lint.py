@@ -14,6 +14,9 @@ import sys
 
 import pytest
 
+# slow: takes more than about 20 s
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 # Virtualenv, colcon workspace folders and run output are not the package's sources;
 # like ament, skip folders whose name starts with '.' or '_' (.git, __pycache__).

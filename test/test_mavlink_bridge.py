@@ -14,6 +14,9 @@ import pytest
 from support.mavlink import bridge, free_udp_port, mavlink, mavutil, raw_frame, write_key
 from support.mavlink_ros import Probe
 
+# ros: starts rclpy nodes or DDS participants; slow: takes more than about 20 s
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
 DOMAIN_ID = 60
 KEY = bytes(range(7, 39))
 

@@ -5,6 +5,10 @@ sim_vehicle <-> MAVLink 2 (UDP, signed) <-> mavlink_bridge <-> ROS 2 <-> control
 """
 
 from p15035_autopilot.cli.mavlink_demo import run
+import pytest
+
+# ros: starts rclpy nodes or DDS participants; slow: takes more than about 20 s
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 
 def test_roll_tracks_the_square_wave_through_mavlink(tmp_path):

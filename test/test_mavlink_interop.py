@@ -17,6 +17,9 @@ import pytest
 from support.mavlink import bridge, free_udp_port, sim_vehicle, write_key
 from support.mavlink_ros import Probe
 
+# ros: starts rclpy nodes or DDS participants
+pytestmark = pytest.mark.ros
+
 DOMAIN_ID = 62
 KEY = bytes(range(50, 82))
 

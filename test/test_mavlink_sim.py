@@ -15,6 +15,9 @@ import pytest
 from support.mavlink import (
     free_udp_port, gcs, mavlink, raw_frame, REPO, sim_vehicle, wait_for, write_key)
 
+# slow: takes more than about 20 s
+pytestmark = pytest.mark.slow
+
 KEY = bytes(range(100, 132))
 WRONG_KEY = bytes(range(32))
 

@@ -14,6 +14,9 @@ from p15035_autopilot.sim.simulation import simulate
 from p15035_autopilot.study.montecarlo import HEADLINE, run_study, wilson_interval
 import pytest
 
+# slow: takes more than about 20 s
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 ROBUST = ROOT / 'config' / 'scenarios' / 'robust.yaml'
 LAWS = 'dsmc,mrsmc,dsmc-de,pid,lqr'

@@ -24,6 +24,9 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 from sensor_msgs.msg import Imu, JointState  # noqa: E402
 from support.ros import NodeProcess, Probe  # noqa: E402
 
+# ros: starts rclpy nodes or DDS participants; slow: takes more than about 20 s
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / 'config' / 'closed_loop.yaml'
 TAU_NS = 200_000_000

@@ -18,6 +18,9 @@ from sensor_msgs.msg import Imu  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
 from support.ros import Probe  # noqa: E402
 
+# ros: starts rclpy nodes or DDS participants
+pytestmark = pytest.mark.ros
+
 RELIABLE = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 
 

@@ -23,6 +23,9 @@ from sensor_msgs.msg import Imu, JointState  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
 from support.ros import NodeProcess, Probe  # noqa: E402
 
+# ros: starts rclpy nodes or DDS participants; slow: takes more than about 20 s
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 LIMIT_DEG = 25.0  # elevon_limit_deg of config/controller.yaml
 INT32_MAX, UINT32_MAX = 2**31 - 1, 2**32 - 1

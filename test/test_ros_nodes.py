@@ -19,6 +19,9 @@ from sensor_msgs.msg import Imu, JointState  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
 from support.ros import NodeProcess, Probe  # noqa: E402
 
+# ros: starts rclpy nodes or DDS participants; slow: takes more than about 20 s
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
 RELIABLE = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 TAU = 0.2
 

@@ -26,6 +26,9 @@ pytest.importorskip('rclpy', reason='rclpy (ros-rclpy) not installed')
 from support.mavlink import free_udp_port  # noqa: E402, I100
 from support.ros import ros_env  # noqa: E402
 
+# ros: starts rclpy nodes or DDS participants; slow: takes more than about 20 s
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
 BIN = Path(sys.executable).parent
 STOP_WITHIN_S = 2.0  # issue 9: exit 0 within 2 s of SIGINT or SIGTERM
 UP_TIMEOUT_S = 60.0
