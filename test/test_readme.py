@@ -219,3 +219,12 @@ def test_relative_links_point_to_existing_files(doc):
         elif anchor and file.suffix == '.md' and anchor not in _anchors(file):
             bad.append(f'{target}: no heading #{anchor} in {file.name}')
     assert not bad, f'{doc.name}: ' + '; '.join(bad)
+
+
+def test_ros_page_lists_every_console_script():
+    scripts = re.findall(r"'([\w-]+) = p15035_autopilot\.[\w.]+:\w+'",
+                         (ROOT / 'setup.py').read_text())
+    assert len(scripts) >= 9 and 'controller' in scripts and 'jsbsim_sim' in scripts
+    text = (ROOT / 'docs' / 'ros.md').read_text()
+    missing = [s for s in scripts if f'| `{s}` |' not in text]
+    assert not missing, f'docs/ros.md does not list {missing}'
