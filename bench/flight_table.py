@@ -1,7 +1,7 @@
 """Issue 10's table: each law flown on the JSBSim X8 against the same law on the identified model.
 
 Runs (unless --reuse) the identification flight and ``p15035 identify`` exactly as the
-README's workflow does, then for each law configuration flies the square:15:20 reference
+docs/flight.md's workflow does, then for each law configuration flies the square:15:20 reference
 for 120 s with no, light and moderate turbulence, and simulates the same controller on the
 identified linear model (no turbulence, the aircraft's elevon limit; the modelling
 gap). The metric is the flight's:

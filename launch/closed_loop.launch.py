@@ -14,7 +14,7 @@ Parameters of each node, later ones winning: its built-in defaults (the same val
 (yours: use ``/**/controller:`` style keys so it applies in any namespace), then the
 launch arguments. Each node runs with its own SROS2 enclave
 (``/p15035_autopilot/<node>``): with ``ROS_SECURITY_ENABLE=true`` and a keystore holding
-those enclaves (README, section Security) the participants authenticate and encrypt;
+those enclaves (docs/security.md) the participants authenticate and encrypt;
 without security enabled the enclave argument is ignored.
 
 Without a ROS install, ``python -m p15035_autopilot.cli.closed_loop`` runs the same

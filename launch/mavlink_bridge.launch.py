@@ -11,7 +11,7 @@ Parameters: the bridge's built-in defaults (``config/mavlink_bridge.yaml``), the
 ``params_file`` (yours, ``/**/mavlink_bridge:`` keys), then the arguments. With
 ``controller:=true`` the controller runs beside it on the bridge's ``imu`` (real time,
 best-effort imu like MAVROS) and sends ``elevons`` back. Each node has its own SROS2
-enclave (``/p15035_autopilot/<node>``; README, section Security).
+enclave (``/p15035_autopilot/<node>``; docs/security.md).
 """
 
 from launch import LaunchDescription
