@@ -7,6 +7,7 @@ from msg_adapters import flight_logs
 import numpy as np
 from p15035_autopilot.cli.main import main
 from p15035_autopilot.control.autopilot import AutopilotConfig, LateralAutopilot
+from p15035_autopilot.model import plant
 from p15035_autopilot.model.plant import get_model, model_design, ModelFileError
 from p15035_autopilot.study import identify as ident
 import pytest
@@ -23,8 +24,8 @@ def _write_csv(path, t, phi, psi, u):
 
 
 def test_shift_register_is_the_papers_realisation(printed):
-    num, den = ident.polynomials(printed)
-    again = ident.shift_register(num, den, 'again', 0.2)
+    num, den = plant.polynomials(printed)
+    again = plant.shift_register(num, den, 'again', 0.2)
     assert np.array_equal(again.A, printed.A)
     assert np.array_equal(again.C, printed.C)
     assert again.is_shift_register()
@@ -47,7 +48,7 @@ def test_paper_structure_has_the_printed_shape():
     t, phi, psi, u, _, _ = paper_form_log()
     model = ident.identify(ident.FlightLog(t, phi, psi, u, 's')).model
     assert np.all(model.C[:, 2:] == 0)          # C = [C2, 0], as in (5)
-    num, den = ident.polynomials(model)
+    num, den = plant.polynomials(model)
     p0 = model.C[0, 1] / -model.C[0, 0]          # phi = g z^2 (z - p0)
     assert np.polyval(den, p0) == pytest.approx(0.0, abs=1e-9)
     assert p0 <= ident.HEADING_POLE_MAX

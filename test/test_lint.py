@@ -37,7 +37,7 @@ def python_files() -> list[str]:
 
 def test_the_lint_glob_covers_the_package():
     files = {Path(f).relative_to(ROOT).as_posix() for f in python_files()}
-    for expected in ('setup.py', 'launch/closed_loop.launch.py', 'p15035_autopilot/dsmc.py',
+    for expected in ('setup.py', 'launch/closed_loop.launch.py', 'p15035_autopilot/laws/dsmc.py',
                      'p15035_autopilot/nodes/controller.py', 'msg_adapters/ros.py',
                      'bench/common.py', 'test/test_lint.py'):
         assert expected in files
