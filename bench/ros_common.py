@@ -39,7 +39,12 @@ def ros_env(domain_id: int) -> dict:
 
 
 def start_node(executable: str, params: dict, env: dict) -> processes.Child:
-    """Start ``executable --ros-args -p k:=v ...`` from the venv's bin (raise if missing)."""
+    """Start ``executable --ros-args -p k:=v ...`` from the venv's bin (raise if missing).
+
+    The controller (a managed node) is started active (``autostart``) unless told.
+    """
+    if executable == 'controller':
+        params = {'autostart': True, **params}
     return processes.Child([processes.executable(executable), *processes.ros_arguments(params)],
                            name=executable, env=env)
 

@@ -4,6 +4,7 @@
 /**/controller:
   ros__parameters:
     use_sim_time: true
+    autostart: true           # a managed node: configure and activate at start-up
     law: mrsmc
     trigger: imu
     imu_qos: reliable

@@ -48,3 +48,5 @@
     heading_integral_gain_per_s: 0.0
     heading_bank_limit_deg: 20.0
     yaw_origin_rad: 1.5707963267948966   # ENU yaw of psi = 0 (north)
+    autostart: false          # true: configure and activate at start-up (main job, launch)
+    deactivate_ramp_s: 1.0    # deactivate / disengage: dD ramps to neutral within this [s]

@@ -83,7 +83,7 @@ def _nodes(context):
         # recorder) have matched it: the controller has the reference of step 0.
         node('reference', {'use_sim_time': sim_time,
                            'min_subscribers': (2 if recording else 1) if lockstep else 0}),
-        node('controller', {'use_sim_time': sim_time,
+        node('controller', {'use_sim_time': sim_time, 'autostart': True,
                             'law': LaunchConfiguration('law')}),
     ]
     if recording:

@@ -56,7 +56,7 @@ def _nodes(context):
                                 'output_mode': arg('output_mode'),
                                 'signing': arg('signing'),
                                 'signing_key_file': arg('signing_key_file')}),
-        node('controller', {'law': arg('law'), 'imu_qos': 'sensor_data'},
+        node('controller', {'law': arg('law'), 'imu_qos': 'sensor_data', 'autostart': True},
              condition=IfCondition(LaunchConfiguration('controller'))),
     ]
 

@@ -34,7 +34,8 @@ def items():
 
 
 def _controller(domain_id, *args):
-    return Child([executable('controller'), '--ros-args', *args], name='controller',
+    return Child([executable('controller'), '--ros-args', '-p', 'autostart:=true', *args],
+                 name='controller',
                  env=ros_environment(domain_id))
 
 

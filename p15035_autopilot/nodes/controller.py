@@ -1,14 +1,41 @@
-"""controller: the lateral sliding-mode autopilot as a ROS 2 node.
+"""controller: the lateral sliding-mode autopilot as a ROS 2 managed (lifecycle) node.
+
+Lifecycle (rclpy.lifecycle, the states of ``ros2 lifecycle``; docs/ros.md, "Lifecycle and
+engage"):
+
+- unconfigured (start-up, unless ``autostart``): parameters declared and checked one by
+  one; nothing is designed, nothing published but ``/diagnostics``.
+- configure: the law is designed from the parameters (the core's checks: 1 - q*tau > 0,
+  poles inside the unit circle, MR-SMC matching, the model file...); the publishers,
+  subscriptions and the step timer are made. A refused design fails the transition:
+  the reason is logged (ERROR) and shown on ``/diagnostics``; the node stays up,
+  unconfigured, and answers GetState.
+- inactive: the inputs are read, the law is not stepped and nothing is published on the
+  surface topics (like PX4 offboard without a setpoint stream: no command, not a neutral
+  one; whoever owns the surfaces then keeps them).
+- activate: the law restarts from a fresh estimate; a command goes out on the next
+  sample (imu or timer).
+- deactivate: the transition returns at once; then dD ramps linearly from its last value
+  to neutral over ``deactivate_ramp_s`` (floor(deactivate_ramp_s / tau_s) samples, at
+  least one, the last neutral) and publishing stops.
+- cleanup: the law and the entities made by configure are destroyed (unconfigured);
+  shutdown: the same from any state, then the process exits 0.
+
+``autostart`` (the main job and the launch files set it) configures and activates at
+start-up; a refused configuration then ends the process with one line and exit 1. The
+``~/engage`` service (std_srvs/SetBool, the MAVROS arming habit) activates (true) or
+deactivates (false); it refuses with the reason while unconfigured, and engaging while the
+state is unusable (no state yet, stale, out of range: the failsafe would hold).
 
 Subscribes ``imu`` (sensor_msgs/Imu), ``roll_reference`` and ``heading_reference``
 (std_msgs/Float64, rad); publishes ``elevon_difference`` (Float64, rad), ``elevons``
 (JointState left_elevon/right_elevon, rad; stamped with the Imu stamp it was computed
 from), ``sliding_surface`` (Float64), ``reference_model_roll`` (Float64, rad; MR-SMC's
-reference-model roll) and ``/diagnostics`` (law, estimator, input age, the publishers
-matched on each input, failsafe state and reason, the last step's values, the
-messages dropped on each input and why the last one was, the callback errors; sent
-when the failsafe state, its reason or the law change, when an input's publishers
-change, and otherwise about once a second).
+reference-model roll) and ``/diagnostics`` (lifecycle state, law, estimator, input age,
+the publishers matched on each input, failsafe state and reason, the last step's values,
+the messages dropped on each input and why the last one was, the callback errors; sent
+when the lifecycle state, the failsafe state, its reason or the law change, when an
+input's publishers change, and otherwise about once a second).
 
 Every field of an input is checked before use. An Imu whose stamp is invalid (sec < 0,
 nanosec >= 1e9, zero, more than 1 s ahead of or 60 s behind the node clock, before the
@@ -32,16 +59,18 @@ from msg_adapters import ros as adapters
 import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
-from rclpy.node import Node
+from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64
+from std_srvs.srv import SetBool
 
 from .params import declare, on_set_validator
 from .qos import LOOP_WRITER
 from .spin import run_node
 from ..control.autopilot import LateralAutopilot
 from ..control.failsafe import Failsafe, HOLD, NEUTRAL, OK, WAITING
+from ..control.ramp import neutral_ramp
 from ..params.tables import autopilot_config, CONTROLLER, heading_loop
 
 LOG_THROTTLE_S = 1.0
@@ -50,6 +79,7 @@ INPUTS = ('imu', 'roll_reference', 'heading_reference')
 OUTPUTS = ('elevons', 'elevon_difference', 'sliding_surface', 'reference_model_roll',
            '/diagnostics')
 QOS_10 = QoSProfile(depth=10)
+SUCCESS, FAILURE = TransitionCallbackReturn.SUCCESS, TransitionCallbackReturn.FAILURE
 
 
 def qos_text(qos: QoSProfile) -> str:
@@ -69,14 +99,14 @@ class Sample:
     error: str = ''
 
 
-class Controller(Node):
-    """Lateral DSMC / MR-SMC controller with input failsafes and validated parameters."""
+class Controller(LifecycleNode):
+    """Lateral DSMC / MR-SMC controller: managed node, input failsafes, validated parameters."""
 
     def __init__(self) -> None:
         # Undeclared names reach the on-set validator, which refuses them naming the name.
         super().__init__('controller', allow_undeclared_parameters=True)
-        values = declare(self, 'controller')
-        self.autopilot = LateralAutopilot(autopilot_config(values))
+        values = declare(self, 'controller')  # one line and exit 1 if the table refuses
+        self.autopilot: LateralAutopilot | None = None  # designed by configure
         self.failsafe: Failsafe = Failsafe(values['hold_s'])
         self.heading = heading_loop(values)
         self.sample: Sample | None = None
@@ -88,7 +118,7 @@ class Controller(Node):
         self.publishers_matched = dict.fromkeys(INPUTS, 0)
         self._last_log_ns = -10**18
         self._last_diagnostics_ns = -10**18  # steady clock
-        self._diagnosed: tuple = ()  # (failsafe state, reason, law) last published
+        self._diagnosed: tuple = ()  # what the last diagnostics said (see _publish)
         self._step_values: tuple = ()  # the last step's values for the diagnostics
         self._elevons_msg: JointState | None = None
         self.dropped = dict.fromkeys(INPUTS, 0)  # messages refused, per input
@@ -96,35 +126,172 @@ class Controller(Node):
         self._last_drop_log_ns = -10**18
         self.callback_errors = 0  # counted by spin.spin
         self._last_imu: tuple[int, int] | None = None  # (stamp, received) accepted [ns]
+        self.lifecycle = 'unconfigured'  # the state label, kept for the diagnostics
+        self.configure_error = ''  # why the last configure failed
+        self.commanding = False  # the law's commands reach the surface topics
+        self.ramp: list = []  # disengage commands still to publish (see on_deactivate)
+        self._last_failsafe = self.failsafe.state
+        self.entities: list = []  # made by configure, destroyed by cleanup / shutdown
+        self.finished = False  # set by shutdown: spin() returns, the process exits 0
         self._cache_parameters([])
 
         self.add_on_set_parameters_callback(on_set_validator(
             'controller', self._values, self._candidate, self.get_logger().warning))
         self.add_post_set_parameters_callback(self._on_parameters_set)
+        self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.create_service(SetBool, '~/engage', self._on_engage)
+        # Diagnostics also when no step runs (unconfigured, inactive, waiting for inputs,
+        # or the sim clock stopped).
+        self.create_timer(DIAGNOSTICS_PERIOD_S, self._on_diagnostics_timer,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        if not self._p('autostart'):
+            self.get_logger().info(
+                'unconfigured (autostart false): ros2 lifecycle set '
+                f'{self.get_fully_qualified_name()} configure, then activate (or call '
+                f'{self.resolve_service_name("~/engage")} with true)')
+            return
+        if self.trigger_configure() != SUCCESS:
+            raise ValueError(f'configure failed: {self.configure_error}')
+        if self.trigger_activate() != SUCCESS:
+            raise ValueError('activate failed')
+
+    # --- lifecycle ----------------------------------------------------------------------
+
+    def _transition(self, label: str) -> None:
+        self.get_logger().debug(f'lifecycle: {self.lifecycle} -> {label}')
+        self.lifecycle = label
+        self._publish_diagnostics(self._now_ns())
+
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Design the law; make the publishers, subscriptions and the step timer."""
+        try:
+            config = autopilot_config(self._values())
+            autopilot = LateralAutopilot(config)
+            heading = heading_loop(self._values())
+        except (ValueError, TypeError, OSError) as exc:
+            self.configure_error = ' '.join(str(exc).split())
+            self.get_logger().error(f'configure failed: {self.configure_error}')
+            self._publish_diagnostics(self._now_ns())
+            return FAILURE
+        self.configure_error = ''
+        self.autopilot, self.heading = autopilot, heading
+        self.failsafe = Failsafe(float(self._p('hold_s')))
+        self._last_failsafe = self.failsafe.state
         self.pub_elevons = self.create_publisher(JointState, 'elevons', LOOP_WRITER)
         self.pub_dd = self.create_publisher(Float64, 'elevon_difference', LOOP_WRITER)
         self.pub_sigma = self.create_publisher(Float64, 'sliding_surface', LOOP_WRITER)
-        self.pub_ref_model = self.create_publisher(Float64, 'reference_model_roll', LOOP_WRITER)
-        self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.pub_ref_model = self.create_publisher(Float64, 'reference_model_roll',
+                                                   LOOP_WRITER)
+        self.entities = [self.pub_elevons, self.pub_dd, self.pub_sigma, self.pub_ref_model]
         ack_topic = str(self._p('reference_ack_topic'))
         # Lockstep: plant_sim publishes the state once this node has the step's reference
         # (the reference and the state come from two writers: no order between them).
         self.pub_ack = (self.create_publisher(Float64, ack_topic, LOOP_WRITER) if ack_topic
                         else None)
+        if self.pub_ack is not None:
+            self.entities.append(self.pub_ack)
         # References first: when both are ready the executor takes them before imu.
-        self.create_subscription(Float64, 'roll_reference', self._on_roll_reference, 10,
-                                 event_callbacks=self._matched_events('roll_reference'))
-        self.create_subscription(Float64, 'heading_reference', self._on_heading_reference, 10,
-                                 event_callbacks=self._matched_events('heading_reference'))
+        self.entities.append(self.create_subscription(
+            Float64, 'roll_reference', self._on_roll_reference, 10,
+            event_callbacks=self._matched_events('roll_reference')))
+        self.entities.append(self.create_subscription(
+            Float64, 'heading_reference', self._on_heading_reference, 10,
+            event_callbacks=self._matched_events('heading_reference')))
         imu_qos = (QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
                    if self._p('imu_qos') == 'reliable' else qos_profile_sensor_data)
-        self.create_subscription(Imu, 'imu', self._on_imu, imu_qos,
-                                 event_callbacks=self._matched_events('imu'))
+        self.entities.append(self.create_subscription(
+            Imu, 'imu', self._on_imu, imu_qos, event_callbacks=self._matched_events('imu')))
         self.timer = self.create_timer(self._p('tau_s'), self._on_timer)
+        self.entities.append(self.timer)
         self._log_start(imu_qos)
-        # Diagnostics also when no step runs (waiting for inputs, or the sim clock stopped).
-        self.create_timer(DIAGNOSTICS_PERIOD_S, self._on_diagnostics_timer,
-                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._transition('inactive')
+        return SUCCESS
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Start commanding from a fresh estimate on the next sample."""
+        self.autopilot.reset()
+        self.heading.reset()
+        self.ramp = []
+        self.commanding = True
+        self.get_logger().info('active: commanding the surfaces')
+        self._transition('active')
+        return SUCCESS
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Stop the law; ramp dD to neutral over the next samples (at once, not blocking)."""
+        self.commanding = False
+        last = self.failsafe.last_good if self.failsafe.state in (OK, HOLD) else None
+        from_dD = last.dD_deg if last is not None else 0.0
+        self.ramp = list(neutral_ramp(self.autopilot.mixer, from_dD,
+                                      float(self._p('deactivate_ramp_s')),
+                                      self.autopilot.config.tau_s))
+        self.get_logger().info(
+            f'inactive: dD {from_dD:.3g} deg ramps to neutral in {len(self.ramp)} samples, '
+            'then no command is published')
+        self._transition('inactive')
+        return SUCCESS
+
+    def _destroy_entities(self) -> None:
+        for entity in self.entities:
+            if entity in self.publishers:
+                self.destroy_publisher(entity)
+            elif entity in self.subscriptions:
+                self.destroy_subscription(entity)
+            else:
+                self.destroy_timer(entity)
+        self.entities = []
+        self.pub_ack = None
+        self.autopilot = None
+        self.commanding = False
+        self.ramp = []
+        self.publishers_matched = dict.fromkeys(INPUTS, 0)
+
+    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Destroy the law and what configure made: back to unconfigured."""
+        self._destroy_entities()
+        self._transition('unconfigured')
+        return SUCCESS
+
+    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Destroy what configure made (from any state); the process then exits 0."""
+        self._destroy_entities()
+        self._transition('finalized')
+        self.finished = True
+        return SUCCESS
+
+    def on_error(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Drop what configure made after a transition callback raised: unconfigured."""
+        self.get_logger().error(f'lifecycle error in state {state.label}: cleaning up')
+        self._destroy_entities()
+        self._transition('unconfigured')
+        return SUCCESS
+
+    def _on_engage(self, request: SetBool.Request, response: SetBool.Response):
+        """Engage (activate) or disengage (deactivate); refuse with the reason."""
+        state = self.lifecycle
+        if state in ('unconfigured', 'finalized'):
+            response.success = False
+            response.message = (f'refused: not configured (state {state}'
+                                + (f': {self.configure_error}' if self.configure_error else '')
+                                + '); configure first')
+        elif request.data and state == 'active':
+            response.success, response.message = True, 'already engaged (active)'
+        elif not request.data and state == 'inactive':
+            response.success, response.message = True, 'already disengaged (inactive)'
+        elif request.data:
+            fault = self._state_fault(self._now_ns())
+            if fault:
+                response.success, response.message = False, f'refused: failsafe: {fault}'
+            else:
+                response.success = self.trigger_activate() == SUCCESS
+                response.message = 'engaged (active)' if response.success else 'activate failed'
+        else:
+            response.success = self.trigger_deactivate() == SUCCESS
+            response.message = ('disengaged (inactive): dD ramps to neutral'
+                                if response.success else 'deactivate failed')
+        log = self.get_logger().info if response.success else self.get_logger().warning
+        log(f'engage {request.data}: {response.message}')
+        return response
 
     # --- parameters ---------------------------------------------------------------------
 
@@ -144,7 +311,12 @@ class Controller(Node):
         self.yaw_origin_rad = float(self._p('yaw_origin_rad'))
 
     def _candidate(self, values: dict) -> None:
-        """Build what a set of ``values`` would fly (raise with the reason if refused)."""
+        """Build what a set of ``values`` would fly (raise with the reason if refused).
+
+        Unconfigured, only the table's checks apply: configure designs (and may refuse).
+        """
+        if self.autopilot is None:
+            return
         config = autopilot_config(values)
         if config != self.autopilot.config:
             LateralAutopilot(config)
@@ -157,6 +329,9 @@ class Controller(Node):
     def _on_parameters_set(self, parameters) -> None:
         """Apply an accepted set: re-design the law, the heading loop, the failsafe hold."""
         values = self._values()
+        if self.autopilot is None:  # unconfigured: configure designs from the values
+            self._cache_parameters(parameters)
+            return
         try:
             config = autopilot_config(values)
             if config != self.autopilot.config:
@@ -187,15 +362,18 @@ class Controller(Node):
         ref_timeout = (f'{self.reference_timeout_s:g} s' if self.reference_timeout_s > 0
                        else 'never')
         self.get_logger().info(
-            f'law {cfg.law}, estimator {cfg.estimator}, model {cfg.model}, tau {cfg.tau_s:g} s '
-            f'({step}); {"lockstep on sim time (/clock)" if sim else "real time"}; '
+            f'configured: law {cfg.law}, estimator {cfg.estimator}, model {cfg.model}, '
+            f'tau {cfg.tau_s:g} s '
+            f'({step}); {"sim time (/clock)" if sim else "wall time"}; '
             f'in: {self.resolve_topic_name("imu")} [{qos_text(imu_qos)}], '
             f'{self.resolve_topic_name("roll_reference")} and '
             f'{self.resolve_topic_name("heading_reference")} [{qos_text(QOS_10)}] '
             f'(reference timeout {ref_timeout}, heading loop '
             f'{"on" if self.heading_loop_on else "off"}); out: '
-            + ', '.join(self.resolve_topic_name(t) for t in OUTPUTS)
-            + f' [{qos_text(QOS_10)}]; elevon limit {cfg.elevon_limit_deg:g} deg')
+            + ', '.join(self.resolve_topic_name(t) for t in OUTPUTS[:-1])
+            + f' [{qos_text(LOOP_WRITER)}], /diagnostics [{qos_text(QOS_10)}]; '
+            f'elevon limit {cfg.elevon_limit_deg:g} deg; deactivate ramp '
+            f'{self._p("deactivate_ramp_s"):g} s')
 
     def _drop(self, topic: str, reason: str) -> None:
         """Count a refused message of ``topic`` (shown on /diagnostics) and log it."""
@@ -265,18 +443,28 @@ class Controller(Node):
             previous = self.sample.psi_deg if self.sample and not self.sample.error else None
             self.sample = Sample(now, stamp, phi, adapters.unwrap_deg(previous, psi))
         if self.trigger_imu:
-            self._control(now, stamp)
+            self._step(now, stamp)
 
     def _on_timer(self) -> None:
         now = self._now_ns()
         if not self.trigger_imu or self._state_fault(now):
-            self._control(now, now)
+            self._step(now, now)
 
     def _on_diagnostics_timer(self) -> None:
         if time.monotonic_ns() - self._last_diagnostics_ns >= DIAGNOSTICS_PERIOD_S * 1e9:
             self._publish_diagnostics(self._now_ns())
 
     # --- the step -----------------------------------------------------------------------
+
+    def _step(self, now_ns: int, stamp_ns: int) -> None:
+        """Active: one law step; deactivated: the next ramp command; else nothing."""
+        if self.commanding:
+            self._control(now_ns, stamp_ns)
+        elif self.ramp:
+            self._publish(self.ramp.pop(0), None, stamp_ns, now_ns, math.nan)
+            if not self.ramp:
+                self.get_logger().debug('deactivate ramp done: surfaces neutral, '
+                                        'publishing stopped')
 
     def _state_fault(self, now_ns: int) -> str:
         """Why the latest state is unusable ('' if it is usable)."""
@@ -349,6 +537,10 @@ class Controller(Node):
             held = self.failsafe.bad(now_ns * 1e-9, reason)
             command = held if held is not None else self.autopilot.mixer.neutral()
             self._log_fault(now_ns, reason)
+        if self.failsafe.state != self._last_failsafe:
+            self.get_logger().debug(f'failsafe {self._last_failsafe} -> {self.failsafe.state}'
+                                    + (f': {reason}' if reason else ''))
+            self._last_failsafe = self.failsafe.state
         self._publish(command, result, stamp_ns, now_ns, ref)
 
     def _log_fault(self, now_ns: int, reason: str) -> None:
@@ -384,7 +576,7 @@ class Controller(Node):
                 self.pub_ref_model.publish(adapters.deg_to_float64(roll_model))
         self._step_values = (command.saturated, ref, command.dD_deg)
         if (self._diagnosed != (self.failsafe.state, self.failsafe.reason,
-                                self.autopilot.config.law, self.reference_note)
+                                self.autopilot.config.law, self.reference_note, self.lifecycle)
                 or time.monotonic_ns() - self._last_diagnostics_ns
                 >= DIAGNOSTICS_PERIOD_S * 1e9):
             self._publish_diagnostics(now_ns)
@@ -392,14 +584,20 @@ class Controller(Node):
     def _publish_diagnostics(self, now_ns: int) -> None:
         """Diagnostics: law, estimator, input age and publishers, failsafe, last step."""
         fs = self.failsafe
-        cfg = self.autopilot.config
+        law = self.autopilot.config.law if self.autopilot else self._p('law')
+        estimator = self.autopilot.config.estimator if self.autopilot else self._p('estimator')
         self._last_diagnostics_ns = time.monotonic_ns()
-        self._diagnosed = (fs.state, fs.reason, cfg.law, self.reference_note)
+        self._diagnosed = (fs.state, fs.reason, law, self.reference_note, self.lifecycle)
         level = {OK: 'OK', WAITING: 'WARN', HOLD: 'ERROR', NEUTRAL: 'ERROR'}[fs.state]
         age = (now_ns - self.sample.received_ns) * 1e-9 if self.sample else math.inf
         message = 'ok' if fs.state == OK else f'{fs.state.lower()}: {fs.reason}'
         if fs.state == OK and self.reference_note:
             level, message = 'WARN', self.reference_note
+        if self.lifecycle != 'active':
+            # Not commanding is what was asked for: OK, unless configure failed.
+            level = 'ERROR' if self.configure_error else 'OK'
+            message = (f'{self.lifecycle}: configure failed: {self.configure_error}'
+                       if self.configure_error else f'{self.lifecycle}: not commanding')
         matched = self.publishers_matched
         step = ()
         if self._step_values:
@@ -412,7 +610,8 @@ class Controller(Node):
             f'{self.get_fully_qualified_name()}: lateral autopilot',
             self.get_fully_qualified_name(),
             level, message, [
-                ('law', cfg.law), ('estimator', cfg.estimator), ('input_age_s', f'{age:.3f}'),
+                ('lifecycle_state', self.lifecycle), ('law', law), ('estimator', estimator),
+                ('input_age_s', f'{age:.3f}'),
                 ('failsafe_state', fs.state), ('reason', fs.reason),
                 ('reference', 'expired: wings level' if self.reference_note else 'ok'),
                 ('imu_publishers', matched['imu']),

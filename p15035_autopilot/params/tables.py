@@ -258,6 +258,11 @@ CONTROLLER = _table(
       bounds=(0.0, 60.0), sets='HeadingLoop.bank_limit_deg'),
     P('yaw_origin_rad', 'float', math.pi / 2, 'rad', 'ENU yaw of psi = 0 (pi/2: north, psi '
       '= heading)', bounds=(-2 * math.pi, 2 * math.pi)),
+    P('autostart', 'bool', False, '', 'configure and activate at start-up (the main job and '
+      'the launch files); false: the node starts unconfigured, as a managed node does',
+      read_only=True),
+    P('deactivate_ramp_s', 'float', 1.0, 's', 'on deactivate (or ~/engage false) dD ramps '
+      'to neutral within this time, then nothing is published', bounds=(0.0, 10.0)),
 )
 """controller parameters."""
 
@@ -588,7 +593,7 @@ def config_dir() -> Path:
     except (ImportError, KeyError, LookupError, OSError, ValueError):
         pass
     candidates.append(Path(sys.prefix) / 'share' / PACKAGE / 'config')
-    candidates.append(Path(__file__).resolve().parents[1] / 'config')
+    candidates.append(Path(__file__).resolve().parents[2] / 'config')
     for path in candidates:
         if path.is_dir():
             return path

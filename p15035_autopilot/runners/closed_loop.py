@@ -102,6 +102,8 @@ def node_arguments(scenario_file: Path, steps: int, extra: dict[str, list[str]] 
             # Step 0 waits for the runner's start (its recorder has matched every writer).
             a += ['-p', f'max_steps:={steps}', '-p', 'min_imu_subscribers:=2',
                   '-p', f'start_topic:={START_TOPIC}']
+        elif name == 'controller':
+            a += ['-p', 'autostart:=true']  # a managed node: configure and activate
         args[name] = a + extra.get(name, [])
     return args
 

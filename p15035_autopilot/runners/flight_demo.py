@@ -40,7 +40,8 @@ def scenario(model: str, steps: int, turbulence: str, law: str) -> dict:
     """Parameters of the three nodes (a ROS 2 params file as a dict)."""
     get_model(model)       # the controller loads the model file's design (its `model`)
     from ..flight.fly import FLIGHT_MEASUREMENT_VAR_DEG2, FLIGHT_PROCESS_VAR_DEG2
-    controller = {'use_sim_time': True, 'law': law, 'model': str(Path(model).resolve()),
+    controller = {'use_sim_time': True, 'autostart': True, 'law': law,
+                  'model': str(Path(model).resolve()),
                   'trigger': 'imu', 'imu_qos': 'reliable', 'elevon_limit_deg': 25.0,
                   'process_var_deg2': FLIGHT_PROCESS_VAR_DEG2,
                   'measurement_var_deg2': FLIGHT_MEASUREMENT_VAR_DEG2,

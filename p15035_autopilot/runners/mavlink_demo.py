@@ -67,7 +67,7 @@ def commands(port: int, key: Path, out: Path, law: str, mode: str, reference: st
                       '-p', f'shape:={shape}', '-p', f'amplitude_deg:={float(amplitude)}',
                       '-p', f'period_s:={float(period)}'],
         'controller': [*py, 'controller', '--ros-args',
-                       '-p', f'law:={law}', '-p', 'trigger:=imu'],
+                       '-p', f'law:={law}', '-p', 'trigger:=imu', '-p', 'autostart:=true'],
     }
 
 

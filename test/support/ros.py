@@ -23,6 +23,9 @@ class NodeProcess(Child):
     def __init__(self, name: str, domain_id: int, params: dict | None = None,
                  params_file: Path | None = None, log_dir: Path | None = None):
         log = None if log_dir is None else Path(log_dir) / f'{name}-{domain_id}.log'
+        if name == 'controller':
+            # A managed node: active at start-up unless a test drives its lifecycle.
+            params = {'autostart': True, **(params or {})}
         super().__init__([executable(name), *ros_arguments(params, params_file)], name=name,
                          log=log, env=ros_env(domain_id))
 
