@@ -289,8 +289,11 @@ class Controller(LifecycleNode):
             response.success = self.trigger_deactivate() == SUCCESS
             response.message = ('disengaged (inactive): dD ramps to neutral'
                                 if response.success else 'deactivate failed')
-        log = self.get_logger().info if response.success else self.get_logger().warning
-        log(f'engage {request.data}: {response.message}')
+        # rclpy ties one severity to each call site: two calls.
+        if response.success:
+            self.get_logger().info(f'engage {request.data}: {response.message}')
+        else:
+            self.get_logger().warning(f'engage {request.data}: {response.message}')
         return response
 
     # --- parameters ---------------------------------------------------------------------
