@@ -142,7 +142,7 @@ def _commands_answer_imu_after_activate(m: Managed, enable) -> None:
     assert m.elevons[0][0] in m.sent[max(n_sent, first_after - 1):first_after + 1]
     m.probe.spin_for(3.0)
     answered = {stamp for stamp, _, _ in m.elevons}
-    after = [s for s in m.sent[first_after + 1:-1]]
+    after = m.sent[first_after + 1:-1]
     assert len(after) >= 10 and all(s in answered for s in after)  # one per imu: 5 Hz
     assert abs(m.dD[-1]) > 0.1  # the law commands (roll 5 deg, reference 0)
 
