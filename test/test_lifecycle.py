@@ -24,8 +24,8 @@ from std_msgs.msg import Float64
 from std_srvs.srv import SetBool
 from support.ros import NodeProcess, Probe
 
-# ros: starts rclpy nodes or DDS participants
-pytestmark = pytest.mark.ros
+# ros: starts rclpy nodes or DDS participants; slow: takes more than about 20 s
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 TAU = 0.2
 ROLL_DEG = 5.0
