@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 from pathlib import Path
 import sys
 
@@ -13,6 +14,10 @@ from ..flight.aircraft import Aircraft, find_aircraft
 from ..flight.fly import (figures, FLIGHT_MEASUREMENT_VAR_DEG2, FLIGHT_PROCESS_VAR_DEG2, fly,
                           metrics, write_prior)
 from ..flight.jsbsim_plant import TURBULENCE
+from ..model.plant import get_model
+from ..model.rates import check_rate, scale_variance
+
+PAPER_RATE_HZ = 5.0
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -33,6 +38,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    help='MIL-F-8785C / Tustin turbulence level')
     p.add_argument('--duration-s', type=finite, default=60.0, help='flight time [s]')
     p.add_argument('--fdm-rate-hz', type=finite, default=100.0, help='JSBSim rate [Hz]')
+    p.add_argument('--rate-hz', type=finite, default=None,
+                   help="loop rate [Hz], 5..100 (default: the model file's; 5 for prior); "
+                        'a multiple of it must be the FDM rate')
     p.add_argument('--excite', default='none', metavar='KIND[:AMP_DEG[:HOLD]]',
                    help='excitation on dD: none, prbs or 3211 (default amplitude 3 deg)')
     p.add_argument('--excite-seed', type=int, default=0, help='PRBS seed')
@@ -51,11 +59,21 @@ def _model_or_prior(text: str) -> str:
 
 def flight_config(args: argparse.Namespace, aircraft: Aircraft) -> AutopilotConfig:
     """Build the AutopilotConfig of ``p15035 fly`` from its arguments (see the CLI help)."""
+    rate_hz = getattr(args, 'rate_hz', None)
     if args.model == 'prior':
-        args.model = str(write_prior(aircraft, args.out / 'prior_model.yaml'))
+        tau_s = check_rate(PAPER_RATE_HZ if rate_hz is None else rate_hz)
+        args.model = str(write_prior(aircraft, args.out / 'prior_model.yaml', tau_s))
+    elif rate_hz is not None:
+        tau_s, model_tau_s = check_rate(rate_hz), get_model(args.model).tau_s
+        if not math.isclose(tau_s, model_tau_s):
+            raise ValueError(f'--rate-hz {rate_hz:g}: the model {args.model} is at '
+                             f'{1.0 / model_tau_s:g} Hz (identify the log with --rate-hz '
+                             f'{rate_hz:g})')
     config = config_from_args(args)
     if args.process_var_deg2 is None:
-        config = config.with_changes(process_var_deg2=FLIGHT_PROCESS_VAR_DEG2)
+        # A continuous process: the per-sample variance scales with the period.
+        config = config.with_changes(process_var_deg2=scale_variance(
+            FLIGHT_PROCESS_VAR_DEG2, config.tau_s))
     if args.measurement_var_deg2 is None:
         config = config.with_changes(measurement_var_deg2=FLIGHT_MEASUREMENT_VAR_DEG2)
     if config.law == 'pid':
@@ -73,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
     from ..flight.excitation import parse_excitation
     aircraft = find_aircraft(args.aircraft)
     config = flight_config(args, aircraft)
-    excitation = parse_excitation(args.excite, args.excite_seed)
+    excitation = parse_excitation(args.excite, args.excite_seed, config.tau_s)
     reference = args.reference or parse_reference('none')
     flight = fly(aircraft, config, reference, duration_s=args.duration_s,
                  turbulence=args.turbulence, seed=args.seed, excitation=excitation,

@@ -131,17 +131,21 @@ def apply_model_design(config: AutopilotConfig, explicit=()) -> AutopilotConfig:
 
     A field named in ``explicit`` (given by the user: a command-line flag, a scenario's
     controller key, a node parameter set away from its default) keeps its value; every
-    other design field takes the file's. Named models (printed, factored) have no design
-    and ``config`` is returned as it is. An unknown field in the file raises ValueError
-    naming it.
+    other design field takes the file's. The sample period ``tau_s`` becomes the file's
+    (the loop runs at the model's rate) unless ``tau_s`` is in ``explicit``. Named models
+    (printed, factored) have no design and ``config`` is returned as it is. An unknown
+    field in the file raises ValueError naming it.
     """
-    from ..model.plant import model_design
+    from ..model.plant import get_model, model_design
     design = model_design(config.model)
     unknown = sorted(set(design) - set(DESIGN_FIELDS))
     if unknown:
         raise ValueError(f'{config.model}: design sets unknown fields {", ".join(unknown)} '
                          f'(allowed: {", ".join(DESIGN_FIELDS)})')
     changes = {}
+    tau_s = None if config.model in MODELS else get_model(config.model).tau_s
+    if tau_s is not None and 'tau_s' not in explicit and tau_s != config.tau_s:
+        changes['tau_s'] = tau_s
     for name, value in design.items():
         if name in explicit:
             continue

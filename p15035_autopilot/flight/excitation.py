@@ -72,8 +72,13 @@ class Excitation:
         return np.resize(one, steps)
 
 
-def parse_excitation(spec: str, seed: int = 0) -> Excitation:
-    """Parse ``kind[:amplitude_deg[:hold_steps]]`` (ValueError on a bad spec)."""
+def parse_excitation(spec: str, seed: int = 0, tau_s: float = 0.2) -> Excitation:
+    """Parse ``kind[:amplitude_deg[:hold_steps]]`` (ValueError on a bad spec).
+
+    Without ``hold_steps`` a bit (or 3-2-1-1 unit) lasts 0.2 s, the paper's sample
+    period, at any ``tau_s``: round(0.2 s / tau_s) samples (1 at 5 Hz), so the
+    excitation has the same spectrum at every loop rate.
+    """
     parts = spec.split(':')
     try:
         nums = [float(p) for p in parts[1:]]
@@ -82,7 +87,7 @@ def parse_excitation(spec: str, seed: int = 0) -> Excitation:
     if len(nums) > 2:
         raise ValueError(f'excitation {spec!r}: at most kind:amplitude_deg:hold_steps')
     amp = nums[0] if nums else 3.0
-    hold = nums[1] if len(nums) > 1 else 1
+    hold = nums[1] if len(nums) > 1 else max(1, int(round(0.2 / tau_s)))
     if hold != int(hold):
         raise ValueError(f'excitation {spec!r}: hold_steps must be an integer')
     return Excitation(parts[0], amp, seed, int(hold))

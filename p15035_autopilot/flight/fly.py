@@ -293,11 +293,11 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
-def write_prior(aircraft: Aircraft, path: Path) -> Path:
-    """Write the aircraft's prior model (flight/prior.py) as a model YAML."""
+def write_prior(aircraft: Aircraft, path: Path, tau_s: float = 0.2) -> Path:
+    """Write the aircraft's prior model (flight/prior.py) at ``tau_s`` as a model YAML."""
     from ..study.identify import Identification, write_model
     from .prior import prior_model
     op = aircraft.operating
-    model = prior_model(op.prior, op.airspeed_m_s, name=f'{aircraft.name}-prior')
+    model = prior_model(op.prior, op.airspeed_m_s, tau_s, name=f'{aircraft.name}-prior')
     report = {'source': f'first-principles prior of {aircraft.xml.name}', 'prior': op.prior}
     return write_model(Identification(model, report, {}), path)

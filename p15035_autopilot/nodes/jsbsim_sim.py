@@ -20,7 +20,6 @@ from nav_msgs.msg import Odometry
 
 from .plant_sim import PlantSim, RELIABLE
 from .spin import run_node
-from ..model.plant import TAU_S
 
 
 class JSBSimSim(PlantSim):
@@ -28,12 +27,16 @@ class JSBSimSim(PlantSim):
 
     NODE_NAME = 'jsbsim_sim'
 
+    def sample_period_s(self, values: dict) -> float:
+        """Return the sample period [s]: 1 / rate_hz, in lockstep as in real time."""
+        return 1.0 / float(values['rate_hz'])
+
     def build_plant(self, values: dict):
         """Return the FlightPlant (trimmed, started) the parameter values describe."""
         from ..flight.aircraft import find_aircraft
         from ..flight.fly import FlightPlant
         fdm_rate = float(values['fdm_rate_hz'])
-        sample_s = TAU_S if values['lockstep'] else 1.0 / float(values['rate_hz'])
+        sample_s = self.tau_s
         steps = fdm_rate * sample_s
         if abs(steps - round(steps)) > 1e-9:
             raise ValueError(f'fdm_rate_hz ({fdm_rate:g}) must be a whole multiple of the '

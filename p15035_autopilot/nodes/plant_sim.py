@@ -45,8 +45,8 @@ from std_msgs.msg import Empty, Float64
 from .params import declare, on_set_validator
 from .qos import LOOP_WRITER
 from .spin import run_node
-from ..model.plant import TAU_S
-from ..params.tables import initial_state, plant_options, table
+from ..model.plant import get_model, TAU_S
+from ..params.tables import initial_state, plant_options, PLANT_SIM, table
 
 LOG_THROTTLE_S = 1.0
 STARTUP_CLOCK_PERIOD_S = 0.05
@@ -68,9 +68,13 @@ class PlantSim(Node):
 
     NODE_NAME = 'plant_sim'
 
+    def sample_period_s(self, values: dict) -> float:
+        """Return the plant's sample period [s]: the model's (a model file has its own)."""
+        return get_model(str(values['model'])).tau_s
+
     def build_plant(self, values: dict):
         """Return the simulated plant (measure/advance) of the parameter values."""
-        return plant_options(values).build(initial_state(values), TAU_S)
+        return plant_options(values).build(initial_state(values), self.tau_s)
 
     def __init__(self) -> None:
         name = self.NODE_NAME
@@ -80,6 +84,12 @@ class PlantSim(Node):
         if self.get_parameter('use_sim_time').value:
             raise ValueError(f'{name} drives the clock itself: do not set use_sim_time')
         p = self._p
+        self.tau_s = self.sample_period_s(values)
+        # Real time at the model's rate unless rate_hz was set away from its default.
+        rate_hz = float(p('rate_hz'))
+        if rate_hz == PLANT_SIM['rate_hz'].default and self.tau_s != TAU_S:
+            rate_hz = 1.0 / self.tau_s
+        self.rate_hz = rate_hz
         self.sim = self.build_plant(values)
         # Read-only parameters, and the run-time ones kept current by _on_parameters_set.
         self.lockstep = bool(p('lockstep'))
@@ -87,7 +97,7 @@ class PlantSim(Node):
         self.min_imu_subscribers = max(1, int(p('min_imu_subscribers')))
         self.frame_id = str(p('frame_id'))
         self.yaw_origin_rad = float(p('yaw_origin_rad'))
-        self.tau_ns = round(TAU_S * 1e9)
+        self.tau_ns = round(self.tau_s * 1e9)
         self.elevon_limit_deg = self.command_timeout_s = self.lockstep_timeout_ns = 0.0
         self._on_parameters_set([])
         self.add_on_set_parameters_callback(on_set_validator(name, self._values,
@@ -124,14 +134,14 @@ class PlantSim(Node):
                                                    clock=self.wall)
             self.create_timer(WATCHDOG_S, self._on_watchdog, clock=self.wall)
         else:
-            self.create_timer(1.0 / p('rate_hz'), self._on_tick, clock=self.wall)
+            self.create_timer(1.0 / self.rate_hz, self._on_tick, clock=self.wall)
         self.finished = False  # spin ends when set (lockstep done and exit_when_done)
         model = values.get('model', values.get('aircraft', ''))  # jsbsim_sim: the aircraft
         timing = (f'lockstep: drives /clock, one step per command (timeout '
                   f'{p("lockstep_timeout_s"):g} s wall), sync on {self.sync_topics or "none"}'
-                  if self.lockstep else f'real time: {p("rate_hz"):g} Hz wall clock')
+                  if self.lockstep else f'real time: {self.rate_hz:g} Hz wall clock')
         self.get_logger().info(
-            f'plant model {model}, tau {TAU_S:g} s; {timing}; max_steps '
+            f'plant model {model}, tau {self.tau_s:g} s; {timing}; max_steps '
             f'{self.max_steps or "none"}; starts with {self.min_imu_subscribers} imu readers; '
             f'out: {self.resolve_topic_name("imu")}'
             + (', /clock' if self.lockstep else '')

@@ -26,7 +26,7 @@ import yaml
 
 from ..control.autopilot import apply_model_design, AutopilotConfig, LAWS
 from ..model.heading import HeadingLoop
-from ..model.plant import MODELS
+from ..model.plant import get_model, MODELS
 from ..model.references import Reference, SHAPES
 from ..model.surface import SURFACES
 from ..sim.simulation import PlantOptions
@@ -540,9 +540,16 @@ def _same(value, default) -> bool:
 
 
 def heading_loop(values: Mapping[str, Any]) -> HeadingLoop:
-    """Build the HeadingLoop of controller parameter values (``tau_s`` as its sample period)."""
+    """Build the HeadingLoop of controller parameter values (at the controller's period).
+
+    The period is ``tau_s``, or a model file's own when ``tau_s`` is at its default (as
+    :func:`~p15035_autopilot.control.autopilot.apply_model_design` sets the law's).
+    """
     merged = {**defaults('controller'), **values}
-    return HeadingLoop(tau_s=float(merged['tau_s']),
+    tau_s = float(merged['tau_s'])
+    if merged['model'] not in MODELS and _same(merged['tau_s'], CONTROLLER['tau_s'].default):
+        tau_s = get_model(merged['model']).tau_s
+    return HeadingLoop(tau_s=tau_s,
                        **_fields('controller', merged, 'HeadingLoop'))
 
 

@@ -39,6 +39,13 @@ closed-loop flight. The rules:
    the integral mode inside |z| <= 0.6 (the reference-model poles' speed), and
    ``lqr_q_int`` the smallest (same grid) that brings the integral mode to the model's
    slowest roll pole z_s or faster.
+
+Every pole of these rules is the paper's 5 Hz value carried to the model's sample period
+T by z = exp(sT) (:func:`~p15035_autopilot.model.rates.map_pole`): lambda = 0.5 ** (T /
+0.2 s), the reference and LQR bound 0.6 ** (T / 0.2 s), the search grid of rule 3 on the
+5 Hz scale mapped the same way; q = (1 - rho) / T and eps (a rate) are already
+continuous, the PID gains are continuous-time rate-loop gains. At T = 0.2 s every
+exponent is 1 and the design is the one of the 5 Hz model, bit for bit.
 """
 
 from __future__ import annotations
@@ -48,6 +55,7 @@ import math
 import numpy as np
 
 from ..model.plant import polynomials
+from ..model.rates import map_pole, PAPER_TAU_S
 
 SLIDING_POLE = 0.5
 """The paper's sliding pole lambda (its (0.5, 0.5, 0.5))."""
@@ -59,10 +67,11 @@ _GRID = 10.0 ** np.arange(-3.0, 3.01, 0.25)
 
 
 def heading_pole(model) -> float | None:
-    """Real roll zero in (0.5, 1) that is also a pole (the heading pole p0), else None."""
+    """Real roll zero in (0.5 at 5 Hz, 1) that is also a pole (the heading pole p0), or None."""
     num, den = polynomials(model)
     zeros = np.roots(np.trim_zeros(num[0], 'f'))
-    real = zeros[(np.abs(zeros.imag) < 1e-9) & (zeros.real > 0.5) & (zeros.real < 1.0)].real
+    low = map_pole(0.5, model.tau_s)
+    real = zeros[(np.abs(zeros.imag) < 1e-9) & (zeros.real > low) & (zeros.real < 1.0)].real
     if real.size == 0:
         return None
     return float(real.max())
@@ -112,10 +121,15 @@ def input_residual(model, phi: np.ndarray, u: np.ndarray) -> np.ndarray:
     return (lhs - rest) / g - u[ks - delay]
 
 
-def filter_pole(d: np.ndarray, upper: float) -> tuple[float, dict]:
-    """Rule 3: a in [0, upper] minimising the one-step prediction RMS of d by d_f."""
+def filter_pole(d: np.ndarray, upper: float, tau_s: float = PAPER_TAU_S) -> tuple[float, dict]:
+    """Rule 3: a in [0, upper] minimising the one-step prediction RMS of d by d_f.
+
+    The grid is 0.01 apart on the 5 Hz scale, mapped to ``tau_s`` (z = exp(sT)).
+    """
     import scipy.signal
-    grid = np.unique(np.concatenate([np.arange(0.0, upper, 0.01), [upper]]))
+    upper5 = map_pole(upper, PAPER_TAU_S, from_tau_s=tau_s)
+    grid = np.array([map_pole(float(a), tau_s) for a in np.arange(0.0, upper5, 0.01)])
+    grid = np.unique(np.concatenate([grid, [upper]]))
     errors = []
     for a in grid:
         d_f = scipy.signal.lfilter([1.0 - a], [1.0, -a], d)
@@ -139,7 +153,8 @@ def lqr_weights(model, heading: float | None, slow: float) -> tuple[dict, dict]:
             poles.pop(i)
         return poles[0], poles[1:]          # the integral mode, the rest
 
-    q_roll = next((q for q in _GRID if max(split(q, 1e-3)[1]) <= REFERENCE_POLE), _GRID[-1])
+    bound = map_pole(REFERENCE_POLE, model.tau_s)
+    q_roll = next((q for q in _GRID if max(split(q, 1e-3)[1]) <= bound), _GRID[-1])
     q_int = next((q for q in _GRID if split(q_roll, q)[0] <= slow), _GRID[-1])
     integral, rest = split(q_roll, q_int)
     return ({'lqr_q_roll': float(q_roll), 'lqr_q_int': float(q_int), 'lqr_q_state': 0.0,
@@ -170,14 +185,16 @@ def design(model, phi=None, u=None) -> tuple[dict, dict]:
     from ..control.autopilot import DEFAULT_REFERENCE_POLES
     from ..model.plant import printed_model
     p0 = heading_pole(model)
-    lam = SLIDING_POLE
+    tau = model.tau_s
+    lam = map_pole(SLIDING_POLE, tau)
+    ref = map_pole(REFERENCE_POLE, tau)
     out = {}
     if p0 is not None:
         out['sliding_poles'] = [p0, lam, lam]
-        out['reference_poles'] = [p0, REFERENCE_POLE, REFERENCE_POLE, REFERENCE_POLE]
+        out['reference_poles'] = [p0, ref, ref, ref]
     else:
         out['sliding_poles'] = [lam, lam, lam]
-        out['reference_poles'] = list(DEFAULT_REFERENCE_POLES)
+        out['reference_poles'] = [map_pole(z, tau) for z in DEFAULT_REFERENCE_POLES]
     rho = lam ** 2
     out['phi_r'] = rho
     out['q'] = (1.0 - rho) / model.tau_s
@@ -187,7 +204,7 @@ def design(model, phi=None, u=None) -> tuple[dict, dict]:
              'slowest_roll_pole': slow}
     if phi is not None and u is not None:
         d = input_residual(model, phi, u)
-        a, info = filter_pole(d, min(slow, 0.99))
+        a, info = filter_pole(d, min(slow, map_pole(0.99, tau)), tau)
         out['de_filter_pole'] = a
         basis.update(info)
     k_model = roll_rate_gain(model)

@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from ..model.plant import LateralModel, MODEL_FORMAT, shift_register
+from ..model.rates import map_pole, PAPER_TAU_S
 
 
 class LogError(ValueError):
@@ -81,7 +82,15 @@ the numerators have the printed model's shape, phi = g z^2 (z - p0), psi = z^2 (
 so C = [C2, 0] as in (5) (the two-sample reconstruction estimator needs it)."""
 
 HEADING_POLE_MAX = 0.9995
-"""Upper bound of the heading pole (time constant >= 400 s at 5 Hz)."""
+"""Upper bound of the heading pole at 5 Hz (time constant >= 400 s); at another rate the
+same time constant, :func:`~p15035_autopilot.model.rates.map_pole` (as the lower bound 0.5)."""
+HEADING_POLE_MIN = 0.5
+"""Lower bound of the heading pole at 5 Hz."""
+
+
+def heading_pole_bounds(tau_s: float) -> tuple[float, float]:
+    """Bounds of the heading pole at sample period ``tau_s`` (the 5 Hz ones, z = exp(sT))."""
+    return map_pole(HEADING_POLE_MIN, tau_s), map_pole(HEADING_POLE_MAX, tau_s)
 
 
 def _theta_to_poly(theta: np.ndarray, n: int,
@@ -103,13 +112,14 @@ def _theta_to_poly(theta: np.ndarray, n: int,
     return num, den
 
 
-def _heading_start(theta_free: np.ndarray, n: int) -> np.ndarray:
+def _heading_start(theta_free: np.ndarray, n: int, tau_s: float = PAPER_TAU_S) -> np.ndarray:
     """Heading-structure start from a free fit: deflate the real pole nearest 1."""
     num, den = _theta_to_poly(theta_free, n)
     roots = np.roots(den)
     real = roots[np.abs(roots.imag) < 1e-8].real
-    p0 = float(real[np.argmin(np.abs(real - 1.0))]) if real.size else 0.99
-    p0 = min(max(p0, 0.5), HEADING_POLE_MAX)
+    lo, hi = heading_pole_bounds(tau_s)
+    p0 = float(real[np.argmin(np.abs(real - 1.0))]) if real.size else map_pole(0.99, tau_s)
+    p0 = min(max(p0, lo), hi)
     rest, _ = np.polydiv(den, [1.0, -p0])
     phi, _ = np.polydiv(num[0, 1:], [1.0, -p0])
     return np.concatenate([[p0], np.real(rest[1:]), np.real(phi), num[1, 1:]])
@@ -147,6 +157,8 @@ def arx(y: np.ndarray, u: np.ndarray, n: int) -> np.ndarray:
 INITIAL_STATE_SAMPLES = 50
 """The initial state of a free-run simulation is fitted on this many first samples (10 s
 at 5 Hz); everything after them is pure simulation from the input."""
+INITIAL_STATE_S = 10.0
+"""The same window in seconds: at rate N Hz it is round(10 N) samples."""
 
 
 def simulate_outputs(num: np.ndarray, den: np.ndarray, y: np.ndarray, u: np.ndarray,
@@ -185,20 +197,21 @@ def simulate_outputs(num: np.ndarray, den: np.ndarray, y: np.ndarray, u: np.ndar
 
 
 def output_error(theta0: np.ndarray, y: np.ndarray, u: np.ndarray, n: int,
-                 psi_weight: float, structure: str = 'free') -> np.ndarray:
+                 psi_weight: float, structure: str = 'free', tau_s: float = PAPER_TAU_S,
+                 init_samples: int = INITIAL_STATE_SAMPLES) -> np.ndarray:
     """Refine theta by output error (scipy.optimize.least_squares, trust region)."""
     import scipy.optimize
 
     def residuals(theta):
         num, den = _theta_to_poly(theta, n, structure)
-        sim = simulate_outputs(num, den, y, u, psi_weight)
+        sim = simulate_outputs(num, den, y, u, psi_weight, init_samples)
         r = np.concatenate([sim[:, 0] - y[:, 0], psi_weight * (sim[:, 1] - y[:, 1])])
         # An unstable candidate blows up: cap so the solver can step back.
         return np.clip(np.nan_to_num(r, nan=1e6, posinf=1e6, neginf=-1e6), -1e6, 1e6)
     lower = np.full(theta0.size, -np.inf)
     upper = np.full(theta0.size, np.inf)
     if structure != 'free':
-        lower[0], upper[0] = 0.5, HEADING_POLE_MAX
+        lower[0], upper[0] = heading_pole_bounds(tau_s)
     sol = scipy.optimize.least_squares(residuals, theta0, method='trf', x_scale='jac',
                                        bounds=(lower, upper), max_nfev=200 * theta0.size)
     return sol.x
@@ -212,6 +225,36 @@ def vaf(y: np.ndarray, y_hat: np.ndarray) -> float:
 def fit_percent(y: np.ndarray, y_hat: np.ndarray) -> float:
     """Normalised fit [%]: 100 (1 - ||y - y_hat|| / ||y - mean(y)||)."""
     return float(100.0 * (1.0 - np.linalg.norm(y - y_hat) / np.linalg.norm(y - np.mean(y))))
+
+
+def _resampled_start(log: FlightLog, order: int, rate_hz: float, factor: int, split: int,
+                     validation_fraction: float, structure: str) -> np.ndarray:
+    """Free-structure theta at ``rate_hz`` from a fit of the log averaged down to 5 Hz.
+
+    Blocks of ``factor`` samples (roll and yaw at the block start, dD averaged over the
+    block: its zero-order-hold equivalent) are identified at rate_hz / factor; the model
+    is carried to rate_hz exactly (ZOH: the matrix logarithm of [[A, b], [0, 1]] and back),
+    giving the numerators and denominator the output error starts from.
+    """
+    import scipy.linalg
+    import scipy.signal
+    blocks = split // factor
+    n_all = len(log.u) // factor
+    slow = FlightLog(log.t[:n_all * factor:factor], log.phi[:n_all * factor:factor],
+                     log.psi[:n_all * factor:factor],
+                     np.asarray(log.u[:n_all * factor]).reshape(n_all, factor).mean(axis=1),
+                     log.source)
+    fraction = 1.0 - blocks / n_all
+    fit = identify(slow, order, rate_hz / factor, min(max(fraction, 0.05), 0.8),
+                   structure=structure)
+    m = fit.model
+    n = m.n
+    big = np.zeros((n + 1, n + 1))
+    big[:n, :n], big[:n, n], big[n, n] = m.A, m.b, 1.0
+    step = scipy.linalg.expm(np.real(scipy.linalg.logm(big)) / factor)
+    num, den = scipy.signal.ss2tf(step[:n, :n], step[:n, n:], m.C, np.zeros((2, 1)))
+    num = np.real(num)
+    return np.concatenate([np.real(den[1:]), num[0, 1:], num[1, 1:]])
 
 
 @dataclass
@@ -244,7 +287,8 @@ def identify(log: FlightLog, order: int = 4, rate_hz: float = 5.0,
     u = np.asarray(log.u, dtype=float)
     N = len(u)
     split = int(round(N * (1.0 - validation_fraction)))
-    need = 2 * INITIAL_STATE_SAMPLES + 10 * order
+    init = max(1, int(round(INITIAL_STATE_S / tau)))
+    need = 2 * init + 10 * order
     if split < need or N - split < need:
         raise LogError(f'{log.source}: {N} samples are too few to estimate and validate '
                        f'order {order} (each part needs {need} or more)')
@@ -253,19 +297,29 @@ def identify(log: FlightLog, order: int = 4, rate_hz: float = 5.0,
     ye, ue = y[:split], u[:split]
     theta_arx = arx(ye, ue, order)
     psi_weight = float(np.std(ye[:, 0]) / max(np.std(ye[:, 1]), 1e-9))
-    theta0 = theta_arx if structure == 'free' else _heading_start(theta_arx, order)
+    factor = int(round(PAPER_TAU_S / tau))
+    # Faster than 5 Hz: ARX's equation error weights the high frequencies and starts the
+    # output error where it diverges; start instead from the 5 Hz fit, resampled.
+    theta_start = (_resampled_start(log, order, rate_hz, factor, split, validation_fraction,
+                                    structure) if factor >= 2 else theta_arx)
+    theta0 = theta_start if structure == 'free' else _heading_start(theta_start, order, tau)
     if structure == 'paper':
-        theta0 = np.concatenate([theta0[:order], [theta0[order]],
-                                 theta0[2 * order - 1:2 * order + 1]])
-    theta = output_error(theta0, ye, ue, order, psi_weight, structure)
+        if factor >= 2:     # g and (m1, m2) keeping the DC gains of the resampled start
+            rest = theta0[order:2 * order - 1]
+            psi = theta0[2 * order - 1:3 * order - 1]
+            theta0 = np.concatenate([theta0[:order], [rest.sum()], [psi[0], psi[1:].sum()]])
+        else:
+            theta0 = np.concatenate([theta0[:order], [theta0[order]],
+                                     theta0[2 * order - 1:2 * order + 1]])
+    theta = output_error(theta0, ye, ue, order, psi_weight, structure, tau, init)
     num, den = _theta_to_poly(theta, order, structure)
     model = shift_register(num, den, name, tau)
     yv, uv = y[split:], u[split:]
-    sim_v = simulate_outputs(num, den, yv, uv, psi_weight)
+    sim_v = simulate_outputs(num, den, yv, uv, psi_weight, init)
     num_arx, den_arx = _theta_to_poly(theta_arx, order)
-    sim_arx = simulate_outputs(num_arx, den_arx, yv, uv, psi_weight)
+    sim_arx = simulate_outputs(num_arx, den_arx, yv, uv, psi_weight, init)
     # Scores on the samples after the initial-state window: pure simulation.
-    k0 = min(INITIAL_STATE_SAMPLES, len(uv) // 2)
+    k0 = min(init, len(uv) // 2)
     per_output = {}
     for i, out in enumerate(('phi', 'psi')):
         per_output[out] = {
