@@ -201,7 +201,8 @@ class Controller(LifecycleNode):
                    if self._p('imu_qos') == 'reliable' else qos_profile_sensor_data)
         self.entities.append(self.create_subscription(
             Imu, 'imu', self._on_imu, imu_qos, event_callbacks=self._matched_events('imu')))
-        self.timer = self.create_timer(self._p('tau_s'), self._on_timer)
+        # The config's period: a model file's own (its rate), not the parameter's 0.2 s.
+        self.timer = self.create_timer(self.autopilot.config.tau_s, self._on_timer)
         self.entities.append(self.timer)
         self._log_start(imu_qos)
         self._transition('inactive')
