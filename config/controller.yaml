@@ -49,3 +49,5 @@
     heading_integral_gain_per_s: 0.0  # heading loop: integral gain [1/s]
     heading_bank_limit_deg: 20.0  # heading loop: bank limit [deg]
     yaw_origin_rad: 1.5707963267948966  # ENU yaw of psi = 0 (pi/2: north, psi = heading) [rad]
+    autostart: false  # configure and activate at start-up (the main job and the launch files)
+    deactivate_ramp_s: 1.0  # on deactivate (or ~/engage false) dD ramps to neutral within this time, then nothing is published [s]

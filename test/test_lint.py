@@ -14,6 +14,9 @@ import sys
 
 import pytest
 
+# slow: takes more than about 20 s
+pytestmark = pytest.mark.slow
+
 ROOT = Path(__file__).resolve().parents[1]
 # Virtualenv, colcon workspace folders and run output are not the package's sources;
 # like ament, skip folders whose name starts with '.' or '_' (.git, __pycache__).
@@ -37,7 +40,7 @@ def python_files() -> list[str]:
 
 def test_the_lint_glob_covers_the_package():
     files = {Path(f).relative_to(ROOT).as_posix() for f in python_files()}
-    for expected in ('setup.py', 'launch/closed_loop.launch.py', 'p15035_autopilot/dsmc.py',
+    for expected in ('setup.py', 'launch/closed_loop.launch.py', 'p15035_autopilot/laws/dsmc.py',
                      'p15035_autopilot/nodes/controller.py', 'msg_adapters/ros.py',
                      'bench/common.py', 'test/test_lint.py'):
         assert expected in files

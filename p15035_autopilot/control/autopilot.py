@@ -210,11 +210,13 @@ def apply_model_design(config: AutopilotConfig, explicit=()) -> AutopilotConfig:
 
     A parameter named in ``explicit`` (given by the user: a command-line flag, a
     scenario's controller key, a node parameter set away from its default) keeps its
-    value; every other law parameter takes the file's. Named models (printed, factored)
-    have no design and ``config`` is returned as it is. An unknown name in the file raises
-    ValueError naming it (an old one: what it was renamed to).
+    value; every other law parameter takes the file's. The sample period ``tau_s``
+    becomes the file's (the loop runs at the model's rate) unless ``tau_s`` is in
+    ``explicit``. Named models (printed, factored) have no design and ``config`` is
+    returned as it is. An unknown name in the file raises ValueError naming it (an old
+    one: what it was renamed to).
     """
-    from ..model.plant import model_design
+    from ..model.plant import get_model, model_design
     design = model_design(config.model)
     allowed = design_names()
     check_names(design, config.model)
@@ -223,6 +225,9 @@ def apply_model_design(config: AutopilotConfig, explicit=()) -> AutopilotConfig:
         raise ValueError(f'{config.model}: design sets {", ".join(unknown)}, which are not '
                          f'law parameters (allowed: {", ".join(allowed)})')
     changes = {k: v for k, v in design.items() if k not in explicit}
+    tau_s = None if config.model in MODELS else get_model(config.model).tau_s
+    if tau_s is not None and SHARED['tau_s'].name not in explicit and tau_s != config.tau_s:
+        changes[SHARED['tau_s'].name] = tau_s
     return config.with_changes(**changes) if changes else config
 
 

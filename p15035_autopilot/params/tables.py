@@ -27,7 +27,7 @@ from ..control.autopilot import (apply_model_design, AutopilotConfig, LAWS,
 from ..control.mixer import MixerParams
 from ..model.declare import Declaration, declarations
 from ..model.heading import HeadingLoop
-from ..model.plant import MODELS
+from ..model.plant import get_model, MODELS
 from ..model.references import Reference, SHAPES
 from ..sim.simulation import PlantOptions
 
@@ -228,6 +228,11 @@ _NODE_WIRING = (
       bounds=(0.0, 60.0), sets='HeadingLoop.bank_limit_deg'),
     P('yaw_origin_rad', 'float', math.pi / 2, 'rad', 'ENU yaw of psi = 0 (pi/2: north, psi '
       '= heading)', bounds=(-2 * math.pi, 2 * math.pi)),
+    P('autostart', 'bool', False, '', 'configure and activate at start-up (the main job and '
+      'the launch files); false: the node starts unconfigured, as a managed node does',
+      read_only=True),
+    P('deactivate_ramp_s', 'float', 1.0, 's', 'on deactivate (or ~/engage false) dD ramps '
+      'to neutral within this time, then nothing is published', bounds=(0.0, 10.0)),
 )
 """The controller's node wiring parameters (the core's come from the declarations)."""
 
@@ -537,9 +542,16 @@ def _same(value, default) -> bool:
 
 
 def heading_loop(values: Mapping[str, Any]) -> HeadingLoop:
-    """Build the HeadingLoop of controller parameter values (``tau_s`` as its sample period)."""
+    """Build the HeadingLoop of controller parameter values (at the controller's period).
+
+    The period is ``tau_s``, or a model file's own when ``tau_s`` is at its default (as
+    :func:`~p15035_autopilot.control.autopilot.apply_model_design` sets the law's).
+    """
     merged = {**defaults('controller'), **values}
-    return HeadingLoop(tau_s=float(merged['tau_s']),
+    tau_s = float(merged['tau_s'])
+    if merged['model'] not in MODELS and _same(merged['tau_s'], CONTROLLER['tau_s'].default):
+        tau_s = get_model(merged['model']).tau_s
+    return HeadingLoop(tau_s=tau_s,
                        **_fields('controller', merged, 'HeadingLoop'))
 
 
@@ -585,7 +597,7 @@ def config_dir() -> Path:
     except (ImportError, KeyError, LookupError, OSError, ValueError):
         pass
     candidates.append(Path(sys.prefix) / 'share' / PACKAGE / 'config')
-    candidates.append(Path(__file__).resolve().parents[1] / 'config')
+    candidates.append(Path(__file__).resolve().parents[2] / 'config')
     for path in candidates:
         if path.is_dir():
             return path
