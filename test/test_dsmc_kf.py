@@ -46,7 +46,7 @@ def test_boundary_layer_makes_the_switching_term_linear_inside():
 
 
 def test_bad_boundary_layer_is_refused():
-    with pytest.raises(ValueError, match='boundary_layer >= 0'):
+    with pytest.raises(ValueError, match='0 <= boundary_layer failed'):
         LateralAutopilot(AutopilotConfig.of(law='dsmc-kf', boundary_layer=-1.0))
 
 
