@@ -1,6 +1,6 @@
 # Defaults of the controller node (p15035_autopilot controller), generated from the
 # declarations by tools/parameter_table.py: do not edit. Units in the names.
-/**/controller:
+/**:
   ros__parameters:
     law: dsmc  # the control law (a name of the LAWS registry)
     model: printed  # design model: printed (5), factored (3)-(4) or a model YAML file (p15035 identify), checked when the law is designed

@@ -647,7 +647,8 @@ def defaults_yaml(node: str) -> str:
     """
     lines = [f'# Defaults of the {node} node (p15035_autopilot {node}), generated from the',
              '# declarations by tools/parameter_table.py: do not edit. Units in the names.',
-             f'/**/{node}:', '  ros__parameters:']
+             # '/**': what --params-file, ros2 param load (wildcard) and p15035 all match.
+             '/**:', '  ros__parameters:']
     for p in table(node).values():
         value = p.default
         text = ('[' + ', '.join(yaml_scalar(v) for v in value) + ']'

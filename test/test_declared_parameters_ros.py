@@ -1,0 +1,207 @@
+"""The declarations through a live controller node: ranges, shipped files, a new law.
+
+The controller runs in this process (so that a law registered by the test is in its
+registry), on its own domain; a probe node calls its parameter services as ``ros2 param``
+does. Domain 91 (this helper's).
+"""
+
+import math
+import os
+from pathlib import Path
+import sys
+from typing import ClassVar
+
+import pytest
+
+pytestmark = pytest.mark.ros
+rclpy = pytest.importorskip('rclpy', reason='rclpy (ros-rclpy) not installed')
+
+from p15035_autopilot.control.autopilot import (  # noqa: E402, I100
+    AutopilotConfig, LateralAutopilot, LAWS, parameter_declarations, SHARED)
+from p15035_autopilot.model.declare import declarations  # noqa: E402
+from p15035_autopilot.params import tables as P  # noqa: E402
+from p15035_autopilot.params.reader import load_parameters  # noqa: E402
+from p15035_autopilot.runners.processes import ros_environment  # noqa: E402
+from rcl_interfaces.srv import (  # noqa: E402
+    DescribeParameters, SetParameters, SetParametersAtomically)
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.node import Node  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+DOMAIN = 91
+CONTROLLER_FILES = [ROOT / 'config' / 'controller.yaml', ROOT / 'config' / 'closed_loop.yaml',
+                    *sorted((ROOT / 'config' / 'tuned' / 'robust').glob('*.yaml'))]
+COMPANIONS = {'release_band_deg': {'capture_band_deg': 0.0001}}
+"""Values set with a probe so that only its own range decides (release > capture)."""
+
+
+class Live:
+    """A controller node and a probe node on one executor, with the parameter clients."""
+
+    def __init__(self, *ros_args: str):
+        from p15035_autopilot.nodes.controller import Controller
+        rclpy.init(args=['--ros-args', '-p', 'autostart:=true', *ros_args])
+        self.controller = Controller()
+        self.probe = Node('declared_parameters_probe')
+        self.executor = SingleThreadedExecutor()
+        self.executor.add_node(self.controller)
+        self.executor.add_node(self.probe)
+        self.atomic = self.probe.create_client(
+            SetParametersAtomically, '/controller/set_parameters_atomically')
+        self.single = self.probe.create_client(SetParameters, '/controller/set_parameters')
+        self.describe = self.probe.create_client(DescribeParameters,
+                                                 '/controller/describe_parameters')
+        for client in (self.atomic, self.single, self.describe):
+            self._spin_until(client.service_is_ready, 10.0, client.srv_name)
+
+    def _spin_until(self, done, timeout_s: float, what: str):
+        import time
+        end = time.monotonic() + timeout_s
+        while not done():
+            if time.monotonic() > end:
+                raise AssertionError(f'timed out waiting for {what}')
+            self.executor.spin_once(timeout_sec=0.02)
+
+    def call(self, client, request):
+        future = client.call_async(request)
+        self._spin_until(future.done, 10.0, client.srv_name)
+        return future.result()
+
+    def set_atomically(self, **values) -> tuple[bool, str]:
+        msgs = [Parameter(k, value=v).to_parameter_msg() for k, v in values.items()]
+        result = self.call(self.atomic, SetParametersAtomically.Request(parameters=msgs)).result
+        return result.successful, result.reason
+
+    def close(self):
+        if self.executor is None:
+            return
+        self.executor.shutdown()
+        self.executor = None
+        self.probe.destroy_node()
+        self.controller.destroy_node()
+        rclpy.try_shutdown()
+
+
+@pytest.fixture
+def live_env(monkeypatch):
+    for key, value in ros_environment(DOMAIN).items():
+        if key.startswith(('ROS_', 'RMW_')):
+            monkeypatch.setenv(key, value)
+    lives = []
+
+    def start(*ros_args):
+        lives.append(Live(*ros_args))
+        return lives[-1]
+    yield start
+    for live in lives:
+        live.close()
+
+
+def _law_for(name: str) -> str:
+    """A law that declares ``name`` (it flies while the parameter is probed)."""
+    for law, cls in LAWS.items():
+        if name in {d.name for d in declarations(cls.Params)}:
+            return law
+    return SHARED['law'].default
+
+
+def _probes():
+    """(name, law, value, the value's probed entry): just inside, on, just outside each end."""
+    for name, d in parameter_declarations().items():
+        if name in SHARED or d.kind not in ('float', 'float[]'):
+            continue
+        for end in (d.low, d.high):
+            if end is None:
+                continue
+            delta = 1e-3 * max(1.0, abs(end))
+            for v in (end - delta, end, end + delta):
+                value = v if d.kind == 'float' else [v, *d.default[1:]]
+                yield name, _law_for(name), value, v
+
+
+def test_every_range_end_is_judged_alike_by_the_node_and_the_core(live_env):
+    live = live_env()
+    defaults = {name: live.controller.get_parameter(name).value
+                for name in parameter_declarations()}
+    checked = 0
+    for name, law, value, entry in _probes():
+        extra = COMPANIONS.get(name, {})
+        try:
+            LateralAutopilot(AutopilotConfig.of(law=law, **extra, **{name: value}))
+            core = True
+        except ValueError:
+            core = False
+        # The declared range is the law's own condition: the core says what it says.
+        assert core == parameter_declarations()[name].accepts(entry), (name, value)
+        node, reason = live.set_atomically(law=law, **extra, **{name: value})
+        assert node == core, (name, law, value, reason)
+        if not node:
+            assert reason, (name, value)
+        else:       # back to the defaults for the next probe
+            restore = {k: defaults[k] for k in ('law', name, *extra)}
+            assert live.set_atomically(**restore)[0], restore
+        checked += 1
+    assert checked >= 90      # 34 range ends x 3 values today
+
+
+def test_shipped_controller_files_load_through_params_file_and_set_parameters(live_env):
+    from rclpy.parameter import parameter_dict_from_yaml_file
+    read_only = {n for n, p in P.CONTROLLER.items() if p.read_only}
+    for path in CONTROLLER_FILES:
+        expected = load_parameters(path, 'controller')
+        expected.pop('use_sim_time', None)
+        live = live_env('--params-file', str(path))
+        for name, value in expected.items():     # --params-file: rcl read every value
+            got = live.controller.get_parameter(name).value
+            got = list(got) if isinstance(value, list) else got
+            assert got == value and type(got) is type(value), (path.name, name, got)
+        # SetParameters with the values as typed: every one accepted.
+        for name, value in expected.items():
+            if name in read_only:
+                continue                               # set at start-up only
+            result = live.call(live.single, SetParameters.Request(parameters=[
+                Parameter(name, value=value).to_parameter_msg()])).results[0]
+            assert result.successful, (path.name, name, value, result.reason)
+        # What ros2 param load sends (rclpy reads str(value) back as YAML); only a float
+        # that Python prints with an exponent and no point (1e-06) arrives as a string.
+        if path.name != 'closed_loop.yaml':              # /**/node keys: rcl only
+            msgs = parameter_dict_from_yaml_file(str(path), True, ['/controller'])
+            for name, msg in msgs.items():
+                if name in read_only or name == 'use_sim_time':
+                    continue
+                result = live.call(live.single, SetParameters.Request(
+                    parameters=[msg])).results[0]
+                value = expected[name]
+                text = repr(value)
+                printed_as_exponent = isinstance(value, float) and 'e' in text and (
+                    '.' not in text)
+                assert result.successful != printed_as_exponent, (
+                    path.name, name, value, result.reason)
+        live.close()
+
+
+def test_a_new_law_is_described_and_flown_by_the_node(live_env, monkeypatch):
+    sys.path.insert(0, str(Path(__file__).parent))
+    try:
+        from test_new_law import SuperTwistingRoll
+    finally:
+        sys.path.pop(0)
+    monkeypatch.setitem(LAWS, 'st', SuperTwistingRoll)
+    live = live_env()
+    response = live.call(live.describe, DescribeParameters.Request(
+        names=['k1_per_s', 'k2_per_s2', 'law']))
+    k1, k2, law = response.descriptors
+    assert (k1.floating_point_range[0].from_value,
+            k1.floating_point_range[0].to_value) == (0.0, sys.float_info.max)
+    assert (k2.floating_point_range[0].from_value, k2.floating_point_range[0].to_value) == (
+        0.0, 5.0)
+    assert k1.additional_constraints == '0 < k1_per_s' and '[1/s]' in k1.description
+    assert k2.additional_constraints == '0 <= k2_per_s2 < 5'
+    assert 'st' in law.additional_constraints
+    assert live.set_atomically(k1_per_s=0.0)[0] is False          # the open end
+    assert live.set_atomically(k2_per_s2=5.0)[0] is False
+    assert live.set_atomically(law='st', k1_per_s=2.0)[0] is True
+    assert live.controller.autopilot.config.gains.k1_per_s == 2.0
+    assert math.isfinite(live.controller.autopilot.step([3.0, 0.0]).command.dD_deg)
+    assert os.environ['ROS_DOMAIN_ID'] == str(DOMAIN)
