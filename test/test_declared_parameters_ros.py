@@ -9,7 +9,6 @@ import math
 import os
 from pathlib import Path
 import sys
-from typing import ClassVar
 
 import pytest
 
@@ -99,7 +98,7 @@ def live_env(monkeypatch):
 
 
 def _law_for(name: str) -> str:
-    """A law that declares ``name`` (it flies while the parameter is probed)."""
+    """Return a law that declares ``name`` (it flies while the parameter is probed)."""
     for law, cls in LAWS.items():
         if name in {d.name for d in declarations(cls.Params)}:
             return law

@@ -162,12 +162,12 @@ class AffineLaw:
 
     @cached_property
     def Lin(self) -> type:
-        """The namedtuple of ``lin``: one field per row of :attr:`rows`."""
+        """Return the namedtuple of ``lin``: one field per row of :attr:`rows`."""
         return named('Lin', self.rows.names)
 
     @cached_property
     def Memory(self) -> type:
-        """The namedtuple of the memory: one field per entry of :attr:`memory_names`."""
+        """Return the namedtuple of the memory: one field per entry of :attr:`memory_names`."""
         return named('Memory', self.memory_names)
 
     def block(self, lin, name: str) -> tuple:

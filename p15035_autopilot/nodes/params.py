@@ -55,7 +55,7 @@ def descriptor(param: Parameter) -> ParameterDescriptor:
 
 
 def _bounds(param: Parameter) -> tuple | None:
-    """The ROS range of a number: the table's bounds, or the declaration's range.
+    """Return the ROS range of a number: the table's bounds, or the declaration's range.
 
     A ROS range is closed; an open end of a declaration (0 < eps) is refused by the
     on-set check (the declaration's), so the node accepts exactly what the core does.

@@ -374,8 +374,9 @@ def design_poles(model: LateralModel, sliding: float = 0.5, reference: float = 0
     p0 = heading_pole(model)
     if p0 is None:
         return {}
-    return dict(sliding_poles=[p0, sliding, sliding],
-                reference_poles=[p0, reference, reference, reference])  # noqa: C408 (names)
+    # Keywords, not string keys: the names are written in their declarations only.
+    return dict(sliding_poles=[p0, sliding, sliding],  # noqa: C408
+                reference_poles=[p0, reference, reference, reference])
 
 
 def write_model(result: Identification, path: Path) -> Path:
