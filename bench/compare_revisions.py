@@ -33,10 +33,11 @@ from p15035_autopilot.control.autopilot import AutopilotConfig, LateralAutopilot
 from p15035_autopilot.sim.batch import BatchPlant, simulate_batch
 from p15035_autopilot.model.references import Reference
 from p15035_autopilot.sim.simulation import PlantOptions
+_config = getattr(AutopilotConfig, 'of', AutopilotConfig)    # flat names (issue 16) or fields
 runs, samples = int(sys.argv[1]), int(sys.argv[2])
 out = {}
 for law in sys.argv[3].split(','):
-    ap = LateralAutopilot(AutopilotConfig.of(law=law, elevon_limit_deg=20.0))
+    ap = LateralAutopilot(_config(law=law, elevon_limit_deg=20.0))
     sim = PlantOptions(noise_deg=0.1, seed=1).build(None, 0.2)
     ref = Reference('square', 10.0, 20.0)
     ys = []
@@ -65,7 +66,7 @@ for law in sys.argv[3].split(','):
     gc.enable()
     out['a_' + law] = float(np.median(t)) / 1000.0
     out['c_' + law] = float(np.median(blocks)) / 1000.0
-cfg = AutopilotConfig.of(law='dsmc', elevon_limit_deg=20.0)
+cfg = _config(law='dsmc', elevon_limit_deg=20.0)
 plant = BatchPlant.from_options([PlantOptions()] * runs, steps=300, tau_s=0.2)
 best = 0.0
 for _ in range(3):

@@ -91,9 +91,9 @@ def main(argv=None) -> None:
     ap.add_argument('--model', default='printed', help='design (and plant) model')
     model = ap.parse_args(argv).model
     pid_grid = {'pid_time_constant_s': (0.4, 0.5, 0.6, 0.8, 1.0),
-                'pid_kp': (0.05, 0.1, 0.2, 0.3, 0.5),
+                'pid_kp_s': (0.05, 0.1, 0.2, 0.3, 0.5),
                 'pid_ki': (0.1, 0.2, 0.3, 0.5, 0.7, 1.0),
-                'pid_ff': (0.2, 0.3, 0.4, 0.5, 0.6)}
+                'pid_ff_s': (0.2, 0.3, 0.4, 0.5, 0.6)}
     best = search(pid_grid, AutopilotConfig.of(law='pid', model=model))
     if best is None:
         print('pid: no admissible point in the grid')
