@@ -10,6 +10,7 @@ from pathlib import Path
 
 from p15035_autopilot.control.autopilot import law_declarations, LAWS, SHARED
 from p15035_autopilot.model.declare import declarations
+import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / 'p15035_autopilot'
 
@@ -34,3 +35,25 @@ def test_each_name_is_declared_by_one_dataclass_field():
                                if d.name in getattr(k, '__annotations__', {}))
             owners.setdefault(d.name, set()).add(field_owner)
     assert {n: o for n, o in owners.items() if len(o) > 1} == {}
+
+
+def test_a_node_group_declared_in_its_own_module_becomes_table_entries():
+    """The hook for the supervisor's limits: a Declared dataclass -> checked node entries."""
+    from dataclasses import dataclass
+
+    from p15035_autopilot.model.declare import Declared, param
+    from p15035_autopilot.params import tables as P
+
+    @dataclass(frozen=True)
+    class Limits(Declared):
+        bank_deg: float = param(45.0, unit='deg', low=0.0, high=90.0, low_open=True,
+                                why='largest bank accepted')
+
+    (entry,) = P.declared_parameters(Limits, 'Limits', read_only=True)
+    assert (entry.name, entry.sets, entry.read_only, entry.default) == (
+        'bank_deg', 'Limits.bank_deg', True, 45.0)
+    assert entry.constraints() == '0 < bank_deg <= 90'
+    P.check(entry, 90.0)
+    for bad in (0.0, 90.5):
+        with pytest.raises(ValueError, match='0 < bank_deg <= 90 failed'):
+            P.check(entry, bad)

@@ -176,6 +176,19 @@ def _declared(d: Declaration, *, sets: str = 'AutopilotConfig', **changes) -> Pa
 P = Parameter
 
 
+def declared_parameters(params: type, sets: str, **changes) -> tuple[Parameter, ...]:
+    """Node parameters from a declaration dataclass (the hook for node-side groups).
+
+    A group of node parameters declared in its own module (a
+    :class:`~p15035_autopilot.model.declare.Declared` dataclass, e.g. the supervisor's
+    limits) becomes table entries with ``sets`` ``'<sets>.<name>'``: list
+    ``*declared_parameters(SupervisorLimits, 'SupervisorLimits')`` in a table and build
+    the object with ``SupervisorLimits(**_fields(node, values, 'SupervisorLimits'))``.
+    ``changes`` apply to every entry (``read_only=True``...).
+    """
+    return tuple(_declared(d, sets=sets, **changes) for d in declarations(params))
+
+
 def _controller_core() -> tuple[Parameter, ...]:
     """Return the controller parameters that set AutopilotConfig, from the declarations."""
     shared = SHARED
