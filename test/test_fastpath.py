@@ -1,7 +1,8 @@
 """The float fast path of LateralAutopilot.step agrees with the laws as they are written.
 
 LateralAutopilot runs the rows derived from each law's and estimator's ``linear`` part,
-compiled to float arithmetic. Here the same controller runs through the reference forms
+fused into one matrix product per sample, then the law's own ``control`` and ``advance``
+on floats. Here the same controller runs through the reference forms
 (:class:`~p15035_autopilot.laws.law.LawStepper`,
 :class:`~p15035_autopilot.laws.law.EstimatorStepper`:
 ``linear`` evaluated in numpy every sample, as the paper's equations read), and both run the

@@ -55,6 +55,15 @@ def test_parameter_file_sections():
         parse_params({'controller': {'law': 'pid'}})
 
 
+def test_the_documented_example_file_loads():
+    """The example in params/files.py's docstring is a file its own parser accepts."""
+    from p15035_autopilot.params import files
+    block = files.__doc__.split('::', 1)[1].split('\n\n')[1]
+    lines = [line[4:] for line in block.splitlines() if line.strip() != '...']
+    law, changes = parse_params(yaml.safe_load('\n'.join(lines)))
+    assert law == 'pid' and changes == {'pid_time_constant_s': 0.61, 'pid_kp_s': 0.12}
+
+
 def test_directory_file_names_must_match_the_law(tmp_path):
     (tmp_path / 'lqr.yaml').write_text(yaml.safe_dump(_file({'law': 'pid'})))
     with pytest.raises(ParamsError, match="law 'pid' differs from the file name 'lqr'"):
