@@ -11,7 +11,9 @@ PYTHONPATH) and in this tree; phi, psi, dD, dD_demanded, sigma, x and x_hat are
 compared. Prints the worst relative difference |a - b| / max(1, |b|) and where it is,
 and the machine load. Parameter names that differ between revisions are mapped in
 :data:`RENAMED` (old -> new); module paths of the layout before 7207d2f are found too.
-Exit 1 if the worst difference exceeds --tolerance (default 1e-9).
+Exit 1 if the worst difference exceeds --tolerance (default 1e-9). With
+``--update-results`` the section "(l) Equality with another revision" of bench/RESULTS.md
+is rewritten (else out/bench/RESULTS.md).
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ import sys
 import tarfile
 import tempfile
 
+from common import add_results_option, update_results
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -140,6 +143,7 @@ def main(argv=None) -> int:
     p.add_argument('--seeds', type=int, default=10, help='noise seeds per plant (default 10)')
     p.add_argument('--steps', type=int, default=300, help='samples per run (default 300)')
     p.add_argument('--tolerance', type=float, default=1e-9)
+    add_results_option(p)
     args = p.parse_args(argv)
     if args.seeds < 1 or args.steps < 1:
         print('--seeds and --steps must be >= 1', file=sys.stderr)
@@ -165,11 +169,16 @@ def main(argv=None) -> int:
         if not diff <= worst:
             worst, where = diff, key
     load = ' '.join(f'{v:.2f}' for v in os.getloadavg())
-    print(f'revision {args.revision}: {len(old)} trajectories ({len(spec["laws"])} laws x '
-          f'{len(ESTIMATORS)} estimators x {len(PLANTS)} plants x {args.seeds} seeds, '
-          f'simulate and simulate_batch, x and x_hat included), {args.steps} steps')
-    print(f'worst relative difference {worst:.3g} at {where or "-"} (tolerance '
-          f'{args.tolerance:g}); load {load}')
+    what = (f'revision {args.revision}: {len(old)} trajectories ({len(spec["laws"])} laws x '
+            f'{len(ESTIMATORS)} estimators x {len(PLANTS)} plants x {args.seeds} seeds, '
+            f'simulate and simulate_batch, x and x_hat included), {args.steps} steps')
+    verdict = (f'worst relative difference {worst:.3g} at {where or "-"} (tolerance '
+               f'{args.tolerance:g}); load {load}')
+    print(what)
+    print(verdict)
+    update_results('(l) Equality with another revision',
+                   f'`python bench/equality.py {args.revision}`: {what}; {verdict}. Parameter '
+                   f'names mapped: {RENAMED}.', update=args.update_results)
     return 0 if worst <= args.tolerance else 1
 
 
