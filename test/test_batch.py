@@ -183,3 +183,22 @@ def test_measurement_lag_reads_old_outputs():
     assert np.max(np.abs(r0.phi - r1.phi)) > 0.1            # the delay changes the loop
     with pytest.raises(ValueError, match='measurement_jitter_s <= measurement_delay_s'):
         PlantOptions(measurement_delay_s=0.1, measurement_jitter_s=0.2)
+
+
+def test_plants_from_draws_are_the_per_run_plants():
+    """The vectorised construction (perturbation, sequences) equals PlantOptions run by run."""
+    from p15035_autopilot.sim.scenarios import load_scenario
+    sc = load_scenario(Path(__file__).resolve().parents[1] / 'config' / 'scenarios'
+                       / 'everything.yaml')
+    plants = sc.draw(40, 100)
+    fast = BatchPlant.from_draws(plants, steps=80, tau_s=0.2, x0=sc.x0)
+    slow = BatchPlant.from_options([plants.options(i) for i in range(40)], steps=80,
+                                   tau_s=0.2, x0=sc.x0)
+    np.testing.assert_allclose(fast.A, slow.A, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(fast.b, slow.b, rtol=1e-15)
+    for name in ('disturbance_deg', 'noise_deg', 'output_disturbance_deg',
+                 'measurement_lags'):
+        assert getattr(slow, name) is not None
+        np.testing.assert_array_equal(getattr(fast, name), getattr(slow, name))
+    assert (fast.delay_steps, fast.rate_limit_deg_s, fast.dead_band_deg) == (
+        slow.delay_steps, slow.rate_limit_deg_s, slow.dead_band_deg)

@@ -32,7 +32,12 @@ def test_robust_set_is_the_issues():
     s = np.array([p.pole_scale for p in plants])
     assert 0.5 <= g.min() < 0.52 and 1.48 < g.max() <= 1.5
     assert 0.7 <= s.min() < 0.72 and 1.28 < s.max() <= 1.3
-    assert len({p.seed for p in plants}) == 500
+    # Each run has its own noise stream: the study's seed and the run's index.
+    assert {p.seed for p in plants} == {sc.seed}
+    assert [p.run for p in plants] == list(range(500))
+    noise = np.array([p.noise_sequence(50) for p in plants[:130]])
+    assert noise.shape == (130, 50, 2) and len({round(v, 12) for v in noise[:, 0, 0]}) == 130
+    assert 0.18 < np.std(noise) < 0.22
     # Fixed seed: the same draws every time, and a prefix of a longer study.
     again = sc.sample_plants(500)
     assert [p.gain_scale for p in again] == list(g)
@@ -103,3 +108,27 @@ def test_harder_scenarios_set_their_feature():
     assert every['turbulence_channel'] == 'both' and every['rate_limit_deg_s'] == 30.0
     with pytest.raises(ScenarioError, match='turbulence'):
         parse_scenario({'name': 'x', 'plant': {'turbulence': 'gale'}})
+
+
+def test_block_draws_do_not_depend_on_the_chunking():
+    """Runs drawn in any cut (across the 128-run blocks) are the runs of the whole draw."""
+    from p15035_autopilot.model.draws import BLOCK_RUNS
+    sc = load_scenario(SCENARIOS / 'everything.yaml')
+    whole = sc.draw(300)
+    for start, runs in ((0, 1), (5, 7), (BLOCK_RUNS - 3, 9), (250, 50)):
+        part = sc.draw(runs, start)
+        for name in ('gain_scale', 'pole_scale'):
+            assert np.array_equal(part.value(name), whole.value(name)[start:start + runs])
+        assert np.array_equal(part.noise_sequences(60),
+                              whole.noise_sequences(60)[..., start:start + runs])
+        assert np.array_equal(part.measurement_lags(60, 0.2),
+                              whole.measurement_lags(60, 0.2)[:, start:start + runs])
+        assert np.array_equal(part.matched_sequences(60, 0.2),
+                              whole.matched_sequences(60, 0.2)[:, start:start + runs])
+        # One run alone (its PlantOptions) draws the same numbers.
+        one = part.options(runs - 1)
+        assert one.run == start + runs - 1
+        assert np.array_equal(one.matched_sequence(60, 0.2),
+                              whole.matched_sequences(60, 0.2)[:, one.run])
+    # A shorter run reads a prefix of a longer one's sequences.
+    assert np.array_equal(whole.noise_sequences(30), whole.noise_sequences(60)[:30])

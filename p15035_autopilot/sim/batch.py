@@ -19,11 +19,13 @@ from typing import Sequence
 
 import numpy as np
 
-from .simulation import PlantOptions
 from ..control.autopilot import AutopilotConfig, LateralAutopilot
 from ..laws.law import ARRAY_OPS, Estimator, Law
+from ..model.actuators import Actuator
 from ..model.plant import get_model, perturbed
+from ..model.plant_options import PlantDraws, PlantOptions
 from ..model.references import Reference
+from ..model.sensors import SensorBatch
 
 RECORDED = ('phi', 'psi', 'phi_ref', 'psi_ref', 's', 'dD', 'dD_demanded', 'dL', 'dR')
 """Per-step signals a :class:`BatchResult` can hold, each (runs, steps)."""
@@ -99,7 +101,7 @@ class BatchPlant:
         # Stored time-major (the simulator reads one sample of all runs at a time) and
         # handed out as (runs, steps) views, so that the simulator copies nothing.
         d = np.empty((steps, R))
-        out_d = lags = None
+        out_d = lags = noise = None
         for i, o in enumerate(options):
             d[:, i] = o.matched_sequence(steps, tau_s)
             od = o.output_sequence(steps, tau_s)
@@ -108,20 +110,38 @@ class BatchPlant:
                 out_d[:, i] = od
             lg = o.measurement_lags(steps, tau_s)
             if lg is not None:
-                lags = np.zeros((R, steps)) if lags is None else lags
-                lags[i] = lg
-        noise = None
-        if any(o.noise_deg > 0 for o in options):
-            noise = np.zeros((steps, 2, R))
-            for i, o in enumerate(options):
-                if o.noise_deg > 0:
-                    noise[:, :, i] = np.random.default_rng(o.seed).normal(0.0, o.noise_deg,
-                                                                          size=(steps, 2))
+                lags = np.zeros((steps, R)) if lags is None else lags
+                lags[:, i] = lg
+            nz = o.noise_sequence(steps)
+            if nz is not None:
+                noise = np.zeros((steps, 2, R)) if noise is None else noise
+                noise[:, :, i] = nz
+        return cls._time_major(A, b, nominal.C, x0, d, noise, first, out_d, lags)
+
+    @classmethod
+    def from_draws(cls, plants: PlantDraws, *, steps: int, tau_s: float,
+                   x0=None) -> 'BatchPlant':
+        """Build the plants of a study's runs from their draws, as array operations.
+
+        The same plants as :meth:`from_options` on ``[plants.options(i) for i in ...]``
+        (the per-run PlantOptions methods, on arrays of runs).
+        """
+        A, b = plants.perturbed()
+        return cls._time_major(A, b, get_model(plants.base.model).C, x0,
+                               plants.matched_sequences(steps, tau_s),
+                               plants.noise_sequences(steps), plants.base,
+                               plants.output_sequences(steps, tau_s),
+                               plants.measurement_lags(steps, tau_s))
+
+    @classmethod
+    def _time_major(cls, A, b, C, x0, d, noise, first, out_d, lags) -> 'BatchPlant':
+        """Hold time-major (steps, ..., runs) sequences as (runs, steps, ...) views."""
+        R, n = b.shape
         x0 = np.zeros(n) if x0 is None else np.asarray(x0, dtype=float)
         x0 = np.broadcast_to(x0, (R, n)).copy()
-        return cls(A, b, nominal.C, x0, d.T, None if noise is None else noise.transpose(2, 0, 1),
+        return cls(A, b, C, x0, d.T, None if noise is None else noise.transpose(2, 0, 1),
                    first.delay_steps, first.rate_limit_deg_s, first.dead_band_deg,
-                   None if out_d is None else out_d.T, lags)
+                   None if out_d is None else out_d.T, None if lags is None else lags.T)
 
 
 @dataclass(eq=False)
@@ -292,75 +312,6 @@ class _PlantBatch:
         self.x = self.windows[self.top]
 
 
-class _SensorBatch:
-    """True outputs y = C x (+ the unmatched roll perturbation) and what the controller reads.
-
-    ``measure(k, x, y_true, y_meas)`` fills y_true (2, R) and y_meas (2, R): the outputs
-    ``lag`` samples old (linear interpolation, the first sample held before the start)
-    plus this sample's noise, as :class:`p15035_autopilot.sim.simulation.Sensor` does.
-    """
-
-    def __init__(self, plant: BatchPlant, steps: int):
-        R = plant.runs
-        self.C = plant.C
-        self.out = (None if plant.output_disturbance_deg is None
-                    else np.ascontiguousarray(plant.output_disturbance_deg[:, :steps].T))
-        self.noise = (None if plant.noise_deg is None
-                      else np.ascontiguousarray(plant.noise_deg[:, :steps].transpose(1, 2, 0)))
-        self.lags = None
-        if plant.measurement_lags is not None:
-            lags = plant.measurement_lags[:, :steps].T            # (steps, R)
-            whole = np.floor(lags)
-            self.frac = np.ascontiguousarray(lags - whole)
-            k = np.arange(steps)[:, None]
-            self.newer = np.maximum(k - whole, 0).astype(np.intp)
-            self.older = np.maximum(k - whole - 1, 0).astype(np.intp)
-            self.history = np.empty((steps, 2, R))
-            self.cols = np.arange(R)
-            self.lags = lags
-
-    def measure(self, k: int, x, y_true, y_meas) -> None:
-        np.matmul(self.C, x, out=y_true)
-        if self.out is not None:
-            y_true[0] += self.out[k]
-        if self.lags is None:
-            y_meas[:] = y_true
-        else:
-            h = self.history
-            h[k] = y_true
-            a = self.frac[k]
-            newer = h[self.newer[k], :, self.cols].T
-            older = h[self.older[k], :, self.cols].T
-            np.multiply(newer, 1.0 - a, out=y_meas)
-            y_meas += a * older
-        if self.noise is not None:
-            y_meas += self.noise[k]
-
-
-class _ActuatorBatch:
-    """Delay queue, dead band and rate limit, as :class:`..simulation.Actuator`."""
-
-    def __init__(self, plant: BatchPlant, tau_s: float):
-        R = plant.runs
-        self.queue = [np.zeros(R) for _ in range(plant.delay_steps)]
-        self.max_step = plant.rate_limit_deg_s * tau_s
-        self.dead_band = plant.dead_band_deg
-        self.act = np.zeros(R)
-        self.active = bool(self.queue) or math.isfinite(self.max_step) or self.dead_band > 0
-
-    def apply(self, u):
-        """Return the dD reaching the plant for the mixer output u (R,)."""
-        if self.queue:
-            self.queue.append(u.copy())
-            u = self.queue.pop(0)
-        if self.dead_band > 0:
-            u = np.where(np.abs(u - self.act) <= self.dead_band, self.act, u)
-        if math.isfinite(self.max_step):
-            u = self.act + np.minimum(np.maximum(u - self.act, -self.max_step), self.max_step)
-        self.act = u
-        return u
-
-
 def _clip(v, lim, out):
     """min(max(v, -lim), lim) into out."""
     np.maximum(v, -lim, out=out)
@@ -406,8 +357,13 @@ def simulate_batch(config: AutopilotConfig, plant: BatchPlant, *, steps: int,
     xs = np.empty((steps, R, n)) if record_states else None
     xhs = np.empty((steps, R, n)) if record_states else None
     sim = _PlantBatch(plant)
-    sensor = _SensorBatch(plant, steps)
-    actuator = _ActuatorBatch(plant, config.tau_s)
+    sensor = SensorBatch(
+        plant.C, steps,
+        None if plant.output_disturbance_deg is None else plant.output_disturbance_deg.T,
+        None if plant.noise_deg is None else plant.noise_deg.transpose(1, 2, 0),
+        None if plant.measurement_lags is None else plant.measurement_lags.T)
+    actuator = Actuator(plant.delay_steps, plant.rate_limit_deg_s, config.tau_s,
+                        plant.dead_band_deg, runs=R)
     # Time-major copies, so that each step reads contiguous rows.
     dist = np.ascontiguousarray(plant.disturbance_deg[:, :steps].T)
     disturbed = bool(np.any(dist))

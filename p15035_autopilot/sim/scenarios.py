@@ -20,11 +20,13 @@ success::
     spec:                         # p15035_autopilot.sim.metrics.Spec fields
       settling_time_s: 10
 
-Draws: run i has its own generator ``rng = numpy.random.default_rng((seed, i))``; for each
-uniform field in the order of :class:`PlantOptions` fields, ``rng.uniform(low, high)``;
-then the run's noise seed ``rng.integers(0, 2**31 - 1)``. Run i's draws therefore depend
+Draws: runs are drawn in blocks of :data:`~p15035_autopilot.model.draws.BLOCK_RUNS` as
+array operations (:mod:`p15035_autopilot.model.draws`): run i's uniform fields (in the
+order of :class:`PlantOptions` fields), output noise, gusts and jitter are column
+``i % 128`` of the block ``i // 128`` streams of ``seed``. Run i's draws therefore depend
 only on (seed, i), not on how many runs a study has or how it is chunked, and run i is
-reproducible on its own with ``simulate(config, plant=plants[i])``.
+reproducible on its own with ``simulate(config, plant=plants[i])`` (its PlantOptions
+carry ``seed`` and ``run = i``).
 """
 
 from __future__ import annotations
@@ -33,18 +35,18 @@ from dataclasses import dataclass, fields, replace
 import math
 from pathlib import Path
 
-import numpy as np
 import yaml
 
 from .metrics import Spec
-from .simulation import PlantOptions
 from ..control.autopilot import apply_model_design, AutopilotConfig, LateralAutopilot
+from ..model import draws
+from ..model.plant_options import PlantDraws, PlantOptions
 from ..model.references import parse_reference, Reference
 
 TOP_KEYS = ('name', 'description', 'steps', 'reference', 'x0', 'seed', 'controller', 'plant',
             'spec')
 _CONTROLLER_KEYS = tuple(f.name for f in fields(AutopilotConfig) if f.name != 'law')
-_PLANT_KEYS = tuple(f.name for f in fields(PlantOptions) if f.name != 'seed')
+_PLANT_KEYS = tuple(f.name for f in fields(PlantOptions) if f.name not in ('seed', 'run'))
 _DRAWABLE = ('gain_scale', 'pole_scale', 'disturbance_deg', 'disturbance_sine_deg',
              'disturbance_period_s', 'noise_deg')
 
@@ -85,8 +87,8 @@ class Scenario:
         return apply_model_design(AutopilotConfig(law=law, **self.controller),
                                   explicit=self.controller)
 
-    def sample_plants(self, runs: int, start: int = 0) -> list[PlantOptions]:
-        """Draw the plants of runs ``start`` .. ``start + runs - 1``, reproducibly from ``seed``.
+    def draw(self, runs: int, start: int = 0) -> PlantDraws:
+        """Draw the plants of runs ``start`` .. ``start + runs - 1`` as arrays, from ``seed``.
 
         Run i's draws depend only on (seed, i) (see the module docstring), so any chunk of
         a study draws exactly the runs the whole study would.
@@ -98,13 +100,17 @@ class Scenario:
         fixed = {k: v for k, v in self.plant.items() if not isinstance(v, Uniform)}
         drawn = [(k, v) for k in _PLANT_KEYS
                  if isinstance(v := self.plant.get(k), Uniform)]
-        plants = []
-        for i in range(start, start + runs):
-            rng = np.random.default_rng((self.seed, i))
-            values = {k: float(rng.uniform(u.low, u.high)) for k, u in drawn}
-            plants.append(PlantOptions(**fixed, **values,
-                                       seed=int(rng.integers(0, 2 ** 31 - 1))))
-        return plants
+        values = {}
+        if drawn:
+            u = draws.gather(lambda blk: draws.uniform(self.seed, blk, len(drawn)),
+                             start, runs)
+            values = {k: d.low + (d.high - d.low) * u[j] for j, (k, d) in enumerate(drawn)}
+        return PlantDraws(PlantOptions(**fixed, seed=self.seed), start, runs, values)
+
+    def sample_plants(self, runs: int, start: int = 0) -> list[PlantOptions]:
+        """Return the PlantOptions of runs ``start`` .. ``start + runs - 1`` (see :meth:`draw`)."""
+        plants = self.draw(runs, start)
+        return [plants.options(i) for i in range(runs)]
 
     def with_seed(self, seed: int) -> 'Scenario':
         """Return this scenario drawing from another seed (held-out or training draws)."""

@@ -26,7 +26,6 @@ infinite values (never settled) and undefined ones (no sliding variable) are ``n
 from __future__ import annotations
 
 from dataclasses import dataclass
-import io
 import math
 from pathlib import Path
 import shutil
@@ -103,15 +102,17 @@ def batch_plants(scenario: Scenario, plants, tau_s: float):
     the simulation of one law, and the simulator only reads it: build it once per batch
     of plants and hand it to :func:`law_metrics` for every law and candidate.
     """
+    from ..model.plant_options import PlantDraws
     from ..sim.batch import BatchPlant
-    return BatchPlant.from_options(plants, steps=scenario.steps, tau_s=tau_s, x0=scenario.x0)
+    build = BatchPlant.from_draws if isinstance(plants, PlantDraws) else BatchPlant.from_options
+    return build(plants, steps=scenario.steps, tau_s=tau_s, x0=scenario.x0)
 
 
 def law_metrics(config: AutopilotConfig, scenario: Scenario, plants) -> dict:
     """Simulate ``config`` on ``plants`` (one batch) and return every metric per run.
 
-    ``plants`` is a list of PlantOptions or the BatchPlant :func:`batch_plants` built of
-    them (for the same sample period).
+    ``plants`` is a PlantDraws, a list of PlantOptions or the BatchPlant
+    :func:`batch_plants` built of them (for the same sample period).
     """
     from ..sim.batch import BatchPlant, simulate_batch
     from ..sim.metrics import evaluate
@@ -136,7 +137,7 @@ def simulate_chunk(scenario: Scenario, configs: Mapping[str, AutopilotConfig], s
     """
     runs = stop - start
     padded = -(-runs // BATCH_ALIGN) * BATCH_ALIGN
-    plants = scenario.sample_plants(padded, start)
+    plants = scenario.draw(padded, start)
     metrics, seconds = {}, {}
     built: dict = {}                # one BatchPlant per sample period, shared by the laws
     for law, config in configs.items():
@@ -146,21 +147,29 @@ def simulate_chunk(scenario: Scenario, configs: Mapping[str, AutopilotConfig], s
         m = law_metrics(config, scenario, built[config.tau_s])
         metrics[law] = {k: v[:runs] for k, v in m.items()}
         seconds[law] = time.perf_counter() - t0
-    plants = plants[:runs]
-    buf = io.StringIO()
-    draws = [','.join(str(getattr(p, c)) if c == 'seed' else repr(float(getattr(p, c)))
-                      for c in DRAW_COLUMNS) for p in plants]
-    columns = {law: [[repr(v) for v in m[name].tolist()] for name in METRICS]
-               for law, m in metrics.items()}
-    flags = {law: (m['bounded'].astype(int).tolist(), m['success'].astype(int).tolist())
-             for law, m in metrics.items()}
-    for i, p in enumerate(plants):
-        run = start + i
-        for law in configs:
-            cols = columns[law]
-            buf.write(f'{run},{law},{draws[i]},' + ','.join(c[i] for c in cols)
-                      + f',{flags[law][0][i]},{flags[law][1][i]}\r\n')
-    return Chunk(start, stop, buf.getvalue(), metrics, seconds)
+    return Chunk(start, stop, csv_rows(start, runs, plants, metrics), metrics, seconds)
+
+
+def _column(values: np.ndarray) -> list[str]:
+    """Return the repr of every value (the shortest text that reads back to the float)."""
+    return list(map(repr, np.asarray(values, dtype=np.float64).tolist()))
+
+
+def csv_rows(start: int, runs: int, plants, metrics: Mapping[str, Mapping]) -> str:
+    """runs.csv rows of runs ``start`` .. ``start + runs - 1``, every law (run-major).
+
+    Built column by column from the arrays (one ``repr`` per value, one join per row).
+    """
+    draws = [_column(plants.value(c)[:runs]) if c != 'seed' else [str(plants.base.seed)] * runs
+             for c in DRAW_COLUMNS]
+    index = [str(i) for i in range(start, start + runs)]
+    per_law = []
+    for law, m in metrics.items():
+        cols = [index, [law] * runs, *draws, *(_column(m[name]) for name in METRICS),
+                [str(int(v)) for v in m['bounded']], [str(int(v)) for v in m['success']]]
+        per_law.append(list(map(','.join, zip(*cols))))
+    lines = [row for group in zip(*per_law) for row in group]
+    return '\r\n'.join(lines) + '\r\n'
 
 
 def chunk_bounds(runs: int, chunk_runs: int) -> list[tuple[int, int]]:
