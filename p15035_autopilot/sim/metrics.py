@@ -95,46 +95,70 @@ def _2d(a) -> np.ndarray:
     return np.atleast_2d(np.asarray(a, dtype=float))
 
 
-def _step(y: np.ndarray, target: np.ndarray):
-    y0 = y[:, 0]
+def _tm(a) -> np.ndarray:
+    """Return the (steps, runs) view of a (runs, steps) signal (reductions along axis 0).
+
+    The batch simulator records time-major, so this view is contiguous there and a
+    reduction over time is an elementwise operation on rows of all runs.
+    """
+    return _2d(a).T
+
+
+def _step(Y: np.ndarray, target: np.ndarray):
+    y0 = Y[0]
     step = target - y0
     valid = np.abs(step) >= 1e-9
     return y0, np.where(valid, step, np.nan)
 
 
+def _first(mask: np.ndarray) -> np.ndarray:
+    """First index along axis 0 where ``mask`` holds, mask.shape[0] where it never does."""
+    k = np.arange(mask.shape[0], dtype=np.intp)[:, None]
+    return np.min(np.where(mask, k, mask.shape[0]), axis=0)
+
+
+def _last(mask: np.ndarray) -> np.ndarray:
+    """Last index along axis 0 where ``mask`` holds, -1 where it never does."""
+    k = np.arange(mask.shape[0], dtype=np.intp)[:, None]
+    return np.max(np.where(mask, k, -1), axis=0)
+
+
+def _target(target, runs: int) -> np.ndarray:
+    return np.broadcast_to(np.asarray(target, dtype=float), (runs,))
+
+
 def settling_time(t, y, target, band: float = SETTLING_BAND) -> np.ndarray:
     """Settling time [s]: last exit from the band |y - target| <= band |step|."""
-    t, y = np.asarray(t, dtype=float), _2d(y)
-    target = np.broadcast_to(np.asarray(target, dtype=float), y.shape[:1])
-    _, step = _step(y, target)
+    t, Y = np.asarray(t, dtype=float), _tm(y)
+    target = _target(target, Y.shape[1])
+    _, step = _step(Y, target)
     with np.errstate(invalid='ignore'):
-        outside = ~(np.abs(y - target[:, None]) <= band * np.abs(step)[:, None])
-    n = y.shape[1]
-    any_out = outside.any(axis=1)
-    last = n - 1 - np.argmax(outside[:, ::-1], axis=1)
+        outside = ~(np.abs(Y - target) <= band * np.abs(step))
+    n = Y.shape[0]
+    last = _last(outside)
     after = np.minimum(last + 1, n - 1)
     ts = np.where(last + 1 >= n, np.inf, t[after] - t[0])
-    ts = np.where(any_out, ts, 0.0)
+    ts = np.where(last >= 0, ts, 0.0)
     return np.where(np.isnan(step), np.nan, ts)
 
 
 def overshoot_pct(y, target) -> np.ndarray:
     """Overshoot [%] past the target, in the direction of the step."""
-    y = _2d(y)
-    target = np.broadcast_to(np.asarray(target, dtype=float), y.shape[:1])
-    _, step = _step(y, target)
+    Y = _tm(y)
+    target = _target(target, Y.shape[1])
+    _, step = _step(Y, target)
     with np.errstate(invalid='ignore'):
-        peak = np.max((y - target[:, None]) * np.sign(step)[:, None], axis=1)
+        peak = np.max((Y - target) * np.sign(step), axis=0)
         return 100.0 * np.maximum(peak, 0.0) / np.abs(step)
 
 
-def _crossing(t, yn, level) -> np.ndarray:
-    reached = yn >= level
-    i = np.argmax(reached, axis=1)
-    ok = reached.any(axis=1)
-    rows = np.arange(yn.shape[0])
+def _crossing(t, Yn, level) -> np.ndarray:
+    first = _first(Yn >= level)
+    ok = first < Yn.shape[0]
+    i = np.where(ok, first, 0)
+    cols = np.arange(Yn.shape[1])
     i0 = np.maximum(i - 1, 0)
-    y_a, y_b = yn[rows, i0], yn[rows, i]
+    y_a, y_b = Yn[i0, cols], Yn[i, cols]
     with np.errstate(invalid='ignore', divide='ignore'):
         frac = np.where(i > 0, (level - y_a) / (y_b - y_a), 0.0)
     tc = t[i0] + frac * (t[i] - t[i0])
@@ -143,50 +167,50 @@ def _crossing(t, yn, level) -> np.ndarray:
 
 def rise_time(t, y, target, low: float = RISE_LOW, high: float = RISE_HIGH) -> np.ndarray:
     """10-90 % rise time [s], crossings interpolated linearly between samples."""
-    t, y = np.asarray(t, dtype=float), _2d(y)
-    target = np.broadcast_to(np.asarray(target, dtype=float), y.shape[:1])
-    y0, step = _step(y, target)
+    t, Y = np.asarray(t, dtype=float), _tm(y)
+    target = _target(target, Y.shape[1])
+    y0, step = _step(Y, target)
     with np.errstate(invalid='ignore'):
-        yn = (y - y0[:, None]) / step[:, None]
-    rt = _crossing(t, yn, high) - _crossing(t, yn, low)
+        Yn = (Y - y0) / step
+    rt = _crossing(t, Yn, high) - _crossing(t, Yn, low)
     return np.where(np.isnan(step), np.nan, rt)
 
 
 def integral_errors(t, e, tau_s: float) -> dict[str, np.ndarray]:
     """IAE [deg s], ISE [deg^2 s], ITAE [deg s^2] by the rectangle rule."""
-    t, e = np.asarray(t, dtype=float), _2d(e)
-    ae = np.abs(e)
-    return {'iae_deg_s': tau_s * ae.sum(axis=1),
-            'ise_deg2_s': tau_s * (e ** 2).sum(axis=1),
-            'itae_deg_s2': tau_s * (ae * (t - t[0])).sum(axis=1)}
+    t, E = np.asarray(t, dtype=float), _tm(e)
+    ae = np.abs(E)
+    return {'iae_deg_s': tau_s * ae.sum(axis=0),
+            'ise_deg2_s': tau_s * (E * E).sum(axis=0),
+            'itae_deg_s2': tau_s * (ae * (t - t[0])[:, None]).sum(axis=0)}
 
 
 def rms(e) -> np.ndarray:
     """Root mean square over the samples."""
-    return np.sqrt(np.mean(_2d(e) ** 2, axis=1))
+    E = _tm(e)
+    return np.sqrt(np.mean(E * E, axis=0))
 
 
 def total_variation(u) -> np.ndarray:
     """Return sum |u(k+1) - u(k)| (chattering index of dD) [deg]."""
-    return np.sum(np.abs(np.diff(_2d(u), axis=1)), axis=1)
+    return np.sum(np.abs(np.diff(_tm(u), axis=0)), axis=0)
 
 
 def reaching_step(s) -> np.ndarray:
     """First k at which sgn s(k) differs from sgn s(k-1) (nan if never)."""
-    sign = np.sign(_2d(s))
-    changed = sign[:, 1:] != sign[:, :-1]
-    k = np.argmax(changed, axis=1) + 1.0
-    return np.where(changed.any(axis=1), k, np.nan)
+    sign = np.sign(_tm(s))
+    first = _first(sign[1:] != sign[:-1])
+    return np.where(first < sign.shape[0] - 1, first + 1.0, np.nan)
 
 
 def sliding_band(s) -> np.ndarray:
     """Return max |s(k)| for k at and after the reaching step (nan if not reached)."""
-    s = _2d(s)
+    S = _tm(s)
     k = reaching_step(s)
-    idx = np.arange(s.shape[1])
+    idx = np.arange(S.shape[0])
     with np.errstate(invalid='ignore'):
-        after = idx[None, :] >= k[:, None]
-    band = np.max(np.where(after, np.abs(s), -np.inf), axis=1)
+        after = idx[:, None] >= k
+    band = np.max(np.where(after, np.abs(S), -np.inf), axis=0)
     return np.where(np.isnan(k), np.nan, band)
 
 
@@ -218,6 +242,7 @@ def evaluate(t, phi, roll_command, dD, dD_demanded, tau_s: float, *, s=None,
     e = r - y
     target = r[:, -1]
     tail = max(1, int(math.ceil(STEADY_TAIL * y.shape[1])))
+    Y, E, U = y.T, e.T, dD.T                 # time-major: reductions along axis 0
     with np.errstate(all='ignore'):
         out = {
             'rms_tracking_error_deg': rms(e),
@@ -227,18 +252,18 @@ def evaluate(t, phi, roll_command, dD, dD_demanded, tau_s: float, *, s=None,
             'overshoot_pct': overshoot_pct(y, target),
             'rise_time_s': rise_time(t, y, target),
             **integral_errors(t, e, tau_s),
-            'steady_error_deg': np.abs(np.mean(e[:, -tail:], axis=1)),
-            'control_effort_deg2_s': tau_s * np.sum(dD ** 2, axis=1),
+            'steady_error_deg': np.abs(np.mean(E[-tail:], axis=0)),
+            'control_effort_deg2_s': tau_s * np.sum(U * U, axis=0),
             'total_variation_deg': total_variation(dD),
-            'max_abs_dD_deg': np.max(np.abs(dD), axis=1),
-            'saturated_fraction': np.mean(np.abs(dD - dD_demanded) > SATURATION_TOL_DEG,
-                                          axis=1),
+            'max_abs_dD_deg': np.max(np.abs(U), axis=0),
+            'saturated_fraction': np.mean(np.abs(U - dD_demanded.T) > SATURATION_TOL_DEG,
+                                          axis=0),
         }
         nan = np.full(y.shape[0], np.nan)
         out['reaching_step'] = nan if s is None else reaching_step(s)
         out['sliding_band'] = nan if s is None else sliding_band(s)
-        finite = np.all(np.isfinite(y), axis=1) & np.all(np.isfinite(dD), axis=1)
-        bounded = finite & (np.max(np.abs(np.where(np.isfinite(y), y, np.inf)), axis=1)
+        finite = np.all(np.isfinite(Y), axis=0) & np.all(np.isfinite(U), axis=0)
+        bounded = finite & (np.max(np.abs(np.where(np.isfinite(Y), Y, np.inf)), axis=0)
                             <= spec.max_abs_roll_deg)
         out['bounded'] = bounded
         out['success'] = (bounded & (out['settling_time_spec_s'] <= spec.settling_time_s)

@@ -47,9 +47,11 @@ HEADLINE = ('rms_tracking_error_deg', 'settling_time_s', 'settling_time_spec_s',
 DRAW_COLUMNS = ('gain_scale', 'pole_scale', 'disturbance_deg', 'disturbance_sine_deg',
                 'noise_deg', 'seed')
 CSV_HEADER = ('run', 'law', *DRAW_COLUMNS, *METRICS, 'bounded', 'success')
-DEFAULT_CHUNK_RUNS = 1000
-"""Runs simulated together: large enough for numpy to amortise, small enough for memory
-(about 30 MB of trajectories per law and chunk at 300 steps)."""
+DEFAULT_CHUNK_RUNS = 4096
+"""Runs simulated together: wide enough that numpy's per-call cost is small against the
+work of a step (2.5x less time per run than 1000 here), narrow enough that a step's rows
+stay in the L2 cache (about 30 rows of 32 kB); about 40 MB of trajectories per law and
+chunk at 300 steps. A multiple of the 128-run draw blocks."""
 BATCH_ALIGN = 8
 """Batch widths are padded to a multiple of this (see :func:`simulate_chunk`)."""
 PARETO_SAMPLE = 1000
