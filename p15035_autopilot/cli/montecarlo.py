@@ -38,8 +38,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..study.montecarlo import (close_client, DEFAULT_CHUNK_RUNS, montecarlo, open_client,
-                                    parse_laws)
+    from ..study.montecarlo import (close_client, ClusterLost, DEFAULT_CHUNK_RUNS, montecarlo,
+                                    open_client, parse_laws)
     from ..sim.scenarios import load_scenario
     from ..params.files import load_params
     laws = parse_laws(args.laws)
@@ -55,6 +55,10 @@ def run(args: argparse.Namespace) -> int:
                             sources=sources, figures=args.figures,
                             chunk_runs=args.chunk_runs or DEFAULT_CHUNK_RUNS, client=client,
                             progress=sys.stderr.isatty())
+    except ClusterLost as exc:
+        # One line and exit 1; runs.csv was not written (its partial file is removed).
+        print(f'p15035 montecarlo: error: {exc}; no runs.csv written', file=sys.stderr)
+        return 1
     finally:
         close_client(client)
     if args.json:

@@ -17,7 +17,6 @@ import math
 import os
 
 import numpy as np
-import scipy.optimize
 
 from .aircraft import Aircraft
 
@@ -172,6 +171,7 @@ class JSBSimPlant:
                     fdm['accelerations/wdot-ft_sec2'] * FT,
                     fdm['accelerations/qdot-rad_sec2']]
 
+        import scipy.optimize           # here: the p15035 parser imports this module
         lim = math.radians(op.elevon_limit_deg)
         sol = scipy.optimize.least_squares(
             residual, [0.1, 0.0, 0.5], bounds=([-0.3, -lim, 0.0], [0.45, lim, 1.0]),

@@ -24,7 +24,6 @@ flight).
 from __future__ import annotations
 
 import numpy as np
-import scipy.signal
 
 from ..model.plant import LateralModel
 from ..model.plant import shift_register
@@ -65,7 +64,15 @@ def prior_model(prior: dict, airspeed_m_s: float, tau_s: float = 0.2,
                   [0, 0, g_v, -1 / Tl]])
     B = np.array([[1 / Tv], [0], [0], [0]])
     C = np.array([[0, 0, 1, 0], [0, 0, 0, 1.0]])
-    Ad, Bd, Cd, Dd, _ = scipy.signal.cont2discrete((A, B, C, np.zeros((2, 1))), tau_s, 'zoh')
-    num, den = scipy.signal.ss2tf(Ad, Bd, Cd, Dd)
+    # Zero-order hold and the transfer functions, as scipy.signal's cont2discrete and
+    # ss2tf compute them (without importing scipy.signal: 0.4 s of every flight).
+    import scipy.linalg
+    n = A.shape[0]
+    em = np.zeros((n + 1, n + 1))
+    em[:n, :n], em[:n, n:] = A, B
+    ms = scipy.linalg.expm(tau_s * em)[:n]
+    Ad, Bd = ms[:, :n], ms[:, n:]
+    den = np.poly(Ad)
+    num = np.array([np.poly(Ad - Bd @ C[k:k + 1]) + (0.0 - 1) * den for k in range(2)])
     num[:, 0] = 0.0                                   # D = 0 exactly (rounding)
     return shift_register(num, den, name, tau_s)

@@ -321,7 +321,7 @@ def _clip(v, lim, out):
 
 def simulate_batch(config: AutopilotConfig, plant: BatchPlant, *, steps: int,
                    reference: Reference | None = None, record: Sequence[str] = RECORDED,
-                   record_states: bool = False) -> BatchResult:
+                   record_states: bool = False, parts: tuple | None = None) -> BatchResult:
     """Run the closed loop of ``config`` on every plant of ``plant`` for ``steps`` samples.
 
     Parameters
@@ -338,6 +338,10 @@ def simulate_batch(config: AutopilotConfig, plant: BatchPlant, *, steps: int,
         Signals of :data:`RECORDED` to keep.
     record_states : bool
         Also keep x and x_hat, (runs, steps, n).
+    parts : tuple, optional
+        (estimator, law, mixer) already built and validated from ``config`` (a tuner
+        that changes one law's parameters builds that law alone); None: built here by
+        :class:`LateralAutopilot`, which validates the whole configuration.
     """
     if steps < 1:
         raise ValueError(f'steps >= 1 failed (steps = {steps})')
@@ -347,10 +351,13 @@ def simulate_batch(config: AutopilotConfig, plant: BatchPlant, *, steps: int,
     if unknown:
         raise ValueError(f'unknown signals {sorted(unknown)}; choose from {RECORDED}')
     reference = reference or Reference()
-    single = LateralAutopilot(config)
+    if parts is None:
+        single = LateralAutopilot(config)
+        parts = single.estimator, single.law, single.mixer
+    estimator, law, mixer = parts
     R, n = plant.x0.shape
-    ctl = _Controller(single.estimator, single.law, R)
-    lim, dA = single.mixer.limit_deg, single.mixer.trim_deg
+    ctl = _Controller(estimator, law, R)
+    lim, dA = mixer.limit_deg, mixer.trim_deg
     t = np.arange(steps) * config.tau_s
     r_all = np.array([reference(tk) for tk in t])
     rec = {name: np.empty((steps, R)) for name in record}

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
+import os
 from pathlib import Path
 import shutil
 import sys
@@ -62,6 +63,14 @@ CONFIDENCE = 0.95
 
 class SchedulerError(RuntimeError):
     """A Dask scheduler could not be reached."""
+
+
+class ClusterLost(RuntimeError):
+    """The Dask cluster went away mid-study (scheduler gone, or no worker left)."""
+
+
+NO_WORKER_PATIENCE_S = 10.0
+"""A study on a cluster that has had no worker for this long stops (ClusterLost)."""
 
 
 def parse_laws(text: str) -> tuple[str, ...]:
@@ -110,11 +119,12 @@ def batch_plants(scenario: Scenario, plants, tau_s: float):
     return build(plants, steps=scenario.steps, tau_s=tau_s, x0=scenario.x0)
 
 
-def law_metrics(config: AutopilotConfig, scenario: Scenario, plants) -> dict:
+def law_metrics(config: AutopilotConfig, scenario: Scenario, plants, parts=None) -> dict:
     """Simulate ``config`` on ``plants`` (one batch) and return every metric per run.
 
     ``plants`` is a PlantDraws, a list of PlantOptions or the BatchPlant
-    :func:`batch_plants` built of them (for the same sample period).
+    :func:`batch_plants` built of them (for the same sample period). ``parts``: see
+    :func:`~p15035_autopilot.sim.batch.simulate_batch`.
     """
     from ..sim.batch import BatchPlant, simulate_batch
     from ..sim.metrics import evaluate
@@ -123,7 +133,7 @@ def law_metrics(config: AutopilotConfig, scenario: Scenario, plants) -> dict:
                    else batch_plants(scenario, plants, config.tau_s))
     res = simulate_batch(config, batch_plant, steps=scenario.steps,
                          reference=scenario.reference,
-                         record=('phi', 's', 'dD', 'dD_demanded'))
+                         record=('phi', 's', 'dD', 'dD_demanded'), parts=parts)
     return evaluate(res.t, res.phi, res.roll_command, res.dD, res.dD_demanded, config.tau_s,
                     s=res.s if config.law in SLIDING_LAWS else None, spec=scenario.spec)
 
@@ -197,6 +207,9 @@ def open_client(workers: int = 1, scheduler: str | None = None):
 
     from distributed import Client, LocalCluster
     if scheduler:
+        # A cluster lost mid-study is reported in one line (ClusterLost), not by the
+        # client's reconnection warnings.
+        logging.getLogger('distributed').setLevel(logging.CRITICAL)
         try:
             return Client(scheduler, timeout='5s')
         except (OSError, TimeoutError, ValueError) as exc:
@@ -213,7 +226,10 @@ def close_client(client) -> None:
     if client is None:
         return
     cluster = getattr(client, 'cluster', None)
-    client.close()
+    try:
+        client.close(timeout=5)
+    except Exception:                      # noqa: B902 (a scheduler already gone)
+        pass
     if cluster is not None:
         cluster.close()
 
@@ -238,15 +254,52 @@ def iter_chunks(scenario: Scenario, configs: Mapping[str, AutopilotConfig], runs
         pending.append(client.submit(simulate_chunk, scenario_f, configs_f, a, b, pure=False))
         if len(pending) >= in_flight:
             break
+    done = 0
     while pending:
         future = pending.pop(0)
-        chunk = future.result()
+        chunk = _result(client, future, done, len(bounds))
         future.release()
+        done += 1
         nxt = next(todo, None)
         if nxt is not None:
             pending.append(client.submit(simulate_chunk, scenario_f, configs_f, *nxt,
                                          pure=False))
         yield chunk
+
+
+def _result(client, future, done: int, total: int,
+            patience_s: float = NO_WORKER_PATIENCE_S) -> Chunk:
+    """Wait for a chunk; ClusterLost when the scheduler goes or no worker is left.
+
+    A worker that dies is replaced by Dask (its chunks run again elsewhere, with the
+    same result); a cluster without workers would wait forever, so after ``patience_s``
+    without one the study stops.
+    """
+    lost = f'the Dask cluster was lost after {done} of {total} chunks'
+    alone_since = None
+    while True:
+        try:
+            return future.result(timeout=1.0)
+        except TimeoutError:
+            pass
+        except Exception as exc:           # noqa: B902 (cancelled, comm closed, killed...)
+            raise ClusterLost(f'{lost} ({_reason(exc)})') from None
+        try:
+            workers = client.nthreads()
+        except Exception as exc:           # noqa: B902 (the scheduler itself is gone)
+            raise ClusterLost(f'{lost} ({_reason(exc)})') from None
+        now = time.monotonic()
+        if workers:
+            alone_since = None
+        elif alone_since is None:
+            alone_since = now
+        elif now - alone_since >= patience_s:
+            raise ClusterLost(f'{lost} (no worker for {patience_s:g} s)')
+
+
+def _reason(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()
+    return f'{type(exc).__name__}: {text[0]}' if text else type(exc).__name__
 
 
 # --- reduction ----------------------------------------------------------------------------
@@ -492,20 +545,29 @@ def montecarlo(scenario: Scenario, runs: int, laws: Sequence[str], out_dir: str 
     out_dir.mkdir(parents=True, exist_ok=True)
     configs = study_configs(scenario, laws, params)
     reducer = Reducer(laws, out_dir)
+    total = len(chunk_bounds(runs, chunk_runs))
     bar = None
     if progress:
         from tqdm import tqdm
-        bar = tqdm(total=runs, unit='run', file=sys.stderr, leave=False)
+        bar = tqdm(total=total, unit='chunk', file=sys.stderr, leave=False,
+                   desc=f'{runs} runs in chunks of {chunk_runs}')
+    # runs.csv appears complete or not at all: written under a temporary name, renamed
+    # at the end, removed if the study stops (a lost cluster, an interrupt).
+    fd, partial = tempfile.mkstemp(prefix='.runs.csv.', suffix='.partial', dir=out_dir)
     try:
-        with (out_dir / 'runs.csv').open('w', newline='') as f:
+        with open(fd, 'w', newline='') as f:
             f.write(','.join(CSV_HEADER) + '\r\n')
             for chunk in iter_chunks(scenario, configs, runs, chunk_runs=chunk_runs,
                                      client=client):
                 f.write(chunk.csv_text)
                 reducer.add(chunk)
                 if bar is not None:
-                    bar.update(chunk.stop - chunk.start)
+                    bar.update(1)
         stats = reducer.reduce()
+        os.replace(partial, out_dir / 'runs.csv')
+    except BaseException:
+        Path(partial).unlink(missing_ok=True)
+        raise
     finally:
         if bar is not None:
             bar.close()

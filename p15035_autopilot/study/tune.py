@@ -160,32 +160,60 @@ def score(metrics: Mapping[str, np.ndarray]) -> dict:
 
 
 class Objective:
-    """J of a point of one law's search space on the training draws (picklable)."""
+    """J of a point of one law's search space on the training draws (picklable).
+
+    A candidate changes only its law's parameters (and, for the Kalman-based laws, the
+    filter's variances): the scenario's configuration is validated whole once, and each
+    candidate builds and validates only its law (and the filter when its variances
+    change), not every law and filter of the registry.
+    """
 
     def __init__(self, scenario: Scenario, law: str, train_runs: int):
         self.scenario, self.law, self.train_runs = scenario, law, train_runs
         self._plants = None
+        self._estimators: dict = {}
 
     def __getstate__(self) -> dict:
         # The training plants are rebuilt where the objective runs (a Dask worker).
-        return {**self.__dict__, '_plants': None}
+        return {**self.__dict__, '_plants': None, '_estimators': {}}
+
+    def _parts(self, config: AutopilotConfig) -> tuple:
+        """Return (estimator, law, mixer) of a candidate; ValueError if refused."""
+        from ..control.autopilot import LateralAutopilot, LAWS
+        from ..control.estimators import make_estimator
+        from ..control.mixer import ElevonMixer
+        from ..model.plant import get_model
+        from ..model.surface import check_poles
+        key = (config.estimator, config.process_var_deg2, config.measurement_var_deg2,
+               config.disturbance_var_deg2)
+        if not self._estimators:
+            LateralAutopilot(self.scenario.config(self.law))    # the base, whole, once
+        model = get_model(config.model)
+        check_poles(config.sliding_poles, model.n - 1, what='sliding')
+        law = LAWS[config.law].from_config(config, model)
+        if key not in self._estimators:
+            options = {} if config.estimator != 'kalman' else {
+                'process_var_deg2': config.process_var_deg2,
+                'measurement_var_deg2': config.measurement_var_deg2,
+                'disturbance_var_deg2': config.disturbance_var_deg2}
+            self._estimators[key] = make_estimator(config.estimator, model, **options)
+        return (self._estimators[key], law,
+                ElevonMixer(config.elevon_limit_deg, config.trim_deg))
 
     def details(self, x) -> dict:
-        from ..control.autopilot import LateralAutopilot
         from .montecarlo import BATCH_ALIGN, batch_plants, law_metrics
         base = self.scenario.config(self.law)
         config = base.with_changes(**changes_of(self.law, x, heading_of(base)))
         if self._plants is None:
-            # Built once: every candidate flies the same training plants, and building
-            # them costs several times one candidate's simulation.
+            # Built once: every candidate flies the same training plants.
             padded = -(-self.train_runs // BATCH_ALIGN) * BATCH_ALIGN
-            self._plants = batch_plants(self.scenario, self.scenario.sample_plants(padded),
+            self._plants = batch_plants(self.scenario, self.scenario.draw(padded),
                                         config.tau_s)
         try:
-            LateralAutopilot(config)
+            parts = self._parts(config)
         except ValueError:
             return {'objective': INVALID}
-        m = law_metrics(config, self.scenario, self._plants)
+        m = law_metrics(config, self.scenario, self._plants, parts)
         return score({k: v[:self.train_runs] for k, v in m.items()})
 
     def __call__(self, x) -> float:
