@@ -81,6 +81,20 @@ class ElevonCommand:
                 f'demanded_dD_deg={self._demanded!r})')
 
 
+def clamp(v: float, lim: float) -> float:
+    """Return min(max(v, -lim), lim): one surface's travel limit (a float)."""
+    # Written out: the builtins cost more than the rest of a mix.
+    return -lim if v < -lim else (lim if v > lim else v)
+
+
+def clamp_rows(v, lim: float, out):
+    """Return :func:`clamp` of every element of the array ``v``, written into ``out``."""
+    import numpy as np
+    np.maximum(v, -lim, out=out)
+    np.minimum(out, lim, out=out)
+    return out
+
+
 @dataclass(frozen=True)
 class ElevonMixer:
     """Mixer with symmetric per-surface limits.
@@ -108,12 +122,8 @@ class ElevonMixer:
             raise ValueError(f'dD must be finite, got {dD_deg}')
         dA = self.trim_deg if dA_deg is None else dA_deg
         lim = self.limit_deg
-        # min(max(v, -lim), lim), written out: the builtins cost more than the rest here.
-        left = dA + 0.5 * dD_deg
-        left = -lim if left < -lim else (lim if left > lim else left)
-        right = dA - 0.5 * dD_deg
-        right = -lim if right < -lim else (lim if right > lim else right)
-        return ElevonCommand(left, right, dD_deg)
+        return ElevonCommand(clamp(dA + 0.5 * dD_deg, lim), clamp(dA - 0.5 * dD_deg, lim),
+                             dD_deg)
 
     def neutral(self) -> ElevonCommand:
         """Both surfaces at trim, dD = 0."""

@@ -23,6 +23,7 @@ from typing import ClassVar
 import numpy as np
 
 from .law import AffineLaw
+from ..model.plant import steady_state_gain
 from ..model.surface import design_surface
 
 
@@ -131,7 +132,7 @@ class DSMC(AffineLaw):
     @cached_property
     def steady_state_gain(self) -> np.ndarray:
         """Return g = (I - A)^-1 b, the equilibrium state per unit of constant dD."""
-        return np.linalg.solve(np.eye(self.n) - self.A, self.b)
+        return steady_state_gain(self.A, self.b)
 
     def linear(self, x, memory, r):
         """s, C x_ss(r) and (19) without its switching term, as the paper writes it."""

@@ -20,6 +20,7 @@ from typing import ClassVar
 import numpy as np
 
 from .law import AffineLaw
+from ..model.plant import steady_state_gain
 from ..model.surface import (_ackermann, check_controllable, check_poles, design_surface,
                              SurfaceDesignError)
 
@@ -38,7 +39,7 @@ class ReferenceModel:
 
     def dc_gains(self) -> np.ndarray:
         """Steady [phi_ref/r, psi_ref/r]."""
-        return self.C @ np.linalg.solve(np.eye(self.G.shape[0]) - self.G, self.H)
+        return self.C @ steady_state_gain(self.G, self.H)
 
 
 def design_reference_model(A: np.ndarray, b: np.ndarray, C: np.ndarray,
@@ -61,7 +62,7 @@ def design_reference_model(A: np.ndarray, b: np.ndarray, C: np.ndarray,
         raise MatchingError(str(exc)) from None
     k = _ackermann(A, b, p)
     G = A - np.outer(b, k)
-    dc = float(C[0] @ np.linalg.solve(np.eye(A.shape[0]) - G, b))
+    dc = float(C[0] @ steady_state_gain(G, b))
     if abs(dc) < 1e-12:
         raise MatchingError('reference model has zero DC gain to roll (a zero at z = 1)')
     return ReferenceModel(G, b / dc, np.asarray(C, dtype=float))

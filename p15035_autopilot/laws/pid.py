@@ -49,6 +49,7 @@ from typing import ClassVar
 import numpy as np
 
 from .law import AffineLaw
+from ..model.plant import steady_state_gain
 
 # Result of the tuning procedure above (see tools/tune_baselines.py).
 PID_TIME_CONSTANT_S = 0.6
@@ -128,7 +129,7 @@ class PIDRoll(AffineLaw):
     @cached_property
     def steady_state_gain(self) -> np.ndarray:
         """Return g = (I - A)^-1 b, the equilibrium state per unit of constant dD."""
-        return np.linalg.solve(np.eye(self.n) - self.A, self.b)
+        return steady_state_gain(self.A, self.b)
 
     @cached_property
     def previous_roll_row(self) -> np.ndarray:

@@ -84,3 +84,24 @@ class Actuator:
             u = act + np.minimum(np.maximum(u - act, -m), m)
         self.output_deg = u
         return u
+
+
+class ActuatedPlant:
+    """A plant (``measure()``, ``advance(dD)``) behind an :class:`Actuator`.
+
+    ``advance`` passes the mixer's dD through the actuator first; everything else is the
+    plant's (the plant node flies its PlantOptions this way, as the simulators do).
+    """
+
+    def __init__(self, plant, actuator: Actuator):
+        self.plant = plant
+        self.actuator = actuator
+
+    def measure(self):
+        return self.plant.measure()
+
+    def advance(self, dD_deg: float) -> None:
+        self.plant.advance(self.actuator.apply(dD_deg))
+
+    def __getattr__(self, name: str):
+        return getattr(self.__dict__['plant'], name)

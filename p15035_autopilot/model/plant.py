@@ -38,6 +38,12 @@ PRINTED_A_ROW = (2.5391, -2.2558, 0.8478, -0.1312)
 PRINTED_C = ((0.177, -0.16, 0.0, 0.0), (-0.056, 0.07, 0.0, 0.0))
 
 
+def steady_state_gain(A, b) -> np.ndarray:
+    """Return g = (I - A)^-1 b: the equilibrium state per unit of constant input."""
+    A = np.asarray(A, dtype=float)
+    return np.linalg.solve(np.eye(A.shape[0]) - A, b)
+
+
 @dataclass(frozen=True, eq=False)
 class LateralModel:
     """Discrete single-input, two-output lateral model x+ = A x + b u, y = C x.
@@ -93,7 +99,7 @@ class LateralModel:
 
     def dc_gains(self) -> np.ndarray:
         """Steady-state gains [phi/dD, psi/dD] = C (I - A)^-1 b."""
-        return self.C @ np.linalg.solve(np.eye(self.n) - self.A, self.b)
+        return self.C @ steady_state_gain(self.A, self.b)
 
     def transfer_functions(self) -> tuple[np.ndarray, np.ndarray]:
         """Numerators (2, n+1) and common denominator (n+1,), positive powers of z."""

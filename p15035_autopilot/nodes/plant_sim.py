@@ -45,6 +45,8 @@ from std_msgs.msg import Empty, Float64
 from .params import declare, on_set_validator
 from .qos import LOOP_WRITER
 from .spin import run_node
+from ..control.mixer import clamp
+from ..model.actuators import ActuatedPlant
 from ..model.plant import get_model, TAU_S
 from ..params.tables import initial_state, plant_options, PLANT_SIM, table
 
@@ -74,7 +76,9 @@ class PlantSim(Node):
 
     def build_plant(self, values: dict):
         """Return the simulated plant (measure/advance) of the parameter values."""
-        return plant_options(values).build(initial_state(values), self.tau_s)
+        options = plant_options(values)
+        return ActuatedPlant(options.build(initial_state(values), self.tau_s),
+                             options.actuator(self.tau_s))
 
     def __init__(self) -> None:
         name = self.NODE_NAME
@@ -183,7 +187,7 @@ class PlantSim(Node):
             self._warn(f'command not applied: {exc}')
             return None
         lim = self.elevon_limit_deg
-        return min(max(left, -lim), lim) - min(max(right, -lim), lim)
+        return clamp(left, lim) - clamp(right, lim)
 
     def _on_elevons(self, msg: JointState) -> None:
         if self.phase == 'command':

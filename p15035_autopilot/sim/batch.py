@@ -20,6 +20,7 @@ from typing import Sequence
 import numpy as np
 
 from ..control.autopilot import AutopilotConfig, LateralAutopilot
+from ..control.mixer import clamp_rows
 from ..laws.law import ARRAY_OPS, Estimator, Law
 from ..model.actuators import Actuator
 from ..model.plant import get_model, perturbed
@@ -312,13 +313,6 @@ class _PlantBatch:
         self.x = self.windows[self.top]
 
 
-def _clip(v, lim, out):
-    """min(max(v, -lim), lim) into out."""
-    np.maximum(v, -lim, out=out)
-    np.minimum(out, lim, out=out)
-    return out
-
-
 def simulate_batch(config: AutopilotConfig, plant: BatchPlant, *, steps: int,
                    reference: Reference | None = None, record: Sequence[str] = RECORDED,
                    record_states: bool = False, parts: tuple | None = None) -> BatchResult:
@@ -389,14 +383,14 @@ def simulate_batch(config: AutopilotConfig, plant: BatchPlant, *, steps: int,
             if dA == 0.0:
                 # Symmetric about zero: dL = -dR = clip(dD/2, lim) and u = 2 dL, which is
                 # clip(dD, 2 lim) bit for bit (halving and doubling are exact).
-                u = _clip(demanded, 2.0 * lim, ctl.u_next)
+                u = clamp_rows(demanded, 2.0 * lim, ctl.u_next)
                 if 'dL' in rec or 'dR' in rec:
                     np.multiply(u, 0.5, out=left)
                     np.negative(left, out=right)
             else:
                 np.multiply(demanded, 0.5, out=w)
-                _clip(np.add(w, dA, out=left), lim, left)
-                _clip(np.subtract(dA, w, out=right), lim, right)
+                clamp_rows(np.add(w, dA, out=left), lim, left)
+                clamp_rows(np.subtract(dA, w, out=right), lim, right)
                 u = np.subtract(left, right, out=ctl.u_next)
             for name, v in (('phi', y_true[0]), ('psi', y_true[1]), ('s', lin[0]),
                             ('phi_ref', lin[1]), ('psi_ref', lin[2]), ('dD', u),

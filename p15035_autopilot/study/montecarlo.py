@@ -246,6 +246,21 @@ def iter_chunks(scenario: Scenario, configs: Mapping[str, AutopilotConfig], runs
         for a, b in bounds:
             yield simulate_chunk(scenario, configs, a, b)
         return
+    try:
+        yield from _on_cluster(client, scenario, configs, bounds)
+    except _lost_errors() as exc:
+        raise ClusterLost(f'the Dask cluster was lost ({_reason(exc)})') from None
+
+
+def _lost_errors() -> tuple:
+    """Exceptions that mean the cluster, not the chunk, failed (a chunk's own error passes)."""
+    from concurrent.futures import CancelledError
+
+    from distributed.scheduler import KilledWorker
+    return CancelledError, KilledWorker, OSError, TimeoutError     # OSError: comm closed
+
+
+def _on_cluster(client, scenario, configs, bounds) -> Iterator[Chunk]:
     in_flight = max(2, 2 * len(client.scheduler_info().get('workers', {})) or 2)
     scenario_f, configs_f = client.scatter([scenario, dict(configs)], broadcast=True)
     pending = []
@@ -282,11 +297,11 @@ def _result(client, future, done: int, total: int,
             return future.result(timeout=1.0)
         except TimeoutError:
             pass
-        except Exception as exc:           # noqa: B902 (cancelled, comm closed, killed...)
+        except _lost_errors() as exc:
             raise ClusterLost(f'{lost} ({_reason(exc)})') from None
         try:
             workers = client.nthreads()
-        except Exception as exc:           # noqa: B902 (the scheduler itself is gone)
+        except _lost_errors() as exc:      # the scheduler itself is gone
             raise ClusterLost(f'{lost} ({_reason(exc)})') from None
         now = time.monotonic()
         if workers:

@@ -1,0 +1,51 @@
+"""The command line imports what a command uses: no optimiser, no plotting by default.
+
+Each case runs in a fresh interpreter and reads ``sys.modules`` at the end (issue 19:
+scipy.optimize cost every command 0.3 s through the parser, figures 0.7 s of a flight).
+"""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+HEAVY = ('scipy.optimize', 'matplotlib', 'p15035_autopilot.study.figures', 'scipy.signal')
+PROBE = """
+import json, sys
+from p15035_autopilot.cli.main import main
+try:
+    rc = main(sys.argv[1:])
+except SystemExit as exc:
+    rc = exc.code
+print(json.dumps({'rc': rc, 'modules': sorted(m for m in sys.modules if m.startswith(%r))}))
+"""
+
+
+def _imported(*argv: str) -> tuple[int, set]:
+    res = subprocess.run([sys.executable, '-c', PROBE % (HEAVY,), *argv],
+                         capture_output=True, text=True, timeout=300)
+    last = res.stdout.strip().splitlines()[-1]
+    data = json.loads(last)
+    return data['rc'], set(data['modules'])
+
+
+def test_help_imports_no_optimiser_and_no_figures():
+    rc, mods = _imported('--help')
+    assert rc == 0
+    assert not mods & set(HEAVY), mods
+
+
+def test_simulate_imports_no_optimiser_and_no_figures(tmp_path):
+    rc, mods = _imported('simulate', '--law', 'pid', '--steps', '20', '--out', str(tmp_path))
+    assert rc == 0
+    assert not mods & set(HEAVY), mods
+
+
+def test_fly_without_figures_imports_no_plotting_and_no_signal_toolbox(tmp_path):
+    pytest.importorskip('jsbsim', reason='the fly command flies JSBSim')
+    rc, mods = _imported('fly', '--law', 'pid', '--duration-s', '2', '--out', str(tmp_path),
+                         '--no-figures')
+    assert rc == 0
+    # scipy.optimize trims the aircraft (used); plotting and scipy.signal are not.
+    assert not mods & {'matplotlib', 'p15035_autopilot.study.figures', 'scipy.signal'}, mods
