@@ -28,9 +28,12 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def _run(tree: Path, laws: str, budget: int) -> float:
     env = {**os.environ, 'PYTHONPATH': str(tree), 'OPENBLAS_NUM_THREADS': '1'}
+    # Before the layout commit (7207d2f) the command line was one module.
+    cli = ('p15035_autopilot.cli.main' if (tree / 'p15035_autopilot' / 'cli' / 'main.py').exists()
+           else 'p15035_autopilot.cli')
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        subprocess.run([sys.executable, '-m', 'p15035_autopilot.cli.main', 'tune', '--scenario',
+        subprocess.run([sys.executable, '-m', cli, 'tune', '--scenario',
                         'config/scenarios/robust.yaml', '--laws', laws, '--budget', str(budget),
                         '--out', tmp], cwd=tree, env=env, check=True,
                        stdout=subprocess.DEVNULL)

@@ -42,10 +42,10 @@ def test_simulate_imports_no_optimiser_and_no_figures(tmp_path):
     assert not mods & set(HEAVY), mods
 
 
-def test_fly_without_figures_imports_no_plotting_and_no_signal_toolbox(tmp_path):
+def test_fly_without_figures_imports_no_optimiser_and_no_figures(tmp_path):
     pytest.importorskip('jsbsim', reason='the fly command flies JSBSim')
     rc, mods = _imported('fly', '--law', 'pid', '--duration-s', '2', '--out', str(tmp_path),
                          '--no-figures')
     assert rc == 0
-    # scipy.optimize trims the aircraft (used); plotting and scipy.signal are not.
-    assert not mods & {'matplotlib', 'p15035_autopilot.study.figures', 'scipy.signal'}, mods
+    # The trim is Newton's method in the box (scipy.optimize only if it fails to settle).
+    assert not mods & set(HEAVY), mods

@@ -171,11 +171,17 @@ class JSBSimPlant:
                     fdm['accelerations/wdot-ft_sec2'] * FT,
                     fdm['accelerations/qdot-rad_sec2']]
 
-        import scipy.optimize           # here: the p15035 parser imports this module
         lim = math.radians(op.elevon_limit_deg)
-        sol = scipy.optimize.least_squares(
-            residual, [0.1, 0.0, 0.5], bounds=([-0.3, -lim, 0.0], [0.45, lim, 1.0]),
-            xtol=1e-12, ftol=1e-12, gtol=1e-12)
+        lo, hi = np.array([-0.3, -lim, 0.0]), np.array([0.45, lim, 1.0])
+        x, fun = _newton_box(residual, np.array([0.1, 0.0, 0.5]), lo, hi)
+        if not float(np.max(np.abs(fun))) <= 1e-9:
+            # Newton did not settle: the bounded least-squares solver (0.3-0.7 s to import,
+            # which is why it is not the first choice of every flight).
+            import scipy.optimize
+            found = scipy.optimize.least_squares(residual, [0.1, 0.0, 0.5], bounds=(lo, hi),
+                                                 xtol=1e-12, ftol=1e-12, gtol=1e-12)
+            x, fun = found.x, found.fun
+        sol = _Solution(x, np.asarray(fun))
         res = float(np.max(np.abs(sol.fun)))
         if res > 1e-6:
             raise TrimError(f'no level trim at {V} m/s, {h} m (residual {res:.3g}; '
@@ -236,3 +242,41 @@ class JSBSimPlant:
             f['velocities/v-north-fps'] * FT, f['velocities/v-east-fps'] * FT,
             f['velocities/v-down-fps'] * FT, math.degrees(f['fcs/left-elevon-pos-rad']),
             math.degrees(f['fcs/right-elevon-pos-rad']))
+
+
+class _Solution:
+    """x and fun of a trim solve (the fields of scipy's OptimizeResult that trim reads)."""
+
+    def __init__(self, x, fun):
+        self.x, self.fun = x, fun
+
+
+def _newton_box(residual, z0, lo, hi, max_iter: int = 40):
+    """Solve residual(z) = 0 (square) by Newton steps kept in the box [lo, hi].
+
+    Forward-difference Jacobian, step halved until the largest residual falls. Returns
+    (z, residual(z)) of the last iterate; the caller checks the residual.
+    """
+    z = np.clip(np.asarray(z0, dtype=float), lo, hi)
+    f = np.asarray(residual(z), dtype=float)
+    for _ in range(max_iter):
+        if float(np.max(np.abs(f))) < 1e-12:
+            break
+        J = np.empty((f.size, z.size))
+        for j in range(z.size):
+            h = 1e-7 * max(1.0, abs(z[j]))
+            zj = z.copy()
+            zj[j] += h
+            J[:, j] = (np.asarray(residual(zj), dtype=float) - f) / h
+        step = np.linalg.lstsq(J, -f, rcond=None)[0]
+        t, best = 1.0, float(np.max(np.abs(f)))
+        while True:
+            zn = np.clip(z + t * step, lo, hi)
+            fn = np.asarray(residual(zn), dtype=float)
+            if float(np.max(np.abs(fn))) < best or t < 1e-4:
+                break
+            t /= 2.0
+        if float(np.max(np.abs(fn))) >= best:
+            break
+        z, f = zn, fn
+    return z, f
