@@ -260,16 +260,21 @@ def _validate(config: AutopilotConfig) -> tuple[LateralModel, Law, Estimator]:
     if not math.isclose(config.tau_s, model.tau_s):
         raise ValueError(f'tau_s = {config.tau_s} must equal the model sample period '
                          f'{model.tau_s} s')
-    config.gains.check_with(config.tau_s)
-    if isinstance(config.gains, SurfaceParams):
-        check_poles(config.gains.sliding_poles, model.n - 1, what='sliding')
-    law = LAWS[config.law].from_config(config, model)
+    law = design_law(config, model)
     estimator = make_estimator(config.estimator, model, config.kalman)
     ElevonMixer(config.mixer.elevon_limit_deg, config.mixer.trim_deg)
     return model, law, estimator
 
 
 _validated = functools.lru_cache(maxsize=32)(_validate)
+
+
+def design_law(config: AutopilotConfig, model: LateralModel) -> Law:
+    """Check the flying law's parameters and design it on ``model`` (ValueError if refused)."""
+    config.gains.check_with(config.tau_s)
+    if isinstance(config.gains, SurfaceParams):
+        check_poles(config.gains.sliding_poles, model.n - 1, what='sliding')
+    return LAWS[config.law].from_config(config, model)
 
 
 def require_finite_or_inf(name: str, value, *, allow_inf: bool = False) -> None:

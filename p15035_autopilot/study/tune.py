@@ -218,26 +218,19 @@ class Objective:
 
     def _parts(self, config: AutopilotConfig) -> tuple:
         """Return (estimator, law, mixer) of a candidate; ValueError if refused."""
-        from ..control.autopilot import LateralAutopilot, LAWS
+        from ..control.autopilot import design_law, LateralAutopilot
         from ..control.estimators import make_estimator
         from ..control.mixer import ElevonMixer
         from ..model.plant import get_model
-        from ..model.surface import check_poles
-        key = (config.estimator, config.process_var_deg2, config.measurement_var_deg2,
-               config.disturbance_var_deg2)
         if not self._estimators:
             LateralAutopilot(self.scenario.config(self.law))    # the base, whole, once
         model = get_model(config.model)
-        check_poles(config.sliding_poles, model.n - 1, what='sliding')
-        law = LAWS[config.law].from_config(config, model)
+        law = design_law(config, model)
+        key = (config.estimator, config.kalman)
         if key not in self._estimators:
-            options = {} if config.estimator != 'kalman' else {
-                'process_var_deg2': config.process_var_deg2,
-                'measurement_var_deg2': config.measurement_var_deg2,
-                'disturbance_var_deg2': config.disturbance_var_deg2}
-            self._estimators[key] = make_estimator(config.estimator, model, **options)
+            self._estimators[key] = make_estimator(config.estimator, model, config.kalman)
         return (self._estimators[key], law,
-                ElevonMixer(config.elevon_limit_deg, config.trim_deg))
+                ElevonMixer(config.mixer.elevon_limit_deg, config.mixer.trim_deg))
 
     def details(self, x) -> dict:
         from .montecarlo import BATCH_ALIGN, batch_plants, law_metrics
