@@ -13,6 +13,7 @@ from ..flight.aircraft import Aircraft, find_aircraft
 from ..flight.fly import (figures, FLIGHT_MEASUREMENT_VAR_DEG2, FLIGHT_PROCESS_VAR_DEG2, fly,
                           metrics, write_prior)
 from ..flight.jsbsim_plant import TURBULENCE
+from ..system.files import atomic_write
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -83,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
     report['trajectory_csv'] = str(flight.write_csv(args.out / 'trajectory.csv'))
     if not args.no_figures:
         report['figures'] = [str(p) for p in figures(flight, args.out)]
-    (args.out / 'metrics.json').write_text(json.dumps(report, indent=2) + '\n')
+    atomic_write(args.out / 'metrics.json', json.dumps(report, indent=2) + '\n')
     if args.json:
         json.dump(report, sys.stdout, indent=2)
         sys.stdout.write('\n')

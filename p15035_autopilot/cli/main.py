@@ -45,6 +45,18 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as exc:
         # A design the core refuses (poles outside the unit circle, 1 - q*tau <= 0, ...).
         parser.error(str(exc))
+    except OSError as exc:
+        # A full disk, an I/O error, an unusable output path: one line, exit 1 (the
+        # outputs are written through a temporary name: no partial file is left).
+        from ..system.files import is_output_error, output_error
+        if not is_output_error(exc):
+            raise
+        print(f'{parser.prog} {args.command}: {output_error(exc)}', file=sys.stderr)
+        return 1
+    except MemoryError:
+        print(f'{parser.prog} {args.command}: out of memory (use fewer runs, steps or a '
+              'smaller --chunk-runs)', file=sys.stderr)
+        return 1
     except RuntimeError as exc:
         # A Dask scheduler that cannot be reached (SchedulerError): one line, exit 2.
         from ..study.montecarlo import SchedulerError

@@ -27,6 +27,7 @@ from .jsbsim_plant import JSBSimPlant
 from ..control.autopilot import AutopilotConfig, LateralAutopilot
 from ..control.mixer import ElevonMixer
 from ..model.references import Reference
+from ..system.files import atomic_open, atomic_savefig
 
 FLIGHT_PROCESS_VAR_DEG2 = 10.0
 FLIGHT_MEASUREMENT_VAR_DEG2 = 1e-3
@@ -67,7 +68,7 @@ class Flight:
         """Write the trajectory CSV (columns :data:`COLUMNS`)."""
         path.parent.mkdir(parents=True, exist_ok=True)
         n = len(self.data['k'])
-        with path.open('w', newline='') as f:
+        with atomic_open(path, 'w', newline='') as f:
             w = csv.writer(f)
             w.writerow(COLUMNS)
             for i in range(n):
@@ -288,7 +289,7 @@ def _save(fig, path: Path) -> Path:
     import matplotlib.pyplot as plt
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    atomic_savefig(fig, path, dpi=110)
     plt.close(fig)
     return path
 

@@ -39,6 +39,7 @@ from .processes import Children, executable, ros_environment, wait_for
 from ..model.plant import TAU_S
 from ..params import tables as parameters
 from ..sim.simulation import simulate
+from ..system.files import atomic_savefig, atomic_write
 from ..system.stop import STOP
 
 NODES = ('plant_sim', 'reference', 'controller')
@@ -483,7 +484,7 @@ def write_figures(rec: Recording, sim, out: Path) -> list[Path]:
         ax.grid(True, alpha=0.3)
     fig.tight_layout()
     path = out / 'closed_loop_tracking.png'
-    fig.savefig(path, dpi=110)
+    atomic_savefig(fig, path, dpi=110)
     plt.close(fig)
     return [path]
 
@@ -524,7 +525,7 @@ def run(out: Path, steps: int, domain_id: int, timeout_s: float = 120.0,
     m['bag'] = facts['bag']
     m['figures'] = [str(p) for p in write_figures(rec, sim, out)]
     m['failed'] = checks(m)
-    (out / 'metrics.json').write_text(json.dumps(m, indent=2) + '\n')
+    atomic_write(out / 'metrics.json', json.dumps(m, indent=2) + '\n')
     return m
 
 

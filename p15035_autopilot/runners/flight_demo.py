@@ -27,6 +27,7 @@ from .closed_loop import (_controller_matched_inputs, load_recording, LOOP_TOPIC
                           PUBLISHED_BY, signal_name, START_TOPIC)
 from .processes import Children, executable, ros_environment, wait_for
 from ..model.plant import get_model, TAU_S
+from ..system.files import atomic_savefig, atomic_write
 
 NODES = ('jsbsim_sim', 'reference', 'controller')
 TOPICS = dict(LOOP_TOPICS, **{'/odom': 'nav_msgs/msg/Odometry'})
@@ -186,7 +187,7 @@ def run(out: Path, model: str, steps: int, domain_id: int, turbulence: str = 'li
     }
     m['figures'] = [str(p) for p in _figure(rec, offline, out)]
     m['failed'] = checks(m)
-    (out / 'metrics.json').write_text(json.dumps(m, indent=2, default=str) + '\n')
+    atomic_write(out / 'metrics.json', json.dumps(m, indent=2, default=str) + '\n')
     return m
 
 
@@ -222,6 +223,6 @@ def _figure(rec, offline, out: Path) -> list[Path]:
     ax[1].set_xlabel('t [s]')
     fig.tight_layout()
     path = out / 'flight_demo.png'
-    fig.savefig(path, dpi=110)
+    atomic_savefig(fig, path, dpi=110)
     plt.close(fig)
     return [path]

@@ -25,6 +25,7 @@ import sys
 import time
 
 from .processes import Children, ros_environment
+from ..system.files import atomic_open, atomic_write
 from ..system.stop import STOP
 
 SETTLE_S = 2.5
@@ -155,7 +156,7 @@ def run(duration_s: float, out: Path, law: str = 'mrsmc', mode: str = 'rc_overri
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown(context=context)
-    with open(out / 'tracking.csv', 'w', newline='') as f:
+    with atomic_open(out / 'tracking.csv', 'w', newline='') as f:
         w = csv.writer(f)
         w.writerow(['t_s', 'roll_deg', 'roll_reference_deg'])
         w.writerows(rows)
@@ -164,7 +165,7 @@ def run(duration_s: float, out: Path, law: str = 'mrsmc', mode: str = 'rc_overri
               'start_up_s': round(rows[0][0], 3) if rows else None, **tracking(rows)}
     if STOP:
         report['stopped_after_s'] = round(time.monotonic() - t0, 3)
-    (out / 'report.json').write_text(json.dumps(report, indent=2) + '\n')
+    atomic_write(out / 'report.json', json.dumps(report, indent=2) + '\n')
     return report
 
 

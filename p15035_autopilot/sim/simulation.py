@@ -17,6 +17,7 @@ from ..control.autopilot import AutopilotConfig, LateralAutopilot, LAWS, SLIDING
 from ..laws.dsmc import DSMC, GaoReachingLaw
 from ..model.plant import get_model, perturbed, PlantSimulator
 from ..model.references import Reference
+from ..system.files import atomic_open
 
 DEFAULT_STEPS = 400
 DEFAULT_X0 = (10.0, 0.0, 0.0, 0.0)
@@ -237,7 +238,7 @@ class SimulationResult:
         """Write trajectory.csv (columns :data:`CSV_COLUMNS`, degrees)."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        with path.open('w', newline='') as f:
+        with atomic_open(path, 'w', newline='') as f:
             w = csv.writer(f)
             w.writerow(CSV_COLUMNS)
             for k in range(self.steps):

@@ -14,6 +14,7 @@ from ..control.autopilot import AutopilotConfig  # noqa: E402
 from ..laws.dsmc import GaoReachingLaw  # noqa: E402
 from ..model.references import parse_reference  # noqa: E402
 from ..sim.simulation import DEFAULT_X0, simulate, SimulationResult  # noqa: E402
+from ..system.files import atomic_savefig  # noqa: E402
 
 FIGURE_NAMES = ('fig3_dsmc_roll_yaw.png', 'fig4_dsmc_input_surface.png',
                 'fig5_mrsmc_input.png', 'fig6_mrsmc_roll.png', 'fig7_mrsmc_yaw.png')
@@ -34,7 +35,7 @@ def _save(fig, out: Path, name: str, caption: str) -> Path:
     fig.text(0.5, 0.005, caption, ha='center', va='bottom', fontsize=7)
     fig.tight_layout(rect=(0, 0.04, 1, 1))
     path = out / name
-    fig.savefig(path, dpi=120)
+    atomic_savefig(fig, path, dpi=120)
     plt.close(fig)
     return path
 

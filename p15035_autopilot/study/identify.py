@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from ..model.plant import LateralModel, MODEL_FORMAT, shift_register
+from ..system.files import atomic_savefig, atomic_write
 
 
 class LogError(ValueError):
@@ -354,7 +355,7 @@ def write_model(result: Identification, path: Path) -> Path:
         'report': json.loads(json.dumps(result.report)),
     }
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(yaml.safe_dump(data, sort_keys=False, default_flow_style=None))
+    atomic_write(path, yaml.safe_dump(data, sort_keys=False, default_flow_style=None))
     return path
 
 
@@ -377,7 +378,7 @@ def comparison_plot(result: Identification, path: Path) -> Path:
     fig.suptitle('held-out validation (free-run simulation)')
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    atomic_savefig(fig, path, dpi=110)
     plt.close(fig)
     return path
 

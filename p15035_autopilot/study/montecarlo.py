@@ -40,6 +40,7 @@ import numpy as np
 from ..control.autopilot import AutopilotConfig, LAWS
 from ..sim.metrics import METRICS
 from ..sim.scenarios import Scenario
+from ..system.files import atomic_savefig, atomic_write
 
 DEFAULT_LAWS = ('dsmc', 'mrsmc', 'dsmc-de', 'pid', 'lqr')
 HEADLINE = ('rms_tracking_error_deg', 'settling_time_s', 'settling_time_spec_s',
@@ -377,7 +378,7 @@ def write_summary(path: Path, scenario: Scenario, runs: int, rep: dict) -> Path:
             q = e[name]
             lines.append(f'| {law} | {_fmt(_inf(q["p50"], name, e))} | '
                          f'{_fmt(_inf(q["p95"], name, e))} | {_fmt(_inf(q["worst"], name, e))} |')
-    path.write_text('\n'.join(lines) + '\n')
+    atomic_write(path, '\n'.join(lines) + '\n')
     return path
 
 
@@ -419,7 +420,7 @@ def write_figures(out_dir: Path, scenario: Scenario, runs: int, stats: dict) -> 
                  'marker: worst', fontsize=9)
     fig.subplots_adjust(left=0.03, right=0.99, bottom=0.25, top=0.85, wspace=0.35)
     paths = [out_dir / 'boxplots.png']
-    fig.savefig(paths[0], dpi=80)
+    atomic_savefig(fig, paths[0], dpi=80)
 
     fig = Figure(figsize=(6.0, 4.5))
     ax = fig.subplots()
@@ -441,7 +442,7 @@ def write_figures(out_dir: Path, scenario: Scenario, runs: int, stats: dict) -> 
                  f'(cloud: first {min(runs, PARETO_SAMPLE)} runs)', fontsize=9)
     fig.subplots_adjust(left=0.12, right=0.97, bottom=0.12, top=0.92)
     paths.append(out_dir / 'pareto.png')
-    fig.savefig(paths[1], dpi=90)
+    atomic_savefig(fig, paths[1], dpi=90)
     return paths
 
 

@@ -33,6 +33,7 @@ import numpy as np
 
 from ..control.autopilot import AutopilotConfig
 from ..sim.scenarios import Scenario
+from ..system.files import atomic_write
 
 SUCCESS_WEIGHT = 100.0
 TV_CAP_DEG = 60.0
@@ -266,7 +267,7 @@ def tune(scenario: Scenario, laws: Sequence[str], out_dir: str | Path, *,
                   f'Load: p15035 simulate/montecarlo --params FILE; controller node: '
                   f'--ros-args --params-file FILE.')
         path = out_dir / f'{law}.yaml'
-        path.write_text(to_yaml(law, r['changes'], header))
+        atomic_write(path, to_yaml(law, r['changes'], header))
         r['file'] = str(path)
         r['changes'] = {k: (list(v) if isinstance(v, tuple) else v)
                         for k, v in r['changes'].items()}
@@ -274,5 +275,5 @@ def tune(scenario: Scenario, laws: Sequence[str], out_dir: str | Path, *,
                                  for k, v in r['start']['changes'].items()}
         report['laws'][law] = r
     report['seconds'] = round(time.perf_counter() - t0, 2)
-    (out_dir / 'tune.json').write_text(json.dumps(report, indent=2) + '\n')
+    atomic_write(out_dir / 'tune.json', json.dumps(report, indent=2) + '\n')
     return report

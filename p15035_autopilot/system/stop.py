@@ -13,10 +13,19 @@ hangs) would never see the flag. So the signal is also written, by the C-level
 handler, to a wake-up socket (``signal.set_wakeup_fd``) that a watcher thread
 reads: it sets the flag itself and, with ``exit_after_s``, ends the process with
 status 0 (``os._exit``) if it is still there that long after the first signal.
+
+That watcher is a Python thread: it needs the GIL, and a main thread that holds the GIL
+inside C code (seen with gdb: ``rcl_node_fini`` in a node's teardown, 1 in 70
+simultaneous stops) starves it forever. So the first signal also arms
+``faulthandler.dump_traceback_later(exit_after_s + WATCHDOG_MARGIN_S, exit=True)``: a C
+thread that needs no GIL, prints every thread's stack to stderr (why the teardown hung)
+and ends the process (``_exit(1)``). A teardown that hangs with the GIL released still
+ends with status 0 through the watcher, 0.3 s earlier.
 """
 
 from __future__ import annotations
 
+import faulthandler
 import os
 import signal
 import socket
@@ -28,6 +37,9 @@ STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 NODE_EXIT_AFTER_S = 1.5
 """A node still running this long after SIGINT/SIGTERM exits 0 at once (its teardown hung)."""
+
+WATCHDOG_MARGIN_S = 0.3
+"""The GIL-free watchdog fires this long after the watcher thread would have [s]."""
 
 
 class StopFlag:
@@ -67,6 +79,20 @@ class StopFlag:
         if self.signal is None:
             self.signal = signum
             self._first_ns = time.monotonic_ns()
+            self._arm_watchdog()
+
+    def _arm_watchdog(self) -> None:
+        """Arm the C-level watchdog (no GIL needed) once ``exit_after_s`` is known."""
+        if self.exit_after_s is None or self._first_ns is None:
+            return
+        left_s = self.exit_after_s + WATCHDOG_MARGIN_S - (
+            time.monotonic_ns() - self._first_ns) * 1e-9
+        stream = sys.__stderr__
+        try:
+            faulthandler.dump_traceback_later(max(left_s, 0.01), exit=True,
+                                              file=stream if stream is not None else 2)
+        except (ValueError, OSError, RuntimeError):  # no usable stderr: the watcher remains
+            pass
 
     def _watch(self, reader: socket.socket) -> None:
         """Read the wake-up socket: set the flag, and end a process that does not stop."""
@@ -102,4 +128,5 @@ def install(exit_after_s: float | None = None) -> StopFlag:
         STOP.install(exit_after_s)
     elif exit_after_s is not None:
         STOP.exit_after_s = exit_after_s
+        STOP._arm_watchdog()  # a signal came before the node said how long it may take
     return STOP
