@@ -40,7 +40,7 @@ import numpy as np
 from ..control.autopilot import AutopilotConfig, LAWS
 from ..sim.metrics import METRICS
 from ..sim.scenarios import Scenario
-from ..system.files import atomic_savefig, atomic_write
+from ..system.files import atomic_open, atomic_savefig, atomic_write
 
 DEFAULT_LAWS = ('dsmc', 'mrsmc', 'dsmc-de', 'pid', 'lqr')
 HEADLINE = ('rms_tracking_error_deg', 'settling_time_s', 'settling_time_spec_s',
@@ -487,7 +487,7 @@ def montecarlo(scenario: Scenario, runs: int, laws: Sequence[str], out_dir: str 
         from tqdm import tqdm
         bar = tqdm(total=runs, unit='run', file=sys.stderr, leave=False)
     try:
-        with (out_dir / 'runs.csv').open('w', newline='') as f:
+        with atomic_open(out_dir / 'runs.csv', 'w', newline='') as f:
             f.write(','.join(CSV_HEADER) + '\r\n')
             for chunk in iter_chunks(scenario, configs, runs, chunk_runs=chunk_runs,
                                      client=client):

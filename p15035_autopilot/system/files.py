@@ -56,9 +56,11 @@ def atomic_open(path: str | os.PathLike, mode: str = 'w', **kwargs) -> Iterator[
             os.fsync(f.fileno())
         os.chmod(tmp, 0o644 & ~_umask())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         with contextlib.suppress(OSError):
             os.unlink(tmp)
+        if isinstance(exc, OSError) and exc.filename is None:
+            exc.filename = str(path)  # name the output, not the descriptor
         raise
 
 
