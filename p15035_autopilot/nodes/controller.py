@@ -23,7 +23,6 @@ published stamps are always valid builtin_interfaces/Time. All math is the core'
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 import math
 import time
 
@@ -41,11 +40,14 @@ from .params import declare, on_set_validator
 from .qos import LOOP_WRITER
 from .spin import run_node
 from ..control.autopilot import LateralAutopilot
-from ..control.failsafe import Failsafe, HOLD, NEUTRAL, OK, WAITING
+from ..control.failsafe import WAITING
+from ..control.supervisor import command_gaps, Supervisor, SupervisorLimits
 from ..params.tables import autopilot_config, CONTROLLER, heading_loop
 
 LOG_THROTTLE_S = 1.0
 DIAGNOSTICS_PERIOD_S = 1.0
+SUPERVISION_PERIOD_S = 0.2
+"""The steady-clock check of silence (no command: WARN/ERROR within 1 s of a stop)."""
 INPUTS = ('imu', 'roll_reference', 'heading_reference')
 OUTPUTS = ('elevons', 'elevon_difference', 'sliding_surface', 'reference_model_roll',
            '/diagnostics')
@@ -58,17 +60,6 @@ def qos_text(qos: QoSProfile) -> str:
             f'{qos.history.name.lower()} {qos.depth}')
 
 
-@dataclass(frozen=True)
-class Sample:
-    """Latest attitude sample: receipt time and stamp [ns], model angles [deg] or an error."""
-
-    received_ns: int
-    stamp_ns: int
-    phi_deg: float = math.nan
-    psi_deg: float = math.nan
-    error: str = ''
-
-
 class Controller(Node):
     """Lateral DSMC / MR-SMC controller with input failsafes and validated parameters."""
 
@@ -77,18 +68,17 @@ class Controller(Node):
         super().__init__('controller', allow_undeclared_parameters=True)
         values = declare(self, 'controller')
         self.autopilot = LateralAutopilot(autopilot_config(values))
-        self.failsafe: Failsafe = Failsafe(values['hold_s'])
+        # State age, clock jumps, envelope, reference timeout, silence, hold -> neutral.
+        self.supervisor = Supervisor(self._limits(values))
+        self.failsafe = self.supervisor.failsafe
         self.heading = heading_loop(values)
-        self.sample: Sample | None = None
         self.roll_ref_deg = 0.0
         self.heading_ref_deg: float | None = None
-        self.reference_received_ns: int | None = None  # the latest roll or heading reference
-        self.reference_note = ''  # why the reference in use is not the one received
         self.trigger_imu = self._p('trigger') == 'imu'
         self.publishers_matched = dict.fromkeys(INPUTS, 0)
         self._last_log_ns = -10**18
         self._last_diagnostics_ns = -10**18  # steady clock
-        self._diagnosed: tuple = ()  # (failsafe state, reason, law) last published
+        self._diagnosed: tuple = ()  # (level, message, law) last published
         self._step_values: tuple = ()  # the last step's values for the diagnostics
         self._elevons_msg: JointState | None = None
         self.dropped = dict.fromkeys(INPUTS, 0)  # messages refused, per input
@@ -122,8 +112,9 @@ class Controller(Node):
                                  event_callbacks=self._matched_events('imu'))
         self.timer = self.create_timer(self._p('tau_s'), self._on_timer)
         self._log_start(imu_qos)
-        # Diagnostics also when no step runs (waiting for inputs, or the sim clock stopped).
-        self.create_timer(DIAGNOSTICS_PERIOD_S, self._on_diagnostics_timer,
+        # Diagnostics also when no step runs (waiting for inputs, or the sim clock stopped):
+        # a steady-clock check, published on a change of level and about once a second.
+        self.create_timer(SUPERVISION_PERIOD_S, self._on_diagnostics_timer,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     # --- parameters ---------------------------------------------------------------------
@@ -134,11 +125,19 @@ class Controller(Node):
     def _values(self) -> dict:
         return {name: self._p(name) for name in CONTROLLER}
 
+    @staticmethod
+    def _limits(values: dict) -> SupervisorLimits:
+        """Return the supervisor's limits from the node's parameter values."""
+        return SupervisorLimits(
+            state_timeout_s=float(values['state_timeout_s']),
+            reference_timeout_s=float(values['reference_timeout_s']),
+            hold_s=float(values['hold_s']), max_roll_deg=float(values['max_roll_deg']),
+            max_roll_reference_deg=float(values['max_roll_reference_deg']),
+            **command_gaps(float(values['tau_s'])))
+
     def _cache_parameters(self, _parameters) -> None:
         """Copy the parameters the step reads into attributes (after a set is accepted)."""
         self.state_timeout_s = float(self._p('state_timeout_s'))
-        self.max_roll_deg = float(self._p('max_roll_deg'))
-        self.max_roll_reference_deg = float(self._p('max_roll_reference_deg'))
         self.heading_loop_on = bool(self._p('heading_loop'))
         self.reference_timeout_s = float(self._p('reference_timeout_s'))
         self.yaw_origin_rad = float(self._p('yaw_origin_rad'))
@@ -153,6 +152,7 @@ class Controller(Node):
             # Check the reference model now, so a later switch to mrsmc cannot fail.
             LateralAutopilot(config.with_changes(law='mrsmc'))
         heading_loop(values)
+        self._limits(values)
 
     def _on_parameters_set(self, parameters) -> None:
         """Apply an accepted set: re-design the law, the heading loop, the failsafe hold."""
@@ -170,13 +170,19 @@ class Controller(Node):
                     self.heading.gain, self.heading.integral_gain_per_s,
                     self.heading.bank_limit_deg):
                 self.heading = heading
-        self.failsafe.hold_s = float(values['hold_s'])
+        self.supervisor.set_limits(self._limits(values))
         self._cache_parameters(parameters)
 
     # --- inputs -------------------------------------------------------------------------
 
     def _now_ns(self) -> int:
-        return self.get_clock().now().nanoseconds
+        """Return the node clock [ns] (the supervisor notes a jump back)."""
+        now = self.get_clock().now().nanoseconds
+        if self.supervisor.observe_clock(now):
+            self.get_logger().warning(
+                f'clock went back {self.supervisor.clock_jump_s:.2f} s: holding until a '
+                'fresh state arrives')
+        return now
 
     def _log_start(self, imu_qos: QoSProfile) -> None:
         """One INFO line: law, estimator, rates, topics with QoS, lockstep or real time."""
@@ -213,7 +219,7 @@ class Controller(Node):
         except adapters.InvalidReference as exc:
             self._drop('roll_reference', str(exc))
         else:
-            self.reference_received_ns = self._now_ns()
+            self.supervisor.reference(self._now_ns())
         if self.pub_ack is not None:
             self.pub_ack.publish(msg)
 
@@ -223,7 +229,7 @@ class Controller(Node):
         except adapters.InvalidReference as exc:
             self._drop('heading_reference', str(exc))
         else:
-            self.reference_received_ns = self._now_ns()
+            self.supervisor.reference(self._now_ns())
             self.heading_ref_deg = adapters.enu_yaw_to_psi_deg(value, self.yaw_origin_rad)
         if self.pub_ack is not None:
             self.pub_ack.publish(msg)
@@ -260,56 +266,35 @@ class Controller(Node):
             phi, psi = adapters.imu_to_attitude(msg, self.yaw_origin_rad)
         except adapters.InvalidAttitude as exc:
             self._drop('imu', str(exc))
-            self.sample = Sample(now, stamp, error=str(exc))
+            self.supervisor.state(now, stamp, error=str(exc))
         else:
-            previous = self.sample.psi_deg if self.sample and not self.sample.error else None
-            self.sample = Sample(now, stamp, phi, adapters.unwrap_deg(previous, psi))
+            last = self.supervisor.sample
+            previous = last.psi_deg if last and not last.error else None
+            self.supervisor.state(now, stamp, phi, adapters.unwrap_deg(previous, psi))
         if self.trigger_imu:
             self._control(now, stamp)
 
     def _on_timer(self) -> None:
         now = self._now_ns()
-        if not self.trigger_imu or self._state_fault(now):
+        if not self.trigger_imu or self.supervisor.state_fault(now):
             self._control(now, now)
 
     def _on_diagnostics_timer(self) -> None:
-        if time.monotonic_ns() - self._last_diagnostics_ns >= DIAGNOSTICS_PERIOD_S * 1e9:
+        """Publish when the level changed (a silent clock: WARN, then ERROR) or each second."""
+        steady = time.monotonic_ns()
+        level, message = self.supervisor.status(steady)
+        if (steady - self._last_diagnostics_ns >= DIAGNOSTICS_PERIOD_S * 1e9
+                or self._diagnosed[:2] != (level, message)):
             self._publish_diagnostics(self._now_ns())
 
     # --- the step -----------------------------------------------------------------------
 
-    def _state_fault(self, now_ns: int) -> str:
-        """Why the latest state is unusable ('' if it is usable)."""
-        s = self.sample
-        if s is None:
-            return 'no state received yet'
-        if s.error:
-            return s.error
-        age = (now_ns - s.received_ns) * 1e-9
-        if age > self.state_timeout_s:
-            return f'state is {age:.2f} s old (state_timeout_s = {self.state_timeout_s})'
-        if abs(s.phi_deg) > self.max_roll_deg:
-            return f'roll {s.phi_deg:.1f} deg out of range (max_roll_deg = {self.max_roll_deg})'
-        return ''
-
-    def _reference_expired(self, now_ns: int) -> bool:
-        """Tell (and note why) when the latest reference is older than reference_timeout_s."""
-        self.reference_note = ''
-        if self.reference_timeout_s <= 0 or self.reference_received_ns is None:
-            return False
-        age = (now_ns - self.reference_received_ns) * 1e-9
-        if age <= self.reference_timeout_s:
-            return False
-        self.reference_note = (f'reference is {age:.2f} s old (reference_timeout_s = '
-                               f'{self.reference_timeout_s:g}): wings level')
-        return True
-
     def _roll_reference(self, now_ns: int) -> tuple[float, str]:
         """Roll reference [deg] for this step and why it is refused ('' if accepted).
 
-        An expired reference (:meth:`_reference_expired`) gives wings level (0 deg).
+        An expired reference (``Supervisor.reference_expired``) gives wings level (0 deg).
         """
-        if self._reference_expired(now_ns):
+        if self.supervisor.reference_expired(now_ns):
             if self.heading_loop_on:
                 self.heading.reset()
             return 0.0, ''
@@ -319,34 +304,31 @@ class Controller(Node):
             elif not math.isfinite(self.heading_ref_deg):
                 return math.nan, 'heading reference is not finite'
             else:
-                ref = self.heading.step(self.heading_ref_deg, self.sample.psi_deg)
+                ref = self.heading.step(self.heading_ref_deg, self.supervisor.sample.psi_deg)
         else:
             ref = self.roll_ref_deg
-        limit = self.max_roll_reference_deg
-        if not (math.isfinite(ref) and abs(ref) <= limit):
-            return ref, f'roll reference {ref:.4g} deg out of limits (+-{limit} deg)'
-        return ref, ''
+        return ref, self.supervisor.reference_fault(ref)
 
     def _control(self, now_ns: int, stamp_ns: int) -> None:
         """One controller step: law command if inputs are good, else hold or neutral."""
-        reason = self._state_fault(now_ns)
+        sup = self.supervisor
+        reason = sup.state_fault(now_ns)
         ref, result = math.nan, None
         if not reason:
             ref, reason = self._roll_reference(now_ns)
         if not reason:
-            if self.failsafe.recovering():
+            if sup.recovering():
                 self.autopilot.reset()
                 self.heading.reset()
-            s = self.sample
+            s = sup.sample
             try:
                 result = self.autopilot.step(np.array([s.phi_deg, s.psi_deg]), ref)
             except (FloatingPointError, ValueError) as exc:
                 reason = f'law failed: {exc}'
         if result is not None and not reason:
-            command = result.command
-            self.failsafe.good(command)
+            command = sup.good(result.command, now_ns)
         else:
-            held = self.failsafe.bad(now_ns * 1e-9, reason)
+            held = sup.bad(now_ns, reason)
             command = held if held is not None else self.autopilot.mixer.neutral()
             self._log_fault(now_ns, reason)
         self._publish(command, result, stamp_ns, now_ns, ref)
@@ -383,23 +365,21 @@ class Controller(Node):
             if self.autopilot.config.law == 'mrsmc' and math.isfinite(roll_model):
                 self.pub_ref_model.publish(adapters.deg_to_float64(roll_model))
         self._step_values = (command.saturated, ref, command.dD_deg)
-        if (self._diagnosed != (self.failsafe.state, self.failsafe.reason,
-                                self.autopilot.config.law, self.reference_note)
-                or time.monotonic_ns() - self._last_diagnostics_ns
-                >= DIAGNOSTICS_PERIOD_S * 1e9):
+        steady = time.monotonic_ns()
+        self.supervisor.commanded(steady)
+        if (self._diagnosed != (*self.supervisor.status(steady), self.autopilot.config.law)
+                or steady - self._last_diagnostics_ns >= DIAGNOSTICS_PERIOD_S * 1e9):
             self._publish_diagnostics(now_ns)
 
     def _publish_diagnostics(self, now_ns: int) -> None:
         """Diagnostics: law, estimator, input age and publishers, failsafe, last step."""
-        fs = self.failsafe
+        sup = self.supervisor
+        fs = sup.failsafe
         cfg = self.autopilot.config
-        self._last_diagnostics_ns = time.monotonic_ns()
-        self._diagnosed = (fs.state, fs.reason, cfg.law, self.reference_note)
-        level = {OK: 'OK', WAITING: 'WARN', HOLD: 'ERROR', NEUTRAL: 'ERROR'}[fs.state]
-        age = (now_ns - self.sample.received_ns) * 1e-9 if self.sample else math.inf
-        message = 'ok' if fs.state == OK else f'{fs.state.lower()}: {fs.reason}'
-        if fs.state == OK and self.reference_note:
-            level, message = 'WARN', self.reference_note
+        self._last_diagnostics_ns = steady = time.monotonic_ns()
+        level, message = sup.status(steady)
+        self._diagnosed = (level, message, cfg.law)
+        age = (now_ns - sup.sample.received_ns) * 1e-9 if sup.sample else math.inf
         matched = self.publishers_matched
         step = ()
         if self._step_values:
@@ -414,7 +394,9 @@ class Controller(Node):
             level, message, [
                 ('law', cfg.law), ('estimator', cfg.estimator), ('input_age_s', f'{age:.3f}'),
                 ('failsafe_state', fs.state), ('reason', fs.reason),
-                ('reference', 'expired: wings level' if self.reference_note else 'ok'),
+                ('reference', 'expired: wings level' if sup.reference_note else 'ok'),
+                ('command', sup.silence(steady)[1] or 'flowing'),
+                ('clock_jumps_back', sup.clock_jumps),
                 ('imu_publishers', matched['imu']),
                 ('roll_reference_publishers', matched['roll_reference']),
                 ('heading_reference_publishers', matched['heading_reference']),
