@@ -4,8 +4,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 from pathlib import Path
+import shutil
 import sys
+import tempfile
 
 from .common import add_dask_arguments, nonneg_int, positive_int
 from ..control.autopilot import LAWS
@@ -43,9 +46,13 @@ def run(args: argparse.Namespace) -> int:
     from ..sim.scenarios import load_scenario
     from ..params.files import load_params
     laws = parse_laws(args.laws)
+    chunk_runs = min(args.chunk_runs or DEFAULT_CHUNK_RUNS, args.runs)
+    check_footprint(args.runs, None, len(laws), chunk_runs, args.out)  # before any design
     scenario = load_scenario(args.scenario)
     if args.seed is not None:
         scenario = scenario.with_seed(args.seed)
+    check_out(args.out)
+    check_footprint(args.runs, scenario.steps, len(laws), chunk_runs, args.out)
     params, sources = load_params(args.params, laws) if args.params else ({}, {})
     client = None
     if args.scheduler or args.workers > 1:
@@ -53,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         result = montecarlo(scenario, args.runs, laws, args.out, params=params,
                             sources=sources, figures=args.figures,
-                            chunk_runs=args.chunk_runs or DEFAULT_CHUNK_RUNS, client=client,
+                            chunk_runs=chunk_runs, client=client,
                             progress=sys.stderr.isatty())
     finally:
         close_client(client)
@@ -74,6 +81,87 @@ def run(args: argparse.Namespace) -> int:
         print(f'wrote {args.out / "runs.csv"}, {args.out / "summary.md"}'
               + (', boxplots.png and pareto.png' if args.figures else ''))
     return 0
+
+
+CHUNK_BYTES_PER_STEP = 100
+"""Memory of one run, one law and one step inside a chunk [B] (30 MB at 1000 x 300)."""
+CSV_ROW_BYTES = 400
+"""A runs.csv row (one run and law), a generous bound [B] (measured: about 250)."""
+
+
+def footprint(runs: int, steps: int, laws: int, chunk_runs: int) -> tuple[int, int]:
+    """Return the memory and the disk [B] a study needs (estimates with margins).
+
+    Memory: a chunk's trajectories, plus one metric column over every run reduced at
+    the end (with the copies of its sort). Disk: runs.csv (temporary name, then
+    renamed) and the per-run metric files of the reduction.
+    """
+    from ..study.montecarlo import Reducer
+    memory = laws * chunk_runs * steps * CHUNK_BYTES_PER_STEP + 3 * 8 * runs + 200 * (
+        -(-runs // chunk_runs))
+    disk = runs * laws * (CSV_ROW_BYTES + 8 * len(Reducer.COLUMNS))
+    return memory, disk
+
+
+def available_memory() -> int:
+    """Return /proc/meminfo's MemAvailable [B] (the physical memory where it is missing)."""
+    try:
+        for line in Path('/proc/meminfo').read_text().splitlines():
+            if line.startswith('MemAvailable:'):
+                return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    return os.sysconf('SC_PAGE_SIZE') * os.sysconf('SC_PHYS_PAGES')
+
+
+def _size(n: float) -> str:
+    for unit in ('B', 'kB', 'MB', 'GB', 'TB', 'PB'):
+        if n < 1000 or unit == 'PB':
+            return f'{n:.3g} {unit}'
+        n /= 1000
+    return f'{n:.3g} PB'
+
+
+def check_footprint(runs: int, steps: int | None, laws: int, chunk_runs: int,
+                    out: Path) -> None:
+    """Refuse (ValueError, one line) a study that cannot fit in memory or on disk.
+
+    ``steps`` None: the check before the scenario is read (with the shortest run).
+    """
+    memory, disk = footprint(runs, steps or 2, laws, chunk_runs)
+    what = (f'--runs {runs} x {laws} laws' + (f' x {steps} steps' if steps else '')
+            + f' (chunks of {chunk_runs} runs)')
+    have = available_memory()
+    if memory > have:
+        hint = ' or a smaller --chunk-runs' if chunk_runs > 1 else ''
+        raise ValueError(f'{what} needs about {_size(memory)} of memory, {_size(have)} '
+                         f'available: use fewer runs{hint}')
+    free = shutil.disk_usage(_existing(out)).free
+    if disk > free:
+        raise ValueError(f'{what} writes about {_size(disk)} under {out}, {_size(free)} free')
+
+
+def _existing(path: Path) -> Path:
+    path = path.absolute()
+    while not path.exists():
+        path = path.parent
+    return path
+
+
+def check_out(out: Path) -> None:
+    """Refuse (ValueError, one line) an --out that is no usable folder, before any run."""
+    if out.exists() and not out.is_dir():
+        raise ValueError(f'--out {out}: exists and is not a folder')
+    base = _existing(out)
+    if not base.is_dir():
+        raise ValueError(f'--out {out}: {base} is not a folder')
+    if not os.access(base, os.W_OK | os.X_OK):
+        raise ValueError(f'--out {out}: {base} is not writable')
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        tempfile.TemporaryFile(dir=out).close()
+    except OSError as exc:
+        raise ValueError(f'--out {out}: cannot write there ({exc.strerror})') from None
 
 
 def _fmt_opt(v) -> str:

@@ -21,6 +21,22 @@ class SigningKeyError(ValueError):
     """A signing key file that must not be used (message never contains the key)."""
 
 
+MIN_DISTINCT_KEY_BYTES = 12
+"""A key with fewer distinct byte values is refused as low-entropy (all zero, 'KKKK...',
+a repeated word). 32 random bytes have about 30 distinct values; fewer than 12 happens
+with a probability below 1e-20."""
+
+
+def _checked(key: bytes, path: str) -> bytes:
+    distinct = len(set(key))
+    if distinct < MIN_DISTINCT_KEY_BYTES:
+        raise SigningKeyError(
+            f'signing key file {path!r} holds a low-entropy key ({distinct} distinct byte '
+            f'values, at least {MIN_DISTINCT_KEY_BYTES} needed): make one with '
+            f'`head -c 32 /dev/urandom > {path}`')
+    return key
+
+
 def load_signing_key(path: str) -> bytes:
     """Read a 32-byte MAVLink 2 signing key from ``path``.
 
@@ -41,8 +57,10 @@ def load_signing_key(path: str) -> bytes:
     Raises
     ------
     SigningKeyError
-        Missing, unreadable, wrongly sized or too permissive file. The message
-        names the path and the problem, never the key.
+        Missing, unreadable, wrongly sized or too permissive file, or a low-entropy
+        key (fewer than :data:`MIN_DISTINCT_KEY_BYTES` distinct byte values: all zero,
+        one repeated character). The message names the path and the problem, never
+        the key.
     """
     try:
         st = os.stat(path)
@@ -61,13 +79,15 @@ def load_signing_key(path: str) -> bytes:
     except OSError as exc:
         raise SigningKeyError(f'signing key file {path!r}: {exc.strerror}') from None
     if len(data) == SIGNING_KEY_BYTES:
-        return data
+        return _checked(data, path)
     text = data.strip()
     if len(text) == 2 * SIGNING_KEY_BYTES:
         try:
-            return bytes.fromhex(text.decode('ascii'))
+            key = bytes.fromhex(text.decode('ascii'))
         except (UnicodeDecodeError, ValueError):
             pass
+        else:
+            return _checked(key, path)
     raise SigningKeyError(
         f'signing key file {path!r} must hold {SIGNING_KEY_BYTES} raw bytes or '
         f'{2 * SIGNING_KEY_BYTES} hex digits ({len(data)} bytes read)')

@@ -588,7 +588,7 @@ def config_dir() -> Path:
     except (ImportError, KeyError, LookupError, OSError, ValueError):
         pass
     candidates.append(Path(sys.prefix) / 'share' / PACKAGE / 'config')
-    candidates.append(Path(__file__).resolve().parents[1] / 'config')
+    candidates.append(Path(__file__).resolve().parents[2] / 'config')
     for path in candidates:
         if path.is_dir():
             return path

@@ -47,6 +47,10 @@ _CONTROLLER_KEYS = tuple(f.name for f in fields(AutopilotConfig) if f.name != 'l
 _PLANT_KEYS = tuple(f.name for f in fields(PlantOptions) if f.name != 'seed')
 _DRAWABLE = ('gain_scale', 'pole_scale', 'disturbance_deg', 'disturbance_sine_deg',
              'disturbance_period_s', 'noise_deg')
+MAX_STEPS = 1_000_000
+"""Longest run [samples] (55 h at 5 Hz); memory for runs x steps is checked by the caller."""
+MAX_FILE_BYTES = 1_000_000
+"""Largest scenario file read (the shipped ones are under 2 kB)."""
 
 
 class ScenarioError(ValueError):
@@ -113,11 +117,18 @@ class Scenario:
         return replace(self, seed=seed)
 
 
-def _number(where: str, v, *, positive: bool = False, nonneg: bool = False) -> float:
+def _number(where: str, v, *, positive: bool = False, nonneg: bool = False,
+            infinite: bool = False) -> float:
+    """Check a finite number (``infinite``: +inf allowed too, e.g. no rate limit)."""
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         raise ScenarioError(f'{where}: expected a number, got {v!r}')
-    v = float(v)
-    if math.isnan(v) or (positive and not v > 0) or (nonneg and not v >= 0):
+    try:
+        v = float(v)
+    except OverflowError:
+        raise ScenarioError(f'{where}: {v} is too large') from None
+    if not (math.isfinite(v) or infinite and v == math.inf):
+        raise ScenarioError(f'{where}: must be finite, got {v}')
+    if (positive and not v > 0) or (nonneg and not v >= 0):
         cond = '> 0' if positive else '>= 0'
         raise ScenarioError(f'{where} {cond} failed ({where} = {v})')
     return v
@@ -148,7 +159,8 @@ def _plant_value(key: str, v):
         return Uniform(low, high)
     if key == 'rate_limit_deg_s' and v in ('inf', '.inf'):
         return math.inf
-    return _number(where, v, positive=positive, nonneg=nonneg)
+    return _number(where, v, positive=positive, nonneg=nonneg,
+                   infinite=key == 'rate_limit_deg_s')
 
 
 def _section(data: dict, key: str, allowed: tuple, source: str) -> dict:
@@ -172,8 +184,9 @@ def parse_scenario(data, source: str = '<scenario>') -> Scenario:
     if not isinstance(name, str) or not name:
         raise ScenarioError(f'{source}: name (a non-empty string) is required')
     steps = data.get('steps', 300)
-    if isinstance(steps, bool) or not isinstance(steps, int) or steps < 2:
-        raise ScenarioError(f'{source}: steps must be an integer >= 2, got {steps!r}')
+    if isinstance(steps, bool) or not isinstance(steps, int) or not 2 <= steps <= MAX_STEPS:
+        raise ScenarioError(f'{source}: steps must be an integer in [2, {MAX_STEPS}], '
+                            f'got {steps!r}')
     ref_spec = str(data.get('reference', 'step:10'))
     try:
         reference = parse_reference(ref_spec)
@@ -193,6 +206,11 @@ def parse_scenario(data, source: str = '<scenario>') -> Scenario:
             controller[key] = tuple(controller[key])
     if controller.get('elevon_limit_deg') in ('inf', '.inf'):
         controller['elevon_limit_deg'] = math.inf
+    for key, value in controller.items():
+        if isinstance(value, float) and math.isnan(value) or (
+                isinstance(value, (list, tuple)) and not all(
+                    isinstance(v, (int, float)) and math.isfinite(v) for v in value)):
+            raise ScenarioError(f'{source}: controller.{key} must be finite, got {value!r}')
     plant = {k: _plant_value(k, v) for k, v in
              _section(data, 'plant', _PLANT_KEYS, source).items()}
     plant.setdefault('model', controller.get('model', 'printed'))
@@ -222,11 +240,17 @@ def load_scenario(path: str | Path) -> Scenario:
     """Read and validate a scenario YAML file (ScenarioError on any problem)."""
     path = Path(path)
     try:
+        if path.stat().st_size > MAX_FILE_BYTES:
+            raise ScenarioError(f'{path}: larger than {MAX_FILE_BYTES} bytes: not a scenario')
         text = path.read_text()
     except OSError as exc:
         raise ScenarioError(f'cannot read scenario {path}: {exc.strerror}') from None
+    except UnicodeDecodeError:
+        raise ScenarioError(f'{path}: not a text file') from None
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         raise ScenarioError(f'{path}: not valid YAML ({exc})') from None
+    except RecursionError:
+        raise ScenarioError(f'{path}: nested too deeply to be a scenario') from None
     return parse_scenario(data, str(path))
