@@ -35,6 +35,7 @@ import time
 from msg_adapters import ros as adapters
 import numpy as np
 
+from .graph import foreign_publishers, refusal
 from .processes import Children, executable, ros_environment, wait_for
 from ..model.plant import TAU_S
 from ..params import tables as parameters
@@ -285,7 +286,7 @@ def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
         """Poll ``condition()``: False at the deadline, when a node died or on a signal."""
         return wait_for(lambda: condition() or bool(STOP), until - time.monotonic(),
                         period_s=POLL_S, watch=procs) and not STOP
-    complete, error, loop_s = False, '', math.nan
+    complete, error, loop_s, foreign = False, '', math.nan, []
     try:
         scenario_file = config_dir() / 'closed_loop.yaml'
         args = node_arguments(scenario_file, steps)
@@ -314,6 +315,11 @@ def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
             if not wait(lambda: _client_watching(monitor), deadline):
                 error = 'no Foxglove client subscribed to the live view before the deadline'
         if not error and not STOP:
+            # Alone on the domain? (an orphaned plant_sim would step along with ours)
+            foreign = foreign_publishers(monitor.node, PUBLISHED_BY)
+            if foreign:
+                error = foreign[0]
+        if not error and not STOP:
             monitor.release(START_TOPIC)
             complete = wait(lambda: recorded(monitor, '/elevons') >= steps
                             and recorded(monitor, '/imu') >= steps, deadline)
@@ -335,6 +341,8 @@ def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
         monitor.close()
         rclpy.try_shutdown(context=context)
         codes = procs.stop()
+    if foreign:
+        raise refusal(foreign, domain_id)
     return {'mcap': str(mcap_path), 'bag': str(bag), 'complete': complete, 'error': error,
             'wall_time_s': loop_s, 'exit_codes': codes, 'left_running': procs.alive(),
             'logs': {k: str(v) for k, v in procs.logs.items()}, 'stopped': bool(STOP)}

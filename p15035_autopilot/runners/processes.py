@@ -20,6 +20,8 @@ import tempfile
 import time
 from typing import Callable, Iterable, Mapping, Sequence
 
+from ..system.stop import PARENT_ENV
+
 BIN = Path(sys.executable).parent
 """This Python's bin: where ``pip install -e .`` puts the node executables."""
 
@@ -139,8 +141,14 @@ class Child:
         self.log = Path(log)
         self.stopped_by: str | None = None
         """Signal that ended the child in :meth:`stop` ('SIGINT', ...), None if it had exited."""
+        # The child arms a parent-death SIGTERM on this pid as it installs its stop flag
+        # (system/stop.py): a runner killed with SIGKILL leaves no orphan. The kernel
+        # sends it when the *thread* that started the child ends: start children from
+        # a thread that lives as long as the run (the runners' main thread).
+        env = dict(os.environ if env is None else env)
+        env[PARENT_ENV] = str(os.getpid())
         with self.log.open('wb') as f:  # the child holds its own copy of the descriptor
-            self.proc = subprocess.Popen(self.args, env=None if env is None else dict(env),
+            self.proc = subprocess.Popen(self.args, env=env,
                                          cwd=cwd, stdin=subprocess.DEVNULL, stdout=f,
                                          stderr=subprocess.STDOUT,
                                          start_new_session=new_session)

@@ -35,6 +35,12 @@ import time
 
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
+PARENT_ENV = 'P15035_PARENT_PID'
+"""Set by a runner for its children (:mod:`p15035_autopilot.runners.processes`): the child
+asks the kernel for SIGTERM when that parent dies (``PR_SET_PDEATHSIG``), so no child
+outlives its runner, even one killed with SIGKILL."""
+PR_SET_PDEATHSIG = 1
+
 NODE_EXIT_AFTER_S = 1.5
 """A node still running this long after SIGINT/SIGTERM exits 0 at once (its teardown hung)."""
 
@@ -119,13 +125,49 @@ STOP = StopFlag()
 """The process's flag (installed by :func:`install`)."""
 
 
+def die_with_parent() -> bool:
+    """Arm SIGTERM to this process for when the runner named by :data:`PARENT_ENV` dies.
+
+    The variable is taken out of the environment (a grandchild has another parent).
+    The signal is armed on the actual parent (the runner, or a shell between them); if
+    the runner is already gone (it died before this call), the stop flag is set at
+    once. Returns True when the parent-death signal is armed. Linux only (prctl);
+    elsewhere False, and nothing happens.
+    """
+    value = os.environ.pop(PARENT_ENV, None)
+    if not value:
+        return False
+    try:
+        import ctypes
+        libc = ctypes.CDLL(None, use_errno=True)
+        if libc.prctl(PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0) != 0:
+            return False
+    except (OSError, AttributeError, ValueError):
+        return False
+    if str(os.getppid()) != value and not _alive(value):
+        STOP._set(signal.SIGTERM)  # the runner died before the signal was armed
+    return True
+
+
+def _alive(pid: str) -> bool:
+    try:
+        os.kill(int(pid), 0)
+    except (ValueError, ProcessLookupError):
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
 def install(exit_after_s: float | None = None) -> StopFlag:
     """Install :data:`STOP` for SIGINT and SIGTERM (idempotent); return it.
 
-    ``exit_after_s``: see :meth:`StopFlag.install` (a later call can set it).
+    ``exit_after_s``: see :meth:`StopFlag.install` (a later call can set it). A child of
+    a runner also gets its parent's death as SIGTERM (:func:`die_with_parent`).
     """
     if not STOP.installed:
         STOP.install(exit_after_s)
+        die_with_parent()
     elif exit_after_s is not None:
         STOP.exit_after_s = exit_after_s
         STOP._arm_watchdog()  # a signal came before the node said how long it may take
