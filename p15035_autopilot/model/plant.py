@@ -145,6 +145,13 @@ SPIRAL_DOUBLING_S = 10.0
 """A model may have one slow unstable (spiral) pole, doubling in no less than this [s]."""
 
 
+MAX_MODEL_FILE_BYTES = 256_000
+"""Largest model file read (an order-12 model file is about 10 kB)."""
+MAX_MODEL_ORDER = 12
+"""Largest model order accepted, checked before any eigenvalue or design solve (the
+paper's model has 5 states; a 300-state file froze a node for 38 s)."""
+
+
 class ModelFileError(ValueError):
     """A model file is missing, malformed, or its model cannot be designed on."""
 
@@ -184,10 +191,15 @@ def load_model_file(path: str) -> LateralModel:
     key = (str(p.resolve()), stamp)
     if key in _FILE_CACHE:
         return _FILE_CACHE[key][0]
+    if not p.is_file():
+        raise ModelFileError(f'model file {path} is not a regular file')
+    if p.stat().st_size > MAX_MODEL_FILE_BYTES:
+        raise ModelFileError(f'{path}: {p.stat().st_size} bytes, more than a model file '
+                             f'holds (at most {MAX_MODEL_FILE_BYTES})')
     try:
         data = yaml.safe_load(p.read_text())
-    except (yaml.YAMLError, UnicodeDecodeError) as exc:
-        raise ModelFileError(f'{path}: not valid YAML ({exc})') from None
+    except (yaml.YAMLError, UnicodeDecodeError, RecursionError, OSError) as exc:
+        raise ModelFileError(f'{path}: not valid YAML ({type(exc).__name__})') from None
     if not isinstance(data, dict):
         raise ModelFileError(f'{path}: expected a mapping with format, tau_s, A, b, C')
     missing = [k for k in ('format', 'tau_s', 'A', 'b', 'C') if k not in data]
@@ -195,6 +207,10 @@ def load_model_file(path: str) -> LateralModel:
         raise ModelFileError(f'{path}: missing {", ".join(missing)}')
     if data['format'] != MODEL_FORMAT:
         raise ModelFileError(f'{path}: format {data["format"]!r}, expected {MODEL_FORMAT!r}')
+    order = len(data['A']) if isinstance(data['A'], list) else 0
+    if order > MAX_MODEL_ORDER:
+        raise ModelFileError(f'{path}: order {order} > {MAX_MODEL_ORDER} (the largest model '
+                             'order accepted)')
     try:
         A = np.array(data['A'], dtype=float)
         b = np.array(data['b'], dtype=float)

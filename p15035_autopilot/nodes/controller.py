@@ -23,6 +23,7 @@ published stamps are always valid builtin_interfaces/Time. All math is the core'
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor, TimeoutError as FutureTimeout
 import math
 import time
 
@@ -46,6 +47,18 @@ from ..params.tables import autopilot_config, CONTROLLER, heading_loop
 
 LOG_THROTTLE_S = 1.0
 DIAGNOSTICS_PERIOD_S = 1.0
+PARAMETER_BUDGET_S = 0.25
+"""Time [s] parameter changes (checks, designs, applying) may take in the executor within
+one second: past it, further changes are refused at once ('busy', send again), so a
+burst (200 parameters in one SetParameters request, 7.5 s before) cannot stop the
+commands for more than about a sample, and every request is answered."""
+DESIGN_WAIT_S = 0.3
+"""How long a parameter change waits for its design (run in a worker thread, the current
+design flying meanwhile); a longer design is refused ('designing: send it again'), and
+the same change is accepted at once when sent again after the design finished."""
+DESIGNS_KEPT = 8
+RESTART_ONLY = ('use_sim_time',)
+"""Parameters that change the node's timing: read only after start-up (restart the node)."""
 SUPERVISION_PERIOD_S = 0.2
 """The steady-clock check of silence (no command: WARN/ERROR within 1 s of a stop)."""
 INPUTS = ('imu', 'roll_reference', 'heading_reference')
@@ -88,9 +101,17 @@ class Controller(Node):
         self._last_imu: tuple[int, int] | None = None  # (stamp, received) accepted [ns]
         self._cache_parameters([])
 
-        self.add_on_set_parameters_callback(on_set_validator(
-            'controller', self._values, self._candidate, self.get_logger().warning))
-        self.add_post_set_parameters_callback(self._on_parameters_set)
+        self._designs: dict = {}  # AutopilotConfig -> Future of its LateralAutopilot
+        self._design_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix='design')
+        self._config_memo: tuple = (None, None)  # (values key, AutopilotConfig)
+        self._spent: list[tuple[float, float]] = []  # (steady time, s) of parameter work
+        self._start_values = {name: self._p(name) for name in RESTART_ONLY}
+        validator = on_set_validator('controller', self._values, self._candidate,
+                                     self.get_logger().warning)
+        self.add_on_set_parameters_callback(self._refuse_restart_only)
+        self.add_on_set_parameters_callback(lambda ps: self._timed(validator, ps))
+        self.add_on_set_parameters_callback(self._refuse_when_busy)  # rclpy: runs first
+        self.add_post_set_parameters_callback(lambda ps: self._timed(self._on_parameters_set, ps))
         self.pub_elevons = self.create_publisher(JointState, 'elevons', LOOP_WRITER)
         self.pub_dd = self.create_publisher(Float64, 'elevon_difference', LOOP_WRITER)
         self.pub_sigma = self.create_publisher(Float64, 'sliding_surface', LOOP_WRITER)
@@ -142,15 +163,72 @@ class Controller(Node):
         self.reference_timeout_s = float(self._p('reference_timeout_s'))
         self.yaw_origin_rad = float(self._p('yaw_origin_rad'))
 
+    def _refuse_restart_only(self, parameters):
+        """Refuse a change of use_sim_time after start-up (the timers would stop silently)."""
+        from rcl_interfaces.msg import SetParametersResult
+        for p in parameters:
+            if p.name in self._start_values and p.value != self._start_values[p.name]:
+                return SetParametersResult(
+                    successful=False, reason=f'{p.name} is read only after start-up '
+                    f'(it is {self._start_values[p.name]}): restart the node to change it')
+        return SetParametersResult(successful=True)
+
+    def _timed(self, callback, *args):
+        """Run ``callback(*args)`` and count its time against PARAMETER_BUDGET_S."""
+        t0 = time.monotonic()
+        try:
+            return callback(*args)
+        finally:
+            self._spent.append((t0, time.monotonic() - t0))
+
+    def _refuse_when_busy(self, parameters):
+        """Refuse at once while parameter work took more than its budget in the last second."""
+        from rcl_interfaces.msg import SetParametersResult
+        now = time.monotonic()
+        self._spent = [(t, d) for t, d in self._spent if now - t < 1.0]
+        spent = sum(d for _, d in self._spent)
+        if spent > PARAMETER_BUDGET_S:
+            return SetParametersResult(
+                successful=False, reason=f'busy: parameter changes took {spent:.2f} s in the '
+                f'last second (budget {PARAMETER_BUDGET_S:g} s, so that the commands keep '
+                'flowing): send it again')
+        return SetParametersResult(successful=True)
+
+    def _design(self, config):
+        """Return ``config``'s autopilot, designed in the worker thread (ValueError if refused).
+
+        The executor waits at most DESIGN_WAIT_S; a longer design goes on in the worker
+        and the change is refused for now ('designing'): sent again once it is done, it
+        is accepted at once. The post-set callback flies the design made here.
+        """
+        future = self._designs.get(config)
+        if future is None:
+            while len(self._designs) >= DESIGNS_KEPT:
+                self._designs.pop(next(iter(self._designs)))
+            future = self._designs[config] = self._design_pool.submit(LateralAutopilot, config)
+        try:
+            return future.result(timeout=DESIGN_WAIT_S)
+        except FutureTimeout:
+            raise ValueError(f'designing: the law takes longer than {DESIGN_WAIT_S:g} s to '
+                             'design; it goes on off the control path (the current design '
+                             'flies): send the change again in a moment') from None
+
+    def _config(self, values: dict):
+        """Return the AutopilotConfig of ``values``, remembered for the same values (post-set)."""
+        key = tuple((k, tuple(v) if isinstance(v, list) else v) for k, v in values.items())
+        if self._config_memo[0] != key:
+            self._config_memo = (key, autopilot_config(values))
+        return self._config_memo[1]
+
     def _candidate(self, values: dict) -> None:
         """Build what a set of ``values`` would fly (raise with the reason if refused)."""
-        config = autopilot_config(values)
+        config = self._config(values)
         if config != self.autopilot.config:
-            LateralAutopilot(config)
+            self._design(config)
         if config.law != 'mrsmc' and (config.reference_poles, config.phi_r) != (
                 self.autopilot.config.reference_poles, self.autopilot.config.phi_r):
             # Check the reference model now, so a later switch to mrsmc cannot fail.
-            LateralAutopilot(config.with_changes(law='mrsmc'))
+            self._design(config.with_changes(law='mrsmc'))
         heading_loop(values)
         self._limits(values)
 
@@ -158,9 +236,12 @@ class Controller(Node):
         """Apply an accepted set: re-design the law, the heading loop, the failsafe hold."""
         values = self._values()
         try:
-            config = autopilot_config(values)
+            config = self._config(values)
             if config != self.autopilot.config:
-                self.autopilot = LateralAutopilot(config)
+                # The candidate's design (validated a moment ago): no second solve.
+                future = self._designs.pop(config, None)
+                self.autopilot = (future.result() if future is not None and future.done()
+                                  else LateralAutopilot(config))
                 self.get_logger().info(f're-designed the law: {config}')
             heading = heading_loop(values)
         except (ValueError, TypeError) as exc:  # validated in on-set: not expected

@@ -116,14 +116,20 @@ def on_set_validator(name: str, values: Callable[[], dict],
         Gets a line for each refused set.
     """
     def callback(parameters) -> SetParametersResult:
-        reason = refusal(name, parameters)
+        # Every error is a refusal with its reason: the service always answers.
+        try:
+            reason = refusal(name, parameters)
+        except Exception as exc:  # noqa: B902 (a table check that raised: refuse, say why)
+            reason = f'refused ({type(exc).__name__}: {exc})'
         if not reason and candidate is not None:
             would_be = dict(values())
             would_be.update({p.name: p.value for p in parameters})
             try:
                 candidate(would_be)
             except (ValueError, TypeError) as exc:
-                reason = str(exc)
+                reason = str(exc) or type(exc).__name__
+            except Exception as exc:  # noqa: B902 (the core failed on these values: refuse)
+                reason = f'refused ({type(exc).__name__}: {exc})'
         if reason and log is not None:
             log(f'refused parameter change: {reason}')
         return SetParametersResult(successful=not reason, reason=reason)

@@ -1,0 +1,187 @@
+"""Parameter changes that used to freeze or silence a live controller (issue 18.1, 18.8).
+
+A wall-clock controller (timer trigger, 5 Hz) fed by a probe's Imu at 20 Hz. Each
+probe request must be answered within 1 s, nothing invalid accepted, and the commands
+keep flowing (the largest gap between two commands is measured and printed with the
+load). Then a seeded fuzz of ``P15035_PARAM_FUZZ`` (default 500) SetParameters requests
+over the live service. Domains 96-97.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import random
+import time
+
+import pytest
+
+rclpy = pytest.importorskip('rclpy', reason='rclpy (ros-rclpy) not installed')
+
+from msg_adapters import ros as adapters  # noqa: E402, I100
+from p15035_autopilot.control.autopilot import LateralAutopilot  # noqa: E402
+from p15035_autopilot.params.tables import autopilot_config, CONTROLLER  # noqa: E402
+from rcl_interfaces.srv import GetParameters, SetParameters  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
+from sensor_msgs.msg import Imu, JointState  # noqa: E402
+from support.ros import NodeProcess, Probe  # noqa: E402
+
+RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+ANSWER_WITHIN_S = 1.0
+TAU_S = 0.2
+FUZZ_REQUESTS = int(os.environ.get('P15035_PARAM_FUZZ', '500'))
+GAP_LIMIT_S = 1.0
+"""Largest gap between two commands allowed. The target is one sample; a change waits up
+to DESIGN_WAIT_S (0.3 s) for its design in the executor, and this machine is shared (the
+measured gaps are printed with the load)."""
+
+
+class Live:
+    """Probe: Imu at 20 Hz, the controller's commands with receipt times, parameter calls."""
+
+    def __init__(self, cleanup, domain_id: int):
+        self.probe = Probe(domain_id)
+        cleanup.append(self.probe)
+        node = self.probe.node
+        self.imu = node.create_publisher(Imu, 'imu', RELIABLE)
+        self.commands: list[float] = []
+        node.create_subscription(JointState, 'elevons',
+                                 lambda m: self.commands.append(time.monotonic()), RELIABLE)
+        node.create_timer(0.05, lambda: self.imu.publish(adapters.attitude_to_imu(
+            2.0, 0.0, node.get_clock().now().nanoseconds)))
+        self.ctl = NodeProcess('controller', domain_id, {'trigger': 'timer'})
+        cleanup.append(self.ctl)
+        self.set_client = node.create_client(SetParameters, '/controller/set_parameters')
+        self.get_client = node.create_client(GetParameters, '/controller/get_parameters')
+        assert self.set_client.wait_for_service(timeout_sec=30.0)
+        self.probe.wait_until(lambda: len(self.commands) > 10, 20, 'commands')
+
+    def request(self, params: list) -> tuple[list, float]:
+        """Send one SetParameters request; (results, seconds to the answer)."""
+        request = SetParameters.Request(parameters=params)
+        t0 = time.monotonic()
+        future = self.set_client.call_async(request)
+        self.probe.wait_until(future.done, 10, 'set_parameters answer')
+        return future.result().results, time.monotonic() - t0
+
+    def values(self) -> dict:
+        names = sorted(CONTROLLER)
+        future = self.get_client.call_async(GetParameters.Request(names=names))
+        self.probe.wait_until(future.done, 10, 'get_parameters answer')
+        return {n: Parameter.from_parameter_msg(
+            type('P', (), {'name': n, 'value': v})()).value
+            for n, v in zip(names, future.result().values)}
+
+    def largest_gap(self, since: float) -> float:
+        t = [c for c in self.commands if c >= since]
+        return max((b - a for a, b in zip(t, t[1:])), default=math.inf)
+
+
+def _msg(name, value):
+    return Parameter(name, value=value).to_parameter_msg()
+
+
+@pytest.fixture
+def cleanup():
+    """Stop the processes and probes appended, whatever happens."""
+    items = []
+    yield items
+    for item in reversed(items):
+        if isinstance(item, NodeProcess):
+            item.sigint()
+        else:
+            item.close()
+
+
+def test_the_requests_that_froze_the_controller(cleanup, tmp_path):
+    live = Live(cleanup, 96)
+    t_start = time.monotonic()
+    results, took = live.request([_msg('use_sim_time', True)])
+    assert not results[0].successful and 'read only after start-up' in results[0].reason
+    assert took < ANSWER_WITHIN_S
+
+    big = tmp_path / 'big.yaml'
+    n = 300
+    big.write_text('format: p15035-lateral-model/1\ntau_s: 0.2\nA: ' + str(
+        [[0.5 if i == j else 0.0 for j in range(n)] for i in range(n)]) + '\nb: '
+        + str([[1.0]] * n) + '\nC: ' + str([[1.0] * n] * 2) + '\n')
+    results, took = live.request([_msg('model', str(big))])
+    assert not results[0].successful, results[0].reason
+    assert took < ANSWER_WITHIN_S, took
+
+    results, took = live.request([_msg('model', '')])
+    assert not results[0].successful and results[0].reason
+    assert took < ANSWER_WITHIN_S, took
+
+    # 200 valid parameters in one request: every one answered, the whole within 1 s.
+    many = [_msg('q_per_s', 1.0 + 0.001 * i) for i in range(100)] + [
+        _msg('hold_s', 1.0 + 0.001 * i) for i in range(100)]
+    results, took = live.request(many)
+    assert len(results) == 200 and took < ANSWER_WITHIN_S, took
+    refused = [r.reason for r in results if not r.successful]
+    assert all(r.startswith('busy:') for r in refused), refused[:3]
+    live.probe.spin_for(1.0)
+    gap = live.largest_gap(t_start)
+    print(f'\nlargest command gap {gap:.3f} s through the four requests '
+          f'(load {os.getloadavg()[0]:.1f}); 200-parameter request answered in {took:.3f} s, '
+          f'{len(refused)} refused as busy')
+    assert gap < GAP_LIMIT_S
+    assert live.ctl.alive() and live.ctl.sigint() == 0
+
+
+def _draw(rng: random.Random, name: str):
+    p = CONTROLLER[name]
+    bad = rng.random() < 0.3
+    if p.kind == 'bool':
+        return rng.random() < 0.5 if not bad else rng.choice([0, 1.5, 'yes'])
+    if p.kind == 'str':
+        if getattr(p, 'choices', None) and not bad:
+            return rng.choice(list(p.choices))
+        return rng.choice(['', 'nonsense', '/nope.yaml', 'printed', 'factored', 'x' * 300])
+    if p.kind == 'int':
+        return rng.choice([0, 1, -1, 2 ** 40, 7]) if bad else rng.randint(0, 5)
+    if p.kind == 'float[]':
+        length = len(p.default) if p.default else 3
+        if bad:
+            return rng.choice([[math.nan] * length, [3.0] * length, [0.5] * (length + 1), []])
+        return [round(rng.uniform(-0.9, 0.9), 3) for _ in range(length)]
+    if p.kind == 'float':
+        lo, hi = p.bounds if p.bounds else (-10.0, 10.0)
+        if bad:
+            return rng.choice([math.nan, math.inf, -math.inf, lo - 1.0, hi + 1.0, -1e308])
+        return rng.uniform(lo, hi)
+    return p.default
+
+
+def test_parameter_fuzz_over_the_live_service(cleanup):
+    """FUZZ_REQUESTS requests of 1-3 parameters: answered < 1 s, state always valid."""
+    live = Live(cleanup, 97)
+    rng = random.Random(15035)
+    names = [n for n, p in CONTROLLER.items() if not p.read_only]
+    slowest, accepted, busy, t_start = 0.0, 0, 0, time.monotonic()
+    for i in range(FUZZ_REQUESTS):
+        params = [(n, _draw(rng, n)) for n in rng.sample(names, rng.randint(1, 3))]
+        try:
+            msgs = [_msg(n, v) for n, v in params]
+        except (TypeError, ValueError):
+            continue  # a value rclpy itself cannot carry
+        results, took = live.request(msgs)
+        slowest = max(slowest, took)
+        assert took < ANSWER_WITHIN_S, (i, params, took)
+        assert len(results) == len(msgs)
+        accepted += sum(r.successful for r in results)
+        assert all(r.successful or r.reason for r in results), (i, params)
+        if any(r.reason.startswith('busy:') for r in results):
+            busy += 1
+            live.probe.spin_for(0.3)  # as a client would: send again later
+        if i % 50 == 49:
+            LateralAutopilot(autopilot_config(live.values()))  # what it flies is valid
+    LateralAutopilot(autopilot_config(live.values()))
+    gap = live.largest_gap(t_start)
+    print(f'\nfuzz: {FUZZ_REQUESTS} requests, {accepted} parameters accepted, {busy} '
+          f'requests answered busy, slowest answer {slowest:.3f} s, largest command gap '
+          f'{gap:.3f} s (load {os.getloadavg()[0]:.1f})')
+    assert FUZZ_REQUESTS < 500 or accepted > 50
+    assert gap < GAP_LIMIT_S
+    assert live.ctl.alive() and live.ctl.sigint() == 0
