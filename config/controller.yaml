@@ -42,6 +42,7 @@
     reference_timeout_s: 1.0  # an older roll/heading reference: wings level, WARN (0: never)
     hold_s: 1.0               # hold the last good command this long, then neutral
     max_roll_deg: 60.0        # |roll| beyond this is out of range
+    allow_unqualified_model: false  # fly a model file without passing identification figures
     max_roll_reference_deg: 30.0
     heading_loop: false       # heading_reference -> bank-limited roll reference
     heading_gain: 1.0         # roll reference per heading error [deg/deg]

@@ -13,6 +13,7 @@ from ..flight.aircraft import Aircraft, find_aircraft
 from ..flight.fly import (figures, FLIGHT_MEASUREMENT_VAR_DEG2, FLIGHT_PROCESS_VAR_DEG2, fly,
                           metrics, write_prior)
 from ..flight.jsbsim_plant import TURBULENCE
+from ..model.plant import check_qualified
 from ..system.files import atomic_write
 
 
@@ -39,6 +40,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument('--excite-seed', type=int, default=0, help='PRBS seed')
     p.add_argument('--out', type=Path, required=True, metavar='DIR',
                    help='write DIR/trajectory.csv, DIR/metrics.json and figures')
+    p.add_argument('--allow-unqualified-model', action='store_true',
+                   help='fly a model file without passing identification figures '
+                        '(p15035 identify --force)')
     p.add_argument('--no-figures', action='store_true', help='skip the PNG figures')
     p.add_argument('--json', action='store_true', help='print the metrics as JSON')
     return p
@@ -54,6 +58,7 @@ def flight_config(args: argparse.Namespace, aircraft: Aircraft) -> AutopilotConf
     """Build the AutopilotConfig of ``p15035 fly`` from its arguments (see the CLI help)."""
     if args.model == 'prior':
         args.model = str(write_prior(aircraft, args.out / 'prior_model.yaml'))
+    check_qualified(args.model, getattr(args, 'allow_unqualified_model', False))
     config = config_from_args(args)
     if args.process_var_deg2 is None:
         config = config.with_changes(process_var_deg2=FLIGHT_PROCESS_VAR_DEG2)

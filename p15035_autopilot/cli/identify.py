@@ -11,7 +11,8 @@ from msg_adapters.flight_logs import load_log
 
 from .common import finite, positive_int
 from ..model.plant import check_designable, model_design
-from ..study.identify import comparison_plot, identify, STRUCTURES, write_model
+from ..study.identify import (comparison_plot, identify, MIN_HELD_OUT_ROLL_VAF_PERCENT,
+                              qualification, STRUCTURES, write_model)
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -33,6 +34,11 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    help='ULog/DataFlash: deflection at full servo travel [deg]')
     p.add_argument('--elevon-channels', default='1,2', metavar='LEFT,RIGHT',
                    help='ULog/DataFlash: servo outputs of the left and right elevon (1-based)')
+    p.add_argument('--force', action='store_true',
+                   help='write a model that fails the quality gates (held-out roll VAF >= '
+                        f'{MIN_HELD_OUT_ROLL_VAF_PERCENT:g} %%, excitation, gain, poles), with '
+                        'the figures and a warning in the file; the controller and fly refuse '
+                        'it unless allow_unqualified_model')
     p.add_argument('--json', action='store_true', help='print the report as JSON')
     return p
 
@@ -47,8 +53,13 @@ def run(args: argparse.Namespace) -> int:
     if args.log.suffix.lower() in ('.ulg', '.bin', '.log'):
         options = {'channels': (left, right), 'range_deg': args.elevon_range_deg}
     log = load_log(args.log, args.rate_hz, **options)
-    result = identify(log, args.order, args.rate_hz, args.validation_fraction,
-                      name=args.out.stem, structure=args.structure)
+    import numpy as np
+    import warnings
+    with warnings.catch_warnings(), np.errstate(all='ignore'):
+        # A garbage log (an input scaled by 1e300) overflows: the gates below say so.
+        warnings.simplefilter('ignore', RuntimeWarning)
+        result = identify(log, args.order, args.rate_hz, args.validation_fraction,
+                          name=args.out.stem, structure=args.structure)
     report = result.report
     try:
         check_designable(result.model, where='identified model')
@@ -56,6 +67,17 @@ def run(args: argparse.Namespace) -> int:
     except ValueError as exc:
         report['designable'] = False
         report['refused'] = str(exc)
+    gates = report['qualification'] = qualification(result)
+    if not gates['qualified']:
+        if not args.force:
+            print(f'p15035 identify: refused: {gates["failed"][0]}'
+                  + (f' (and {len(gates["failed"]) - 1} more)' if len(gates['failed']) > 1
+                     else '') + '; nothing written (--force writes it with a warning)',
+                  file=sys.stderr)
+            return 2
+        gates['warning'] = ('written with --force although it failed its gates: '
+                            + '; '.join(gates['failed']))
+        print(f'p15035 identify: warning: {gates["warning"]}', file=sys.stderr)
     report['model_yaml'] = str(write_model(result, args.out))
     report['design'] = model_design(report['model_yaml'])
     report['plot'] = str(comparison_plot(result, args.out.with_suffix('.png')))

@@ -300,5 +300,7 @@ def write_prior(aircraft: Aircraft, path: Path) -> Path:
     from .prior import prior_model
     op = aircraft.operating
     model = prior_model(op.prior, op.airspeed_m_s, name=f'{aircraft.name}-prior')
-    report = {'source': f'first-principles prior of {aircraft.xml.name}', 'prior': op.prior}
+    report = {'source': f'first-principles prior of {aircraft.xml.name}', 'prior': op.prior,
+              'qualification': {'qualified': True, 'failed': [], 'figures': {},
+                                'basis': 'first-principles prior (not identified)'}}
     return write_model(Identification(model, report, {}), path)

@@ -156,6 +156,10 @@ class ModelFileError(ValueError):
     """A model file is missing, malformed, or its model cannot be designed on."""
 
 
+class UnqualifiedModel(ModelFileError):
+    """A model file without passing identification figures (``allow_unqualified_model``)."""
+
+
 def get_model(name: str) -> LateralModel:
     """Model by name (``printed``, ``factored``) or from a model YAML file.
 
@@ -229,8 +233,36 @@ def load_model_file(path: str) -> LateralModel:
     design = data.get('design') or {}
     if not isinstance(design, dict):
         raise ModelFileError(f'{path}: design must be a mapping of AutopilotConfig fields')
-    _FILE_CACHE[key] = (model, design)
+    report = data.get('report') if isinstance(data.get('report'), dict) else {}
+    _FILE_CACHE[key] = (model, design, report.get('qualification'))
     return model
+
+
+def unqualified(name: str) -> str:
+    """Why a model may not be flown unless allowed ('' for the built-in models and files
+    whose ``report.qualification`` says qualified: ``p15035 identify`` gates, or a prior).
+    """
+    if name in MODELS:
+        return ''
+    from pathlib import Path
+    load_model_file(name)
+    p = Path(name)
+    q = _FILE_CACHE[(str(p.resolve()), p.stat().st_mtime_ns)][2]
+    if not isinstance(q, dict):
+        return (f'model file {name} carries no identification figures (report.qualification);'
+                ' set allow_unqualified_model to fly it anyway')
+    if q.get('qualified') is not True:
+        failed = '; '.join(str(f) for f in q.get('failed', [])) or 'not qualified'
+        return (f'model file {name} failed its identification gates ({failed}); set '
+                'allow_unqualified_model to fly it anyway')
+    return ''
+
+
+def check_qualified(name: str, allow: bool = False) -> None:
+    """Refuse (UnqualifiedModel) a model file without passing figures unless ``allow``."""
+    reason = '' if allow else unqualified(name)
+    if reason:
+        raise UnqualifiedModel(reason)
 
 
 def model_design(name: str) -> dict:

@@ -43,6 +43,7 @@ from .spin import run_node
 from ..control.autopilot import LateralAutopilot
 from ..control.failsafe import WAITING
 from ..control.supervisor import command_gaps, Supervisor, SupervisorLimits
+from ..model.plant import check_qualified
 from ..params.tables import autopilot_config, CONTROLLER, heading_loop
 
 LOG_THROTTLE_S = 1.0
@@ -80,6 +81,7 @@ class Controller(Node):
         # Undeclared names reach the on-set validator, which refuses them naming the name.
         super().__init__('controller', allow_undeclared_parameters=True)
         values = declare(self, 'controller')
+        check_qualified(values['model'], values['allow_unqualified_model'])
         self.autopilot = LateralAutopilot(autopilot_config(values))
         # State age, clock jumps, envelope, reference timeout, silence, hold -> neutral.
         self.supervisor = Supervisor(self._limits(values))
@@ -223,6 +225,7 @@ class Controller(Node):
     def _candidate(self, values: dict) -> None:
         """Build what a set of ``values`` would fly (raise with the reason if refused)."""
         config = self._config(values)
+        check_qualified(values['model'], values['allow_unqualified_model'])
         if config != self.autopilot.config:
             self._design(config)
         if config.law != 'mrsmc' and (config.reference_poles, config.phi_r) != (

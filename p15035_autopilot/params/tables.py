@@ -244,8 +244,10 @@ CONTROLLER = _table(
       'expire)', bounds=(0.0, 3600.0)),
     P('hold_s', 'float', 1.0, 's', 'hold the last good command at most this long, then '
       'neutral', bounds=(0.0, 60.0), sets='Failsafe.hold_s'),
-    P('max_roll_deg', 'float', 60.0, 'deg', '|roll| beyond this is out of range',
-      bounds=(1.0, 180.0)),
+    P('max_roll_deg', 'float', 60.0, 'deg', 'envelope: |roll| beyond this trips to neutral '
+      'surfaces (re-engaged 5 deg inside)', bounds=(1.0, 180.0)),
+    P('allow_unqualified_model', 'bool', False, '', 'fly a model file that carries no passing '
+      'identification figures (p15035 identify --force, hand-written files)'),
     P('max_roll_reference_deg', 'float', 30.0, 'deg', '|roll reference| beyond this is '
       'refused', bounds=(0.0, 90.0)),
     P('heading_loop', 'bool', False, '', 'steer heading_reference through a bank-limited '

@@ -226,14 +226,61 @@ class Identification:
     """Roll ``phi`` and input ``u`` of the estimation part (for the design's rule 3)."""
 
 
+MIN_HELD_OUT_ROLL_VAF_PERCENT = 80.0
+"""Gate: the model must explain this much of the held-out roll (free-run simulation)."""
+MIN_EXCITATION_DEG = 0.1
+"""Gate: standard deviation of dD in the estimation part at least this [deg]."""
+MAX_INPUT_DEG = 90.0
+"""Gate: |dD| beyond this is no elevon deflection (a scaled or garbage channel) [deg]."""
+MAX_ROLL_GAIN = 100.0
+"""Gate: |steady roll per dD| of the model at most this (finite) [deg/deg]."""
+
+
+def qualification(result: 'Identification') -> dict:
+    """Judge an identification by the gates above; ``{'qualified', 'figures', 'failed'}``.
+
+    Failed gates name their figure and threshold, e.g. ``held-out roll VAF 0.3 % < 80 %``.
+    """
+    from ..model.plant import check_designable
+    report = result.report
+    u = np.asarray(result.estimation.get('u', []) if result.estimation else [], dtype=float)
+    vaf_phi = report['held_out']['phi']['vaf_percent']
+    excitation = float(np.std(u)) if u.size else 0.0
+    peak = float(np.max(np.abs(u))) if u.size else 0.0
+    gain = report['dc_gains']['phi']
+    failed = []
+    if not (math.isfinite(vaf_phi) and vaf_phi >= MIN_HELD_OUT_ROLL_VAF_PERCENT):
+        failed.append(f'held-out roll VAF {vaf_phi:.1f} % < {MIN_HELD_OUT_ROLL_VAF_PERCENT:g} %')
+    if not excitation >= MIN_EXCITATION_DEG:
+        failed.append(f'input excitation: std(dD) {excitation:.3g} deg < '
+                      f'{MIN_EXCITATION_DEG:g} deg')
+    if not peak <= MAX_INPUT_DEG:
+        failed.append(f'input |dD| up to {peak:.3g} deg > {MAX_INPUT_DEG:g} deg (not an elevon '
+                      'deflection: wrong channel or range?)')
+    if not (isinstance(gain, (int, float)) and math.isfinite(gain)
+            and abs(gain) <= MAX_ROLL_GAIN):
+        failed.append(f'roll gain {gain:.3g} deg/deg outside +-{MAX_ROLL_GAIN:g}')
+    try:
+        check_designable(result.model, where='identified model')
+    except ValueError as exc:
+        failed.append(str(exc))
+    return {'qualified': not failed, 'failed': failed, 'figures': {
+        'held_out_roll_vaf_percent': vaf_phi, 'excitation_std_deg': excitation,
+        'max_abs_input_deg': peak, 'roll_gain': gain,
+        'thresholds': {'min_held_out_roll_vaf_percent': MIN_HELD_OUT_ROLL_VAF_PERCENT,
+                       'min_excitation_std_deg': MIN_EXCITATION_DEG,
+                       'max_input_deg': MAX_INPUT_DEG, 'max_roll_gain': MAX_ROLL_GAIN}}}
+
+
 def identify(log: FlightLog, order: int = 4, rate_hz: float = 5.0,
              validation_fraction: float = 0.3, name: str = 'identified',
              structure: str = 'paper') -> Identification:
     """Fit the paper's model form to a log (see the module notes and :data:`STRUCTURES`)."""
     if structure not in STRUCTURES:
         raise ValueError(f'unknown structure {structure!r}; choose one of {STRUCTURES}')
-    if order < 2:
-        raise ValueError(f'order >= 2 failed (order = {order})')
+    from ..model.plant import MAX_MODEL_ORDER
+    if not 2 <= order <= MAX_MODEL_ORDER:
+        raise ValueError(f'2 <= order <= {MAX_MODEL_ORDER} failed (order = {order})')
     if not 0.05 <= validation_fraction <= 0.8:
         raise ValueError('0.05 <= validation_fraction <= 0.8 failed')
     tau = 1.0 / rate_hz

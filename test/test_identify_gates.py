@@ -1,0 +1,101 @@
+"""Model quality gates (issue 18.2): identify refuses garbage, the controller and fly too."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+from p15035_autopilot.cli.main import main
+from p15035_autopilot.model.plant import check_qualified, unqualified, UnqualifiedModel
+from p15035_autopilot.study.identify import MIN_HELD_OUT_ROLL_VAF_PERCENT
+import pytest
+from support.flight_logs import paper_form_log
+import yaml
+
+
+def _csv(path: Path, t, phi, psi, u) -> Path:
+    lines = ['k,t,phi,psi,dD'] + [','.join([str(k)] + [repr(float(v)) for v in row])
+                                  for k, row in enumerate(zip(t, phi, psi, u))]
+    path.write_text('\n'.join(lines) + '\n')
+    return path
+
+
+def _logs(tmp_path: Path) -> dict:
+    t, phi, psi, u, _, _ = paper_form_log()
+    rng = np.random.default_rng(1)
+    n = len(t)
+    return {
+        'noise': _csv(tmp_path / 'noise.csv', t, rng.standard_normal(n),
+                      rng.standard_normal(n), u),
+        'constant': _csv(tmp_path / 'const.csv', t, phi, psi,
+                         2.0 + 1e-3 * np.sign(rng.standard_normal(n))),
+        'scaled': _csv(tmp_path / 'scaled.csv', t, phi, psi, u * 1e300),
+        'good': _csv(tmp_path / 'good.csv', t, phi, psi, u),
+        # roll buried in noise of twice its size: a stable model that explains 20 %
+        'noisy': _csv(tmp_path / 'noisy.csv', t,
+                      phi + 2.0 * np.std(phi) * np.random.default_rng(2).standard_normal(n),
+                      psi, u),
+    }
+
+
+@pytest.mark.parametrize('kind, figure', [('noise', 'held-out roll VAF'),
+                                          ('constant', 'held-out roll VAF'),
+                                          ('scaled', 'held-out roll VAF')])
+def test_identify_refuses_garbage_naming_the_figure(tmp_path, capsys, kind, figure):
+    log = _logs(tmp_path)[kind]
+    out = tmp_path / 'model.yaml'
+    assert main(['identify', '--log', str(log), '--out', str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and figure in err[0] and f'< {MIN_HELD_OUT_ROLL_VAF_PERCENT:g} %' in err[0]
+    assert not out.exists() and not out.with_suffix('.png').exists()
+
+
+def test_constant_input_fails_the_excitation_gate_too(tmp_path, capsys):
+    out = tmp_path / 'model.yaml'
+    assert main(['identify', '--log', str(_logs(tmp_path)['constant']), '--out', str(out),
+                 '--force', '--json']) == 0
+    q = json.loads(capsys.readouterr().out)['qualification']
+    assert any('excitation' in f for f in q['failed']), q
+
+
+def test_force_writes_the_figures_and_the_controller_refuses_it(tmp_path, capsys):
+    out = tmp_path / 'model.yaml'
+    assert main(['identify', '--log', str(_logs(tmp_path)['noisy']), '--out', str(out),
+                 '--force']) == 0
+    assert 'warning: written with --force' in capsys.readouterr().err
+    q = yaml.safe_load(out.read_text())['report']['qualification']
+    assert q['qualified'] is False and 'warning' in q
+    assert q['figures']['held_out_roll_vaf_percent'] < MIN_HELD_OUT_ROLL_VAF_PERCENT
+    with pytest.raises(UnqualifiedModel, match='allow_unqualified_model'):
+        check_qualified(str(out))
+    check_qualified(str(out), allow=True)
+    # fly refuses it as well, unless told otherwise
+    with pytest.raises(SystemExit) as exc:
+        main(['fly', '--model', str(out), '--out', str(tmp_path / 'fly'), '--duration-s', '1'])
+    assert exc.value.code == 2
+    assert 'failed its identification gates (held-out roll VAF' in capsys.readouterr().err
+
+
+def test_a_good_log_is_qualified_and_flown(tmp_path, capsys):
+    out = tmp_path / 'model.yaml'
+    assert main(['identify', '--log', str(_logs(tmp_path)['good']), '--out', str(out)]) == 0
+    q = yaml.safe_load(out.read_text())['report']['qualification']
+    assert q['qualified'] is True and q['failed'] == []
+    assert unqualified(str(out)) == '' and unqualified('printed') == ''
+
+
+def test_a_file_without_figures_is_unqualified(tmp_path):
+    from p15035_autopilot.model.plant import printed_model
+    m = printed_model()
+    path = tmp_path / 'hand.yaml'
+    path.write_text(yaml.safe_dump({'format': 'p15035-lateral-model/1', 'tau_s': m.tau_s,
+                                    'A': m.A.tolist(), 'b': m.b.tolist(), 'C': m.C.tolist()}))
+    assert 'carries no identification figures' in unqualified(str(path))
+
+
+def test_orders_beyond_the_limit_are_refused_before_any_solve(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(['identify', '--log', str(_logs(tmp_path)['good']), '--out',
+              str(tmp_path / 'm.yaml'), '--order', '600'])
+    assert exc.value.code == 2 and 'order <= 12' in capsys.readouterr().err
