@@ -47,7 +47,8 @@ def test_identify_refuses_garbage_naming_the_figure(tmp_path, capsys, kind, figu
     out = tmp_path / 'model.yaml'
     assert main(['identify', '--log', str(log), '--out', str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and figure in err[0] and f'< {MIN_HELD_OUT_ROLL_VAF_PERCENT:g} %' in err[0]
+    threshold = f'< {MIN_HELD_OUT_ROLL_VAF_PERCENT:g} %'
+    assert len(err) == 1 and figure in err[0] and threshold in err[0]
     assert not out.exists() and not out.with_suffix('.png').exists()
 
 

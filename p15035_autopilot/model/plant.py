@@ -239,8 +239,10 @@ def load_model_file(path: str) -> LateralModel:
 
 
 def unqualified(name: str) -> str:
-    """Why a model may not be flown unless allowed ('' for the built-in models and files
-    whose ``report.qualification`` says qualified: ``p15035 identify`` gates, or a prior).
+    """Return why a model may not be flown unless allowed ('' if it may).
+
+    The built-in models may, and files whose ``report.qualification`` says qualified
+    (``p15035 identify``'s gates passed, or a first-principles prior).
     """
     if name in MODELS:
         return ''
