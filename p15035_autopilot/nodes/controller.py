@@ -1,14 +1,41 @@
-"""controller: the lateral sliding-mode autopilot as a ROS 2 node.
+"""controller: the lateral sliding-mode autopilot as a ROS 2 managed (lifecycle) node.
+
+Lifecycle (rclpy.lifecycle, the states of ``ros2 lifecycle``; docs/ros.md, "Lifecycle and
+engage"):
+
+- unconfigured (start-up, unless ``autostart``): parameters declared and checked one by
+  one; nothing is designed, nothing published but ``/diagnostics``.
+- configure: the law is designed from the parameters (the core's checks: 1 - q*tau > 0,
+  poles inside the unit circle, MR-SMC matching, the model file...); the publishers,
+  subscriptions and the step timer are made. A refused design fails the transition:
+  the reason is logged (ERROR) and shown on ``/diagnostics``; the node stays up,
+  unconfigured, and answers GetState.
+- inactive: the inputs are read, the law is not stepped and nothing is published on the
+  surface topics (like PX4 offboard without a setpoint stream: no command, not a neutral
+  one; whoever owns the surfaces then keeps them).
+- activate: the law restarts from a fresh estimate; a command goes out on the next
+  sample (imu or timer).
+- deactivate: the transition returns at once; then dD ramps linearly from its last value
+  to neutral over ``deactivate_ramp_s`` (floor(deactivate_ramp_s / tau_s) samples, at
+  least one, the last neutral) and publishing stops.
+- cleanup: the law and the entities made by configure are destroyed (unconfigured);
+  shutdown: the same from any state, then the process exits 0.
+
+``autostart`` (the main job and the launch files set it) configures and activates at
+start-up; a refused configuration then ends the process with one line and exit 1. The
+``~/engage`` service (std_srvs/SetBool, the MAVROS arming habit) activates (true) or
+deactivates (false); it refuses with the reason while unconfigured, and engaging while the
+state is unusable (no state yet, stale, out of range: the failsafe would hold).
 
 Subscribes ``imu`` (sensor_msgs/Imu), ``roll_reference`` and ``heading_reference``
 (std_msgs/Float64, rad); publishes ``elevon_difference`` (Float64, rad), ``elevons``
 (JointState left_elevon/right_elevon, rad; stamped with the Imu stamp it was computed
 from), ``sliding_surface`` (Float64), ``reference_model_roll`` (Float64, rad; MR-SMC's
-reference-model roll) and ``/diagnostics`` (law, estimator, input age, the publishers
-matched on each input, failsafe state and reason, the last step's values, the
-messages dropped on each input and why the last one was, the callback errors; sent
-when the failsafe state, its reason or the law change, when an input's publishers
-change, and otherwise about once a second).
+reference-model roll) and ``/diagnostics`` (lifecycle state, law, estimator, input age,
+the publishers matched on each input, failsafe state and reason, the last step's values,
+the messages dropped on each input and why the last one was, the callback errors; sent
+when the lifecycle state, the failsafe state, its reason or the law change, when an
+input's publishers change, and otherwise about once a second).
 
 Every field of an input is checked before use. An Imu whose stamp is invalid (sec < 0,
 nanosec >= 1e9, zero, more than 1 s ahead of or 60 s behind the node clock, before the
@@ -32,16 +59,18 @@ from msg_adapters import ros as adapters
 import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
-from rclpy.node import Node
+from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.qos import qos_profile_sensor_data, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64
+from std_srvs.srv import SetBool
 
 from .params import declare, on_set_validator
 from .qos import LOOP_WRITER
 from .spin import run_node
 from ..control.autopilot import LateralAutopilot
-from ..control.failsafe import WAITING
+from ..control.failsafe import HOLD, OK, WAITING
+from ..control.ramp import neutral_ramp
 from ..control.supervisor import command_gaps, Supervisor, SupervisorLimits
 from ..model.plant import check_qualified
 from ..params.tables import autopilot_config, CONTROLLER, heading_loop
@@ -66,6 +95,7 @@ INPUTS = ('imu', 'roll_reference', 'heading_reference')
 OUTPUTS = ('elevons', 'elevon_difference', 'sliding_surface', 'reference_model_roll',
            '/diagnostics')
 QOS_10 = QoSProfile(depth=10)
+SUCCESS, FAILURE = TransitionCallbackReturn.SUCCESS, TransitionCallbackReturn.FAILURE
 
 
 def qos_text(qos: QoSProfile) -> str:
@@ -74,15 +104,14 @@ def qos_text(qos: QoSProfile) -> str:
             f'{qos.history.name.lower()} {qos.depth}')
 
 
-class Controller(Node):
-    """Lateral DSMC / MR-SMC controller with input failsafes and validated parameters."""
+class Controller(LifecycleNode):
+    """Lateral DSMC / MR-SMC controller: managed node, input failsafes, validated parameters."""
 
     def __init__(self) -> None:
         # Undeclared names reach the on-set validator, which refuses them naming the name.
         super().__init__('controller', allow_undeclared_parameters=True)
-        values = declare(self, 'controller')
-        check_qualified(values['model'], values['allow_unqualified_model'])
-        self.autopilot = LateralAutopilot(autopilot_config(values))
+        values = declare(self, 'controller')  # one line and exit 1 if the table refuses
+        self.autopilot: LateralAutopilot | None = None  # designed by configure
         # State age, clock jumps, envelope, reference timeout, silence, hold -> neutral.
         self.supervisor = Supervisor(self._limits(values))
         self.failsafe = self.supervisor.failsafe
@@ -93,7 +122,7 @@ class Controller(Node):
         self.publishers_matched = dict.fromkeys(INPUTS, 0)
         self._last_log_ns = -10**18
         self._last_diagnostics_ns = -10**18  # steady clock
-        self._diagnosed: tuple = ()  # (level, message, law) last published
+        self._diagnosed: tuple = ()  # what the last diagnostics said (see _publish)
         self._step_values: tuple = ()  # the last step's values for the diagnostics
         self._elevons_msg: JointState | None = None
         self.dropped = dict.fromkeys(INPUTS, 0)  # messages refused, per input
@@ -101,44 +130,190 @@ class Controller(Node):
         self._last_drop_log_ns = -10**18
         self.callback_errors = 0  # counted by spin.spin
         self._last_imu: tuple[int, int] | None = None  # (stamp, received) accepted [ns]
-        self._cache_parameters([])
-
+        self.lifecycle = 'unconfigured'  # the state label, kept for the diagnostics
+        self.configure_error = ''  # why the last configure failed
+        self.commanding = False  # the law's commands reach the surface topics
+        self.ramp: list = []  # disengage commands still to publish (see on_deactivate)
+        self._last_failsafe = self.failsafe.state
+        self.entities: list = []  # made by configure, destroyed by cleanup / shutdown
+        self.finished = False  # set by shutdown: spin() returns, the process exits 0
         self._designs: dict = {}  # AutopilotConfig -> Future of its LateralAutopilot
         self._design_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix='design')
         self._config_memo: tuple = (None, None)  # (values key, AutopilotConfig)
         self._spent: list[tuple[float, float]] = []  # (steady time, s) of parameter work
         self._start_values = {name: self._p(name) for name in RESTART_ONLY}
+        self._cache_parameters([])
+
         validator = on_set_validator('controller', self._values, self._candidate,
                                      self.get_logger().warning)
         self.add_on_set_parameters_callback(self._refuse_restart_only)
         self.add_on_set_parameters_callback(lambda ps: self._timed(validator, ps))
         self.add_on_set_parameters_callback(self._refuse_when_busy)  # rclpy: runs first
-        self.add_post_set_parameters_callback(lambda ps: self._timed(self._on_parameters_set, ps))
+        self.add_post_set_parameters_callback(
+            lambda ps: self._timed(self._on_parameters_set, ps))
+        self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.create_service(SetBool, '~/engage', self._on_engage)
+        # Diagnostics also when no step runs (unconfigured, inactive, waiting for inputs,
+        # or the sim clock stopped): a steady-clock check, published on a change of level
+        # (a silent clock: WARN, then ERROR) and about once a second.
+        self.create_timer(SUPERVISION_PERIOD_S, self._on_diagnostics_timer,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        if not self._p('autostart'):
+            self.get_logger().info(
+                'unconfigured (autostart false): ros2 lifecycle set '
+                f'{self.get_fully_qualified_name()} configure, then activate (or call '
+                f'{self.resolve_service_name("~/engage")} with true)')
+            return
+        if self.trigger_configure() != SUCCESS:
+            raise ValueError(f'configure failed: {self.configure_error}')
+        if self.trigger_activate() != SUCCESS:
+            raise ValueError('activate failed')
+
+    # --- lifecycle ----------------------------------------------------------------------
+
+    def _transition(self, label: str) -> None:
+        self.get_logger().debug(f'lifecycle: {self.lifecycle} -> {label}')
+        self.lifecycle = label
+        self._publish_diagnostics(self._now_ns())
+
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Design the law; make the publishers, subscriptions and the step timer."""
+        try:
+            values = self._values()
+            check_qualified(values['model'], values['allow_unqualified_model'])
+            config = autopilot_config(values)
+            autopilot = LateralAutopilot(config)
+            heading = heading_loop(values)
+            limits = self._limits(values, config.tau_s)
+        except (ValueError, TypeError, OSError) as exc:
+            self.configure_error = ' '.join(str(exc).split())
+            self.get_logger().error(f'configure failed: {self.configure_error}')
+            self._publish_diagnostics(self._now_ns())
+            return FAILURE
+        self.configure_error = ''
+        self.autopilot, self.heading = autopilot, heading
+        self.supervisor = Supervisor(limits)
+        self.failsafe = self.supervisor.failsafe
+        self._last_failsafe = self.failsafe.state
         self.pub_elevons = self.create_publisher(JointState, 'elevons', LOOP_WRITER)
         self.pub_dd = self.create_publisher(Float64, 'elevon_difference', LOOP_WRITER)
         self.pub_sigma = self.create_publisher(Float64, 'sliding_surface', LOOP_WRITER)
-        self.pub_ref_model = self.create_publisher(Float64, 'reference_model_roll', LOOP_WRITER)
-        self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.pub_ref_model = self.create_publisher(Float64, 'reference_model_roll',
+                                                   LOOP_WRITER)
+        self.entities = [self.pub_elevons, self.pub_dd, self.pub_sigma, self.pub_ref_model]
         ack_topic = str(self._p('reference_ack_topic'))
         # Lockstep: plant_sim publishes the state once this node has the step's reference
         # (the reference and the state come from two writers: no order between them).
         self.pub_ack = (self.create_publisher(Float64, ack_topic, LOOP_WRITER) if ack_topic
                         else None)
+        if self.pub_ack is not None:
+            self.entities.append(self.pub_ack)
         # References first: when both are ready the executor takes them before imu.
-        self.create_subscription(Float64, 'roll_reference', self._on_roll_reference, 10,
-                                 event_callbacks=self._matched_events('roll_reference'))
-        self.create_subscription(Float64, 'heading_reference', self._on_heading_reference, 10,
-                                 event_callbacks=self._matched_events('heading_reference'))
+        self.entities.append(self.create_subscription(
+            Float64, 'roll_reference', self._on_roll_reference, 10,
+            event_callbacks=self._matched_events('roll_reference')))
+        self.entities.append(self.create_subscription(
+            Float64, 'heading_reference', self._on_heading_reference, 10,
+            event_callbacks=self._matched_events('heading_reference')))
         imu_qos = (QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
                    if self._p('imu_qos') == 'reliable' else qos_profile_sensor_data)
-        self.create_subscription(Imu, 'imu', self._on_imu, imu_qos,
-                                 event_callbacks=self._matched_events('imu'))
-        self.timer = self.create_timer(self._p('tau_s'), self._on_timer)
+        self.entities.append(self.create_subscription(
+            Imu, 'imu', self._on_imu, imu_qos, event_callbacks=self._matched_events('imu')))
+        # The config's period: a model file's own (its rate), not the parameter's 0.2 s.
+        self.timer = self.create_timer(self.autopilot.config.tau_s, self._on_timer)
+        self.entities.append(self.timer)
         self._log_start(imu_qos)
-        # Diagnostics also when no step runs (waiting for inputs, or the sim clock stopped):
-        # a steady-clock check, published on a change of level and about once a second.
-        self.create_timer(SUPERVISION_PERIOD_S, self._on_diagnostics_timer,
-                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._transition('inactive')
+        return SUCCESS
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Start commanding from a fresh estimate on the next sample."""
+        self.autopilot.reset()
+        self.heading.reset()
+        self.ramp = []
+        self.commanding = True
+        self.get_logger().info('active: commanding the surfaces')
+        self._transition('active')
+        return SUCCESS
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Stop the law; ramp dD to neutral over the next samples (at once, not blocking)."""
+        self.commanding = False
+        last = self.failsafe.last_good if self.failsafe.state in (OK, HOLD) else None
+        from_dD = last.dD_deg if last is not None else 0.0
+        self.ramp = list(neutral_ramp(self.autopilot.mixer, from_dD,
+                                      float(self._p('deactivate_ramp_s')),
+                                      self.autopilot.config.tau_s))
+        self.get_logger().info(
+            f'inactive: dD {from_dD:.3g} deg ramps to neutral in {len(self.ramp)} samples, '
+            'then no command is published')
+        self._transition('inactive')
+        return SUCCESS
+
+    def _destroy_entities(self) -> None:
+        for entity in self.entities:
+            if entity in self.publishers:
+                self.destroy_publisher(entity)
+            elif entity in self.subscriptions:
+                self.destroy_subscription(entity)
+            else:
+                self.destroy_timer(entity)
+        self.entities = []
+        self.pub_ack = None
+        self.autopilot = None
+        self.commanding = False
+        self.ramp = []
+        self.publishers_matched = dict.fromkeys(INPUTS, 0)
+
+    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Destroy the law and what configure made: back to unconfigured."""
+        self._destroy_entities()
+        self._transition('unconfigured')
+        return SUCCESS
+
+    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Destroy what configure made (from any state); the process then exits 0."""
+        self._destroy_entities()
+        self._transition('finalized')
+        self.finished = True
+        return SUCCESS
+
+    def on_error(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Drop what configure made after a transition callback raised: unconfigured."""
+        self.get_logger().error(f'lifecycle error in state {state.label}: cleaning up')
+        self._destroy_entities()
+        self._transition('unconfigured')
+        return SUCCESS
+
+    def _on_engage(self, request: SetBool.Request, response: SetBool.Response):
+        """Engage (activate) or disengage (deactivate); refuse with the reason."""
+        state = self.lifecycle
+        if state in ('unconfigured', 'finalized'):
+            response.success = False
+            response.message = (f'refused: not configured (state {state}'
+                                + (f': {self.configure_error}' if self.configure_error else '')
+                                + '); configure first')
+        elif request.data and state == 'active':
+            response.success, response.message = True, 'already engaged (active)'
+        elif not request.data and state == 'inactive':
+            response.success, response.message = True, 'already disengaged (inactive)'
+        elif request.data:
+            fault = self.supervisor.state_fault(self._now_ns())
+            if fault:
+                response.success, response.message = False, f'refused: failsafe: {fault}'
+            else:
+                response.success = self.trigger_activate() == SUCCESS
+                response.message = 'engaged (active)' if response.success else 'activate failed'
+        else:
+            response.success = self.trigger_deactivate() == SUCCESS
+            response.message = ('disengaged (inactive): dD ramps to neutral'
+                                if response.success else 'deactivate failed')
+        # rclpy ties one severity to each call site: two calls.
+        if response.success:
+            self.get_logger().info(f'engage {request.data}: {response.message}')
+        else:
+            self.get_logger().warning(f'engage {request.data}: {response.message}')
+        return response
 
     # --- parameters ---------------------------------------------------------------------
 
@@ -148,15 +323,16 @@ class Controller(Node):
     def _values(self) -> dict:
         return {name: self._p(name) for name in CONTROLLER}
 
-    @staticmethod
-    def _limits(values: dict) -> SupervisorLimits:
-        """Return the supervisor's limits from the node's parameter values."""
+    def _limits(self, values: dict, tau_s: float | None = None) -> SupervisorLimits:
+        """Return the supervisor's limits from the parameter values (loop period ``tau_s``)."""
+        if tau_s is None:
+            tau_s = self.autopilot.config.tau_s if self.autopilot else float(values['tau_s'])
         return SupervisorLimits(
             state_timeout_s=float(values['state_timeout_s']),
             reference_timeout_s=float(values['reference_timeout_s']),
             hold_s=float(values['hold_s']), max_roll_deg=float(values['max_roll_deg']),
             max_roll_reference_deg=float(values['max_roll_reference_deg']),
-            **command_gaps(float(values['tau_s'])))
+            **command_gaps(tau_s))
 
     def _cache_parameters(self, _parameters) -> None:
         """Copy the parameters the step reads into attributes (after a set is accepted)."""
@@ -223,7 +399,13 @@ class Controller(Node):
         return self._config_memo[1]
 
     def _candidate(self, values: dict) -> None:
-        """Build what a set of ``values`` would fly (raise with the reason if refused)."""
+        """Build what a set of ``values`` would fly (raise with the reason if refused).
+
+        Unconfigured, only the table's checks apply: configure designs (and may refuse).
+        """
+        self._limits(values)
+        if self.autopilot is None:
+            return
         config = self._config(values)
         check_qualified(values['model'], values['allow_unqualified_model'])
         if config != self.autopilot.config:
@@ -233,11 +415,13 @@ class Controller(Node):
             # Check the reference model now, so a later switch to mrsmc cannot fail.
             self._design(config.with_changes(law='mrsmc'))
         heading_loop(values)
-        self._limits(values)
 
     def _on_parameters_set(self, parameters) -> None:
         """Apply an accepted set: re-design the law, the heading loop, the failsafe hold."""
         values = self._values()
+        if self.autopilot is None:  # unconfigured: configure designs from the values
+            self._cache_parameters(parameters)
+            return
         try:
             config = self._config(values)
             if config != self.autopilot.config:
@@ -277,15 +461,18 @@ class Controller(Node):
         ref_timeout = (f'{self.reference_timeout_s:g} s' if self.reference_timeout_s > 0
                        else 'never')
         self.get_logger().info(
-            f'law {cfg.law}, estimator {cfg.estimator}, model {cfg.model}, tau {cfg.tau_s:g} s '
-            f'({step}); {"lockstep on sim time (/clock)" if sim else "real time"}; '
+            f'configured: law {cfg.law}, estimator {cfg.estimator}, model {cfg.model}, '
+            f'tau {cfg.tau_s:g} s '
+            f'({step}); {"sim time (/clock)" if sim else "wall time"}; '
             f'in: {self.resolve_topic_name("imu")} [{qos_text(imu_qos)}], '
             f'{self.resolve_topic_name("roll_reference")} and '
             f'{self.resolve_topic_name("heading_reference")} [{qos_text(QOS_10)}] '
             f'(reference timeout {ref_timeout}, heading loop '
             f'{"on" if self.heading_loop_on else "off"}); out: '
-            + ', '.join(self.resolve_topic_name(t) for t in OUTPUTS)
-            + f' [{qos_text(QOS_10)}]; elevon limit {cfg.elevon_limit_deg:g} deg')
+            + ', '.join(self.resolve_topic_name(t) for t in OUTPUTS[:-1])
+            + f' [{qos_text(LOOP_WRITER)}], /diagnostics [{qos_text(QOS_10)}]; '
+            f'elevon limit {cfg.elevon_limit_deg:g} deg; deactivate ramp '
+            f'{self._p("deactivate_ramp_s"):g} s')
 
     def _drop(self, topic: str, reason: str) -> None:
         """Count a refused message of ``topic`` (shown on /diagnostics) and log it."""
@@ -356,22 +543,31 @@ class Controller(Node):
             previous = last.psi_deg if last and not last.error else None
             self.supervisor.state(now, stamp, phi, adapters.unwrap_deg(previous, psi))
         if self.trigger_imu:
-            self._control(now, stamp)
+            self._step(now, stamp)
 
     def _on_timer(self) -> None:
         now = self._now_ns()
         if not self.trigger_imu or self.supervisor.state_fault(now):
-            self._control(now, now)
+            self._step(now, now)
 
     def _on_diagnostics_timer(self) -> None:
         """Publish when the level changed (a silent clock: WARN, then ERROR) or each second."""
         steady = time.monotonic_ns()
-        level, message = self.supervisor.status(steady)
         if (steady - self._last_diagnostics_ns >= DIAGNOSTICS_PERIOD_S * 1e9
-                or self._diagnosed[:2] != (level, message)):
+                or self._diagnosed[:2] != self._status(steady)):
             self._publish_diagnostics(self._now_ns())
 
     # --- the step -----------------------------------------------------------------------
+
+    def _step(self, now_ns: int, stamp_ns: int) -> None:
+        """Active: one law step; deactivated: the next ramp command; else nothing."""
+        if self.commanding:
+            self._control(now_ns, stamp_ns)
+        elif self.ramp:
+            self._publish(self.ramp.pop(0), None, stamp_ns, now_ns, math.nan)
+            if not self.ramp:
+                self.get_logger().debug('deactivate ramp done: surfaces neutral, '
+                                        'publishing stopped')
 
     def _roll_reference(self, now_ns: int) -> tuple[float, str]:
         """Roll reference [deg] for this step and why it is refused ('' if accepted).
@@ -415,6 +611,10 @@ class Controller(Node):
             held = sup.bad(now_ns, reason)
             command = held if held is not None else self.autopilot.mixer.neutral()
             self._log_fault(now_ns, reason)
+        if self.failsafe.state != self._last_failsafe:
+            self.get_logger().debug(f'failsafe {self._last_failsafe} -> {self.failsafe.state}'
+                                    + (f': {reason}' if reason else ''))
+            self._last_failsafe = self.failsafe.state
         self._publish(command, result, stamp_ns, now_ns, ref)
 
     def _log_fault(self, now_ns: int, reason: str) -> None:
@@ -451,18 +651,29 @@ class Controller(Node):
         self._step_values = (command.saturated, ref, command.dD_deg)
         steady = time.monotonic_ns()
         self.supervisor.commanded(steady)
-        if (self._diagnosed != (*self.supervisor.status(steady), self.autopilot.config.law)
+        if (self._diagnosed != (*self._status(steady), self.autopilot.config.law,
+                                self.lifecycle)
                 or steady - self._last_diagnostics_ns >= DIAGNOSTICS_PERIOD_S * 1e9):
             self._publish_diagnostics(now_ns)
+
+    def _status(self, steady_ns: int) -> tuple[str, str]:
+        """Level and message of the diagnostics: the supervisor's, or the lifecycle's."""
+        if self.lifecycle != 'active':
+            # Not commanding is what was asked for: OK, unless configure failed.
+            if self.configure_error:
+                return 'ERROR', f'{self.lifecycle}: configure failed: {self.configure_error}'
+            return 'OK', f'{self.lifecycle}: not commanding'
+        return self.supervisor.status(steady_ns)
 
     def _publish_diagnostics(self, now_ns: int) -> None:
         """Diagnostics: law, estimator, input age and publishers, failsafe, last step."""
         sup = self.supervisor
         fs = sup.failsafe
-        cfg = self.autopilot.config
+        law = self.autopilot.config.law if self.autopilot else self._p('law')
+        estimator = self.autopilot.config.estimator if self.autopilot else self._p('estimator')
         self._last_diagnostics_ns = steady = time.monotonic_ns()
-        level, message = sup.status(steady)
-        self._diagnosed = (level, message, cfg.law)
+        level, message = self._status(steady)
+        self._diagnosed = (level, message, law, self.lifecycle)
         age = (now_ns - sup.sample.received_ns) * 1e-9 if sup.sample else math.inf
         matched = self.publishers_matched
         step = ()
@@ -476,7 +687,8 @@ class Controller(Node):
             f'{self.get_fully_qualified_name()}: lateral autopilot',
             self.get_fully_qualified_name(),
             level, message, [
-                ('law', cfg.law), ('estimator', cfg.estimator), ('input_age_s', f'{age:.3f}'),
+                ('lifecycle_state', self.lifecycle), ('law', law), ('estimator', estimator),
+                ('input_age_s', f'{age:.3f}'),
                 ('failsafe_state', fs.state), ('reason', fs.reason),
                 ('reference', 'expired: wings level' if sup.reference_note else 'ok'),
                 ('command', sup.silence(steady)[1] or 'flowing'),
