@@ -19,6 +19,7 @@ import time
 import pytest
 from support import reaper
 
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
 pytest.importorskip('rclpy', reason='rclpy (ros-rclpy) not installed')
 
 from p15035_autopilot.runners.processes import ros_environment  # noqa: E402, I100

@@ -16,6 +16,7 @@ import time
 
 import pytest
 
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
 rclpy = pytest.importorskip('rclpy', reason='rclpy (ros-rclpy) not installed')
 
 from msg_adapters import ros as adapters  # noqa: E402, I100

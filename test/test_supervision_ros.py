@@ -10,6 +10,7 @@ import time
 
 import pytest
 
+pytestmark = pytest.mark.ros
 pytest.importorskip('rclpy', reason='rclpy (ros-rclpy) not installed')
 
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402, I100
