@@ -16,6 +16,12 @@ so no message is re-encoded:
 - ``metadata.yaml`` beside the MCAP file: topics with message counts, offered QoS, type
   hashes, start time and duration: what ``ros2 bag info`` reads (checked here with
   rosbags' rosbag2 Reader, an independent reader; rosbag2 itself is not on the index).
+
+A recorder killed mid-run (SIGKILL: no summary, no footer) leaves a bag the normal
+readers refuse; :meth:`BagWriter.checkpoint` (the recorder calls it every
+``CHECKPOINT_PERIOD_S``) ends the chunk in progress on disk and rewrites metadata.yaml,
+so :func:`recover` (``p15035 bag-recover DIR``) can rebuild a complete bag from every
+message written before the last checkpoint.
 """
 
 from __future__ import annotations
@@ -201,6 +207,14 @@ class BagWriter:
         self.start_ns: int | None = None
         self.end_ns: int | None = None
         self.closed = False
+        self.checkpoint()  # metadata.yaml from the start: the folder is a bag at once
+
+    def checkpoint(self) -> None:
+        """Put everything written so far on disk (chunk ended, flushed); update metadata.yaml."""
+        if self.closed:
+            return
+        self._writer.flush()
+        _write_metadata(self.path, self.metadata(), complete=False)
 
     def add_topic(self, name: str, datatype: str, offered_qos: list[dict],
                   type_hash: str = '') -> Topic:
@@ -270,5 +284,109 @@ class BagWriter:
         self._writer.add_metadata('rosbag2', {'serialized_metadata': text})
         self._writer.finish()
         self._file.close()
-        (self.path / 'metadata.yaml').write_text(
-            yaml.safe_dump({'rosbag2_bagfile_information': info}, sort_keys=False))
+        _write_metadata(self.path, info)
+
+
+def _write_metadata(path: Path, info: dict, complete: bool = True) -> None:
+    """Write ``path/metadata.yaml`` through a temporary name (``complete``: bag finished)."""
+    from p15035_autopilot.system.files import atomic_write
+    info = dict(info)
+    if not complete:
+        info['custom_data'] = {'p15035_recording': 'in progress or ended without finishing '
+                               '(p15035 bag-recover DIR)'}
+    atomic_write(path / 'metadata.yaml',
+                 yaml.safe_dump({'rosbag2_bagfile_information': info}, sort_keys=False))
+
+
+def recover(path: str | Path) -> dict:
+    """Rebuild the bag directory ``path`` of a recorder that was killed; return counts.
+
+    Reads the MCAP file record by record up to the first incomplete one (a killed
+    writer leaves a chunk half written), writes a complete MCAP (summary, footer) with
+    the same schemas, channels and messages through a temporary name, and a new
+    metadata.yaml. The original file is kept as ``NAME.mcap.orig``. A bag that was
+    finished is left as it is.
+    """
+    from mcap.exceptions import McapError
+    from mcap.records import Channel, Footer, Message, Schema
+    from mcap.stream_reader import StreamReader
+    path = Path(path)
+    files = sorted(path.glob('*.mcap'))
+    if not path.is_dir() or len(files) != 1:
+        raise ValueError(f'{path}: not a bag directory with one .mcap file')
+    source = files[0]
+    schemas, channels, messages, finished = {}, {}, [], False
+    with source.open('rb') as f:
+        try:
+            for record in StreamReader(f, skip_magic=False, emit_chunks=False).records:
+                if isinstance(record, Schema):
+                    schemas[record.id] = record
+                elif isinstance(record, Channel):
+                    channels[record.id] = record
+                elif isinstance(record, Message):
+                    messages.append(record)
+                elif isinstance(record, Footer):
+                    finished = True
+        except (McapError, EOFError, struct.error, ValueError, OSError):
+            pass  # the end of what the killed writer got onto the disk
+    if finished:
+        return {'recovered': False, 'messages': len(messages), 'file': str(source)}
+    tmp = source.with_name('.tmp-' + source.name)
+    with tmp.open('wb') as out:
+        writer = Writer(out, compression=CompressionType.ZSTD)
+        writer.start(profile=Profile.ROS2, library='p15035 bag-recover (mcap)')
+        schema_ids = {sid: writer.register_schema(s.name, s.encoding, s.data)
+                      for sid, s in schemas.items()}
+        channel_ids = {cid: writer.register_channel(c.topic, c.message_encoding,
+                                                    schema_ids.get(c.schema_id, 0),
+                                                    dict(c.metadata))
+                       for cid, c in channels.items()}
+        counts: dict[int, int] = {}
+        start = end = None
+        for m in messages:
+            if m.channel_id not in channel_ids:
+                continue
+            writer.add_message(channel_ids[m.channel_id], log_time=m.log_time, data=m.data,
+                               publish_time=m.publish_time, sequence=m.sequence)
+            counts[m.channel_id] = counts.get(m.channel_id, 0) + 1
+            start = m.log_time if start is None else min(start, m.log_time)
+            end = m.log_time if end is None else max(end, m.log_time)
+        info = _recovered_info(source.name, channels, schemas, counts, start, end)
+        writer.add_metadata('rosbag2', {'serialized_metadata': yaml.safe_dump(info,
+                                                                              sort_keys=False)})
+        writer.finish()
+        out.flush()
+        import os
+        os.fsync(out.fileno())
+    source.replace(source.with_name(source.name + '.orig'))
+    tmp.replace(source)
+    _write_metadata(path, info)
+    return {'recovered': True, 'messages': sum(counts.values()), 'file': str(source),
+            'topics': {channels[c].topic: n for c, n in counts.items()}}
+
+
+def _recovered_info(file_name: str, channels: dict, schemas: dict, counts: dict, start,
+                    end) -> dict:
+    start = start or 0
+    duration = (end - start) if end is not None else 0
+    total = sum(counts.values())
+    topics = []
+    for cid, c in channels.items():
+        qos = yaml.safe_load(c.metadata.get('offered_qos_profiles', '[]')) or []
+        topics.append({'topic_metadata': {
+            'name': c.topic, 'type': schemas[c.schema_id].name if c.schema_id in schemas else '',
+            'serialization_format': 'cdr',
+            'offered_qos_profiles': qos,
+            'type_description_hash': c.metadata.get('topic_type_hash', '')},
+            'message_count': counts.get(cid, 0)})
+    return {
+        'version': BAG_VERSION, 'storage_identifier': STORAGE,
+        'duration': {'nanoseconds': duration},
+        'starting_time': {'nanoseconds_since_epoch': start},
+        'message_count': total, 'topics_with_message_count': topics,
+        'compression_format': '', 'compression_mode': '',
+        'relative_file_paths': [file_name],
+        'files': [{'path': file_name, 'starting_time': {'nanoseconds_since_epoch': start},
+                   'duration': {'nanoseconds': duration}, 'message_count': total}],
+        'custom_data': {'p15035_recording': 'recovered by p15035 bag-recover'},
+        'ros_distro': 'p15035_autopilot'}

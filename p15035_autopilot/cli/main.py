@@ -19,7 +19,7 @@ import sys
 # workers started from here inherit it.
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
-COMMANDS = ('simulate', 'figures', 'montecarlo', 'identify', 'fly', 'tune')
+COMMANDS = ('simulate', 'figures', 'montecarlo', 'identify', 'fly', 'tune', 'bag_recover')
 """Subcommands, each a module of this package."""
 
 
@@ -41,7 +41,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return _modules()[args.command].run(args)
+        return _modules()[args.command.replace('-', '_')].run(args)
     except ValueError as exc:
         # A design the core refuses (poles outside the unit circle, 1 - q*tau <= 0, ...).
         parser.error(str(exc))

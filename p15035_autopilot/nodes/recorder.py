@@ -42,6 +42,10 @@ from .spin import EXECUTOR_ENV, run_node
 CLOCK_TYPE = 'rosgraph_msgs/msg/Clock'
 
 
+CHECKPOINT_PERIOD_S = 0.2
+"""The recording reaches the disk this often (one sample of the 5 Hz loop) [s]."""
+
+
 def subscription_qos(offered: list, depth: int) -> QoSProfile:
     """Return the QoS rosbag2 subscribes with for the offered (publisher) profiles."""
     reliable = all(p.reliability == ReliabilityPolicy.RELIABLE for p in offered)
@@ -74,6 +78,9 @@ class Recorder(Node):
         self.create_timer(float(values['discovery_period_s']), self._discover, clock=wall)
         self.create_timer(float(values['diagnostics_period_s']), self._on_diagnostics_timer,
                           clock=wall)
+        # On disk every CHECKPOINT_PERIOD_S (chunk ended, metadata.yaml updated): a
+        # recorder killed with SIGKILL loses at most that much (p15035 bag-recover DIR).
+        self.create_timer(CHECKPOINT_PERIOD_S, self.bag.checkpoint, clock=wall)
         clock = 'sim time (/clock)' if self.get_parameter('use_sim_time').value else 'wall time'
         self.get_logger().info(
             f'recording {"every topic" if self.wanted is None else sorted(self.wanted)} '
