@@ -100,3 +100,56 @@ def test_orders_beyond_the_limit_are_refused_before_any_solve(tmp_path, capsys):
         main(['identify', '--log', str(_logs(tmp_path)['good']), '--out',
               str(tmp_path / 'm.yaml'), '--order', '600'])
     assert exc.value.code == 2 and 'order <= 12' in capsys.readouterr().err
+
+
+# --- what the log says about the vehicle and its outputs ----------------------------------
+
+def _signals():
+    t, phi, psi, u, _, _ = paper_form_log()
+    return t, phi, psi, u
+
+
+def test_a_multicopter_ulog_is_refused_naming_what_it_is(tmp_path):
+    pytest.importorskip('pyulog', reason='ULog reading needs pyulog')
+    from msg_adapters import flight_logs
+    from support.flight_logs import write_ulog
+    t, phi, psi, u = _signals()
+    # A quadrotor: its outputs 1-2 are motors, around 0.5 normalised thrust.
+    quad = write_ulog(tmp_path / 'quad.ulg', t, phi, psi, 0.5 + u / 50.0, 0.5 - u / 50.0,
+                      params={'MAV_TYPE': 2, 'CA_AIRFRAME': 0})
+    with pytest.raises(flight_logs.LogError, match=r'MAV_TYPE 2 \(quadrotor\)'):
+        flight_logs.load_log(quad, channels=(1, 2), range_deg=25.0)
+    # A fixed wing whose servo 1 is an aileron: the role is named.
+    wing = write_ulog(tmp_path / 'wing.ulg', t, phi, psi, u / 50.0, -u / 50.0,
+                      params={'MAV_TYPE': 1, 'CA_AIRFRAME': 1, 'CA_SV_CS0_TYPE': 1,
+                              'CA_SV_CS1_TYPE': 6})
+    with pytest.raises(flight_logs.LogError, match='servo 1 is a left aileron'):
+        flight_logs.load_log(wing, channels=(1, 2), range_deg=25.0)
+    ok = write_ulog(tmp_path / 'ok.ulg', t, phi, psi, u / 50.0, -u / 50.0,
+                    params={'MAV_TYPE': 1, 'CA_AIRFRAME': 1, 'CA_SV_CS0_TYPE': 5,
+                            'CA_SV_CS1_TYPE': 6})
+    assert len(flight_logs.load_log(ok, channels=(1, 2), range_deg=25.0).u) > 100
+    pwm = write_ulog(tmp_path / 'pwm.ulg', t, phi, psi, u / 50.0, -u / 50.0, servos=False,
+                     params={'MAV_TYPE': 1, 'PWM_MAIN_FUNC1': 101})
+    with pytest.raises(flight_logs.LogError, match='output 1 is motor 1'):
+        flight_logs.load_log(pwm, channels=(1, 2), range_deg=25.0)
+
+
+def test_a_copter_dataflash_log_and_motor_outputs_are_refused(tmp_path):
+    from msg_adapters import flight_logs
+    from support.flight_logs import write_dataflash
+    t, phi, psi, u = _signals()
+    pwm = (1500 + 10 * u, 1500 - 10 * u)
+    copter = write_dataflash(tmp_path / 'copter.bin', t, phi, psi, *pwm,
+                             firmware='ArduCopter V4.5.1 (abc)')
+    with pytest.raises(flight_logs.LogError, match='ArduCopter'):
+        flight_logs.load_log(copter, channels=(1, 2), range_deg=25.0)
+    motors = write_dataflash(tmp_path / 'motors.bin', t, phi, psi, *pwm,
+                             params={'SERVO1_FUNCTION': 33, 'SERVO2_FUNCTION': 78},
+                             firmware='ArduPlane V4.5.1 (abc)')
+    with pytest.raises(flight_logs.LogError, match='output 1 is motor 1'):
+        flight_logs.load_log(motors, channels=(1, 2), range_deg=25.0)
+    plane = write_dataflash(tmp_path / 'plane.bin', t, phi, psi, *pwm,
+                            params={'SERVO1_FUNCTION': 77, 'SERVO2_FUNCTION': 78},
+                            firmware='ArduPlane V4.5.1 (abc)')
+    assert len(flight_logs.load_log(plane, channels=(1, 2), range_deg=25.0).u) > 100

@@ -24,10 +24,24 @@ def _ulog_msg(kind, payload):
     return struct.pack('<HB', len(payload), ord(kind)) + payload
 
 
-def write_ulog(path, t_s, roll_deg, yaw_deg, left_norm, right_norm, servos=True):
-    """Write vehicle_attitude and actuator_servos (or actuator_outputs PWM) to a ULog."""
+def _ulog_param(name, value):
+    """A ULog 'P' (parameter) message: int32 for ints, float otherwise."""
+    if isinstance(value, int):
+        key, data = f'int32_t {name}', struct.pack('<i', value)
+    else:
+        key, data = f'float {name}', struct.pack('<f', value)
+    return _ulog_msg('P', bytes([len(key)]) + key.encode() + data)
+
+
+def write_ulog(path, t_s, roll_deg, yaw_deg, left_norm, right_norm, servos=True, params=None):
+    """Write vehicle_attitude and actuator_servos (or actuator_outputs PWM) to a ULog.
+
+    ``params``: parameters of the log's definitions section (e.g. ``{'MAV_TYPE': 2}``).
+    """
     out = bytearray(b'ULog\x01\x12\x35' + bytes([1]) + struct.pack('<Q', 0))
     out += _ulog_msg('B', bytes(16) + struct.pack('<3Q', 0, 0, 0))
+    for name, value in (params or {}).items():
+        out += _ulog_param(name, value)
     out += _ulog_msg('F', b'vehicle_attitude:uint64_t timestamp;float[4] q;')
     if servos:
         out += _ulog_msg('F', b'actuator_servos:uint64_t timestamp;uint64_t timestamp_sample;'
@@ -62,12 +76,19 @@ def _df_fmt(msg_type, name, fmt, columns):
                                           fmt.encode(), columns.encode()))
 
 
-def write_dataflash(path, t_s, roll_deg, yaw_deg, left_pwm, right_pwm):
-    """Write ATT and RCOU records to a DataFlash .bin log."""
+def write_dataflash(path, t_s, roll_deg, yaw_deg, left_pwm, right_pwm, params=None,
+                    firmware=''):
+    """Write ATT and RCOU records to a DataFlash .bin log (and PARM, MSG records)."""
     out = bytearray()
     out += _df_fmt(128, 'FMT', 'BBnNZ', 'Type,Length,Name,Format,Columns')
     out += _df_fmt(129, 'ATT', 'Qffffff', 'TimeUS,DesRoll,Roll,DesPitch,Pitch,DesYaw,Yaw')
     out += _df_fmt(130, 'RCOU', 'QHHHH', 'TimeUS,C1,C2,C3,C4')
+    out += _df_fmt(131, 'PARM', 'QNf', 'TimeUS,Name,Value')
+    out += _df_fmt(132, 'MSG', 'QZ', 'TimeUS,Message')
+    if firmware:
+        out += b'\xa3\x95' + struct.pack('<BQ64s', 132, 1, firmware.encode())
+    for name, value in (params or {}).items():
+        out += b'\xa3\x95' + struct.pack('<BQ16sf', 131, 2, name.encode(), float(value))
     for t, r, y, lo, ro in zip(t_s, roll_deg, yaw_deg, left_pwm, right_pwm):
         us = int(round(t * 1e6)) + 1_000_000
         out += b'\xa3\x95' + struct.pack('<BQffffff', 129, us, r, r, 2.0, 2.0, y % 360, y % 360)
