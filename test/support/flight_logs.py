@@ -25,7 +25,7 @@ def _ulog_msg(kind, payload):
 
 
 def _ulog_param(name, value):
-    """A ULog 'P' (parameter) message: int32 for ints, float otherwise."""
+    """Return a ULog 'P' (parameter) message: int32 for ints, float otherwise."""
     if isinstance(value, int):
         key, data = f'int32_t {name}', struct.pack('<i', value)
     else:
