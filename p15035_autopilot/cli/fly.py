@@ -14,8 +14,9 @@ from ..flight.aircraft import Aircraft, find_aircraft
 from ..flight.fly import (figures, FLIGHT_MEASUREMENT_VAR_DEG2, FLIGHT_PROCESS_VAR_DEG2, fly,
                           metrics, write_prior)
 from ..flight.jsbsim_plant import TURBULENCE
-from ..model.plant import get_model
+from ..model.plant import check_qualified, get_model
 from ..model.rates import check_rate, scale_variance
+from ..system.files import atomic_write
 
 PAPER_RATE_HZ = 5.0
 
@@ -46,6 +47,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument('--excite-seed', type=int, default=0, help='PRBS seed')
     p.add_argument('--out', type=Path, required=True, metavar='DIR',
                    help='write DIR/trajectory.csv, DIR/metrics.json and figures')
+    p.add_argument('--allow-unqualified-model', action='store_true',
+                   help='fly a model file without passing identification figures '
+                        '(p15035 identify --force)')
     p.add_argument('--no-figures', action='store_true', help='skip the PNG figures')
     p.add_argument('--json', action='store_true', help='print the metrics as JSON')
     return p
@@ -69,6 +73,7 @@ def flight_config(args: argparse.Namespace, aircraft: Aircraft) -> AutopilotConf
             raise ValueError(f'--rate-hz {rate_hz:g}: the model {args.model} is at '
                              f'{1.0 / model_tau_s:g} Hz (identify the log with --rate-hz '
                              f'{rate_hz:g})')
+    check_qualified(args.model, getattr(args, 'allow_unqualified_model', False))
     config = config_from_args(args)
     if args.process_var_deg2 is None:
         # A continuous process: the per-sample variance scales with the period.
@@ -101,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
     report['trajectory_csv'] = str(flight.write_csv(args.out / 'trajectory.csv'))
     if not args.no_figures:
         report['figures'] = [str(p) for p in figures(flight, args.out)]
-    (args.out / 'metrics.json').write_text(json.dumps(report, indent=2) + '\n')
+    atomic_write(args.out / 'metrics.json', json.dumps(report, indent=2) + '\n')
     if args.json:
         json.dump(report, sys.stdout, indent=2)
         sys.stdout.write('\n')

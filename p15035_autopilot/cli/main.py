@@ -19,7 +19,7 @@ import sys
 # workers started from here inherit it.
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
-COMMANDS = ('simulate', 'figures', 'montecarlo', 'identify', 'fly', 'tune')
+COMMANDS = ('simulate', 'figures', 'montecarlo', 'identify', 'fly', 'tune', 'bag_recover')
 """Subcommands, each a module of this package."""
 
 
@@ -41,10 +41,22 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return _modules()[args.command].run(args)
+        return _modules()[args.command.replace('-', '_')].run(args)
     except ValueError as exc:
         # A design the core refuses (poles outside the unit circle, 1 - q*tau <= 0, ...).
         parser.error(str(exc))
+    except OSError as exc:
+        # A full disk, an I/O error, an unusable output path: one line, exit 1 (the
+        # outputs are written through a temporary name: no partial file is left).
+        from ..system.files import is_output_error, output_error
+        if not is_output_error(exc):
+            raise
+        print(f'{parser.prog} {args.command}: {output_error(exc)}', file=sys.stderr)
+        return 1
+    except MemoryError:
+        print(f'{parser.prog} {args.command}: out of memory (use fewer runs, steps or a '
+              'smaller --chunk-runs)', file=sys.stderr)
+        return 1
     except RuntimeError as exc:
         # A Dask scheduler that cannot be reached (SchedulerError): one line, exit 2.
         from ..study.montecarlo import SchedulerError

@@ -18,6 +18,7 @@ from ..model.actuators import Actuator  # noqa: F401 (re-exported)
 from ..model.plant_options import PlantOptions
 from ..model.references import Reference
 from ..model.sensors import Sensor
+from ..system.files import atomic_open
 
 DEFAULT_STEPS = 400
 DEFAULT_X0 = (10.0, 0.0, 0.0, 0.0)
@@ -58,7 +59,7 @@ class SimulationResult:
         """Write trajectory.csv (columns :data:`CSV_COLUMNS`, degrees)."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        with path.open('w', newline='') as f:
+        with atomic_open(path, 'w', newline='') as f:
             w = csv.writer(f)
             w.writerow(CSV_COLUMNS)
             for k in range(self.steps):
