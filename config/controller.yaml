@@ -42,7 +42,8 @@
     state_timeout_s: 0.5  # a state older than this is stale [s]
     reference_timeout_s: 1.0  # a roll or heading reference older than this is dropped: wings level (roll reference 0), diagnostics WARN (0: references never expire) [s]
     hold_s: 1.0  # hold the last good command at most this long, then neutral [s]
-    max_roll_deg: 60.0  # |roll| beyond this is out of range [deg]
+    max_roll_deg: 60.0  # envelope: |roll| beyond this trips to neutral surfaces (re-engaged 5 deg inside) [deg]
+    allow_unqualified_model: false  # fly a model file that carries no passing identification figures (p15035 identify --force, hand-written files)
     max_roll_reference_deg: 30.0  # |roll reference| beyond this is refused [deg]
     heading_loop: false  # steer heading_reference through a bank-limited roll reference
     heading_gain: 1.0  # heading loop: roll reference per heading error [deg/deg]

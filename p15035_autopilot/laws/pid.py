@@ -50,6 +50,7 @@ import numpy as np
 
 from .law import AffineLaw
 from ..model.declare import Declared, param
+from ..model.plant import steady_state_gain
 
 
 @dataclass(frozen=True)
@@ -126,7 +127,7 @@ class PIDRoll(AffineLaw):
     @cached_property
     def steady_state_gain(self) -> np.ndarray:
         """Return g = (I - A)^-1 b, the equilibrium state per unit of constant dD."""
-        return np.linalg.solve(np.eye(self.n) - self.A, self.b)
+        return steady_state_gain(self.A, self.b)
 
     @cached_property
     def previous_roll_row(self) -> np.ndarray:

@@ -38,6 +38,12 @@ PRINTED_A_ROW = (2.5391, -2.2558, 0.8478, -0.1312)
 PRINTED_C = ((0.177, -0.16, 0.0, 0.0), (-0.056, 0.07, 0.0, 0.0))
 
 
+def steady_state_gain(A, b) -> np.ndarray:
+    """Return g = (I - A)^-1 b: the equilibrium state per unit of constant input."""
+    A = np.asarray(A, dtype=float)
+    return np.linalg.solve(np.eye(A.shape[0]) - A, b)
+
+
 @dataclass(frozen=True, eq=False)
 class LateralModel:
     """Discrete single-input, two-output lateral model x+ = A x + b u, y = C x.
@@ -93,7 +99,7 @@ class LateralModel:
 
     def dc_gains(self) -> np.ndarray:
         """Steady-state gains [phi/dD, psi/dD] = C (I - A)^-1 b."""
-        return self.C @ np.linalg.solve(np.eye(self.n) - self.A, self.b)
+        return self.C @ steady_state_gain(self.A, self.b)
 
     def transfer_functions(self) -> tuple[np.ndarray, np.ndarray]:
         """Numerators (2, n+1) and common denominator (n+1,), positive powers of z."""
@@ -145,8 +151,19 @@ SPIRAL_DOUBLING_S = 10.0
 """A model may have one slow unstable (spiral) pole, doubling in no less than this [s]."""
 
 
+MAX_MODEL_FILE_BYTES = 256_000
+"""Largest model file read (an order-12 model file is about 10 kB)."""
+MAX_MODEL_ORDER = 12
+"""Largest model order accepted, checked before any eigenvalue or design solve (the
+paper's model has 5 states; a 300-state file froze a node for 38 s)."""
+
+
 class ModelFileError(ValueError):
     """A model file is missing, malformed, or its model cannot be designed on."""
+
+
+class UnqualifiedModel(ModelFileError):
+    """A model file without passing identification figures (``allow_unqualified_model``)."""
 
 
 def get_model(name: str) -> LateralModel:
@@ -184,10 +201,15 @@ def load_model_file(path: str) -> LateralModel:
     key = (str(p.resolve()), stamp)
     if key in _FILE_CACHE:
         return _FILE_CACHE[key][0]
+    if not p.is_file():
+        raise ModelFileError(f'model file {path} is not a regular file')
+    if p.stat().st_size > MAX_MODEL_FILE_BYTES:
+        raise ModelFileError(f'{path}: {p.stat().st_size} bytes, more than a model file '
+                             f'holds (at most {MAX_MODEL_FILE_BYTES})')
     try:
         data = yaml.safe_load(p.read_text())
-    except (yaml.YAMLError, UnicodeDecodeError) as exc:
-        raise ModelFileError(f'{path}: not valid YAML ({exc})') from None
+    except (yaml.YAMLError, UnicodeDecodeError, RecursionError, OSError) as exc:
+        raise ModelFileError(f'{path}: not valid YAML ({type(exc).__name__})') from None
     if not isinstance(data, dict):
         raise ModelFileError(f'{path}: expected a mapping with format, tau_s, A, b, C')
     missing = [k for k in ('format', 'tau_s', 'A', 'b', 'C') if k not in data]
@@ -195,6 +217,10 @@ def load_model_file(path: str) -> LateralModel:
         raise ModelFileError(f'{path}: missing {", ".join(missing)}')
     if data['format'] != MODEL_FORMAT:
         raise ModelFileError(f'{path}: format {data["format"]!r}, expected {MODEL_FORMAT!r}')
+    order = len(data['A']) if isinstance(data['A'], list) else 0
+    if order > MAX_MODEL_ORDER:
+        raise ModelFileError(f'{path}: order {order} > {MAX_MODEL_ORDER} (the largest model '
+                             'order accepted)')
     try:
         A = np.array(data['A'], dtype=float)
         b = np.array(data['b'], dtype=float)
@@ -213,8 +239,38 @@ def load_model_file(path: str) -> LateralModel:
     design = data.get('design') or {}
     if not isinstance(design, dict):
         raise ModelFileError(f'{path}: design must be a mapping of AutopilotConfig fields')
-    _FILE_CACHE[key] = (model, design)
+    report = data.get('report') if isinstance(data.get('report'), dict) else {}
+    _FILE_CACHE[key] = (model, design, report.get('qualification'))
     return model
+
+
+def unqualified(name: str) -> str:
+    """Return why a model may not be flown unless allowed ('' if it may).
+
+    The built-in models may, and files whose ``report.qualification`` says qualified
+    (``p15035 identify``'s gates passed, or a first-principles prior).
+    """
+    if name in MODELS:
+        return ''
+    from pathlib import Path
+    load_model_file(name)
+    p = Path(name)
+    q = _FILE_CACHE[(str(p.resolve()), p.stat().st_mtime_ns)][2]
+    if not isinstance(q, dict):
+        return (f'model file {name} carries no identification figures (report.qualification);'
+                ' set allow_unqualified_model to fly it anyway')
+    if q.get('qualified') is not True:
+        failed = '; '.join(str(f) for f in q.get('failed', [])) or 'not qualified'
+        return (f'model file {name} failed its identification gates ({failed}); set '
+                'allow_unqualified_model to fly it anyway')
+    return ''
+
+
+def check_qualified(name: str, allow: bool = False) -> None:
+    """Refuse (UnqualifiedModel) a model file without passing figures unless ``allow``."""
+    reason = '' if allow else unqualified(name)
+    if reason:
+        raise UnqualifiedModel(reason)
 
 
 def model_design(name: str) -> dict:

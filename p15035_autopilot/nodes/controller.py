@@ -50,7 +50,7 @@ published stamps are always valid builtin_interfaces/Time. All math is the core'
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from concurrent.futures import ThreadPoolExecutor, TimeoutError as FutureTimeout
 import math
 import time
 
@@ -69,12 +69,28 @@ from .params import declare, on_set_validator
 from .qos import LOOP_WRITER
 from .spin import run_node
 from ..control.autopilot import LateralAutopilot
-from ..control.failsafe import Failsafe, HOLD, NEUTRAL, OK, WAITING
+from ..control.failsafe import HOLD, OK, WAITING
 from ..control.ramp import neutral_ramp
+from ..control.supervisor import command_gaps, Supervisor, SupervisorLimits
+from ..model.plant import check_qualified
 from ..params.tables import autopilot_config, CONTROLLER, heading_loop
 
 LOG_THROTTLE_S = 1.0
 DIAGNOSTICS_PERIOD_S = 1.0
+PARAMETER_BUDGET_S = 0.25
+"""Time [s] parameter changes (checks, designs, applying) may take in the executor within
+one second: past it, further changes are refused at once ('busy', send again), so a
+burst (200 parameters in one SetParameters request, 7.5 s before) cannot stop the
+commands for more than about a sample, and every request is answered."""
+DESIGN_WAIT_S = 0.3
+"""How long a parameter change waits for its design (run in a worker thread, the current
+design flying meanwhile); a longer design is refused ('designing: send it again'), and
+the same change is accepted at once when sent again after the design finished."""
+DESIGNS_KEPT = 8
+RESTART_ONLY = ('use_sim_time',)
+"""Parameters that change the node's timing: read only after start-up (restart the node)."""
+SUPERVISION_PERIOD_S = 0.2
+"""The steady-clock check of silence (no command: WARN/ERROR within 1 s of a stop)."""
 INPUTS = ('imu', 'roll_reference', 'heading_reference')
 OUTPUTS = ('elevons', 'elevon_difference', 'sliding_surface', 'reference_model_roll',
            '/diagnostics')
@@ -88,17 +104,6 @@ def qos_text(qos: QoSProfile) -> str:
             f'{qos.history.name.lower()} {qos.depth}')
 
 
-@dataclass(frozen=True)
-class Sample:
-    """Latest attitude sample: receipt time and stamp [ns], model angles [deg] or an error."""
-
-    received_ns: int
-    stamp_ns: int
-    phi_deg: float = math.nan
-    psi_deg: float = math.nan
-    error: str = ''
-
-
 class Controller(LifecycleNode):
     """Lateral DSMC / MR-SMC controller: managed node, input failsafes, validated parameters."""
 
@@ -107,13 +112,12 @@ class Controller(LifecycleNode):
         super().__init__('controller', allow_undeclared_parameters=True)
         values = declare(self, 'controller')  # one line and exit 1 if the table refuses
         self.autopilot: LateralAutopilot | None = None  # designed by configure
-        self.failsafe: Failsafe = Failsafe(values['hold_s'])
+        # State age, clock jumps, envelope, reference timeout, silence, hold -> neutral.
+        self.supervisor = Supervisor(self._limits(values))
+        self.failsafe = self.supervisor.failsafe
         self.heading = heading_loop(values)
-        self.sample: Sample | None = None
         self.roll_ref_deg = 0.0
         self.heading_ref_deg: float | None = None
-        self.reference_received_ns: int | None = None  # the latest roll or heading reference
-        self.reference_note = ''  # why the reference in use is not the one received
         self.trigger_imu = self._p('trigger') == 'imu'
         self.publishers_matched = dict.fromkeys(INPUTS, 0)
         self._last_log_ns = -10**18
@@ -133,16 +137,26 @@ class Controller(LifecycleNode):
         self._last_failsafe = self.failsafe.state
         self.entities: list = []  # made by configure, destroyed by cleanup / shutdown
         self.finished = False  # set by shutdown: spin() returns, the process exits 0
+        self._designs: dict = {}  # AutopilotConfig -> Future of its LateralAutopilot
+        self._design_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix='design')
+        self._config_memo: tuple = (None, None)  # (values key, AutopilotConfig)
+        self._spent: list[tuple[float, float]] = []  # (steady time, s) of parameter work
+        self._start_values = {name: self._p(name) for name in RESTART_ONLY}
         self._cache_parameters([])
 
-        self.add_on_set_parameters_callback(on_set_validator(
-            'controller', self._values, self._candidate, self.get_logger().warning))
-        self.add_post_set_parameters_callback(self._on_parameters_set)
+        validator = on_set_validator('controller', self._values, self._candidate,
+                                     self.get_logger().warning)
+        self.add_on_set_parameters_callback(self._refuse_restart_only)
+        self.add_on_set_parameters_callback(lambda ps: self._timed(validator, ps))
+        self.add_on_set_parameters_callback(self._refuse_when_busy)  # rclpy: runs first
+        self.add_post_set_parameters_callback(
+            lambda ps: self._timed(self._on_parameters_set, ps))
         self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.create_service(SetBool, '~/engage', self._on_engage)
         # Diagnostics also when no step runs (unconfigured, inactive, waiting for inputs,
-        # or the sim clock stopped).
-        self.create_timer(DIAGNOSTICS_PERIOD_S, self._on_diagnostics_timer,
+        # or the sim clock stopped): a steady-clock check, published on a change of level
+        # (a silent clock: WARN, then ERROR) and about once a second.
+        self.create_timer(SUPERVISION_PERIOD_S, self._on_diagnostics_timer,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         if not self._p('autostart'):
             self.get_logger().info(
@@ -165,9 +179,12 @@ class Controller(LifecycleNode):
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
         """Design the law; make the publishers, subscriptions and the step timer."""
         try:
-            config = autopilot_config(self._values())
+            values = self._values()
+            check_qualified(values['model'], values['allow_unqualified_model'])
+            config = autopilot_config(values)
             autopilot = LateralAutopilot(config)
-            heading = heading_loop(self._values())
+            heading = heading_loop(values)
+            limits = self._limits(values, config.tau_s)
         except (ValueError, TypeError, OSError) as exc:
             self.configure_error = ' '.join(str(exc).split())
             self.get_logger().error(f'configure failed: {self.configure_error}')
@@ -175,7 +192,8 @@ class Controller(LifecycleNode):
             return FAILURE
         self.configure_error = ''
         self.autopilot, self.heading = autopilot, heading
-        self.failsafe = Failsafe(float(self._p('hold_s')))
+        self.supervisor = Supervisor(limits)
+        self.failsafe = self.supervisor.failsafe
         self._last_failsafe = self.failsafe.state
         self.pub_elevons = self.create_publisher(JointState, 'elevons', LOOP_WRITER)
         self.pub_dd = self.create_publisher(Float64, 'elevon_difference', LOOP_WRITER)
@@ -280,7 +298,7 @@ class Controller(LifecycleNode):
         elif not request.data and state == 'inactive':
             response.success, response.message = True, 'already disengaged (inactive)'
         elif request.data:
-            fault = self._state_fault(self._now_ns())
+            fault = self.supervisor.state_fault(self._now_ns())
             if fault:
                 response.success, response.message = False, f'refused: failsafe: {fault}'
             else:
@@ -305,25 +323,93 @@ class Controller(LifecycleNode):
     def _values(self) -> dict:
         return {name: self._p(name) for name in CONTROLLER}
 
+    def _limits(self, values: dict, tau_s: float | None = None) -> SupervisorLimits:
+        """Return the supervisor's limits from the parameter values (loop period ``tau_s``)."""
+        if tau_s is None:
+            tau_s = self.autopilot.config.tau_s if self.autopilot else float(values['tau_s'])
+        return SupervisorLimits(
+            state_timeout_s=float(values['state_timeout_s']),
+            reference_timeout_s=float(values['reference_timeout_s']),
+            hold_s=float(values['hold_s']), max_roll_deg=float(values['max_roll_deg']),
+            max_roll_reference_deg=float(values['max_roll_reference_deg']),
+            **command_gaps(tau_s))
+
     def _cache_parameters(self, _parameters) -> None:
         """Copy the parameters the step reads into attributes (after a set is accepted)."""
         self.state_timeout_s = float(self._p('state_timeout_s'))
-        self.max_roll_deg = float(self._p('max_roll_deg'))
-        self.max_roll_reference_deg = float(self._p('max_roll_reference_deg'))
         self.heading_loop_on = bool(self._p('heading_loop'))
         self.reference_timeout_s = float(self._p('reference_timeout_s'))
         self.yaw_origin_rad = float(self._p('yaw_origin_rad'))
+
+    def _refuse_restart_only(self, parameters):
+        """Refuse a change of use_sim_time after start-up (the timers would stop silently)."""
+        from rcl_interfaces.msg import SetParametersResult
+        for p in parameters:
+            if p.name in self._start_values and p.value != self._start_values[p.name]:
+                return SetParametersResult(
+                    successful=False, reason=f'{p.name} is read only after start-up '
+                    f'(it is {self._start_values[p.name]}): restart the node to change it')
+        return SetParametersResult(successful=True)
+
+    def _timed(self, callback, *args):
+        """Run ``callback(*args)`` and count its time against PARAMETER_BUDGET_S."""
+        t0 = time.monotonic()
+        try:
+            return callback(*args)
+        finally:
+            self._spent.append((t0, time.monotonic() - t0))
+
+    def _refuse_when_busy(self, parameters):
+        """Refuse at once while parameter work took more than its budget in the last second."""
+        from rcl_interfaces.msg import SetParametersResult
+        now = time.monotonic()
+        self._spent = [(t, d) for t, d in self._spent if now - t < 1.0]
+        spent = sum(d for _, d in self._spent)
+        if spent > PARAMETER_BUDGET_S:
+            return SetParametersResult(
+                successful=False, reason=f'busy: parameter changes took {spent:.2f} s in the '
+                f'last second (budget {PARAMETER_BUDGET_S:g} s, so that the commands keep '
+                'flowing): send it again')
+        return SetParametersResult(successful=True)
+
+    def _design(self, config):
+        """Return ``config``'s autopilot, designed in the worker thread (ValueError if refused).
+
+        The executor waits at most DESIGN_WAIT_S; a longer design goes on in the worker
+        and the change is refused for now ('designing'): sent again once it is done, it
+        is accepted at once. The post-set callback flies the design made here.
+        """
+        future = self._designs.get(config)
+        if future is None:
+            while len(self._designs) >= DESIGNS_KEPT:
+                self._designs.pop(next(iter(self._designs)))
+            future = self._designs[config] = self._design_pool.submit(LateralAutopilot, config)
+        try:
+            return future.result(timeout=DESIGN_WAIT_S)
+        except FutureTimeout:
+            raise ValueError(f'designing: the law takes longer than {DESIGN_WAIT_S:g} s to '
+                             'design; it goes on off the control path (the current design '
+                             'flies): send the change again in a moment') from None
+
+    def _config(self, values: dict):
+        """Return the AutopilotConfig of ``values``, remembered for the same values (post-set)."""
+        key = tuple((k, tuple(v) if isinstance(v, list) else v) for k, v in values.items())
+        if self._config_memo[0] != key:
+            self._config_memo = (key, autopilot_config(values))
+        return self._config_memo[1]
 
     def _candidate(self, values: dict) -> None:
         """Build what a set of ``values`` would fly (raise with the reason if refused).
 
         Unconfigured, only the table's checks apply: configure designs (and may refuse).
         """
+        self._limits(values)
         if self.autopilot is None:
             return
-        config = autopilot_config(values)
+        config = self._config(values)
+        check_qualified(values['model'], values['allow_unqualified_model'])
         if config != self.autopilot.config:
-            LateralAutopilot(config)        # designs the flying law only
+            self._design(config)
         heading_loop(values)
 
     def _on_parameters_set(self, parameters) -> None:
@@ -333,9 +419,12 @@ class Controller(LifecycleNode):
             self._cache_parameters(parameters)
             return
         try:
-            config = autopilot_config(values)
+            config = self._config(values)
             if config != self.autopilot.config:
-                self.autopilot = LateralAutopilot(config)
+                # The candidate's design (validated a moment ago): no second solve.
+                future = self._designs.pop(config, None)
+                self.autopilot = (future.result() if future is not None and future.done()
+                                  else LateralAutopilot(config))
                 self.get_logger().info(f're-designed the law: {config}')
             heading = heading_loop(values)
         except (ValueError, TypeError) as exc:  # validated in on-set: not expected
@@ -345,13 +434,19 @@ class Controller(LifecycleNode):
                     self.heading.gain, self.heading.integral_gain_per_s,
                     self.heading.bank_limit_deg):
                 self.heading = heading
-        self.failsafe.hold_s = float(values['hold_s'])
+        self.supervisor.set_limits(self._limits(values))
         self._cache_parameters(parameters)
 
     # --- inputs -------------------------------------------------------------------------
 
     def _now_ns(self) -> int:
-        return self.get_clock().now().nanoseconds
+        """Return the node clock [ns] (the supervisor notes a jump back)."""
+        now = self.get_clock().now().nanoseconds
+        if self.supervisor.observe_clock(now):
+            self.get_logger().warning(
+                f'clock went back {self.supervisor.clock_jump_s:.2f} s: holding until a '
+                'fresh state arrives')
+        return now
 
     def _log_start(self, imu_qos: QoSProfile) -> None:
         """One INFO line: law, estimator, rates, topics with QoS, lockstep or real time."""
@@ -391,7 +486,7 @@ class Controller(LifecycleNode):
         except adapters.InvalidReference as exc:
             self._drop('roll_reference', str(exc))
         else:
-            self.reference_received_ns = self._now_ns()
+            self.supervisor.reference(self._now_ns())
         if self.pub_ack is not None:
             self.pub_ack.publish(msg)
 
@@ -401,7 +496,7 @@ class Controller(LifecycleNode):
         except adapters.InvalidReference as exc:
             self._drop('heading_reference', str(exc))
         else:
-            self.reference_received_ns = self._now_ns()
+            self.supervisor.reference(self._now_ns())
             self.heading_ref_deg = adapters.enu_yaw_to_psi_deg(value, self.yaw_origin_rad)
         if self.pub_ack is not None:
             self.pub_ack.publish(msg)
@@ -438,20 +533,24 @@ class Controller(LifecycleNode):
             phi, psi = adapters.imu_to_attitude(msg, self.yaw_origin_rad)
         except adapters.InvalidAttitude as exc:
             self._drop('imu', str(exc))
-            self.sample = Sample(now, stamp, error=str(exc))
+            self.supervisor.state(now, stamp, error=str(exc))
         else:
-            previous = self.sample.psi_deg if self.sample and not self.sample.error else None
-            self.sample = Sample(now, stamp, phi, adapters.unwrap_deg(previous, psi))
+            last = self.supervisor.sample
+            previous = last.psi_deg if last and not last.error else None
+            self.supervisor.state(now, stamp, phi, adapters.unwrap_deg(previous, psi))
         if self.trigger_imu:
             self._step(now, stamp)
 
     def _on_timer(self) -> None:
         now = self._now_ns()
-        if not self.trigger_imu or self._state_fault(now):
+        if not self.trigger_imu or self.supervisor.state_fault(now):
             self._step(now, now)
 
     def _on_diagnostics_timer(self) -> None:
-        if time.monotonic_ns() - self._last_diagnostics_ns >= DIAGNOSTICS_PERIOD_S * 1e9:
+        """Publish when the level changed (a silent clock: WARN, then ERROR) or each second."""
+        steady = time.monotonic_ns()
+        if (steady - self._last_diagnostics_ns >= DIAGNOSTICS_PERIOD_S * 1e9
+                or self._diagnosed[:2] != self._status(steady)):
             self._publish_diagnostics(self._now_ns())
 
     # --- the step -----------------------------------------------------------------------
@@ -466,38 +565,12 @@ class Controller(LifecycleNode):
                 self.get_logger().debug('deactivate ramp done: surfaces neutral, '
                                         'publishing stopped')
 
-    def _state_fault(self, now_ns: int) -> str:
-        """Why the latest state is unusable ('' if it is usable)."""
-        s = self.sample
-        if s is None:
-            return 'no state received yet'
-        if s.error:
-            return s.error
-        age = (now_ns - s.received_ns) * 1e-9
-        if age > self.state_timeout_s:
-            return f'state is {age:.2f} s old (state_timeout_s = {self.state_timeout_s})'
-        if abs(s.phi_deg) > self.max_roll_deg:
-            return f'roll {s.phi_deg:.1f} deg out of range (max_roll_deg = {self.max_roll_deg})'
-        return ''
-
-    def _reference_expired(self, now_ns: int) -> bool:
-        """Tell (and note why) when the latest reference is older than reference_timeout_s."""
-        self.reference_note = ''
-        if self.reference_timeout_s <= 0 or self.reference_received_ns is None:
-            return False
-        age = (now_ns - self.reference_received_ns) * 1e-9
-        if age <= self.reference_timeout_s:
-            return False
-        self.reference_note = (f'reference is {age:.2f} s old (reference_timeout_s = '
-                               f'{self.reference_timeout_s:g}): wings level')
-        return True
-
     def _roll_reference(self, now_ns: int) -> tuple[float, str]:
         """Roll reference [deg] for this step and why it is refused ('' if accepted).
 
-        An expired reference (:meth:`_reference_expired`) gives wings level (0 deg).
+        An expired reference (``Supervisor.reference_expired``) gives wings level (0 deg).
         """
-        if self._reference_expired(now_ns):
+        if self.supervisor.reference_expired(now_ns):
             if self.heading_loop_on:
                 self.heading.reset()
             return 0.0, ''
@@ -507,34 +580,31 @@ class Controller(LifecycleNode):
             elif not math.isfinite(self.heading_ref_deg):
                 return math.nan, 'heading reference is not finite'
             else:
-                ref = self.heading.step(self.heading_ref_deg, self.sample.psi_deg)
+                ref = self.heading.step(self.heading_ref_deg, self.supervisor.sample.psi_deg)
         else:
             ref = self.roll_ref_deg
-        limit = self.max_roll_reference_deg
-        if not (math.isfinite(ref) and abs(ref) <= limit):
-            return ref, f'roll reference {ref:.4g} deg out of limits (+-{limit} deg)'
-        return ref, ''
+        return ref, self.supervisor.reference_fault(ref)
 
     def _control(self, now_ns: int, stamp_ns: int) -> None:
         """One controller step: law command if inputs are good, else hold or neutral."""
-        reason = self._state_fault(now_ns)
+        sup = self.supervisor
+        reason = sup.state_fault(now_ns)
         ref, result = math.nan, None
         if not reason:
             ref, reason = self._roll_reference(now_ns)
         if not reason:
-            if self.failsafe.recovering():
+            if sup.recovering():
                 self.autopilot.reset()
                 self.heading.reset()
-            s = self.sample
+            s = sup.sample
             try:
                 result = self.autopilot.step(np.array([s.phi_deg, s.psi_deg]), ref)
             except (FloatingPointError, ValueError) as exc:
                 reason = f'law failed: {exc}'
         if result is not None and not reason:
-            command = result.command
-            self.failsafe.good(command)
+            command = sup.good(result.command, now_ns)
         else:
-            held = self.failsafe.bad(now_ns * 1e-9, reason)
+            held = sup.bad(now_ns, reason)
             command = held if held is not None else self.autopilot.mixer.neutral()
             self._log_fault(now_ns, reason)
         if self.failsafe.state != self._last_failsafe:
@@ -575,29 +645,32 @@ class Controller(LifecycleNode):
             if self.autopilot.config.law == 'mrsmc' and math.isfinite(roll_model):
                 self.pub_ref_model.publish(adapters.deg_to_float64(roll_model))
         self._step_values = (command.saturated, ref, command.dD_deg)
-        if (self._diagnosed != (self.failsafe.state, self.failsafe.reason,
-                                self.autopilot.config.law, self.reference_note, self.lifecycle)
-                or time.monotonic_ns() - self._last_diagnostics_ns
-                >= DIAGNOSTICS_PERIOD_S * 1e9):
+        steady = time.monotonic_ns()
+        self.supervisor.commanded(steady)
+        if (self._diagnosed != (*self._status(steady), self.autopilot.config.law,
+                                self.lifecycle)
+                or steady - self._last_diagnostics_ns >= DIAGNOSTICS_PERIOD_S * 1e9):
             self._publish_diagnostics(now_ns)
+
+    def _status(self, steady_ns: int) -> tuple[str, str]:
+        """Level and message of the diagnostics: the supervisor's, or the lifecycle's."""
+        if self.lifecycle != 'active':
+            # Not commanding is what was asked for: OK, unless configure failed.
+            if self.configure_error:
+                return 'ERROR', f'{self.lifecycle}: configure failed: {self.configure_error}'
+            return 'OK', f'{self.lifecycle}: not commanding'
+        return self.supervisor.status(steady_ns)
 
     def _publish_diagnostics(self, now_ns: int) -> None:
         """Diagnostics: law, estimator, input age and publishers, failsafe, last step."""
-        fs = self.failsafe
+        sup = self.supervisor
+        fs = sup.failsafe
         law = self.autopilot.config.law if self.autopilot else self._p('law')
         estimator = self.autopilot.config.estimator if self.autopilot else self._p('estimator')
-        self._last_diagnostics_ns = time.monotonic_ns()
-        self._diagnosed = (fs.state, fs.reason, law, self.reference_note, self.lifecycle)
-        level = {OK: 'OK', WAITING: 'WARN', HOLD: 'ERROR', NEUTRAL: 'ERROR'}[fs.state]
-        age = (now_ns - self.sample.received_ns) * 1e-9 if self.sample else math.inf
-        message = 'ok' if fs.state == OK else f'{fs.state.lower()}: {fs.reason}'
-        if fs.state == OK and self.reference_note:
-            level, message = 'WARN', self.reference_note
-        if self.lifecycle != 'active':
-            # Not commanding is what was asked for: OK, unless configure failed.
-            level = 'ERROR' if self.configure_error else 'OK'
-            message = (f'{self.lifecycle}: configure failed: {self.configure_error}'
-                       if self.configure_error else f'{self.lifecycle}: not commanding')
+        self._last_diagnostics_ns = steady = time.monotonic_ns()
+        level, message = self._status(steady)
+        self._diagnosed = (level, message, law, self.lifecycle)
+        age = (now_ns - sup.sample.received_ns) * 1e-9 if sup.sample else math.inf
         matched = self.publishers_matched
         step = ()
         if self._step_values:
@@ -613,7 +686,9 @@ class Controller(LifecycleNode):
                 ('lifecycle_state', self.lifecycle), ('law', law), ('estimator', estimator),
                 ('input_age_s', f'{age:.3f}'),
                 ('failsafe_state', fs.state), ('reason', fs.reason),
-                ('reference', 'expired: wings level' if self.reference_note else 'ok'),
+                ('reference', 'expired: wings level' if sup.reference_note else 'ok'),
+                ('command', sup.silence(steady)[1] or 'flowing'),
+                ('clock_jumps_back', sup.clock_jumps),
                 ('imu_publishers', matched['imu']),
                 ('roll_reference_publishers', matched['roll_reference']),
                 ('heading_reference_publishers', matched['heading_reference']),

@@ -35,6 +35,7 @@ from ..control.autopilot import AutopilotConfig, law_class, LAWS, parameter_decl
 from ..control.estimators import KalmanParams
 from ..model.declare import declarations
 from ..sim.scenarios import Scenario
+from ..system.files import atomic_write
 
 SUCCESS_WEIGHT = 100.0
 TV_CAP_DEG = 60.0
@@ -199,18 +200,40 @@ def score(metrics: Mapping[str, np.ndarray]) -> dict:
 
 
 class Objective:
-    """J of a point of one law's search space on the training draws (picklable)."""
+    """J of a point of one law's search space on the training draws (picklable).
+
+    A candidate changes only its law's parameters (and, for the Kalman-based laws, the
+    filter's variances): the scenario's configuration is validated whole once, and each
+    candidate builds and validates only its law (and the filter when its variances
+    change), not every law and filter of the registry.
+    """
 
     def __init__(self, scenario: Scenario, law: str, train_runs: int):
         self.scenario, self.law, self.train_runs = scenario, law, train_runs
         self._plants = None
+        self._estimators: dict = {}
 
     def __getstate__(self) -> dict:
         # The training plants are rebuilt where the objective runs (a Dask worker).
-        return {**self.__dict__, '_plants': None}
+        return {**self.__dict__, '_plants': None, '_estimators': {}}
+
+    def _parts(self, config: AutopilotConfig) -> tuple:
+        """Return (estimator, law, mixer) of a candidate; ValueError if refused."""
+        from ..control.autopilot import design_law, LateralAutopilot
+        from ..control.estimators import make_estimator
+        from ..control.mixer import ElevonMixer
+        from ..model.plant import get_model
+        if not self._estimators:
+            LateralAutopilot(self.scenario.config(self.law))    # the base, whole, once
+        model = get_model(config.model)
+        law = design_law(config, model)
+        key = (config.estimator, config.kalman)
+        if key not in self._estimators:
+            self._estimators[key] = make_estimator(config.estimator, model, config.kalman)
+        return (self._estimators[key], law,
+                ElevonMixer(config.mixer.elevon_limit_deg, config.mixer.trim_deg))
 
     def details(self, x) -> dict:
-        from ..control.autopilot import LateralAutopilot
         from .montecarlo import BATCH_ALIGN, batch_plants, law_metrics
         base = self.scenario.config(self.law)
         try:
@@ -218,16 +241,15 @@ class Objective:
         except ValueError:
             return {'objective': INVALID}
         if self._plants is None:
-            # Built once: every candidate flies the same training plants, and building
-            # them costs several times one candidate's simulation.
+            # Built once: every candidate flies the same training plants.
             padded = -(-self.train_runs // BATCH_ALIGN) * BATCH_ALIGN
-            self._plants = batch_plants(self.scenario, self.scenario.sample_plants(padded),
+            self._plants = batch_plants(self.scenario, self.scenario.draw(padded),
                                         config.tau_s)
         try:
-            LateralAutopilot(config)
+            parts = self._parts(config)
         except ValueError:
             return {'objective': INVALID}
-        m = law_metrics(config, self.scenario, self._plants)
+        m = law_metrics(config, self.scenario, self._plants, parts)
         return score({k: v[:self.train_runs] for k, v in m.items()})
 
     def __call__(self, x) -> float:
@@ -308,7 +330,7 @@ def tune(scenario: Scenario, laws: Sequence[str], out_dir: str | Path, *,
                   f'Load: p15035 simulate/montecarlo --params FILE; controller node: '
                   f'--ros-args --params-file FILE.')
         path = out_dir / f'{law}.yaml'
-        path.write_text(to_yaml(law, r['changes'], header))
+        atomic_write(path, to_yaml(law, r['changes'], header))
         r['file'] = str(path)
         r['changes'] = {k: (list(v) if isinstance(v, tuple) else v)
                         for k, v in r['changes'].items()}
@@ -316,5 +338,5 @@ def tune(scenario: Scenario, laws: Sequence[str], out_dir: str | Path, *,
                                  for k, v in r['start']['changes'].items()}
         report['laws'][law] = r
     report['seconds'] = round(time.perf_counter() - t0, 2)
-    (out_dir / 'tune.json').write_text(json.dumps(report, indent=2) + '\n')
+    atomic_write(out_dir / 'tune.json', json.dumps(report, indent=2) + '\n')
     return report
