@@ -60,6 +60,15 @@ def test_figures(tmp_path, capsys):
     assert all((tmp_path / n).stat().st_size > 10_000 for n in pngs)
 
 
+def test_old_flags_are_refused_with_the_new_name(capsys):
+    for old, new in (('--q', '--q-per-s'), ('--pid-kp', '--pid-kp-s'),
+                     ('--poles', '--sliding-poles'), ('--limit-deg', '--elevon-limit-deg')):
+        with pytest.raises(SystemExit) as info:
+            main(['simulate', old, '0.1'])
+        assert info.value.code == 2
+        assert f'{old} renamed to {new}' in capsys.readouterr().err
+
+
 @pytest.mark.parametrize('argv', [
     ['simulate', '--law', 'pidx'],
     ['simulate', '--sliding-poles', '0.5,0.5'],

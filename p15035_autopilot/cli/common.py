@@ -111,6 +111,13 @@ def finite_or_inf(text: str) -> float:
 _SHARED_FLAGS = ('law', 'model', 'estimator', 'tau_s')
 
 
+class _Renamed(argparse.Action):
+    """A former flag: refused with the one that replaced it (not shown in --help)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        parser.error(f'{option_string} renamed to {self.const}')
+
+
 def add_controller_arguments(p: argparse.ArgumentParser) -> None:
     """Options that define the controller and the simulated plant.
 
@@ -136,6 +143,9 @@ def add_controller_arguments(p: argparse.ArgumentParser) -> None:
                            metavar='V,V,...' if d.kind == 'float[]' else None,
                            help=f'{d.why}{unit}; {d.constraints() or "any"} '
                                 f'(default {default})')
+        for old in d.was:     # an exact match, so argparse does not take it as a prefix
+            group.add_argument(flag(old), action=_Renamed, const=flag(name), nargs='?',
+                               dest=f'_renamed_{old}', help=argparse.SUPPRESS)
     p.add_argument('--disturbance', type=finite, default=PLANT_SIM['disturbance_deg'].default,
                    metavar='DEG', help='constant matched disturbance on dD [deg]')
     p.add_argument('--noise', type=finite, default=PLANT_SIM['noise_deg'].default,

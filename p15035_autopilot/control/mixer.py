@@ -102,6 +102,7 @@ class MixerParams(Declared):
     """What the mixer needs: the surface limit and the pitch trim."""
 
     elevon_limit_deg: float = param(math.inf, unit='deg', low=0.0, low_open=True,
+                                    was=('limit_deg',),
                                     why='per-surface deflection limit (inf: none)')
     trim_deg: float = param(0.0, unit='deg',
                             why='elevon average dA held for pitch trim; |trim| < the limit')

@@ -170,6 +170,7 @@ class SurfaceParams(Declared):
 
     sliding_poles: tuple = param(
         (0.5, 0.5, 0.5), low=-1.0, high=1.0, low_open=True, high_open=True, tune=(0.2, 0.95),
+        was=('poles',),
         why='poles of the ideal sliding mode (n - 1 of them), inside the unit circle')
     surface: str = param('place', choices=SURFACES,
                          why='sliding-surface design: pole placement or LQ-optimal')
