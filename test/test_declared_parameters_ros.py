@@ -68,9 +68,30 @@ class Live:
         return future.result()
 
     def set_atomically(self, **values) -> tuple[bool, str]:
+        """Set ``values`` at once; a "busy" answer (the change budget) is sent again."""
         msgs = [Parameter(k, value=v).to_parameter_msg() for k, v in values.items()]
-        result = self.call(self.atomic, SetParametersAtomically.Request(parameters=msgs)).result
+        for _ in range(20):
+            result = self.call(self.atomic,
+                               SetParametersAtomically.Request(parameters=msgs)).result
+            if not result.reason.startswith('busy:'):
+                break
+            self._spin_for(0.3)
         return result.successful, result.reason
+
+    def set_one(self, msg):
+        """Set one parameter message (what ros2 param load sends), again if "busy"."""
+        for _ in range(20):
+            result = self.call(self.single, SetParameters.Request(parameters=[msg])).results[0]
+            if not result.reason.startswith('busy:'):
+                break
+            self._spin_for(0.3)
+        return result
+
+    def _spin_for(self, seconds: float):
+        import time
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=0.02)
 
     def close(self):
         if self.executor is None:
@@ -159,8 +180,7 @@ def test_shipped_controller_files_load_through_params_file_and_set_parameters(li
         for name, value in expected.items():
             if name in read_only:
                 continue                               # set at start-up only
-            result = live.call(live.single, SetParameters.Request(parameters=[
-                Parameter(name, value=value).to_parameter_msg()])).results[0]
+            result = live.set_one(Parameter(name, value=value).to_parameter_msg())
             assert result.successful, (path.name, name, value, result.reason)
         # What ros2 param load sends (rclpy reads str(value) back as YAML); only a float
         # that Python prints with an exponent and no point (1e-06) arrives as a string.
@@ -169,8 +189,7 @@ def test_shipped_controller_files_load_through_params_file_and_set_parameters(li
             for name, msg in msgs.items():
                 if name in read_only or name == 'use_sim_time':
                     continue
-                result = live.call(live.single, SetParameters.Request(
-                    parameters=[msg])).results[0]
+                result = live.set_one(msg)
                 value = expected[name]
                 text = repr(value)
                 printed_as_exponent = isinstance(value, float) and 'e' in text and (

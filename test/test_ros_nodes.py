@@ -179,11 +179,17 @@ class Recorder:
 
 
 def _set(probe, client, **params):
+    """Set ``params``; a "busy" answer (the controller's change budget) is sent again."""
     request = SetParameters.Request(
         parameters=[Parameter(k, value=v).to_parameter_msg() for k, v in params.items()])
-    future = client.call_async(request)
-    probe.wait_until(future.done, 5, 'set_parameters')
-    return future.result().results[0]
+    for _ in range(20):
+        future = client.call_async(request)
+        probe.wait_until(future.done, 5, 'set_parameters')
+        result = future.result().results[0]
+        if not result.reason.startswith('busy:'):
+            return result
+        probe.spin_for(0.3)
+    return result
 
 
 def test_controller_failsafe_recovery_and_validated_parameters(cleanup):
