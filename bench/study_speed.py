@@ -49,9 +49,9 @@ def _load() -> str:
 
 def study_s(sc, law, params, runs, chunk_runs) -> float:
     with tempfile.TemporaryDirectory() as tmp:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         montecarlo(sc, runs, (law,), tmp, params=params, figures=False, chunk_runs=chunk_runs)
-        return time.perf_counter() - t0
+        return time.perf_counter() - t0, time.process_time() - c0
 
 
 def _chunks(sc, config, runs, chunk_runs):
@@ -61,20 +61,21 @@ def _chunks(sc, config, runs, chunk_runs):
 
 
 def kernel_s(sc, config, runs, chunk_runs) -> float:
-    total = 0.0
+    total = cpu = 0.0
     for plant in _chunks(sc, config, runs, chunk_runs):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         batch.simulate_batch(config, plant, steps=sc.steps, reference=sc.reference,
                              record=RECORD)
         total += time.perf_counter() - t0
-    return total
+        cpu += time.process_time() - c0
+    return total, cpu
 
 
 def floor_s(sc, config, runs, chunk_runs, keep: list | None = None) -> float:
     """Time the PID closed loop written minimal: one product and out= arithmetic per step."""
     single = LateralAutopilot(config)
     law = single.law
-    total = 0.0
+    total = cpu = 0.0
     steps = sc.steps
     r_all = np.array([sc.reference(k * config.tau_s) for k in range(steps)])
     tc, kp, ki, kd, ff, lim, ilim, tau = law.gains
@@ -96,7 +97,7 @@ def floor_s(sc, config, runs, chunk_runs, keep: list | None = None) -> float:
         t1, t2, t3, err = np.empty(R), np.empty(R), np.empty(R), np.empty(R)
         frozen, small = np.empty(R, dtype=bool), np.empty(R, dtype=bool)
         ri = 3 + nt + p
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         for k in range(steps):
             x = v[steps - k:steps - k + n]
             r = r_all[k]
@@ -141,9 +142,10 @@ def floor_s(sc, config, runs, chunk_runs, keep: list | None = None) -> float:
             t2 *= b1
             new += t2
         total += time.perf_counter() - t0
+        cpu += time.process_time() - c0
         if keep is not None:
             keep.append(rec)
-    return total
+    return total, cpu
 
 
 def floor_difference(sc, config) -> float:
@@ -168,29 +170,30 @@ def main() -> None:
     params, _ = load_params(TUNED, (args.law,))
     config = study_configs(sc, (args.law,), params)[args.law]
     load0 = _load()
-    best = {'study': np.inf, 'kernel': np.inf, 'floor': np.inf}
-    for _ in range(args.repeat):
-        best['study'] = min(best['study'], study_s(sc, args.law, params, args.runs,
-                                                   args.chunk_runs))
-        best['kernel'] = min(best['kernel'], kernel_s(sc, config, args.runs, args.chunk_runs))
-        if args.law == 'pid':
-            best['floor'] = min(best['floor'], floor_s(sc, config, args.runs,
-                                                       args.chunk_runs))
+    parts = {'study': lambda: study_s(sc, args.law, params, args.runs, args.chunk_runs),
+             'kernel': lambda: kernel_s(sc, config, args.runs, args.chunk_runs)}
+    if args.law == 'pid':
+        parts['floor'] = lambda: floor_s(sc, config, args.runs, args.chunk_runs)
+    best = {name: (np.inf, np.inf) for name in ('study', 'kernel', 'floor')}
+    for _ in range(args.repeat):                     # alternated, best of each kept
+        for name, run in parts.items():
+            wall, cpu = run()
+            best[name] = (min(best[name][0], wall), min(best[name][1], cpu))
     load1 = _load()
     diff = floor_difference(sc, config) if args.law == 'pid' else float('nan')
-    sk = best['study'] / best['kernel']
-    kf = best['kernel'] / best['floor']
+    (sw, sc_), (kw, kc), (fw, fc) = best['study'], best['kernel'], best['floor']
     lines = [f'{args.runs} runs x {sc.steps} steps, law {args.law}, chunks of '
-             f'{args.chunk_runs}; load {load0} -> {load1}',
-             f'study total      {best["study"]:8.2f} s  ({best["study"] / args.runs * 1e6:.1f} '
-             'us/run)',
-             f'kernel alone     {best["kernel"]:8.2f} s  '
-             f'({best["kernel"] / args.runs * 1e6:.1f} us/run)',
-             f'numpy floor      {best["floor"]:8.2f} s  (same signals as the kernel to '
-             f'{diff:.1e} deg)',
-             f'study : kernel   {sk:8.2f}   target <= 2: {verdict(sk <= 2)}',
-             f'kernel : floor   {kf:8.2f}   target <= 3: {verdict(kf <= 3)}',
-             f'study : floor    {best["study"] / best["floor"]:8.2f}']
+             f'{args.chunk_runs}; load (1/5/15 min) {load0} -> {load1}',
+             '                  wall [s]   CPU [s]   CPU per run [us]',
+             f'study total     {sw:9.2f} {sc_:9.2f} {sc_ / args.runs * 1e6:10.1f}',
+             f'kernel alone    {kw:9.2f} {kc:9.2f} {kc / args.runs * 1e6:10.1f}',
+             f'numpy floor     {fw:9.2f} {fc:9.2f} {fc / args.runs * 1e6:10.1f}'
+             f'   (same signals as the kernel to {diff:.1e} deg)',
+             f'study : kernel   wall {sw / kw:5.2f}  CPU {sc_ / kc:5.2f}   target <= 2: '
+             f'{verdict(sc_ / kc <= 2 and sw / kw <= 2)}',
+             f'kernel : floor   wall {kw / fw:5.2f}  CPU {kc / fc:5.2f}   target <= 3: '
+             f'{verdict(kc / fc <= 3 and kw / fw <= 3)}',
+             f'study : floor    wall {sw / fw:5.2f}  CPU {sc_ / fc:5.2f}']
     print('\n'.join(lines))
     if args.update:
         update_results('(s) Study speed', '```\n' + '\n'.join(lines) + '\n```')

@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import os
 from pathlib import Path
+import resource
 import statistics
 import subprocess
 import sys
@@ -26,18 +27,22 @@ import time
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _run(tree: Path, laws: str, budget: int) -> float:
+def _run(tree: Path, laws: str, budget: int) -> tuple[float, float]:
+    """Return (wall, CPU) seconds of one tune command (CPU: user + system of the child)."""
     env = {**os.environ, 'PYTHONPATH': str(tree), 'OPENBLAS_NUM_THREADS': '1'}
     # Before the layout commit (7207d2f) the command line was one module.
     cli = ('p15035_autopilot.cli.main' if (tree / 'p15035_autopilot' / 'cli' / 'main.py').exists()
            else 'p15035_autopilot.cli')
     with tempfile.TemporaryDirectory() as tmp:
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         subprocess.run([sys.executable, '-m', cli, 'tune', '--scenario',
                         'config/scenarios/robust.yaml', '--laws', laws, '--budget', str(budget),
                         '--out', tmp], cwd=tree, env=env, check=True,
                        stdout=subprocess.DEVNULL)
-        return time.perf_counter() - t0
+        wall = time.perf_counter() - t0
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
 def main() -> None:
@@ -48,17 +53,22 @@ def main() -> None:
     p.add_argument('--repeat', type=int, default=2)
     args = p.parse_args()
     times: dict[str, list] = {'this': [], 'other': []}
+    cpu: dict[str, list] = {'this': [], 'other': []}
     loads = [os.getloadavg()[0]]
     for _ in range(args.repeat):
         for name, tree in (('this', ROOT), ('other', args.other.resolve())):
-            times[name].append(_run(tree, args.laws, args.budget))
+            wall, used = _run(tree, args.laws, args.budget)
+            times[name].append(wall)
+            cpu[name].append(used)
             loads.append(os.getloadavg()[0])
-            print(f'{name:5s} {times[name][-1]:7.1f} s  (load {loads[-1]:.1f})', flush=True)
+            print(f'{name:5s} {wall:7.1f} s wall, {used:6.1f} s CPU  (load {loads[-1]:.1f})',
+                  flush=True)
     this, other = statistics.median(times['this']), statistics.median(times['other'])
-    print(f'p15035 tune --laws {args.laws} --budget {args.budget}: this checkout '
-          f'{this:.1f} s, {args.other.name} {other:.1f} s (medians of {args.repeat}); '
-          f'ratio {this / other:.2f} (target <= 0.5: '
-          f'{"meets" if this / other <= 0.5 else "misses"}); load 1-min '
+    c_this, c_other = statistics.median(cpu['this']), statistics.median(cpu['other'])
+    print(f'p15035 tune --laws {args.laws} --budget {args.budget} (medians of {args.repeat}): '
+          f'this checkout {this:.1f} s wall / {c_this:.1f} s CPU, {args.other.name} '
+          f'{other:.1f} s / {c_other:.1f} s; ratio wall {this / other:.2f}, CPU '
+          f'{c_this / c_other:.2f} (target <= 0.5); load 1-min '
           f'{min(loads):.1f}-{max(loads):.1f}')
 
 

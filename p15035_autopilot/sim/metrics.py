@@ -127,13 +127,17 @@ def _target(target, runs: int) -> np.ndarray:
     return np.broadcast_to(np.asarray(target, dtype=float), (runs,))
 
 
-def settling_time(t, y, target, band: float = SETTLING_BAND) -> np.ndarray:
-    """Settling time [s]: last exit from the band |y - target| <= band |step|."""
+def settling_time(t, y, target, band: float = SETTLING_BAND, *, deviation=None) -> np.ndarray:
+    """Settling time [s]: last exit from the band |y - target| <= band |step|.
+
+    ``deviation``: |y - target| (steps, runs) when already computed (evaluate reuses it).
+    """
     t, Y = np.asarray(t, dtype=float), _tm(y)
     target = _target(target, Y.shape[1])
     _, step = _step(Y, target)
     with np.errstate(invalid='ignore'):
-        outside = ~(np.abs(Y - target) <= band * np.abs(step))
+        dev = np.abs(Y - target) if deviation is None else deviation
+        outside = ~(dev <= band * np.abs(step))
     n = Y.shape[0]
     last = _last(outside)
     after = np.minimum(last + 1, n - 1)
@@ -244,14 +248,19 @@ def evaluate(t, phi, roll_command, dD, dD_demanded, tau_s: float, *, s=None,
     tail = max(1, int(math.ceil(STEADY_TAIL * y.shape[1])))
     Y, E, U = y.T, e.T, dD.T                 # time-major: reductions along axis 0
     with np.errstate(all='ignore'):
+        E2, AE = E * E, np.abs(E)            # shared by RMS, ISE, IAE and ITAE
+        dev = np.abs(Y - target)             # shared by both settling bands
         out = {
-            'rms_tracking_error_deg': rms(e),
-            'settling_time_s': settling_time(t, y, target),
+            'rms_tracking_error_deg': np.sqrt(np.mean(E2, axis=0)),
+            'settling_time_s': settling_time(t, y, target, deviation=dev),
             'settling_time_spec_s': settling_time(t, y, target,
-                                                  band=spec.settling_band_pct / 100),
+                                                  band=spec.settling_band_pct / 100,
+                                                  deviation=dev),
             'overshoot_pct': overshoot_pct(y, target),
             'rise_time_s': rise_time(t, y, target),
-            **integral_errors(t, e, tau_s),
+            'iae_deg_s': tau_s * AE.sum(axis=0),
+            'ise_deg2_s': tau_s * E2.sum(axis=0),
+            'itae_deg_s2': tau_s * (AE * (t - t[0])[:, None]).sum(axis=0),
             'steady_error_deg': np.abs(np.mean(E[-tail:], axis=0)),
             'control_effort_deg2_s': tau_s * np.sum(U * U, axis=0),
             'total_variation_deg': total_variation(dD),

@@ -163,8 +163,14 @@ def simulate_chunk(scenario: Scenario, configs: Mapping[str, AutopilotConfig], s
 
 
 def _column(values: np.ndarray) -> list[str]:
-    """Return the repr of every value (the shortest text that reads back to the float)."""
-    return list(map(repr, np.asarray(values, dtype=np.float64).tolist()))
+    """Return the repr of every value (the shortest text that reads back to the float).
+
+    A constant column (a fixed draw, an undefined metric) is formatted once.
+    """
+    v = np.asarray(values, dtype=np.float64)
+    if v.size and (np.all(v == v[0]) or np.all(np.isnan(v))):
+        return [repr(float(v[0]))] * v.size
+    return list(map(repr, v.tolist()))
 
 
 def csv_rows(start: int, runs: int, plants, metrics: Mapping[str, Mapping]) -> str:
