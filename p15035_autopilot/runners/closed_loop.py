@@ -35,10 +35,12 @@ import time
 from msg_adapters import ros as adapters
 import numpy as np
 
+from .graph import foreign_publishers, refusal
 from .processes import Children, executable, ros_environment, wait_for
 from ..model.plant import TAU_S
 from ..params import tables as parameters
 from ..sim.simulation import simulate
+from ..system.files import atomic_savefig, atomic_write
 from ..system.stop import STOP
 
 NODES = ('plant_sim', 'reference', 'controller')
@@ -286,7 +288,7 @@ def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
         """Poll ``condition()``: False at the deadline, when a node died or on a signal."""
         return wait_for(lambda: condition() or bool(STOP), until - time.monotonic(),
                         period_s=POLL_S, watch=procs) and not STOP
-    complete, error, loop_s = False, '', math.nan
+    complete, error, loop_s, foreign = False, '', math.nan, []
     try:
         scenario_file = config_dir() / 'closed_loop.yaml'
         args = node_arguments(scenario_file, steps)
@@ -315,6 +317,11 @@ def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
             if not wait(lambda: _client_watching(monitor), deadline):
                 error = 'no Foxglove client subscribed to the live view before the deadline'
         if not error and not STOP:
+            # Alone on the domain? (an orphaned plant_sim would step along with ours)
+            foreign = foreign_publishers(monitor.node, PUBLISHED_BY)
+            if foreign:
+                error = foreign[0]
+        if not error and not STOP:
             monitor.release(START_TOPIC)
             complete = wait(lambda: recorded(monitor, '/elevons') >= steps
                             and recorded(monitor, '/imu') >= steps, deadline)
@@ -336,6 +343,8 @@ def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
         monitor.close()
         rclpy.try_shutdown(context=context)
         codes = procs.stop()
+    if foreign:
+        raise refusal(foreign, domain_id)
     return {'mcap': str(mcap_path), 'bag': str(bag), 'complete': complete, 'error': error,
             'wall_time_s': loop_s, 'exit_codes': codes, 'left_running': procs.alive(),
             'logs': {k: str(v) for k, v in procs.logs.items()}, 'stopped': bool(STOP)}
@@ -485,7 +494,7 @@ def write_figures(rec: Recording, sim, out: Path) -> list[Path]:
         ax.grid(True, alpha=0.3)
     fig.tight_layout()
     path = out / 'closed_loop_tracking.png'
-    fig.savefig(path, dpi=110)
+    atomic_savefig(fig, path, dpi=110)
     plt.close(fig)
     return [path]
 
@@ -526,7 +535,7 @@ def run(out: Path, steps: int, domain_id: int, timeout_s: float = 120.0,
     m['bag'] = facts['bag']
     m['figures'] = [str(p) for p in write_figures(rec, sim, out)]
     m['failed'] = checks(m)
-    (out / 'metrics.json').write_text(json.dumps(m, indent=2) + '\n')
+    atomic_write(out / 'metrics.json', json.dumps(m, indent=2) + '\n')
     return m
 
 

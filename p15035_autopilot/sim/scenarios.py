@@ -38,17 +38,27 @@ from pathlib import Path
 import yaml
 
 from .metrics import Spec
-from ..control.autopilot import apply_model_design, AutopilotConfig, LateralAutopilot
+from ..control.autopilot import (apply_model_design, AutopilotConfig, check_names,
+                                 LateralAutopilot, parameter_declarations)
 from ..model import draws
 from ..model.plant_options import PlantDraws, PlantOptions
 from ..model.references import parse_reference, Reference
 
 TOP_KEYS = ('name', 'description', 'steps', 'reference', 'x0', 'seed', 'controller', 'plant',
             'spec')
-_CONTROLLER_KEYS = tuple(f.name for f in fields(AutopilotConfig) if f.name != 'law')
+
+
+def _controller_keys() -> tuple:
+    return tuple(n for n in parameter_declarations() if n != 'law')
+
+
 _PLANT_KEYS = tuple(f.name for f in fields(PlantOptions) if f.name not in ('seed', 'run'))
 _DRAWABLE = ('gain_scale', 'pole_scale', 'disturbance_deg', 'disturbance_sine_deg',
              'disturbance_period_s', 'noise_deg')
+MAX_STEPS = 1_000_000
+"""Longest run [samples] (55 h at 5 Hz); memory for runs x steps is checked by the caller."""
+MAX_FILE_BYTES = 1_000_000
+"""Largest scenario file read (the shipped ones are under 2 kB)."""
 
 
 class ScenarioError(ValueError):
@@ -84,7 +94,7 @@ class Scenario:
         A model file's design fills the design fields the scenario's ``controller`` does
         not set (:func:`~p15035_autopilot.control.autopilot.apply_model_design`).
         """
-        return apply_model_design(AutopilotConfig(law=law, **self.controller),
+        return apply_model_design(AutopilotConfig.of(law=law, **self.controller),
                                   explicit=self.controller)
 
     def draw(self, runs: int, start: int = 0) -> PlantDraws:
@@ -119,11 +129,18 @@ class Scenario:
         return replace(self, seed=seed)
 
 
-def _number(where: str, v, *, positive: bool = False, nonneg: bool = False) -> float:
+def _number(where: str, v, *, positive: bool = False, nonneg: bool = False,
+            infinite: bool = False) -> float:
+    """Check a finite number (``infinite``: +inf allowed too, e.g. no rate limit)."""
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         raise ScenarioError(f'{where}: expected a number, got {v!r}')
-    v = float(v)
-    if math.isnan(v) or (positive and not v > 0) or (nonneg and not v >= 0):
+    try:
+        v = float(v)
+    except OverflowError:
+        raise ScenarioError(f'{where}: {v} is too large') from None
+    if not (math.isfinite(v) or infinite and v == math.inf):
+        raise ScenarioError(f'{where}: must be finite, got {v}')
+    if (positive and not v > 0) or (nonneg and not v >= 0):
         cond = '> 0' if positive else '>= 0'
         raise ScenarioError(f'{where} {cond} failed ({where} = {v})')
     return v
@@ -154,7 +171,8 @@ def _plant_value(key: str, v):
         return Uniform(low, high)
     if key == 'rate_limit_deg_s' and v in ('inf', '.inf'):
         return math.inf
-    return _number(where, v, positive=positive, nonneg=nonneg)
+    return _number(where, v, positive=positive, nonneg=nonneg,
+                   infinite=key == 'rate_limit_deg_s')
 
 
 def _section(data: dict, key: str, allowed: tuple, source: str) -> dict:
@@ -178,8 +196,9 @@ def parse_scenario(data, source: str = '<scenario>') -> Scenario:
     if not isinstance(name, str) or not name:
         raise ScenarioError(f'{source}: name (a non-empty string) is required')
     steps = data.get('steps', 300)
-    if isinstance(steps, bool) or not isinstance(steps, int) or steps < 2:
-        raise ScenarioError(f'{source}: steps must be an integer >= 2, got {steps!r}')
+    if isinstance(steps, bool) or not isinstance(steps, int) or not 2 <= steps <= MAX_STEPS:
+        raise ScenarioError(f'{source}: steps must be an integer in [2, {MAX_STEPS}], '
+                            f'got {steps!r}')
     ref_spec = str(data.get('reference', 'step:10'))
     try:
         reference = parse_reference(ref_spec)
@@ -193,12 +212,19 @@ def parse_scenario(data, source: str = '<scenario>') -> Scenario:
     seed = data.get('seed', 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ScenarioError(f'{source}: seed must be an integer >= 0, got {seed!r}')
-    controller = dict(_section(data, 'controller', _CONTROLLER_KEYS, source))
-    for key in ('sliding_poles', 'reference_poles'):
-        if key in controller:
-            controller[key] = tuple(controller[key])
-    if controller.get('elevon_limit_deg') in ('inf', '.inf'):
-        controller['elevon_limit_deg'] = math.inf
+    try:
+        check_names(data.get('controller') or {}, f'{source}: controller')
+    except ValueError as exc:
+        raise ScenarioError(str(exc)) from None
+    controller = dict(_section(data, 'controller', _controller_keys(), source))
+    known = parameter_declarations()
+    for key, value in controller.items():
+        if value in ('inf', '.inf') and known[key].kind == 'float':
+            value = math.inf
+        try:
+            controller[key] = known[key].check(value)
+        except ValueError as exc:
+            raise ScenarioError(f'{source}: controller: {exc}') from None
     plant = {k: _plant_value(k, v) for k, v in
              _section(data, 'plant', _PLANT_KEYS, source).items()}
     plant.setdefault('model', controller.get('model', 'printed'))
@@ -228,11 +254,17 @@ def load_scenario(path: str | Path) -> Scenario:
     """Read and validate a scenario YAML file (ScenarioError on any problem)."""
     path = Path(path)
     try:
+        if path.stat().st_size > MAX_FILE_BYTES:
+            raise ScenarioError(f'{path}: larger than {MAX_FILE_BYTES} bytes: not a scenario')
         text = path.read_text()
     except OSError as exc:
         raise ScenarioError(f'cannot read scenario {path}: {exc.strerror}') from None
+    except UnicodeDecodeError:
+        raise ScenarioError(f'{path}: not a text file') from None
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         raise ScenarioError(f'{path}: not valid YAML ({exc})') from None
+    except RecursionError:
+        raise ScenarioError(f'{path}: nested too deeply to be a scenario') from None
     return parse_scenario(data, str(path))

@@ -14,6 +14,7 @@ from ..control.autopilot import AutopilotConfig  # noqa: E402
 from ..laws.dsmc import GaoReachingLaw  # noqa: E402
 from ..model.references import parse_reference  # noqa: E402
 from ..sim.simulation import DEFAULT_X0, simulate, SimulationResult  # noqa: E402
+from ..system.files import atomic_savefig  # noqa: E402
 
 FIGURE_NAMES = ('fig3_dsmc_roll_yaw.png', 'fig4_dsmc_input_surface.png',
                 'fig5_mrsmc_input.png', 'fig6_mrsmc_roll.png', 'fig7_mrsmc_yaw.png')
@@ -30,7 +31,7 @@ def caption(result: SimulationResult, *, with_x0: bool = False) -> str:
     if c.law == 'mrsmc':
         law = f'MR-SMC, phi_r={c.phi_r:g}, reference poles {_numbers(c.reference_poles)}'
     else:
-        law = f'DSMC (Gao), q={c.q:g}, eps={c.eps:g}, tau={c.tau_s:g} s'
+        law = f'DSMC (Gao), q={c.q_per_s:g}, eps={c.eps:g}, tau={c.tau_s:g} s'
     x0 = f'; x0 = {_numbers(result.x[0])}' if with_x0 else ''
     return (f'{law}; sliding poles {_numbers(c.sliding_poles)}; {c.model} model (5); '
             f'estimator {c.estimator}{x0}')
@@ -40,7 +41,7 @@ def _save(fig, out: Path, name: str, caption: str) -> Path:
     fig.text(0.5, 0.005, caption, ha='center', va='bottom', fontsize=7)
     fig.tight_layout(rect=(0, 0.04, 1, 1))
     path = out / name
-    fig.savefig(path, dpi=120)
+    atomic_savefig(fig, path, dpi=120)
     plt.close(fig)
     return path
 
@@ -48,7 +49,7 @@ def _save(fig, out: Path, name: str, caption: str) -> Path:
 def plot_regulation(result: SimulationResult, out: Path) -> list[Path]:
     """Fig. 3 (roll and yaw) and Fig. 4 (input, sliding surface with Gao's band)."""
     c = result.config
-    gao = GaoReachingLaw(c.q, c.eps, c.tau_s)
+    gao = GaoReachingLaw(c.q_per_s, c.eps, c.tau_s)
     cap = caption(result, with_x0=True)
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8))
     a.plot(result.t, result.phi)
