@@ -78,7 +78,9 @@ def floor_s(sc, config, runs, chunk_runs, keep: list | None = None) -> float:
     total = cpu = 0.0
     steps = sc.steps
     r_all = np.array([sc.reference(k * config.tau_s) for k in range(steps)])
-    tc, kp, ki, kd, ff, lim, ilim, tau = law.gains
+    g, tau = law.gains, law.tau_s
+    tc, kp, ki, kd, ff = (g.pid_time_constant_s, g.pid_kp_s, g.pid_ki, g.pid_kd_s2, g.pid_ff_s)
+    lim, ilim = g.pid_max_rate_deg_s, g.pid_integrator_limit_deg
     ulim = 2.0 * single.mixer.limit_deg
     for plant in _chunks(sc, config, runs, chunk_runs):
         R, n = plant.x0.shape
