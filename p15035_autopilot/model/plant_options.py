@@ -159,7 +159,12 @@ class PlantOptions:
         return (self.measurement_delay_s + self.measurement_jitter_s * u) / tau_s
 
     def build(self, x0, tau_s: float) -> PlantSimulator:
-        """Build the plant simulator these options describe."""
+        """Build the plant simulator these options describe.
+
+        Its own noise generator (``measure()``, for a plant that runs without end, as the
+        plant node) draws ``default_rng(seed)``, which is :meth:`noise_sequence` only for
+        ``run`` None; ``simulate`` reads :meth:`noise_sequence` through the sensor model.
+        """
         model = perturbed(get_model(self.model), gain_scale=self.gain_scale,
                           pole_scale=self.pole_scale)
         if self.disturbance_sine_deg:
