@@ -10,8 +10,10 @@ issue's 20 by hand: ``P15035_KILL_REPEATS=20``). Domains 92-95.
 
 from __future__ import annotations
 
+import contextlib
 import os
 from pathlib import Path
+import signal
 import subprocess
 import sys
 import time
@@ -25,6 +27,7 @@ pytest.importorskip('rclpy', reason='rclpy (ros-rclpy) not installed')
 from p15035_autopilot.runners.processes import ros_environment  # noqa: E402, I100
 
 REPEATS = int(os.environ.get('P15035_KILL_REPEATS', '3'))
+SIGINT_REPEATS = int(os.environ.get('P15035_SIGINT_REPEATS', '5'))
 GONE_WITHIN_S = 3.0
 UP_TIMEOUT_S = 90.0
 
@@ -54,8 +57,13 @@ def _live(pids) -> list[str]:
             if pid in alive and not alive[pid]]
 
 
-def kill_runner_mid_run(kind: str, tmp_path: Path, domain_id: int) -> tuple[float, list]:
-    """Start ``kind``, SIGKILL it mid-run; (seconds until its children were gone, left)."""
+def kill_runner_mid_run(kind: str, tmp_path: Path, domain_id: int,
+                        sigint_all: bool = False) -> tuple[float, list]:
+    """Start ``kind``, SIGKILL it mid-run; (seconds until its children were gone, left).
+
+    ``sigint_all``: SIGINT to the runner and every node at once instead (a terminal's
+    Ctrl-C to the process group), and the runner itself must be gone too.
+    """
     assert reaper.become_subreaper()
     tmp_path.mkdir(parents=True, exist_ok=True)
     out = tmp_path / kind
@@ -71,8 +79,18 @@ def kill_runner_mid_run(kind: str, tmp_path: Path, domain_id: int) -> tuple[floa
             time.sleep(0.05)
         time.sleep(2.0)  # mid-run: the nodes are stepping
         children = list(reaper.descendants(runner.pid))
-        runner.kill()
-        runner.wait()
+        if sigint_all:
+            for pid in [runner.pid, *children]:
+                with contextlib.suppress(ProcessLookupError):
+                    os.kill(pid, signal.SIGINT)
+            t_signal = time.monotonic()
+            try:
+                runner.wait(GONE_WITHIN_S)
+            except subprocess.TimeoutExpired:
+                return time.monotonic() - t_signal, [f'{runner.pid} the runner itself']
+        else:
+            runner.kill()
+            runner.wait()
         t0 = time.monotonic()
         while _live(children) and time.monotonic() - t0 < GONE_WITHIN_S:
             reaper.reap_zombies()
@@ -119,3 +137,15 @@ def test_a_second_main_job_beside_an_orphaned_plant_sim_is_refused(tmp_path):
     assert 'Traceback' not in result.stderr
     assert len(err) == 1 and 'refused: another process publishes on ROS_DOMAIN_ID 95' in err[0]
     assert '/imu has 2 publishers' in err[0] or '/clock has 2 publishers' in err[0]
+
+
+def test_simultaneous_sigint_of_the_main_job_leaves_nothing(tmp_path):
+    """The issue's 1-in-70 teardown hang: SIGINT to all at once, ``P15035_SIGINT_REPEATS``."""
+    worst = 0.0
+    for i in range(SIGINT_REPEATS):
+        seconds, left = kill_runner_mid_run('closed_loop', tmp_path / str(i), 92,
+                                            sigint_all=True)
+        assert left == [], f'repetition {i}: left running {GONE_WITHIN_S} s after SIGINT: {left}'
+        worst = max(worst, seconds)
+    print(f'closed_loop: {SIGINT_REPEATS} x simultaneous SIGINT, gone after at most '
+          f'{worst:.2f} s (load {os.getloadavg()[0]:.1f})')

@@ -123,7 +123,7 @@ def test_the_requests_that_froze_the_controller(cleanup, tmp_path):
     results, took = live.request(many)
     assert len(results) == 200 and took < ANSWER_WITHIN_S, took
     refused = [r.reason for r in results if not r.successful]
-    assert all(r.startswith('busy:') for r in refused), refused[:3]
+    assert all(r.startswith(('busy:', 'designing:')) for r in refused), refused[:3]
     live.probe.spin_for(1.0)
     gap = live.largest_gap(t_start)
     print(f'\nlargest command gap {gap:.3f} s through the four requests '

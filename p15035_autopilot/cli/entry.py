@@ -15,6 +15,9 @@ import sys
 
 from ..system.stop import install, NODE_EXIT_AFTER_S
 
+RECORDER_EXIT_AFTER_S = 2.5
+"""The recorder still running this long after SIGINT/SIGTERM exits 0 at once."""
+
 
 def controller() -> int:
     """Console script ``controller``."""
@@ -46,7 +49,9 @@ def mavlink_bridge() -> int:
 
 def recorder() -> int:
     """Console script ``recorder``."""
-    install()
+    # Longer than the nodes: finishing the MCAP summary takes a moment; a teardown that
+    # hangs still ends (its bag is on disk up to the last 0.2 s checkpoint: bag-recover).
+    install(RECORDER_EXIT_AFTER_S)
     from ..nodes.recorder import main
     return main()
 

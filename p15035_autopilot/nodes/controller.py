@@ -78,10 +78,13 @@ from ..params.tables import autopilot_config, CONTROLLER, heading_loop
 LOG_THROTTLE_S = 1.0
 DIAGNOSTICS_PERIOD_S = 1.0
 PARAMETER_BUDGET_S = 0.25
-"""Time [s] parameter changes (checks, designs, applying) may take in the executor within
-one second: past it, further changes are refused at once ('busy', send again), so a
-burst (200 parameters in one SetParameters request, 7.5 s before) cannot stop the
-commands for more than about a sample, and every request is answered."""
+"""Time [s] the parameters of one SetParameters request (rclpy runs the callbacks once per
+parameter, back to back) may take in the executor (checks, designs, applying): past it,
+the rest of the request is refused at once ('busy', send again), so a burst (200
+parameters in one request, 7.5 s before) cannot stop the commands, and every request is
+answered."""
+BURST_GAP_S = 0.01
+"""Callbacks closer than this belong to one request (the next request needs a round trip)."""
 DESIGN_WAIT_S = 0.3
 """How long a parameter change waits for its design (run in a worker thread, the current
 design flying meanwhile); a longer design is refused ('designing: send it again'), and
@@ -140,7 +143,7 @@ class Controller(LifecycleNode):
         self._designs: dict = {}  # AutopilotConfig -> Future of its LateralAutopilot
         self._design_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix='design')
         self._config_memo: tuple = (None, None)  # (values key, AutopilotConfig)
-        self._spent: list[tuple[float, float]] = []  # (steady time, s) of parameter work
+        self._burst = [0.0, -1.0]  # parameter work of the request in progress [s], end
         self._start_values = {name: self._p(name) for name in RESTART_ONLY}
         self._cache_parameters([])
 
@@ -352,24 +355,26 @@ class Controller(LifecycleNode):
         return SetParametersResult(successful=True)
 
     def _timed(self, callback, *args):
-        """Run ``callback(*args)`` and count its time against PARAMETER_BUDGET_S."""
+        """Run ``callback(*args)`` and count its time against the request's budget."""
         t0 = time.monotonic()
         try:
             return callback(*args)
         finally:
-            self._spent.append((t0, time.monotonic() - t0))
+            t1 = time.monotonic()
+            self._burst = [self._burst[0] + (t1 - t0), t1]
 
     def _refuse_when_busy(self, parameters):
-        """Refuse at once while parameter work took more than its budget in the last second."""
+        """Refuse at once once the request in progress used its PARAMETER_BUDGET_S."""
         from rcl_interfaces.msg import SetParametersResult
-        now = time.monotonic()
-        self._spent = [(t, d) for t, d in self._spent if now - t < 1.0]
-        spent = sum(d for _, d in self._spent)
+        spent, end = self._burst
+        if time.monotonic() - end > BURST_GAP_S:  # a new request
+            self._burst = [0.0, time.monotonic()]
+            return SetParametersResult(successful=True)
         if spent > PARAMETER_BUDGET_S:
             return SetParametersResult(
-                successful=False, reason=f'busy: parameter changes took {spent:.2f} s in the '
-                f'last second (budget {PARAMETER_BUDGET_S:g} s, so that the commands keep '
-                'flowing): send it again')
+                successful=False, reason=f'busy: this request took {spent:.2f} s of parameter '
+                f'work (budget {PARAMETER_BUDGET_S:g} s, so that the commands keep flowing): '
+                'send the rest again')
         return SetParametersResult(successful=True)
 
     def _design(self, config):
