@@ -1,7 +1,7 @@
-"""Write the node parameter tables of docs/parameters.md from p15035_autopilot.params.tables.
+"""Write docs/parameters.md's tables and config/controller.yaml from the declarations.
 
-    .venv/bin/python tools/parameter_table.py           # rewrite docs/parameters.md's tables
-    .venv/bin/python tools/parameter_table.py --check   # exit 1 if they are out of date
+    .venv/bin/python tools/parameter_table.py           # rewrite both
+    .venv/bin/python tools/parameter_table.py --check   # exit 1 if either is out of date
 
 The tables go between the lines ``<!-- parameter-table:begin -->`` and
 ``<!-- parameter-table:end -->``; the text around them is written by hand and kept.
@@ -15,11 +15,13 @@ from pathlib import Path
 import sys
 import tempfile
 
-from p15035_autopilot.params.tables import markdown_all
+from p15035_autopilot.params.tables import defaults_yaml, markdown_all
 
 BEGIN = '<!-- parameter-table:begin -->'
 END = '<!-- parameter-table:end -->'
-DOC = Path(__file__).resolve().parents[1] / 'docs' / 'parameters.md'
+ROOT = Path(__file__).resolve().parents[1]
+DOC = ROOT / 'docs' / 'parameters.md'
+CONTROLLER_YAML = ROOT / 'config' / 'controller.yaml'
 
 
 def render(text: str) -> str:
@@ -48,21 +50,28 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--check', action='store_true', help='only check, write nothing')
     parser.add_argument('--file', type=Path, default=DOC,
                         help=f'markdown file with the markers (default {DOC.name} in docs/)')
+    parser.add_argument('--config', type=Path, default=None,
+                        help='controller defaults file to write (default config/controller.yaml '
+                             'with the default --file, none otherwise)')
     args = parser.parse_args(argv)
+    config = args.config or (CONTROLLER_YAML if args.file == DOC else None)
     try:
         text = args.file.read_text()
         new = render(text)
     except (OSError, ValueError) as exc:
         parser.error(f'{args.file}: {exc}')
+    outputs = [(args.file, text, new)]
+    if config is not None:
+        outputs.append((config, config.read_text() if config.exists() else '',
+                        defaults_yaml('controller')))
+    stale = [(path, fresh) for path, old, fresh in outputs if fresh != old]
     if args.check:
-        if new != text:
-            print(f'{args.file}: parameter tables out of date; run tools/parameter_table.py',
-                  file=sys.stderr)
-            return 1
-        return 0
-    if new != text:
-        _write(args.file, new)
-        print(f'{args.file}: parameter tables written')
+        for path, _ in stale:
+            print(f'{path}: out of date; run tools/parameter_table.py', file=sys.stderr)
+        return 1 if stale else 0
+    for path, fresh in stale:
+        _write(path, fresh)
+        print(f'{path}: written')
     return 0
 
 

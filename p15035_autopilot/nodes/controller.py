@@ -415,10 +415,6 @@ class Controller(LifecycleNode):
         check_qualified(values['model'], values['allow_unqualified_model'])
         if config != self.autopilot.config:
             self._design(config)
-        if config.law != 'mrsmc' and (config.reference_poles, config.phi_r) != (
-                self.autopilot.config.reference_poles, self.autopilot.config.phi_r):
-            # Check the reference model now, so a later switch to mrsmc cannot fail.
-            self._design(config.with_changes(law='mrsmc'))
         heading_loop(values)
 
     def _on_parameters_set(self, parameters) -> None:
@@ -631,7 +627,7 @@ class Controller(LifecycleNode):
 
     def _safe(self, command):
         """Return the command if finite and within limits, else neutral surfaces."""
-        lim = self.autopilot.config.elevon_limit_deg
+        lim = self.autopilot.config.mixer.elevon_limit_deg
         ok = all(math.isfinite(v) and abs(v) <= lim + 1e-9
                  for v in (command.left_deg, command.right_deg))
         return command if ok else self.autopilot.mixer.neutral()

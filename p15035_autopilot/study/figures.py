@@ -31,7 +31,7 @@ def caption(result: SimulationResult, *, with_x0: bool = False) -> str:
     if c.law == 'mrsmc':
         law = f'MR-SMC, phi_r={c.phi_r:g}, reference poles {_numbers(c.reference_poles)}'
     else:
-        law = f'DSMC (Gao), q={c.q:g}, eps={c.eps:g}, tau={c.tau_s:g} s'
+        law = f'DSMC (Gao), q={c.q_per_s:g}, eps={c.eps:g}, tau={c.tau_s:g} s'
     x0 = f'; x0 = {_numbers(result.x[0])}' if with_x0 else ''
     return (f'{law}; sliding poles {_numbers(c.sliding_poles)}; {c.model} model (5); '
             f'estimator {c.estimator}{x0}')
@@ -49,7 +49,7 @@ def _save(fig, out: Path, name: str, caption: str) -> Path:
 def plot_regulation(result: SimulationResult, out: Path) -> list[Path]:
     """Fig. 3 (roll and yaw) and Fig. 4 (input, sliding surface with Gao's band)."""
     c = result.config
-    gao = GaoReachingLaw(c.q, c.eps, c.tau_s)
+    gao = GaoReachingLaw(c.q_per_s, c.eps, c.tau_s)
     cap = caption(result, with_x0=True)
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8))
     a.plot(result.t, result.phi)
