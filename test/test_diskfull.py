@@ -53,12 +53,28 @@ def test_identify_on_a_full_disk(tmp_path, size, fill):
     assert 'model.png' not in left or left['model.png'] > 10_000
 
 
-@pytest.mark.parametrize('size', ['8k', '100k'])
-def test_montecarlo_on_a_full_disk(tmp_path, size):
+def test_montecarlo_too_large_for_the_disk_is_refused_before_any_run(tmp_path):
     disk = tmp_path / 'disk'
     result = run_on_tmpfs([P15035, 'montecarlo', '--scenario',
                            str(ROOT / 'config/scenarios/robust.yaml'), '--runs', '300',
-                           '--laws', 'dsmc,pid', '--out', str(disk / 'mc')], disk, size)
-    err = _one_clear_line(result)
-    assert 'runs.csv' in err
-    assert listing(result.stdout) == {}  # no truncated runs.csv, no leftover temp file
+                           '--laws', 'dsmc,pid', '--out', str(disk / 'mc')], disk, '8k')
+    err = result.stderr.strip().splitlines()
+    assert result.returncode == 2 and 'Traceback' not in result.stderr
+    assert 'writes about' in err[-1] and 'free' in err[-1]
+    assert listing(result.stdout) == {}
+
+
+def test_montecarlo_whose_figures_fill_the_disk(tmp_path):
+    """The estimate passes (10 runs), the figures (tens of kB each) do not fit in 100k."""
+    disk = tmp_path / 'disk'
+    result = run_on_tmpfs([P15035, 'montecarlo', '--scenario',
+                           str(ROOT / 'config/scenarios/robust.yaml'), '--runs', '10',
+                           '--laws', 'dsmc,pid', '--figures', '--out', str(disk / 'mc')],
+                          disk, '100k', fill=40_000)
+    _one_clear_line(result)
+    left = listing(result.stdout)
+    left.pop('filler', None)
+    assert not any('.tmp-' in name for name in left), left
+    # what is there is whole: runs.csv, if written before the figures, has its 20 rows
+    assert set(left) <= {'mc/runs.csv', 'mc/summary.md', 'mc/boxplots.png', 'mc/pareto.png'}
+    assert 'mc/runs.csv' not in left or left['mc/runs.csv'] > 1000

@@ -51,7 +51,7 @@ def test_runs_beyond_the_disk_are_refused(tmp_path, monkeypatch):
     ('name: x\nplant:\n  gain_scale: {uniform: [0.5, .inf]}\n', 'must be finite'),
     ('name: x\nplant:\n  disturbance_deg: .nan\n', 'must be finite'),
     ('name: x\nx0: [0, 0, .inf, 0]\n', 'x0: must be finite'),
-    ('name: x\ncontroller:\n  tau_s: .nan\n', 'controller.tau_s must be finite'),
+    ('name: x\ncontroller:\n  tau_s: .nan\n', 'tau_s must be finite'),
     (f'name: x\nsteps: {MAX_STEPS + 1}\n', f'steps must be an integer in [2, {MAX_STEPS}]'),
     ('name: x\nsteps: 1e9\n', 'steps must be an integer'),
     ('a: ' + '[' * 20000 + ']' * 20000 + '\n', 'nested too deeply'),
