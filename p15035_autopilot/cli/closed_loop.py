@@ -69,6 +69,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f'closed-loop: {m["stopped"]}; nodes stopped (exit codes {m["exit_codes"]}, '
               f'left running: {m["left_running"]}); recording finished in {m["bag"]}')
         return 0
+    if 'logs' in m and 'steps' not in m:  # failed before any metrics: one line
+        print(f'closed-loop: {"; ".join(m["failed"])} (node logs in '
+              f'{Path(next(iter(m["logs"].values()))).parent})' if m['logs'] else
+              f'closed-loop: {"; ".join(m["failed"])}', file=sys.stderr)
+        return 1
     shown = {k: v for k, v in m.items() if k != 'messages_recorded'}
     for key, value in shown.items():
         print(f'{key:38s} {value}')

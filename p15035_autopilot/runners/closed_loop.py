@@ -331,7 +331,8 @@ def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
                 error = 'the outputs of the last step were not all recorded'
         if not complete and not error and not STOP:
             dead = procs.dead()
-            error = (f'{", ".join(dead)} ended during the run' if dead else
+            error = (', '.join(f'{name} ended (code {procs[name].returncode})'
+                               for name in dead) + ' during the run' if dead else
                      f'{steps} steps were not recorded before the deadline')
         if STOP:
             error = f'stopped by {signal_name(STOP.signal)}'
@@ -526,10 +527,18 @@ def run(out: Path, steps: int, domain_id: int, timeout_s: float = 120.0,
     if facts['stopped']:
         return {'stopped': facts['error'], 'mcap': facts['mcap'], 'bag': facts['bag'],
                 'exit_codes': facts['exit_codes'], 'left_running': facts['left_running']}
-    if not Path(facts['mcap']).is_file():  # the recorder never started
-        return {'failed': [facts['error'] or f'no recording {facts["mcap"]}'],
-                'exit_codes': facts['exit_codes'], 'left_running': facts['left_running'],
-                'logs': facts['logs']}
+    recorder_code = facts['exit_codes'].get('recorder')
+    recorder_ended = recorder_code not in (0, None) and not facts['complete']
+    if not Path(facts['mcap']).is_file() or recorder_ended:
+        # The recorder never started, or it ended mid-run (its bag is unfinished:
+        # p15035 bag-recover makes it readable): no metrics from it.
+        error = facts['error'] or f'no recording {facts["mcap"]}'
+        if recorder_ended:
+            error = f'recorder ended (code {recorder_code}) during the run'
+        if Path(facts['mcap']).is_file():
+            error += f' (p15035 bag-recover {facts["bag"]} makes its bag readable)'
+        return {'failed': [error], 'exit_codes': facts['exit_codes'],
+                'left_running': facts['left_running'], 'logs': facts['logs']}
     rec = load_recording(Path(facts['mcap']), steps)
     m = metrics(rec, sim, facts)
     m['bag'] = facts['bag']
