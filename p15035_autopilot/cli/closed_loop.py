@@ -63,7 +63,9 @@ def main(argv: list[str] | None = None) -> int:
         m = run(args.out, args.steps, args.domain_id, args.timeout, args.foxglove,
                 args.foxglove_wait)
     except (OSError, ValueError) as exc:
-        print(f'closed-loop: {exc}', file=sys.stderr)
+        from ..system.files import is_output_error, output_error
+        print(f'closed-loop: {output_error(exc) if is_output_error(exc) else exc}',
+              file=sys.stderr)
         return 1
     if 'stopped' in m:
         print(f'closed-loop: {m["stopped"]}; nodes stopped (exit codes {m["exit_codes"]}, '

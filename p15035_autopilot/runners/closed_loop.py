@@ -514,6 +514,16 @@ def checks(m: dict) -> list[str]:
     return failed
 
 
+def _disk_note(out: Path) -> str:
+    """'; the disk of OUT is full' when it has less than 64 kB free ('' otherwise)."""
+    import shutil
+    try:
+        free = shutil.disk_usage(out).free
+    except OSError:
+        return ''
+    return f'; the disk of {out} is full ({free} bytes free)' if free < 65536 else ''
+
+
 def run(out: Path, steps: int, domain_id: int, timeout_s: float = 120.0,
         foxglove_port: int | None = None, foxglove_wait: bool = False) -> dict:
     """Run the whole main job; return the metrics (with 'failed' checks)."""
@@ -534,12 +544,18 @@ def run(out: Path, steps: int, domain_id: int, timeout_s: float = 120.0,
         # p15035 bag-recover makes it readable): no metrics from it.
         error = facts['error'] or f'no recording {facts["mcap"]}'
         if recorder_ended:
-            error = f'recorder ended (code {recorder_code}) during the run'
+            error = f'recorder ended (code {recorder_code}) during the run{_disk_note(out)}'
         if Path(facts['mcap']).is_file():
             error += f' (p15035 bag-recover {facts["bag"]} makes its bag readable)'
         return {'failed': [error], 'exit_codes': facts['exit_codes'],
                 'left_running': facts['left_running'], 'logs': facts['logs']}
-    rec = load_recording(Path(facts['mcap']), steps)
+    try:
+        rec = load_recording(Path(facts['mcap']), steps)
+    except Exception as exc:  # noqa: B902 (any reader error of a damaged file: one line)
+        return {'failed': [f'the recording {facts["bag"]} is unreadable '
+                           f'({type(exc).__name__}){_disk_note(out)}'],
+                'exit_codes': facts['exit_codes'], 'left_running': facts['left_running'],
+                'logs': facts['logs']}
     m = metrics(rec, sim, facts)
     m['bag'] = facts['bag']
     m['figures'] = [str(p) for p in write_figures(rec, sim, out)]
