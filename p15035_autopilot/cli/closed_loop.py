@@ -63,12 +63,19 @@ def main(argv: list[str] | None = None) -> int:
         m = run(args.out, args.steps, args.domain_id, args.timeout, args.foxglove,
                 args.foxglove_wait)
     except (OSError, ValueError) as exc:
-        print(f'closed-loop: {exc}', file=sys.stderr)
+        from ..system.files import is_output_error, output_error
+        print(f'closed-loop: {output_error(exc) if is_output_error(exc) else exc}',
+              file=sys.stderr)
         return 1
     if 'stopped' in m:
         print(f'closed-loop: {m["stopped"]}; nodes stopped (exit codes {m["exit_codes"]}, '
               f'left running: {m["left_running"]}); recording finished in {m["bag"]}')
         return 0
+    if 'logs' in m and 'steps' not in m:  # failed before any metrics: one line
+        print(f'closed-loop: {"; ".join(m["failed"])} (node logs in '
+              f'{Path(next(iter(m["logs"].values()))).parent})' if m['logs'] else
+              f'closed-loop: {"; ".join(m["failed"])}', file=sys.stderr)
+        return 1
     shown = {k: v for k, v in m.items() if k != 'messages_recorded'}
     for key, value in shown.items():
         print(f'{key:38s} {value}')
