@@ -52,6 +52,17 @@ flight-demo: setup
 	$(VENV)/bin/p15035 identify --log $(OUT)/flight/ident-flight/trajectory.csv --out $(OUT)/flight/model.yaml
 	$(PY) -m p15035_autopilot.cli.flight_demo --model $(OUT)/flight/model.yaml --out $(OUT)/flight/ros
 
+# The integrator's path on the JSBSim X8 (issue 21): identification flight and identify at
+# RATE_HZ, then sim_vehicle --plant jsbsim <-> signed MAVLink 2 <-> mavlink_bridge <-> ROS 2
+# <-> controller + reference in real time, and the same flight through p15035 fly; exits
+# non-zero unless every process exits 0 and the roll RMS is within 15 % of fly's.
+RATE_HZ ?= 5
+.PHONY: mavlink-flight-demo
+mavlink-flight-demo: setup
+	$(VENV)/bin/p15035 fly --law pid --excite prbs --duration-s 300 --rate-hz $(RATE_HZ) --out $(OUT)/mavlink-flight/ident-flight --no-figures
+	$(VENV)/bin/p15035 identify --log $(OUT)/mavlink-flight/ident-flight/trajectory.csv --rate-hz $(RATE_HZ) --out $(OUT)/mavlink-flight/model.yaml
+	$(PY) -m p15035_autopilot.cli.mavlink_flight_demo --model $(OUT)/mavlink-flight/model.yaml --out $(OUT)/mavlink-flight/chain
+
 # The robustness study of the README (issue 11): tune every law on the robust set's
 # training draws (seed 15035), evaluate on held-out draws (seed 4242) with the paper's
 # parameters and with the tuned ones, score the tuned laws on the harder sets, and print

@@ -7,15 +7,20 @@ identified linear model (no turbulence, the aircraft's elevon limit; the modelli
 gap). The metric is the flight's:
 RMS of roll minus roll command from 2.5 s after each edge. Prints a Markdown table and
 writes it with the raw numbers to OUT/flight_table.md and OUT/flight_table.json.
+``--doc docs/flight.md`` also replaces the doc's tables between their markers
+(``<!-- flight-table -->`` ... ``<!-- /flight-table -->``, the same for
+``identify-table``); test/test_flight_doc.py checks the doc against a fresh run.
 
-    .venv/bin/python bench/flight_table.py --out out
+    .venv/bin/python bench/flight_table.py --out out --tune --doc docs/flight.md
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 from pathlib import Path
+import re
 import sys
 
 from p15035_autopilot.cli.fly import flight_config
@@ -56,6 +61,8 @@ def main_(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--out', type=Path, default=Path('out'))
     ap.add_argument('--reuse', action='store_true', help='reuse OUT/model.yaml')
+    ap.add_argument('--doc', type=Path, default=None, metavar='FILE',
+                    help='replace the tables between the markers of FILE (docs/flight.md)')
     ap.add_argument('--tune', action='store_true',
                     help='add pid and lqr tuned on the identified model by '
                          'tools/tune_baselines.py (minutes)')
@@ -67,6 +74,7 @@ def main_(argv=None) -> int:
               '--out', str(out / 'ident-flight'), '--no-figures'])
         main(['identify', '--log', str(out / 'ident-flight' / 'trajectory.csv'),
               '--out', str(model)])
+    identify_table = _identify_table(model)
     aircraft = find_aircraft('x8')
     reference = parse_reference(REFERENCE)
     rows, raw = [], []
@@ -107,7 +115,34 @@ def main_(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     (out / 'flight_table.md').write_text(text)
     (out / 'flight_table.json').write_text(json.dumps(raw, indent=2, default=str) + '\n')
+    if args.doc:
+        replace_block(args.doc, 'identify-table', identify_table)
+        replace_block(args.doc, 'flight-table', text)
     return 0
+
+
+def _identify_table(model: Path) -> str:
+    """The held-out VAF/fit table of section 2 (identify's report in the model file)."""
+    import yaml
+    held = yaml.safe_load(model.read_text())['report']['held_out']
+    lines = ['| held out | VAF | fit | (ARX alone: VAF) |', '|---|---|---|---|']
+    for name, label in (('phi', 'roll phi'), ('psi', 'yaw psi')):
+        h = held[name]
+        lines.append(f'| {label} | {h["vaf_percent"]:.2f} % | {h["fit_percent"]:.2f} % | '
+                     f'{h["arx_vaf_percent"]:.2f} % |')
+    return '\n'.join(lines) + '\n'
+
+
+def replace_block(path: Path, name: str, text: str) -> None:
+    """Replace what stands between ``<!-- name -->`` and ``<!-- /name -->`` in path."""
+    doc = path.read_text()
+    pattern = re.compile(rf'(<!-- {name} -->\n).*?(<!-- /{name} -->)', re.S)
+    if not pattern.search(doc):
+        raise SystemExit(f'{path}: no <!-- {name} --> ... <!-- /{name} --> block')
+    new = pattern.sub(lambda m: m.group(1) + text + m.group(2), doc)
+    tmp = path.with_name(path.name + '.tmp')
+    tmp.write_text(new)
+    os.replace(tmp, path)
 
 
 def _tuned_rows(model: Path) -> list:

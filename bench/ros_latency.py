@@ -1,6 +1,10 @@
 """(c) ROS closed-loop latency: state message stamp -> command arrival at the plant.
 
     .venv/bin/python bench/ros_latency.py [--samples-5hz N] [--samples-200hz N] [--repeats R]
+    .venv/bin/python bench/ros_latency.py --rates 50 --model out/rates/50hz/model.yaml
+
+``--rates 50 --model FILE``: the loop rate of issue 21, the controller designed on a
+50 Hz model file (its own rate), written as section (c50) of RESULTS.md.
 
 The real controller node runs as its own process (``trigger: imu``, reliable QoS, DSMC on
 the Kalman estimate); this script is the plant: it publishes sensor_msgs/Imu stamped with
@@ -37,7 +41,8 @@ TARGET_RATIO = 1.2
 WARMUP = 5
 
 
-def measure(rate_hz: float, samples: int, domain_id: int, floor: bool = False) -> np.ndarray:
+def measure(rate_hz: float, samples: int, domain_id: int, floor: bool = False,
+            model: str | None = None) -> np.ndarray:
     """Latencies [ms] of ``samples`` commands at ``rate_hz`` (after WARMUP ones).
 
     ``floor``: against the bare relay instead of the controller node.
@@ -53,7 +58,8 @@ def measure(rate_hz: float, samples: int, domain_id: int, floor: bool = False) -
 
     controller = (start_floor('relay', env) if floor else
                   start_node('controller', {'law': 'dsmc', 'trigger': 'imu',
-                                            'imu_qos': 'reliable'}, env))
+                                            'imu_qos': 'reliable',
+                                            **({'model': model} if model else {})}, env))
     rclpy.init()
     node = rclpy.create_node('bench_latency_plant')
     qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -100,15 +106,22 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument('--samples-5hz', type=int, default=150)
     p.add_argument('--samples-200hz', type=int, default=4000)
+    p.add_argument('--samples-50hz', type=int, default=1500)
     p.add_argument('--repeats', type=int, default=3)
+    p.add_argument('--rates', default='5,200', help='comma-separated: 5, 50 and/or 200')
+    p.add_argument('--model', default=None, help="the controller's model file (default: "
+                   'printed)')
     args = p.parse_args()
     rows = []
     load = os.getloadavg()[0]
-    for rate, n, domain in ((5.0, args.samples_5hz, 90), (200.0, args.samples_200hz, 91)):
+    samples = {5.0: args.samples_5hz, 50.0: args.samples_50hz, 200.0: args.samples_200hz}
+    rates = [float(r) for r in args.rates.split(',')]
+    plan = [(r, samples[r], 90 + i) for i, r in enumerate(rates)]
+    for rate, n, domain in plan:
         runs = {'controller': [], 'bare relay': []}
         for _ in range(args.repeats):
             for who in runs:  # alternate: both see the same moment of the machine
-                ms = measure(rate, n, domain, floor=who == 'bare relay')
+                ms = measure(rate, n, domain, floor=who == 'bare relay', model=args.model)
                 r = (ms.size, np.percentile(ms, 50), np.percentile(ms, 99), ms.max())
                 runs[who].append(r)
                 load = max(load, os.getloadavg()[0])
@@ -124,7 +137,8 @@ def main() -> None:
             '(bench/ros_floor.py: Imu in, JointState with its stamp out; same QoS, executor '
             'and spin loop, no law), run alternately with the controller. Median of '
             f'{args.repeats} runs each, fresh processes (range in brackets); load average up '
-            f'to {load:.2f} (the machine is shared).', '',
+            f'to {load:.2f} (the machine is shared).'
+            + (f' Controller model: `{args.model}`.' if args.model else ''), '',
             '| rate | process | samples per run | p50 [ms] | p99 [ms] | max [ms] | '
             'p99 ratio to the relay | target | verdict |',
             '| --- | --- | --- | --- | --- | --- | --- | --- | --- |']
@@ -142,7 +156,10 @@ def main() -> None:
         body.append(f'| {rate:g} Hz | bare relay (floor) | {n} | {btext} | 1 | — | — |')
         print(f'{rate:g} Hz median p99: controller {med[2]:.3f} ms, bare relay {bmed[2]:.3f} '
               f'ms, ratio {ratio:.2f} (target <= {TARGET_RATIO}: {verdict(ok)})')
-    update_results('(c) ROS closed-loop latency', '\n'.join(body))
+    section = ('(c) ROS closed-loop latency' if rates == [5.0, 200.0] else
+               f'(c{",".join(f"{r:g}" for r in rates)}) ROS closed-loop latency at '
+               + ', '.join(f'{r:g} Hz' for r in rates))
+    update_results(section, '\n'.join(body))
 
 
 if __name__ == '__main__':

@@ -14,9 +14,11 @@ import sys
 from msg_adapters import mavlink as mavadapt
 import yaml
 
+from ..flight.jsbsim_plant import TURBULENCE
 from ..mavlink.link import load_signing_key, SigningKeyError
 from ..mavlink.sim_vehicle import AUTOPILOTS, load_output_params, log, SimVehicle
 from ..model.plant import TAU_S
+from ..model.rates import check_rate
 from ..system.stop import install as install_stop_flag, NODE_EXIT_AFTER_S
 
 
@@ -32,6 +34,14 @@ def non_negative(text: str) -> float:
     if not (math.isfinite(value) and value >= 0):
         raise argparse.ArgumentTypeError(f'must be >= 0, got {text!r}')
     return value
+
+
+def rate(text: str) -> float:
+    try:
+        check_rate(float(text))
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc))
+    return float(text)
 
 
 def state_vector(text: str) -> tuple:
@@ -59,6 +69,19 @@ def build_parser() -> argparse.ArgumentParser:
                    help='ATTITUDE rate before any SET_MESSAGE_INTERVAL (0: not streamed)')
     p.add_argument('--config', help="YAML with the bridge's output mapping "
                    '(config/mavlink_bridge.yaml)')
+    p.add_argument('--plant', choices=('linear', 'jsbsim'), default='linear',
+                   help="linear: the paper's model at 5 Hz (--model); jsbsim: the JSBSim "
+                        'aircraft of p15035 fly with its longitudinal hold (--aircraft)')
+    p.add_argument('--aircraft', default='x8', help='jsbsim: aircraft name or XML path')
+    p.add_argument('--turbulence', choices=list(TURBULENCE), default='none',
+                   help='jsbsim: MIL-F-8785C / Tustin turbulence level (seed: --seed)')
+    p.add_argument('--rate-hz', type=rate, default=1.0 / TAU_S,
+                   help='jsbsim: loop rate [Hz], 5..100 (the linear plant runs at 5)')
+    p.add_argument('--fdm-rate-hz', type=positive, default=100.0,
+                   help='jsbsim: FDM rate [Hz], a whole multiple of --rate-hz')
+    p.add_argument('--wait-for-command', action='store_true',
+                   help='hold the plant at its start until the first surface command (the '
+                        'flight begins when the controller takes over)')
     p.add_argument('--model', choices=('printed', 'factored'), default='printed')
     p.add_argument('--x0', type=state_vector, default=None, help='initial plant state')
     p.add_argument('--disturbance-deg', type=float, default=0.0)
@@ -92,12 +115,16 @@ def main(args=None) -> int:
             key = load_signing_key(opts.signing_key_file)
         except SigningKeyError as exc:
             parser.error(str(exc))
+    if opts.plant == 'linear' and opts.rate_hz != 1.0 / TAU_S:
+        parser.error('--rate-hz: the linear plant runs at the model rate, 5 Hz')
     try:
         vehicle = SimVehicle(opts, cfg, key)
-    except (OSError, ValueError) as exc:
-        parser.error(f'--url {opts.url}: {exc}')
-    log.info('%s fixed wing, sysid %d, on %s, plant %s at %.1f Hz (x%g), signing %s',
-             opts.autopilot, opts.system_id, opts.url, opts.model, 1 / TAU_S,
+    except (OSError, ValueError, RuntimeError) as exc:
+        parser.error(f'{exc}')
+    plant = (f'jsbsim {opts.aircraft} (turbulence {opts.turbulence}, seed {opts.seed})'
+             if opts.plant == 'jsbsim' else f'{opts.model}')
+    log.info('%s fixed wing, sysid %d, on %s, plant %s at %g Hz (x%g), signing %s',
+             opts.autopilot, opts.system_id, opts.url, plant, 1 / vehicle.tau_s,
              opts.speedup, 'ON' if key is not None else 'OFF (no --signing-key-file)')
     try:
         vehicle.run(lambda: bool(stopping))

@@ -121,7 +121,7 @@ class Controller(Node):
         self.create_subscription(Imu, 'imu', self._on_imu, imu_qos,
                                  event_callbacks=self._matched_events('imu'))
         # The config's period: a model file's own (its rate), not the parameter's 0.2 s.
-        self.timer = self.create_timer(self.config.tau_s, self._on_timer)
+        self.timer = self.create_timer(self.autopilot.config.tau_s, self._on_timer)
         self._log_start(imu_qos)
         # Diagnostics also when no step runs (waiting for inputs, or the sim clock stopped).
         self.create_timer(DIAGNOSTICS_PERIOD_S, self._on_diagnostics_timer,

@@ -48,26 +48,32 @@ def _key_file(path: Path) -> Path:
 
 
 def commands(port: int, key: Path, out: Path, law: str, mode: str, reference: str,
-             x0: str | None = None) -> dict:
+             x0: str | None = None, vehicle: tuple = (), bridge: tuple = (),
+             controller: tuple = ()) -> dict:
     """Return the four command lines (python -m: no install step needed).
 
     Each starts through :mod:`p15035_autopilot.cli.entry`, which installs the stop handlers
     before the heavy imports (a SIGINT during a child's start-up is not lost).
+    ``vehicle`` adds sim_vehicle options, ``bridge`` and ``controller`` parameters
+    (``name:=value``).
     """
     py = [sys.executable, '-m', 'p15035_autopilot.cli.entry']
     shape, amplitude, period = (reference.split(':') + ['10', '20'])[:3]
     return {
         'sim_vehicle': [*py, 'sim_vehicle',
                         '--url', f'udpout:127.0.0.1:{port}', '--signing-key-file', str(key),
-                        '--log-csv', str(out / 'vehicle.csv')] + (['--x0', x0] if x0 else []),
+                        '--log-csv', str(out / 'vehicle.csv')] + (['--x0', x0] if x0 else [])
+        + list(vehicle),
         'mavlink_bridge': [*py, 'mavlink_bridge', '--ros-args',
                            '-p', f'connection_url:=udpin:127.0.0.1:{port}',
-                           '-p', f'signing_key_file:={key}', '-p', f'output_mode:={mode}'],
+                           '-p', f'signing_key_file:={key}', '-p', f'output_mode:={mode}']
+        + [a for p in bridge for a in ('-p', p)],
         'reference': [*py, 'reference', '--ros-args',
                       '-p', f'shape:={shape}', '-p', f'amplitude_deg:={float(amplitude)}',
                       '-p', f'period_s:={float(period)}'],
         'controller': [*py, 'controller', '--ros-args',
-                       '-p', f'law:={law}', '-p', 'trigger:=imu'],
+                       '-p', f'law:={law}', '-p', 'trigger:=imu']
+        + [a for p in controller for a in ('-p', p)],
     }
 
 
@@ -93,8 +99,12 @@ def tracking(rows: list[tuple[float, float, float]], settle_s: float = SETTLE_S)
 
 def run(duration_s: float, out: Path, law: str = 'mrsmc', mode: str = 'rc_override',
         reference: str = 'square:10:20', domain_id: int | None = None,
-        x0: str | None = None) -> dict:
+        x0: str | None = None, vehicle: tuple = (), bridge: tuple = (),
+        controller: tuple = ()) -> dict:
     """Start the four processes, record roll and reference, stop them; the report.
+
+    ``vehicle``, ``bridge``, ``controller``: extra options of the command lines (see
+    :func:`commands`; the JSBSim flight of :mod:`~p15035_autopilot.runners.mavlink_flight`).
 
     ``duration_s`` [s] of the loop are recorded, counted from the first roll sample
     (with a reference): the start-up of the four processes (imports, discovery, the
@@ -135,7 +145,8 @@ def run(duration_s: float, out: Path, law: str = 'mrsmc', mode: str = 'rc_overri
     node.create_subscription(Imu, 'imu', on_imu, qos_profile_sensor_data)
     procs = Children()
     try:
-        lines = commands(_free_port(), key, out, law, mode, reference, x0)
+        lines = commands(_free_port(), key, out, law, mode, reference, x0, vehicle, bridge,
+                         controller)
         for name, cmd in lines.items():
             procs.start(name, cmd, out, env=env)
         start_deadline = time.monotonic() + START_TIMEOUT_S
@@ -164,8 +175,17 @@ def run(duration_s: float, out: Path, law: str = 'mrsmc', mode: str = 'rc_overri
               'start_up_s': round(rows[0][0], 3) if rows else None, **tracking(rows)}
     if STOP:
         report['stopped_after_s'] = round(time.monotonic() - t0, 3)
-    (out / 'report.json').write_text(json.dumps(report, indent=2) + '\n')
+    write_report(out, report)
     return report
+
+
+def write_report(out: Path, report: dict) -> Path:
+    """Write ``out/report.json`` (a temporary name renamed when complete)."""
+    path = out / 'report.json'
+    tmp = path.with_name(path.name + '.tmp')
+    tmp.write_text(json.dumps(report, indent=2) + '\n')
+    os.replace(tmp, path)
+    return path
 
 
 def exit_now(status: int) -> None:

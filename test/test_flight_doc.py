@@ -1,0 +1,69 @@
+"""docs/flight.md's tables are what the commands print now (a small case, run fresh).
+
+``bench/flight_table.py --tune --doc docs/flight.md`` writes the tables between their
+markers; this test re-runs the identification (300 s flight, identify) and one cell of
+the flight table (mrsmc with the model's design, light turbulence, 120 s) and compares
+them with the doc's numbers as printed (two decimals). The flights are deterministic
+(seeded turbulence), so any change of the results shows here.
+"""
+
+import json
+from pathlib import Path
+import re
+
+from p15035_autopilot.cli.fly import flight_config
+from p15035_autopilot.cli.main import build_parser, main
+from p15035_autopilot.flight.aircraft import find_aircraft
+from p15035_autopilot.flight.fly import fly, metrics
+from p15035_autopilot.model.references import parse_reference
+import pytest
+
+jsbsim = pytest.importorskip('jsbsim', reason='the flight studies need the jsbsim package')
+
+DOC = Path(__file__).resolve().parents[1] / 'docs' / 'flight.md'
+HALF_LAST_DIGIT = 0.005 + 1e-9
+
+
+def block(name: str) -> list[list[str]]:
+    """Rows (cells) of the Markdown table between <!-- name --> and <!-- /name -->."""
+    text = DOC.read_text()
+    m = re.search(rf'<!-- {name} -->\n(.*?)<!-- /{name} -->', text, re.S)
+    assert m, f'{DOC}: no {name} block'
+    rows = [[c.strip() for c in line.strip().strip('|').split('|')]
+            for line in m.group(1).splitlines() if line.startswith('|')]
+    return rows[2:]                                   # below the header and the rule
+
+
+@pytest.fixture(scope='module')
+def identified(tmp_path_factory):
+    out = tmp_path_factory.mktemp('flight_doc')
+    assert main(['fly', '--law', 'pid', '--excite', 'prbs', '--duration-s', '300', '--out',
+                 str(out / 'ident-flight'), '--no-figures', '--json']) == 0
+    assert main(['identify', '--log', str(out / 'ident-flight' / 'trajectory.csv'), '--out',
+                 str(out / 'model.yaml'), '--json']) == 0
+    return out
+
+
+def test_identify_table_is_current(identified, capsys):
+    capsys.readouterr()
+    import yaml
+    held = yaml.safe_load((identified / 'model.yaml').read_text())['report']['held_out']
+    rows = {r[0]: r for r in block('identify-table')}
+    for name, label in (('phi', 'roll phi'), ('psi', 'yaw psi')):
+        doc_vaf = float(rows[label][1].rstrip(' %'))
+        assert abs(doc_vaf - held[name]['vaf_percent']) <= HALF_LAST_DIGIT, (label, doc_vaf)
+
+
+def test_flight_table_cell_is_current(identified, capsys):
+    rows = {r[0]: r for r in block('flight-table')}
+    doc_light = float(rows['mrsmc'][3])
+    aircraft = find_aircraft('x8')
+    args = build_parser().parse_args(['fly', '--law', 'mrsmc', '--model',
+                                      str(identified / 'model.yaml'), '--out',
+                                      str(identified / 'table')])
+    flight = fly(aircraft, flight_config(args, aircraft), parse_reference('square:15:20'),
+                 duration_s=120, turbulence='light')
+    fresh = metrics(flight)['rms_tracking_error_deg']
+    capsys.readouterr()
+    assert abs(doc_light - fresh) <= HALF_LAST_DIGIT, json.dumps(
+        {'doc': doc_light, 'fresh': fresh})
