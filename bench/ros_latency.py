@@ -32,7 +32,7 @@ import os
 import sys
 import time
 
-from common import update_results, verdict
+from common import add_results_option, update_results, verdict
 import numpy as np
 from ros_common import ros_env, run_main, Spinner, start_floor, start_node, stop_node, wait_for
 
@@ -104,6 +104,7 @@ def _row(runs: np.ndarray) -> tuple[np.ndarray, str]:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_results_option(p)
     p.add_argument('--samples-5hz', type=int, default=150)
     p.add_argument('--samples-200hz', type=int, default=4000)
     p.add_argument('--samples-50hz', type=int, default=1500)
@@ -159,7 +160,7 @@ def main() -> None:
     section = ('(c) ROS closed-loop latency' if rates == [5.0, 200.0] else
                f'(c{",".join(f"{r:g}" for r in rates)}) ROS closed-loop latency at '
                + ', '.join(f'{r:g} Hz' for r in rates))
-    update_results(section, '\n'.join(body))
+    update_results(section, '\n'.join(body), update=args.update_results)
 
 
 if __name__ == '__main__':
