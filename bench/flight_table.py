@@ -122,7 +122,7 @@ def main_(argv=None) -> int:
 
 
 def _identify_table(model: Path) -> str:
-    """The held-out VAF/fit table of section 2 (identify's report in the model file)."""
+    """Return section 2's held-out VAF/fit table (identify's report in the model file)."""
     import yaml
     held = yaml.safe_load(model.read_text())['report']['held_out']
     lines = ['| held out | VAF | fit | (ARX alone: VAF) |', '|---|---|---|---|']

@@ -59,8 +59,8 @@ def main_(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--out', type=Path, default=Path('out/rates'))
     ap.add_argument('--rates', type=_csv(float), default=[5.0, 20.0, 50.0, 100.0])
-    ap.add_argument('--laws', type=_csv(str), default=['dsmc', 'mrsmc', 'dsmc-de', 'pid',
-                                                        'lqr', 'dsmc-kf', 'dsmc-hold'])
+    ap.add_argument('--laws', type=_csv(str),
+                    default=['dsmc', 'mrsmc', 'dsmc-de', 'pid', 'lqr', 'dsmc-kf', 'dsmc-hold'])
     ap.add_argument('--turbulence', type=_csv(str), default=['light', 'moderate'])
     ap.add_argument('--seeds', type=_csv(int), default=[1, 2, 3])
     ap.add_argument('--duration-s', type=float, default=120.0)
@@ -98,9 +98,8 @@ def main_(argv=None) -> int:
     head = ['law'] + [f'{r:g} Hz {t}' for r in args.rates for t in args.turbulence]
     lines = ['| ' + ' | '.join(head) + ' |', '|' + '---|' * len(head)]
     for law in args.laws:
-        lines.append('| ' + ' | '.join([law] + [cell(raw[f'{r:g}/{law}/{t}'])
-                                               for r in args.rates for t in args.turbulence])
-                     + ' |')
+        cells = [cell(raw[f'{r:g}/{law}/{t}']) for r in args.rates for t in args.turbulence]
+        lines.append('| ' + ' | '.join([law] + cells) + ' |')
     lines.append('')
     lines.append('held-out VAF phi / psi [%]: ' + ', '.join(
         f'{r:g} Hz {v[0]:.2f} / {v[1]:.2f}' for r, v in vafs.items()))
