@@ -98,10 +98,11 @@ def chain_reference(tracking_csv: Path, vehicle_csv: Path, tau_s: float, like):
     """Return the reference of each vehicle step as the chain flew it (None: not placed).
 
     The vehicle's log has one row per step (the state after it); the runner's record one
-    per ATTITUDE sample, the first ones while the vehicle waits for its first command.
-    The first record row whose roll equals a logged state's (float32 precision, the next
-    rows agreeing too) places the record on the steps; earlier steps take that row's
-    reference.
+    per ATTITUDE sample it received (the first ones while the vehicle waits for its first
+    command; a best-effort sample may be missing). Each record row is placed on the first
+    later step whose logged roll equals its roll (float32 precision); a step without a
+    row takes the reference of the step before, the steps before the first placed row
+    that row's. None when fewer than half the steps get a row.
     """
     try:
         with open(tracking_csv, newline='') as f:
@@ -114,16 +115,23 @@ def chain_reference(tracking_csv: Path, vehicle_csv: Path, tau_s: float, like):
     if not rows or not phi:
         return None
     # Vehicle row j is the state after step j + 1, the flight's sample j + 1.
-    for i, (roll, _) in enumerate(rows):
-        js = [j for j, v in enumerate(phi) if abs(v - roll) < 1e-4]
-        if len(js) != 1:
-            continue
-        j = js[0]
-        span = min(5, len(rows) - i, len(phi) - j)
-        if all(abs(phi[j + n] - rows[i + n][0]) < 1e-4 for n in range(span)):
-            values = [rows[i][1]] * (j + 1) + [ref for _, ref in rows[i:]]
-            return SampledReference(values[:len(phi) + 1], tau_s, like)
-    return None
+    placed: list = [None] * (len(phi) + 1)
+    j = 0
+    for roll, ref in rows:
+        k = j
+        while k < len(phi) and abs(phi[k] - roll) >= 1e-4:
+            k += 1
+        if k < len(phi) and k - j <= 50:     # a gap of a few lost samples at most
+            placed[k + 1] = ref
+            j = k + 1
+    found = [v for v in placed if v is not None]
+    if len(found) < len(placed) / 2:
+        return None
+    values, last = [], found[0]
+    for v in placed:
+        last = last if v is None else v
+        values.append(last)
+    return SampledReference(values, tau_s, like)
 
 
 def _max_abs_dD(path: Path) -> float | None:
