@@ -45,9 +45,9 @@ ROWS = (
     ('pid', 'pid', (), {}),
     ('lqr', 'lqr', (), {}),
     ("mrsmc --phi-r 0.5 (the core's default)", 'mrsmc', ('--phi-r', '0.5'), {}),
-    ("dsmc --q 0.4 (the paper's)", 'dsmc', ('--q', '0.4'), {}),
-    ("dsmc-de --q 0.4 --de-filter-pole 0 (the core's)", 'dsmc-de',
-     ('--q', '0.4', '--de-filter-pole', '0'), {}),
+    ("dsmc --q-per-s 0.4 (the paper's)", 'dsmc', ('--q-per-s', '0.4'), {}),
+    ("dsmc-de --q-per-s 0.4 --de-filter-pole 0 (the core's)", 'dsmc-de',
+     ('--q-per-s', '0.4', '--de-filter-pole', '0'), {}),
     ("pid, the core's gains (tuned on the printed model)", 'pid', (), _CORE_PID),
     ("lqr, the core's weights (tuned on the printed model)", 'lqr', (), _CORE_LQR),
 )
@@ -159,7 +159,7 @@ def _tuned_rows(model: Path) -> list:
                      'lqr_q_state': (1e-9, 1e-6, 1e-4, 1e-2)}}
     rows = []
     for law, grid in grids.items():
-        best = tb.search(grid, AutopilotConfig(law=law, model=str(model)))
+        best = tb.search(grid, AutopilotConfig.of(law=law, model=str(model)))
         if best is not None:
             changes = {k: getattr(best[0], k) for k in grid}
             label = f'{law} tuned on the identified model (' + ', '.join(

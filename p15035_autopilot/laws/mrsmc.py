@@ -20,8 +20,25 @@ from typing import ClassVar
 import numpy as np
 
 from .law import AffineLaw
+from ..model.declare import param
+from ..model.plant import steady_state_gain
 from ..model.surface import (_ackermann, check_controllable, check_poles, design_surface,
-                             SurfaceDesignError)
+                             SurfaceDesignError, SurfaceParams)
+
+
+@dataclass(frozen=True)
+class MRSMCParams(SurfaceParams):
+    """Parameters of MR-SMC: the sliding surface, the reference model and the reaching pole.
+
+    One default reference pole cancels the roll zero at 0.9044, so the roll reference is
+    a clean third-order response (time constant about 0.45 s) instead of overshooting.
+    """
+
+    reference_poles: tuple = param((0.9044, 0.6, 0.6, 0.6), low=-1.0, high=1.0,
+                                   low_open=True, high_open=True, tune=(0.3, 0.9),
+                                   why='reference-model poles (n), inside the unit circle')
+    phi_r: float = param(0.5, low=0.0, high=1.0, low_open=True, high_open=True,
+                         tune=(0.05, 0.95), why='linear reaching-law pole (34)')
 
 
 class MatchingError(ValueError):
@@ -38,7 +55,7 @@ class ReferenceModel:
 
     def dc_gains(self) -> np.ndarray:
         """Steady [phi_ref/r, psi_ref/r]."""
-        return self.C @ np.linalg.solve(np.eye(self.G.shape[0]) - self.G, self.H)
+        return self.C @ steady_state_gain(self.G, self.H)
 
 
 def design_reference_model(A: np.ndarray, b: np.ndarray, C: np.ndarray,
@@ -61,7 +78,7 @@ def design_reference_model(A: np.ndarray, b: np.ndarray, C: np.ndarray,
         raise MatchingError(str(exc)) from None
     k = _ackermann(A, b, p)
     G = A - np.outer(b, k)
-    dc = float(C[0] @ np.linalg.solve(np.eye(A.shape[0]) - G, b))
+    dc = float(C[0] @ steady_state_gain(G, b))
     if abs(dc) < 1e-12:
         raise MatchingError('reference model has zero DC gain to roll (a zero at z = 1)')
     return ReferenceModel(G, b / dc, np.asarray(C, dtype=float))
@@ -108,6 +125,7 @@ class MRSMC(AffineLaw):
     """
 
     name: ClassVar[str] = 'mrsmc'
+    Params: ClassVar[type] = MRSMCParams
 
     A: np.ndarray
     b: np.ndarray
@@ -117,10 +135,11 @@ class MRSMC(AffineLaw):
 
     @classmethod
     def from_config(cls, config, model) -> 'MRSMC':
-        """Build from an AutopilotConfig (reference_poles, phi_r, surface, sliding_poles)."""
-        reference = design_reference_model(model.A, model.b, model.C, config.reference_poles)
-        S = design_surface(config.surface, model.A, model.b, config.sliding_poles)
-        return cls(model.A, model.b, S, reference, config.phi_r)
+        """Build from an AutopilotConfig (``gains``, an :class:`MRSMCParams`)."""
+        p = config.gains
+        reference = design_reference_model(model.A, model.b, model.C, p.reference_poles)
+        S = design_surface(p.surface, model.A, model.b, p.sliding_poles)
+        return cls(model.A, model.b, S, reference, p.phi_r)
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.phi_r) and 0.0 < self.phi_r < 1.0):
@@ -161,8 +180,8 @@ class MRSMC(AffineLaw):
 
     def control(self, lin, memory, r, ops):
         """(35) is linear: the control is its row."""
-        return lin[3], None
+        return lin.u, None
 
     def advance(self, lin, memory, pending, demanded, applied, ops):
         """w(k+1), open loop."""
-        return lin[4:4 + self.n]
+        return self.block(lin, 'w_next')

@@ -25,6 +25,7 @@ import sys
 import time
 
 from .processes import Children, ros_environment
+from ..system.files import atomic_open, atomic_write
 from ..system.stop import STOP
 
 SETTLE_S = 2.5
@@ -166,7 +167,7 @@ def run(duration_s: float, out: Path, law: str = 'mrsmc', mode: str = 'rc_overri
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown(context=context)
-    with open(out / 'tracking.csv', 'w', newline='') as f:
+    with atomic_open(out / 'tracking.csv', 'w', newline='') as f:
         w = csv.writer(f)
         w.writerow(['t_s', 'roll_deg', 'roll_reference_deg'])
         w.writerows(rows)
@@ -175,16 +176,14 @@ def run(duration_s: float, out: Path, law: str = 'mrsmc', mode: str = 'rc_overri
               'start_up_s': round(rows[0][0], 3) if rows else None, **tracking(rows)}
     if STOP:
         report['stopped_after_s'] = round(time.monotonic() - t0, 3)
-    write_report(out, report)
+    atomic_write(out / 'report.json', json.dumps(report, indent=2) + '\n')
     return report
 
 
 def write_report(out: Path, report: dict) -> Path:
     """Write ``out/report.json`` (a temporary name renamed when complete)."""
     path = out / 'report.json'
-    tmp = path.with_name(path.name + '.tmp')
-    tmp.write_text(json.dumps(report, indent=2) + '\n')
-    os.replace(tmp, path)
+    atomic_write(path, json.dumps(report, indent=2) + '\n')
     return path
 
 
