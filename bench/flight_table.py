@@ -25,17 +25,18 @@ import sys
 
 from p15035_autopilot.cli.fly import flight_config
 from p15035_autopilot.cli.main import build_parser, main
-from p15035_autopilot.control.autopilot import DESIGN_FIELDS
 from p15035_autopilot.flight.aircraft import find_aircraft
 from p15035_autopilot.flight.fly import fly, metrics, rms_tracking_error
-from p15035_autopilot.laws import lqr as _lqr, pid as _pid
+from p15035_autopilot.laws.lqr import LQRParams
+from p15035_autopilot.laws.pid import PIDParams
 from p15035_autopilot.model.references import parse_reference
 from p15035_autopilot.sim.simulation import simulate
 
 REFERENCE = 'square:15:20'
-_CORE_PID = {'pid_kp': _pid.PID_KP, 'pid_ki': _pid.PID_KI, 'pid_ff': _pid.PID_FF}
-_CORE_LQR = {'lqr_q_roll': _lqr.LQR_Q_ROLL, 'lqr_q_int': _lqr.LQR_Q_INTEGRAL,
-             'lqr_q_state': _lqr.LQR_Q_STATE}
+_CORE_PID = {k: v for k, v in PIDParams().values().items()
+             if k in ('pid_kp_s', 'pid_ki', 'pid_ff_s')}
+_CORE_LQR = {k: v for k, v in LQRParams().values().items()
+             if k in ('lqr_q_roll', 'lqr_q_int', 'lqr_q_state')}
 ROWS = (
     # (row label, law, fly options, AutopilotConfig changes); no options: the design the
     # model file carries (p15035_autopilot/design.py), the other rows for comparison.
@@ -93,7 +94,7 @@ def main_(argv=None) -> int:
         lin = simulate(config.with_changes(elevon_limit_deg=aircraft.operating.elevon_limit_deg),
                        steps=600, reference=reference)
         cells['linear'] = rms_tracking_error(lin.t, lin.phi, lin.roll_command)
-        design = {k: getattr(config, k) for k in DESIGN_FIELDS}
+        design = config.gains.values()
         raw.append({'row': label, 'law': law, 'options': list(extra), 'changes': changes,
                     'config': design, 'linear_rms_deg': cells['linear'],
                     **{t: cells[t] for t in ('none', 'light', 'moderate')}})
@@ -151,9 +152,9 @@ def _tuned_rows(model: Path) -> list:
     import tune_baselines as tb
     from p15035_autopilot.control.autopilot import AutopilotConfig
     grids = {'pid': {'pid_time_constant_s': (0.4, 0.5, 0.6, 0.8, 1.0),
-                     'pid_kp': (0.05, 0.1, 0.2, 0.3, 0.5),
+                     'pid_kp_s': (0.05, 0.1, 0.2, 0.3, 0.5),
                      'pid_ki': (0.1, 0.2, 0.3, 0.5, 0.7, 1.0),
-                     'pid_ff': (0.2, 0.3, 0.4, 0.5, 0.6)},
+                     'pid_ff_s': (0.2, 0.3, 0.4, 0.5, 0.6)},
              'lqr': {'lqr_q_roll': (0.1, 0.3, 1.0, 3.0, 10.0),
                      'lqr_q_int': (1e-3, 3e-3, 1e-2, 3e-2, 0.1),
                      'lqr_q_state': (1e-9, 1e-6, 1e-4, 1e-2)}}
