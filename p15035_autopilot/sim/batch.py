@@ -54,6 +54,9 @@ class BatchPlant:
         Unmatched roll-angle perturbation added to the true roll [deg]; None for none.
     measurement_lags : ndarray, shape (runs, steps), optional
         Age of the outputs the controller reads [samples]; None for the current sample.
+    fault_gain, fault_offset : ndarray, shape (runs, 2, steps), optional
+        Elevon fault: each surface [left, right] reaches the plant as gain * command +
+        offset (:mod:`p15035_autopilot.model.disturbances`); None for no fault in any run.
     """
 
     A: np.ndarray
@@ -67,6 +70,8 @@ class BatchPlant:
     dead_band_deg: float = 0.0
     output_disturbance_deg: np.ndarray | None = None
     measurement_lags: np.ndarray | None = None
+    fault_gain: np.ndarray | None = None
+    fault_offset: np.ndarray | None = None
 
     @property
     def runs(self) -> int:
@@ -110,6 +115,12 @@ class BatchPlant:
             if lg is not None:
                 lags = np.zeros((R, steps)) if lags is None else lags
                 lags[i] = lg
+        fault_gain = fault_offset = None
+        if any(o.fault is not None for o in options):
+            fault_gain, fault_offset = np.ones((R, 2, steps)), np.zeros((R, 2, steps))
+            for i, o in enumerate(options):
+                if o.fault is not None:
+                    fault_gain[i], fault_offset[i] = o.fault_arrays(steps, tau_s)
         noise = None
         if any(o.noise_deg > 0 for o in options):
             noise = np.zeros((steps, 2, R))
@@ -121,7 +132,7 @@ class BatchPlant:
         x0 = np.broadcast_to(x0, (R, n)).copy()
         return cls(A, b, nominal.C, x0, d.T, None if noise is None else noise.transpose(2, 0, 1),
                    first.delay_steps, first.rate_limit_deg_s, first.dead_band_deg,
-                   None if out_d is None else out_d.T, lags)
+                   None if out_d is None else out_d.T, lags, fault_gain, fault_offset)
 
 
 @dataclass(eq=False)
@@ -411,6 +422,11 @@ def simulate_batch(config: AutopilotConfig, plant: BatchPlant, *, steps: int,
     # Time-major copies, so that each step reads contiguous rows.
     dist = np.ascontiguousarray(plant.disturbance_deg[:, :steps].T)
     disturbed = bool(np.any(dist))
+    faulted = plant.fault_gain is not None
+    if faulted:
+        f_gain = np.ascontiguousarray(plant.fault_gain[:, :, :steps].transpose(2, 1, 0))
+        f_off = np.ascontiguousarray(plant.fault_offset[:, :, :steps].transpose(2, 1, 0))
+        f_left, f_right = np.empty(R), np.empty(R)
     y_true = np.empty((2, R))
     left, right, w = np.empty(R), np.empty(R), np.empty(R)
     with np.errstate(all='ignore'):
@@ -427,7 +443,7 @@ def simulate_batch(config: AutopilotConfig, plant: BatchPlant, *, steps: int,
                 # Symmetric about zero: dL = -dR = clip(dD/2, lim) and u = 2 dL, which is
                 # clip(dD, 2 lim) bit for bit (halving and doubling are exact).
                 u = _clip(demanded, 2.0 * lim, ctl.u_next)
-                if 'dL' in rec or 'dR' in rec:
+                if 'dL' in rec or 'dR' in rec or faulted:
                     np.multiply(u, 0.5, out=left)
                     np.negative(left, out=right)
             else:
@@ -443,6 +459,14 @@ def simulate_batch(config: AutopilotConfig, plant: BatchPlant, *, steps: int,
             if record_states:
                 xs[k], xhs[k] = x.T, ctl.x_hat().T
             ctl.advance(pending, demanded, u)
+            if faulted:
+                # The fault acts on each surface between the mixer and the plant; the
+                # controller keeps the mixer's u (it does not know of the fault).
+                np.multiply(f_gain[k, 0], left, out=f_left)
+                f_left += f_off[k, 0]
+                np.multiply(f_gain[k, 1], right, out=f_right)
+                f_right += f_off[k, 1]
+                u = np.subtract(f_left, f_right, out=f_left)
             # Actuator (delay, dead band, rate limit), then the plant.
             if actuator.active:
                 u = actuator.apply(u)

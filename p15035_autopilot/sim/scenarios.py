@@ -17,6 +17,9 @@ success::
       pole_scale: {uniform: [0.7, 1.3]}
       disturbance_deg: 0.5
       noise_deg: 0.2
+      disturbances:               # profiles, p15035_autopilot.model.disturbances
+        - {kind: step, time_s: {uniform: [20, 40]}, size_deg: {signed_uniform: [0.3, 0.8]}}
+      fault: {kind: loss, surface: either, loss: {uniform: [0.3, 0.7]}, time_s: 20}
     spec:                         # p15035_autopilot.sim.metrics.Spec fields
       settling_time_s: 10
 
@@ -24,7 +27,10 @@ Draws: run i has its own generator ``rng = numpy.random.default_rng((seed, i))``
 uniform field in the order of :class:`PlantOptions` fields, ``rng.uniform(low, high)``;
 then the run's noise seed ``rng.integers(0, 2**31 - 1)``. Run i's draws therefore depend
 only on (seed, i), not on how many runs a study has or how it is chunked, and run i is
-reproducible on its own with ``simulate(config, plant=plants[i])``.
+reproducible on its own with ``simulate(config, plant=plants[i])``. The disturbance
+profiles and the fault are drawn from a generator of their own, ``default_rng((seed, i,
+3))`` (:func:`p15035_autopilot.model.disturbances.draw`), so adding them leaves every
+other draw of a scenario as it was.
 """
 
 from __future__ import annotations
@@ -39,6 +45,7 @@ import yaml
 from .metrics import Spec
 from .simulation import PlantOptions
 from ..control.autopilot import apply_model_design, AutopilotConfig, LateralAutopilot
+from ..model import disturbances as dist
 from ..model.references import parse_reference, Reference
 
 TOP_KEYS = ('name', 'description', 'steps', 'reference', 'x0', 'seed', 'controller', 'plant',
@@ -95,13 +102,18 @@ class Scenario:
             raise ScenarioError(f'runs >= 1 failed (runs = {runs})')
         if start < 0:
             raise ScenarioError(f'start >= 0 failed (start = {start})')
-        fixed = {k: v for k, v in self.plant.items() if not isinstance(v, Uniform)}
+        fixed = {k: v for k, v in self.plant.items()
+                 if not isinstance(v, Uniform) and k not in ('disturbances', 'fault')}
         drawn = [(k, v) for k in _PLANT_KEYS
                  if isinstance(v := self.plant.get(k), Uniform)]
+        specs, fault = self.plant.get('disturbances', ()), self.plant.get('fault')
         plants = []
         for i in range(start, start + runs):
             rng = np.random.default_rng((self.seed, i))
             values = {k: float(rng.uniform(u.low, u.high)) for k, u in drawn}
+            if specs or fault is not None:
+                values['disturbances'], values['fault'] = dist.draw(
+                    specs, fault, np.random.default_rng((self.seed, i, 3)))
             plants.append(PlantOptions(**fixed, **values,
                                        seed=int(rng.integers(0, 2 ** 31 - 1))))
         return plants
@@ -125,6 +137,13 @@ def _number(where: str, v, *, positive: bool = False, nonneg: bool = False) -> f
 
 def _plant_value(key: str, v):
     where = f'plant.{key}'
+    try:
+        if key == 'disturbances':
+            return dist.parse_profiles(v, where)
+        if key == 'fault':
+            return None if v is None else dist.parse_fault(v, where)
+    except ValueError as exc:
+        raise ScenarioError(str(exc)) from None
     positive = key in ('gain_scale', 'pole_scale', 'disturbance_period_s', 'rate_limit_deg_s')
     nonneg = key in ('noise_deg', 'dead_band_deg', 'measurement_delay_s',
                      'measurement_jitter_s')
@@ -210,7 +229,8 @@ def parse_scenario(data, source: str = '<scenario>') -> Scenario:
         LateralAutopilot(config)
         if x0 is not None and len(x0) != 4:
             raise ValueError(f'x0 must have 4 entries, got {len(x0)}')
-        nominal = {k: (v.low if isinstance(v, Uniform) else v) for k, v in plant.items()}
+        nominal = {k: (v.low if isinstance(v, Uniform) else v) for k, v in plant.items()
+                   if k not in ('disturbances', 'fault')}
         PlantOptions(**nominal).build(x0, config.tau_s)
         PlantOptions(**nominal).actuator(config.tau_s)
     except (TypeError, ValueError) as exc:

@@ -15,6 +15,8 @@ import numpy as np
 
 from ..control.autopilot import AutopilotConfig, LateralAutopilot, LAWS, SLIDING_LAWS
 from ..laws.dsmc import DSMC, GaoReachingLaw
+from ..model.disturbances import apply_fault, Fault
+from ..model.disturbances import sequence as disturbance_sequence
 from ..model.plant import get_model, perturbed, PlantSimulator
 from ..model.references import Reference
 
@@ -67,6 +69,11 @@ class PlantOptions:
         The controller reads the outputs of ``measurement_delay_s`` +- U[0,
         ``measurement_jitter_s``] ago (linear interpolation between samples, seeded from
         the run's seed); 0, 0: the current sample. Unknown to the controller.
+    disturbances : tuple of Profile
+        Disturbance profiles (:mod:`p15035_autopilot.model.disturbances`), added to the
+        constant, sine and turbulence on their channel.
+    fault : Fault, optional
+        One elevon's loss of effectiveness or stuck angle (unknown to the controller).
     """
 
     model: str = 'printed'
@@ -84,6 +91,8 @@ class PlantOptions:
     turbulence_channel: str = 'matched'
     measurement_delay_s: float = 0.0
     measurement_jitter_s: float = 0.0
+    disturbances: tuple = ()
+    fault: Fault | None = None
 
     def __post_init__(self) -> None:
         from ..model.turbulence import CHANNELS, INTENSITIES_KT
@@ -115,14 +124,21 @@ class PlantOptions:
         if self.turbulence != 'none' and self.turbulence_channel in ('matched', 'both'):
             from ..model.turbulence import gusts
             d = d + gusts(self.turbulence, self.seed, steps, tau_s)[0]
-        return d
+        profiles = disturbance_sequence(self.disturbances, 'matched', steps, tau_s)
+        return d if profiles is None else d + profiles
 
     def output_sequence(self, steps: int, tau_s: float) -> np.ndarray | None:
         """Return the unmatched roll-angle perturbation at every step [deg] (None: none)."""
+        profiles = disturbance_sequence(self.disturbances, 'unmatched', steps, tau_s)
         if self.turbulence == 'none' or self.turbulence_channel == 'matched':
-            return None
+            return profiles
         from ..model.turbulence import gusts
-        return gusts(self.turbulence, self.seed, steps, tau_s)[1]
+        out = gusts(self.turbulence, self.seed, steps, tau_s)[1]
+        return out if profiles is None else out + profiles
+
+    def fault_arrays(self, steps: int, tau_s: float):
+        """Return the fault's per-surface (gain, offset), each (2, steps) (None: no fault)."""
+        return None if self.fault is None else self.fault.surface_arrays(steps, tau_s)
 
     def measurement_lags(self, steps: int, tau_s: float) -> np.ndarray | None:
         """Return the age of the outputs the controller reads at every step [samples] (None: 0).
@@ -145,6 +161,13 @@ class PlantOptions:
                 return d0 + a * math.sin(2 * math.pi * k * tau_s / T)
         else:
             disturbance = self.disturbance_deg
+        matched = [p for p in self.disturbances if p.channel == 'matched']
+        if matched:
+            base = disturbance
+
+            def disturbance(k: int) -> float:
+                d = base(k) if callable(base) else base
+                return d + sum(p.value(k * tau_s) for p in matched)
         return PlantSimulator(model, x0=x0, disturbance_deg=disturbance,
                               noise_deg=self.noise_deg, seed=self.seed)
 
@@ -276,6 +299,7 @@ def simulate(config: AutopilotConfig, *, steps: int = DEFAULT_STEPS, x0=None,
     out_dist = plant_options.output_sequence(steps, config.tau_s)
     sensor = Sensor(plant_options.measurement_lags(steps, config.tau_s))
     actuator = plant_options.actuator(config.tau_s)
+    fault = plant_options.fault_arrays(steps, config.tau_s)
     n = sim.model.n
     rec = {name: np.zeros(steps) for name in (
         'phi', 'psi', 'phi_ref', 'psi_ref', 'roll_command', 's', 'dD', 'dL', 'dR',
@@ -296,7 +320,9 @@ def simulate(config: AutopilotConfig, *, steps: int = DEFAULT_STEPS, x0=None,
                         ('dR', cmd.right_deg), ('dD_demanded', cmd.demanded_dD_deg)):
             rec[name][k] = v
         xs[k], xhs[k] = sim.x, out.x_hat
-        sim.advance(actuator.apply(cmd.dD_deg))
+        dD = cmd.dD_deg if fault is None else apply_fault(*fault, cmd.left_deg,
+                                                          cmd.right_deg, k)
+        sim.advance(actuator.apply(dD))
     return SimulationResult(config.law, config, t, x=xs, x_hat=xhs, **rec)
 
 
