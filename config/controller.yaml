@@ -19,6 +19,8 @@
     hold_filter_pole: 0.9     # dsmc-hold: disturbance-estimate low-pass pole in full hold
     hold_gain: 0.5            # dsmc-hold: feedback scale in full hold
     hold_ramp_s: 2.0          # dsmc-hold: hold reaches full strength over this [s]
+    sta_k1: 1.0               # dsmc-sta: super-twisting proportional gain (implicit)
+    sta_k2: 0.5               # dsmc-sta: super-twisting integral gain
     process_var_deg2: 0.01
     measurement_var_deg2: 0.04
     disturbance_var_deg2: 0.001

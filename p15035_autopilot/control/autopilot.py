@@ -20,6 +20,7 @@ from ..laws import pid as _pid
 from ..laws.affine import compile_floats
 from ..laws.dsmc import DisturbanceEstimatingDSMC, DSMC
 from ..laws.dsmc_kf import CaptureHoldDSMC, KalmanDisturbanceDSMC
+from ..laws.dsmc_sta import SuperTwistingDSMC
 from ..laws.inline import inline_float_ops
 from ..laws.law import Estimator, FLOAT_OPS, Law
 from ..laws.mrsmc import MRSMC
@@ -63,6 +64,9 @@ class AutopilotConfig:
     hold_filter_pole, hold_gain, hold_ramp_s : float
         dsmc-hold: disturbance-estimate low-pass pole (0 <= a < 1) and feedback scale
         (0 < kappa <= 1) in full hold, reached gradually over hold_ramp_s [s].
+    sta_k1, sta_k2 : float
+        dsmc-sta super-twisting gains (:mod:`p15035_autopilot.laws.dsmc_sta`), k1 > 0
+        [s^(1/2)/s], k2 >= 0 [s/s^2].
     estimator : str
         ``kalman``, ``reconstruct`` or ``true`` (simulation only).
     process_var_deg2, measurement_var_deg2, disturbance_var_deg2 : float
@@ -97,6 +101,8 @@ class AutopilotConfig:
     hold_filter_pole: float = 0.9
     hold_gain: float = 0.5
     hold_ramp_s: float = 2.0
+    sta_k1: float = 1.0
+    sta_k2: float = 0.5
     estimator: str = 'kalman'
     process_var_deg2: float = 1e-2
     measurement_var_deg2: float = 4e-2
@@ -159,6 +165,7 @@ LAWS: dict[str, type] = {
     'lqr': _lqr.LQRIntegral,
     'dsmc-kf': KalmanDisturbanceDSMC,
     'dsmc-hold': CaptureHoldDSMC,
+    'dsmc-sta': SuperTwistingDSMC,
 }
 """The registry: law classes by name, each with ``from_config(config, model)``. A new law
 is one module (a :class:`~p15035_autopilot.laws.law.AffineLaw`) and an entry here."""

@@ -82,7 +82,11 @@ class CaptureHoldDSMC(KalmanDisturbanceDSMC):
     in a row, the law holds: the disturbance estimate is low-pass filtered (pole up to
     ``hold_filter_pole``) and the feedback about the equilibrium is scaled (down to
     ``hold_gain``), both reached gradually over ``ramp_samples`` samples; an error beyond
-    ``release_band_deg`` (a new reference, a gust) returns it to capture at once. With
+    ``release_band_deg`` (a new reference, a gust) returns it to capture at once, and so
+    does a persistent one: an error that has stayed at or beyond ``capture_band_deg`` for
+    ``capture_samples`` samples in a row (a moving disturbance the held law follows too
+    slowly; without this rule the law could sit in hold just inside the release band
+    for good, as it did on a 0.5 deg sine of 30 s period). With
     n(k) the samples since hold began (0 in capture), rho(k) = min(1, n(k) / ramp_samples),
     a(k) = rho(k) ``hold_filter_pole`` and kappa(k) = 1 + rho(k) (``hold_gain`` - 1)::
 
@@ -121,7 +125,7 @@ class CaptureHoldDSMC(KalmanDisturbanceDSMC):
     outputs: ClassVar[tuple] = (('u_linear', None), ('d_hat', None), ('u_ss', None),
                                 ('roll_error', None))
     memory: ClassVar[tuple] = (('d_filtered', None), ('inside', None), ('hold', None),
-                               ('held', None))
+                               ('held', None), ('outside', None))
 
     capture_band_deg: float = 0.3
     release_band_deg: float = 1.0
@@ -168,14 +172,18 @@ class CaptureHoldDSMC(KalmanDisturbanceDSMC):
 
     def start(self, x_hat):
         """Capture, no samples counted, d_f = 0 (replaced by d_hat at once)."""
-        return (0.0, 0.0, 0.0, 0.0)
+        return (0.0, 0.0, 0.0, 0.0, 0.0)
 
     def control(self, lin, memory, r, ops):
         """Mode from the error, then u(k) of the class docstring; the memory as pending."""
-        d_f, inside, hold, held = memory[0], memory[1], memory[2], memory[3]
+        d_f, inside, hold, held, outside = (memory[0], memory[1], memory[2], memory[3],
+                                            memory[4])
         err = ops.abs(lin[6])
         inside = ops.where(err < self.capture_band_deg, inside + 1.0, 0.0)
-        hold = ops.where(err > self.release_band_deg, 0.0,
+        outside = ops.where(err < self.capture_band_deg, 0.0, outside + 1.0)
+        release = ops.where(err > self.release_band_deg, 1.0,
+                            ops.where(outside >= self.capture_samples, 1.0, 0.0))
+        hold = ops.where(release > 0.5, 0.0,
                          ops.where(inside >= self.capture_samples, 1.0, hold))
         held = hold * (held + 1.0)
         rho = ops.clip(held / self.ramp_samples, 0.0, 1.0)
@@ -186,8 +194,8 @@ class CaptureHoldDSMC(KalmanDisturbanceDSMC):
         switch = ops.sign(lin[0]) if w == 0.0 else ops.clip(lin[0] / w, -1.0, 1.0)
         u_ss = lin[5]
         u = u_ss + kappa * (lin[3] - u_ss - self.switching_gain * switch) - d_f
-        return u, (d_f, inside, hold, held)
+        return u, (d_f, inside, hold, held, outside)
 
     def advance(self, lin, memory, pending, demanded, applied, ops):
-        """Keep d_f, the count inside the capture band, the mode and the samples held."""
+        """Keep d_f, the counts inside and outside the capture band, the mode, the hold."""
         return pending

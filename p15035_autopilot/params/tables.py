@@ -204,6 +204,10 @@ CONTROLLER = _table(
          bounds=(0.0, 1.0)),
     _law('hold_ramp_s', 'float', 's', 'dsmc-hold: time over which hold reaches full '
          'strength', bounds=(0.0, 100.0)),
+    _law('sta_k1', 'float', '', 'dsmc-sta: super-twisting proportional gain (> 0), implicit',
+         bounds=(0.0, 1e3)),
+    _law('sta_k2', 'float', '', 'dsmc-sta: super-twisting integral gain (>= 0)',
+         bounds=(0.0, 1e3)),
     _law('process_var_deg2', 'float', 'deg^2', 'Kalman process variance', bounds=(0.0, 1e6)),
     _law('measurement_var_deg2', 'float', 'deg^2', 'Kalman measurement variance',
          bounds=(0.0, 1e6)),

@@ -76,6 +76,10 @@ SPACES: dict[str, tuple[Dim, ...]] = {
                   Dim('disturbance_var_deg2', 1e-4, 1.0, log=True),
                   Dim('process_var_deg2', 1e-4, 1.0, log=True),
                   Dim('hold_filter_pole', 0.0, 0.98), Dim('hold_gain', 0.2, 1.0)),
+    'dsmc-sta': (Dim('q', 0.0, 4.5), Dim('sta_k1', 1e-2, 10.0, log=True),
+                 Dim('sta_k2', 1e-3, 10.0, log=True), Dim('sliding_pole', 0.2, 0.95),
+                 Dim('sliding_pole_2', 0.2, 0.95), Dim('boundary_layer', 0.0, 3.0),
+                 Dim('disturbance_var_deg2', 1e-4, 1.0, log=True)),
 }
 """Search space of each law. ``sliding_pole`` p sets the sliding poles (p, p, p), or
 (p, p2, p2) with ``sliding_pole_2`` p2; ``reference_pole`` r sets the MR-SMC reference
