@@ -19,7 +19,7 @@ import sys
 # workers started from here inherit it.
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
 
-COMMANDS = ('simulate', 'figures', 'montecarlo', 'identify', 'fly', 'tune')
+COMMANDS = ('simulate', 'figures', 'montecarlo', 'identify', 'fly', 'tune', 'study')
 """Subcommands, each a module of this package."""
 
 

@@ -76,7 +76,7 @@ SPACES: dict[str, tuple[Dim, ...]] = {
                   Dim('disturbance_var_deg2', 1e-4, 1.0, log=True),
                   Dim('process_var_deg2', 1e-4, 1.0, log=True),
                   Dim('hold_filter_pole', 0.0, 0.98), Dim('hold_gain', 0.2, 1.0)),
-    'dsmc-sta': (Dim('q', 0.0, 4.5), Dim('sta_k1', 1e-2, 10.0, log=True),
+    'dsmc-sta': (Dim('q', 0.05, 4.5), Dim('sta_k1', 1e-2, 10.0, log=True),
                  Dim('sta_k2', 1e-3, 10.0, log=True), Dim('sliding_pole', 0.2, 0.95),
                  Dim('sliding_pole_2', 0.2, 0.95), Dim('boundary_layer', 0.0, 3.0),
                  Dim('disturbance_var_deg2', 1e-4, 1.0, log=True)),
@@ -204,15 +204,22 @@ def _de_shape(dims: int, budget: int) -> tuple[int, int]:
 
 
 def tune_law(scenario: Scenario, law: str, *, budget: int = DEFAULT_BUDGET,
-             train_runs: int = DEFAULT_TRAIN_RUNS, client=None) -> dict:
-    """Tune one law; return its parameters, objective parts, evaluations and wall time."""
+             train_runs: int = DEFAULT_TRAIN_RUNS, client=None, objective=None,
+             start: Mapping | None = None) -> dict:
+    """Tune one law; return its parameters, objective parts, evaluations and wall time.
+
+    ``objective``: another objective of the same shape (``details(x)`` and a call), e.g.
+    the battery's (:mod:`p15035_autopilot.study.battery_tune`); the optimiser, its
+    budget and its seed are this procedure's whatever the objective. ``start``: config
+    changes of the starting member (e.g. a shipped tuned set; default: the scenario's).
+    """
     from scipy.optimize import differential_evolution
     if law not in SPACES:
         raise ValueError(f'law {law!r} has no search space; tunable: {sorted(SPACES)}')
     if budget < 2 * len(SPACES[law]):
         raise ValueError(f'budget >= {2 * len(SPACES[law])} failed for {law} '
                          f'(budget = {budget})')
-    objective = Objective(scenario, law, train_runs)
+    objective = objective or Objective(scenario, law, train_runs)
     dims = len(SPACES[law])
     popsize, maxiter = _de_shape(dims, budget)
     workers = 1
@@ -224,7 +231,7 @@ def tune_law(scenario: Scenario, law: str, *, budget: int = DEFAULT_BUDGET,
                                  pure=False)
             return client.gather(futures)
     t0 = time.perf_counter()
-    x0 = point_of(law, scenario.config(law))
+    x0 = point_of(law, scenario.config(law).with_changes(**(start or {})))
     heading = heading_of(scenario.config(law))
     result = differential_evolution(objective, bounds_of(law), popsize=popsize,
                                     maxiter=maxiter, init='latinhypercube', x0=x0,
