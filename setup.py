@@ -17,6 +17,7 @@ setup(
         ('share/' + package_name + '/config/scenarios', glob('config/scenarios/*.yaml')),
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
         ('share/' + package_name + '/data/aircraft/x8', glob('data/aircraft/x8/*')),
+        ('share/' + package_name + '/data/aircraft/x8_heavy', glob('data/aircraft/x8_heavy/*')),
     ],
     install_requires=['setuptools', 'numpy', 'scipy', 'matplotlib', 'PyYAML'],
     zip_safe=True,

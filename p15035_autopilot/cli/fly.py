@@ -36,6 +36,12 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument('--excite', default='none', metavar='KIND[:AMP_DEG[:HOLD]]',
                    help='excitation on dD: none, prbs or 3211 (default amplitude 3 deg)')
     p.add_argument('--excite-seed', type=int, default=0, help='PRBS seed')
+    p.add_argument('--params', type=Path, default=None, metavar='FILE|DIR',
+                   help='tuned parameters: a LAW.yaml (its law replaces --law) or a '
+                        "directory of them (--law's file, e.g. config/tuned/battery)")
+    p.add_argument('--disturbances', type=Path, default=None, metavar='SCENARIO',
+                   help="fly a scenario's disturbance profiles (matched) and elevon fault, "
+                        'as drawn for run --seed of that scenario')
     p.add_argument('--out', type=Path, required=True, metavar='DIR',
                    help='write DIR/trajectory.csv, DIR/metrics.json and figures')
     p.add_argument('--no-figures', action='store_true', help='skip the PNG figures')
@@ -58,6 +64,18 @@ def flight_config(args: argparse.Namespace, aircraft: Aircraft) -> AutopilotConf
         config = config.with_changes(process_var_deg2=FLIGHT_PROCESS_VAR_DEG2)
     if args.measurement_var_deg2 is None:
         config = config.with_changes(measurement_var_deg2=FLIGHT_MEASUREMENT_VAR_DEG2)
+    if getattr(args, 'params', None) is not None:
+        from ..params.files import load_params, ParamsError, read_params
+        if args.params.is_dir():
+            params, _ = load_params(args.params, [config.law])
+            if config.law not in params:
+                raise ParamsError(f'{args.params}: no {config.law}.yaml')
+            changes = params[config.law]
+        else:
+            law, changes = read_params(args.params)
+            config = config.with_changes(law=law)
+        # A tuned set is complete: the aircraft's PID gains do not replace it.
+        return config.with_changes(**changes)
     if config.law == 'pid':
         defaults = AutopilotConfig()
         # The aircraft's PID gains unless the user chose others.
@@ -75,11 +93,19 @@ def run(args: argparse.Namespace) -> int:
     config = flight_config(args, aircraft)
     excitation = parse_excitation(args.excite, args.excite_seed)
     reference = args.reference or parse_reference('none')
+    profiles, fault = (), None
+    if args.disturbances is not None:
+        from ..sim.scenarios import load_scenario
+        drawn = load_scenario(args.disturbances).sample_plants(1, start=max(args.seed, 0))[0]
+        profiles, fault = drawn.disturbances, drawn.fault
     flight = fly(aircraft, config, reference, duration_s=args.duration_s,
                  turbulence=args.turbulence, seed=args.seed, excitation=excitation,
-                 fdm_rate_hz=args.fdm_rate_hz)
+                 fdm_rate_hz=args.fdm_rate_hz, disturbances=profiles, fault=fault)
     report = metrics(flight)
     report['excitation'] = args.excite
+    report['params'] = None if args.params is None else str(args.params)
+    report['disturbances'] = [repr(p) for p in profiles]
+    report['fault'] = None if fault is None else repr(fault)
     report['trajectory_csv'] = str(flight.write_csv(args.out / 'trajectory.csv'))
     if not args.no_figures:
         report['figures'] = [str(p) for p in figures(flight, args.out)]

@@ -46,12 +46,12 @@ def run(args: argparse.Namespace) -> int:
     base = battery.families[0].scenario
     configs = {law: base.config(law).with_changes(**params.get(law, {})) for law in laws}
     figures = args.out is not None and not args.no_figures
-    progress = None
-    if sys.stderr.isatty():
-        def progress(name, seconds):
-            print(f'{name}: {seconds:.1f} s', file=sys.stderr)
+
+    def progress(name, seconds):
+        print(f'{name}: {seconds:.1f} s', file=sys.stderr)
     report, per_run = run_battery(battery, configs, args.runs, sources=sources,
-                                  keep_runs=True, progress=progress)
+                                  keep_runs=True,
+                                  progress=progress if sys.stderr.isatty() else None)
     report['battery_file'] = str(args.battery)
     if args.out is not None:
         write_outputs(args.out, report, per_run, figures=figures)
@@ -59,8 +59,8 @@ def run(args: argparse.Namespace) -> int:
         json.dump(clean(report), sys.stdout, indent=1, allow_nan=False)
         sys.stdout.write('\n')
     else:
-        print(f"recommended: {report['recommended']} ({report['recommendation_rule']})")
+        print(f'recommended: {report["recommended"]} ({report["recommendation_rule"]})')
         print(worst_markdown(report), end='')
-        print(f"{len(battery.families)} families x {len(laws)} laws x {args.runs} runs in "
-              f"{report['seconds']:.1f} s" + (f'; wrote {args.out}' if args.out else ''))
+        print(f'{len(battery.families)} families x {len(laws)} laws x {args.runs} runs in '
+              f'{report["seconds"]:.1f} s' + (f'; wrote {args.out}' if args.out else ''))
     return 0

@@ -132,6 +132,8 @@ class FlightPlant:
         self.psi0 = self.plant.start(self.trim).psi_deg
         self.dA_deg, self.throttle = self.trim.dA_deg, self.trim.throttle
         self.command = self.mixer.mix(0.0, self.dA_deg)
+        self.fault = None                   # a Fault of model/disturbances (set by fly)
+        self.t_s = 0.0
 
     def state(self):
         """Return the current :class:`~p15035_autopilot.flight.jsbsim_plant.FlightState`."""
@@ -144,12 +146,22 @@ class FlightPlant:
 
     def advance(self, dD_deg: float, steps: int | None = None) -> None:
         """Hold dD [deg] (plus the hold's dA) on the surfaces for ``steps`` FDM steps."""
-        plant, hold, mixer = self.plant, self.hold, self.mixer
+        plant, hold, mixer, fault = self.plant, self.hold, self.mixer, self.fault
         for _ in range(self.steps_per_sample if steps is None else steps):
             self.dA_deg, self.throttle = hold.update(*plant.longitudinal())
             cmd = mixer.mix(dD_deg, self.dA_deg)
-            plant.command(cmd.left_deg, cmd.right_deg, self.throttle)
+            left, right = cmd.left_deg, cmd.right_deg
+            if fault is not None and self.t_s >= fault.time_s:
+                # The faulty surface, as in the offline plant: gain x command (loss) or
+                # a fixed angle (stuck), between the mixer and the servo.
+                if fault.kind == 'loss':
+                    v = (1.0 - fault.loss) * (left if fault.surface == 'left' else right)
+                else:
+                    v = fault.angle_deg
+                left, right = (v, right) if fault.surface == 'left' else (left, v)
+            plant.command(left, right, self.throttle)
             plant.run()
+            self.t_s += plant.dt_s
         self.command = mixer.mix(dD_deg, self.dA_deg)
 
     def outside(self) -> str:
@@ -160,8 +172,20 @@ class FlightPlant:
 
 def fly(aircraft: Aircraft, config: AutopilotConfig, reference: Reference, *,
         duration_s: float, turbulence: str = 'none', seed: int = 0,
-        excitation: Excitation | None = None, fdm_rate_hz: float = 100.0) -> Flight:
-    """Fly the closed loop for ``duration_s`` seconds (see the module notes)."""
+        excitation: Excitation | None = None, fdm_rate_hz: float = 100.0,
+        disturbances: tuple = (), fault=None) -> Flight:
+    """Fly the closed loop for ``duration_s`` seconds (see the module notes).
+
+    ``disturbances``: profiles of :mod:`p15035_autopilot.model.disturbances` on the
+    matched channel, added to the controller's dD before the mixer (a roll moment the
+    surfaces' difference would make; the controller does not know it). ``fault``: one
+    elevon's loss of effectiveness or stuck angle, applied between the mixer and that
+    servo at every FDM step from its onset.
+    """
+    from ..model.disturbances import sequence
+    if any(p.channel != 'matched' for p in disturbances):
+        raise ValueError('a flight takes matched disturbance profiles only (the unmatched '
+                         'channel of the offline plant perturbs the roll measurement)')
     tau = config.tau_s
     ratio = fdm_rate_hz * tau
     if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
@@ -170,11 +194,15 @@ def fly(aircraft: Aircraft, config: AutopilotConfig, reference: Reference, *,
         raise ValueError(f'duration_s > 0 failed (duration_s = {duration_s})')
     op = aircraft.operating
     craft = FlightPlant(aircraft, fdm_rate_hz, turbulence, seed, int(round(ratio)))
+    craft.fault = fault
     trim = craft.trim
     config = config.with_changes(elevon_limit_deg=op.elevon_limit_deg, trim_deg=trim.dA_deg)
     autopilot = LateralAutopilot(config)
     steps = int(round(duration_s / tau))
     exc = (excitation or Excitation()).sequence(steps, tau)
+    matched = sequence(disturbances, 'matched', steps, tau)
+    if matched is not None:
+        exc = exc + matched
     flight = Flight(aircraft, config, reference, turbulence, trim=trim)
     data = flight.data = {c: [] for c in COLUMNS}
     wall0 = time.perf_counter()

@@ -36,7 +36,7 @@ import yaml
 
 from ..control.autopilot import AutopilotConfig
 from ..model.disturbances import events as profile_events
-from ..sim.event_metrics import CONTINUOUS, event_metrics, success_key
+from ..sim.event_metrics import event_metrics, success_key
 from ..sim.scenarios import parse_scenario, Scenario, ScenarioError
 
 SPLITS = ('training', 'held-out')
@@ -338,7 +338,7 @@ def _pct(v) -> str:
 
 
 def table_markdown(report: dict) -> str:
-    """The family x law table (markdown): success at both bands with intervals, P95s, regret."""
+    """Return the family x law table (markdown): success with intervals, P95s, regret."""
     bands = report['bands_deg']
     lines = []
     head = ['family', 'split', 'law'] + [f'success {b:g} deg [95 % CI]' for b in bands] + [
@@ -351,8 +351,11 @@ def table_markdown(report: dict) -> str:
             'p95_rms_after_settling_deg'])
         for law, c in fam['cells'].items():
             r = fam['regret'][law]
-            succ = [f"{_pct(c[success_key(b)]['rate'])} [{_pct(c[success_key(b)]['wilson95'][0])}"
-                    f", {_pct(c[success_key(b)]['wilson95'][1])}]" for b in bands]
+            succ = []
+            for b in bands:
+                s = c[success_key(b)]
+                lo, hi = s['wilson95']
+                succ.append(f"{_pct(s['rate'])} [{_pct(lo)}, {_pct(hi)}]")
             rec = c['p50_recovery_time_s']
             name = f'**{law}**' if law == best else law
             sr = f"{r['success_pts']:.1f}" + ('' if r['judged_on'] != 'rms' else ' (n/c)')

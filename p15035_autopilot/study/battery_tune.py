@@ -29,7 +29,7 @@ import numpy as np
 
 from .battery import Battery, family_metrics, FamilyDraws, p95
 from .tune import (CAP_WEIGHT, changes_of, heading_of, INVALID, PEAK_CAP_DEG, SPACES,
-                   SUCCESS_WEIGHT, TV_CAP_DEG, tune_law)
+                   SUCCESS_WEIGHT, tune_law, TV_CAP_DEG)
 from ..sim.event_metrics import success_key
 
 RMS_WEIGHT = 20.0
@@ -65,7 +65,7 @@ class BatteryObjective:
         return {**self.__dict__, '_draws': None}
 
     def config(self, x):
-        """The candidate's AutopilotConfig."""
+        """Return the candidate's AutopilotConfig."""
         base = self.families[0].scenario.config(self.law)
         return base.with_changes(**changes_of(self.law, x, heading_of(base)))
 
