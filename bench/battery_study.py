@@ -36,6 +36,9 @@ def main(argv=None) -> int:
                     'battery.yaml')
     ap.add_argument('--params', type=Path, default=ROOT / 'config' / 'tuned' / 'battery')
     ap.add_argument('--no-results', action='store_true', help='do not touch RESULTS.md')
+    ap.add_argument('--out', type=Path, default=None,
+                    help="also write the study's report.json, table.md and figures here "
+                         '(after the timing)')
     args = ap.parse_args(argv)
     load0 = os.getloadavg()
     t0 = time.perf_counter()
@@ -48,7 +51,8 @@ def main(argv=None) -> int:
     def progress(name, seconds):
         per_family[name] = seconds
         print(f'{name:28s} {seconds:6.1f} s  load {os.getloadavg()[0]:.1f}', flush=True)
-    report = run_battery(battery, configs, args.runs, progress=progress)
+    report, per_run = run_battery(battery, configs, args.runs, progress=progress,
+                                  keep_runs=True)
     wall = time.perf_counter() - t0
     load1 = os.getloadavg()
     ok = wall < TARGET_S
@@ -56,6 +60,10 @@ def main(argv=None) -> int:
             f'{wall:.1f} s (target < {TARGET_S:.0f} s: {verdict(ok)}); load average '
             f'{load0[0]:.1f} before, {load1[0]:.1f} after (1 min)')
     print(line)
+    if args.out is not None:
+        from p15035_autopilot.study.battery import write_outputs
+        report['battery_file'] = str(args.battery)
+        write_outputs(args.out, report, per_run)
     if not args.no_results:
         rows = '\n'.join(f'| {k} | {v:.1f} |' for k, v in per_family.items())
         sets = (args.params.relative_to(ROOT) if args.params.is_relative_to(ROOT)

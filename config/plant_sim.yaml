@@ -13,6 +13,8 @@
     disturbance_sine_deg: 0.0 # sinusoidal matched disturbance amplitude [deg]
     disturbance_period_s: 10.0
     noise_deg: 0.0            # output noise standard deviation [deg]
+    disturbance_scenario: ''  # scenario YAML: its profiles and fault, run disturbance_run
+    disturbance_run: 0
     seed: 0                   # noise seed
     elevon_limit_deg: 30.0    # actuator limit per surface [deg]
     command_timeout_s: 0.5    # an older command is not applied (dD = 0)

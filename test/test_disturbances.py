@@ -137,3 +137,23 @@ def test_scenario_draws_profiles_per_run_and_keeps_the_old_draws():
 def test_bad_profiles_are_refused_by_name(plant, words):
     with pytest.raises(ScenarioError, match=words):
         parse_scenario({'name': 'bad', 'plant': plant})
+
+
+def test_plant_sim_parameters_draw_a_scenarios_profiles_and_fault(tmp_path):
+    import yaml
+    from p15035_autopilot.params.tables import defaults, plant_options
+    path = tmp_path / 'sc.yaml'
+    path.write_text(yaml.safe_dump({**SCENARIO, 'plant': {
+        k: v for k, v in SCENARIO['plant'].items() if k != 'disturbances'} | {
+        'disturbances': [SCENARIO['plant']['disturbances'][0]]}}))
+    values = {**defaults('plant_sim'), 'disturbance_scenario': str(path),
+              'disturbance_run': 4}
+    options = plant_options(values)
+    drawn = parse_scenario(yaml.safe_load(path.read_text())).sample_plants(1, start=4)[0]
+    assert options.disturbances == drawn.disturbances and options.fault == drawn.fault
+    sim = options.build(None, TAU)
+    k = 60                                   # after the drawn step time (5-10 s)
+    assert sim.disturbance(k) == pytest.approx(drawn.disturbances[0].size_deg)
+    path.write_text(yaml.safe_dump(SCENARIO))          # has an unmatched profile
+    with pytest.raises(ValueError, match='matched'):
+        plant_options(values)

@@ -70,7 +70,10 @@ class PlantSim(Node):
 
     def build_plant(self, values: dict):
         """Return the simulated plant (measure/advance) of the parameter values."""
-        return plant_options(values).build(initial_state(values), TAU_S)
+        options = plant_options(values)
+        sim = options.build(initial_state(values), TAU_S)
+        sim.fault = options.fault          # applied to the surfaces in _applied_dD
+        return sim
 
     def __init__(self) -> None:
         name = self.NODE_NAME
@@ -173,7 +176,16 @@ class PlantSim(Node):
             self._warn(f'command not applied: {exc}')
             return None
         lim = self.elevon_limit_deg
-        return min(max(left, -lim), lim) - min(max(right, -lim), lim)
+        left, right = min(max(left, -lim), lim), min(max(right, -lim), lim)
+        fault = getattr(self.sim, 'fault', None)
+        if fault is not None and self.sim.k * TAU_S >= fault.time_s:
+            # The faulty surface between the actuator limits and the plant, as offline
+            # (the same onset test as Fault.surface_arrays: t_k >= time_s).
+            row = 0 if fault.surface == 'left' else 1
+            value = ((1.0 - fault.loss) * (left, right)[row] if fault.kind == 'loss'
+                     else fault.angle_deg)
+            left, right = (value, right) if row == 0 else (left, value)
+        return left - right
 
     def _on_elevons(self, msg: JointState) -> None:
         if self.phase == 'command':

@@ -297,6 +297,11 @@ PLANT_SIM = _table(
       bounds=(0.2, 1e4), read_only=True, sets='PlantOptions.disturbance_period_s'),
     P('noise_deg', 'float', 0.0, 'deg', 'output noise standard deviation', bounds=(0.0, 90.0),
       read_only=True, sets='PlantOptions.noise_deg'),
+    P('disturbance_scenario', 'str', '', '', 'scenario YAML whose matched plant.disturbances '
+      "and plant.fault this plant applies, as drawn for run disturbance_run ('' none)",
+      read_only=True),
+    P('disturbance_run', 'int', 0, '', 'run of the disturbance_scenario draws',
+      bounds=(0, 10**9), read_only=True),
     P('seed', 'int', 0, '', 'noise seed', bounds=(0, 2**31 - 1), read_only=True,
       sets='PlantOptions.seed'),
     P('elevon_limit_deg', 'float', 30.0, 'deg', 'actuator limit per surface',
@@ -453,7 +458,7 @@ LIVE_VIEW = _table(
 
 _PLANT_ONLY = ('model', 'gain_scale', 'pole_scale', 'x0', 'disturbance_deg',
                'disturbance_sine_deg', 'disturbance_period_s', 'noise_deg', 'seed',
-               'elevon_limit_deg')
+               'elevon_limit_deg', 'disturbance_scenario', 'disturbance_run')
 
 JSBSIM_SIM = _table(
     P('aircraft', 'str', 'x8', '', 'aircraft name or ROOT/aircraft/NAME/NAME.xml',
@@ -556,8 +561,22 @@ def heading_loop(values: Mapping[str, Any]) -> HeadingLoop:
 
 
 def plant_options(values: Mapping[str, Any]) -> PlantOptions:
-    """Build the PlantOptions of plant_sim parameter values (the one place they are built)."""
-    return PlantOptions(**_fields('plant_sim', values, 'PlantOptions'))
+    """Build the PlantOptions of plant_sim parameter values (the one place they are built).
+
+    ``disturbance_scenario`` (a scenario file) adds the profiles and the fault of its run
+    ``disturbance_run``, drawn as every study draws them; ValueError names a file that
+    cannot be read or a profile on the unmatched channel (the node's plant has none).
+    """
+    options = PlantOptions(**_fields('plant_sim', values, 'PlantOptions'))
+    path = values.get('disturbance_scenario', '')
+    if not path:
+        return options
+    from dataclasses import replace
+    from ..sim.scenarios import load_scenario
+    drawn = load_scenario(path).sample_plants(1, start=int(values.get('disturbance_run', 0)))[0]
+    if any(p.channel != 'matched' for p in drawn.disturbances):
+        raise ValueError(f'{path}: plant_sim applies matched disturbance profiles only')
+    return replace(options, disturbances=drawn.disturbances, fault=drawn.fault)
 
 
 def initial_state(values: Mapping[str, Any]) -> tuple | None:
