@@ -1,7 +1,7 @@
 # Defaults of the controller node (p15035_autopilot controller). Units in the names.
 /**/controller:
   ros__parameters:
-    law: dsmc                 # dsmc | mrsmc | dsmc-de | pid | lqr | dsmc-kf | dsmc-hold
+    law: dsmc-kf              # default: the battery study's (docs/study.md); dsmc | mrsmc | dsmc-de | pid | lqr | dsmc-kf | dsmc-hold | dsmc-sta
     model: printed            # design model: printed (5) | factored (3)-(4)
     estimator: kalman         # kalman | reconstruct
     q_per_s: 0.4              # Gao reaching rate q [1/s]; 1 - q*tau_s > 0

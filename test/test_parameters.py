@@ -63,8 +63,9 @@ def test_every_autopilot_config_field_is_set_by_exactly_one_controller_parameter
     assert sorted(sets) == sorted(f.name for f in fields(AutopilotConfig))
     ctl = P.defaults('controller')
     config = P.autopilot_config(ctl)
-    # The node's defaults are the core's, except a finite deflection limit on an aircraft.
-    assert config == AutopilotConfig(elevon_limit_deg=25.0)
+    # The node's defaults are the core's, except a finite deflection limit on an aircraft
+    # and the law: the battery study's recommendation (docs/study.md, "Battery").
+    assert config == AutopilotConfig(law='dsmc-kf', elevon_limit_deg=25.0)
     LateralAutopilot(config)
     scenario = dict(ctl, **P.load_parameters(ROOT / 'config' / 'closed_loop.yaml',
                                              'controller'))

@@ -12,6 +12,7 @@ rclpy = pytest.importorskip('rclpy', reason='rclpy (ros-rclpy) not installed')
 
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402, I100
 from msg_adapters import ros as adapters  # noqa: E402
+from p15035_autopilot.params import tables as P  # noqa: E402
 from rcl_interfaces.srv import SetParameters  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
@@ -263,7 +264,8 @@ def test_controller_failsafe_recovery_and_validated_parameters(cleanup):
         assert not result.successful and why in result.reason.lower(), (bad, result.reason)
     n = len(rec.elevons)
     probe.wait_until(lambda: len(rec.elevons) >= n + 3, 5, 'still running')
-    assert rec.diags[-1][2]['law'] == 'dsmc' and rec.state() == 'OK' and ctl.alive()
+    default_law = P.CONTROLLER['law'].default
+    assert rec.diags[-1][2]['law'] == default_law and rec.state() == 'OK' and ctl.alive()
     unknown = _set(probe, client, no_such_param_deg=1.0)
     assert not unknown.successful and 'no_such_param_deg' in unknown.reason, unknown.reason
     # Every law of the table can be selected and tuned at run time (pid, lqr too).

@@ -169,7 +169,7 @@ def _law(name: str, kind: str, unit: str, description: str, field: str | None = 
 P = Parameter
 
 CONTROLLER = _table(
-    _law('law', 'str', '', 'control law', choices=tuple(LAWS)),
+    _law('law', 'str', '', 'control law', default='dsmc-kf', choices=tuple(LAWS)),
     _law('model', 'str', '', 'design model: printed (5), factored (3)-(4) or a model YAML '
          'file (p15035 identify), checked when the law is designed'),
     _law('estimator', 'str', '', 'state estimate the law runs on', choices=NODE_ESTIMATORS),
