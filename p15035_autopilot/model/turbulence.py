@@ -119,25 +119,42 @@ def filters(level: str, tau_s: float):
     return matched, unmatched
 
 
+@lru_cache(maxsize=8)
+def _stationary(level: str, tau_s: float) -> tuple:
+    """Cholesky factor of each channel's stationary state covariance (P = Phi P Phi^T + L L^T)."""
+    from scipy.linalg import solve_discrete_lyapunov
+    out = []
+    for Phi, L, _c in filters(level, tau_s):
+        P = solve_discrete_lyapunov(Phi, L @ L.T)
+        out.append(np.linalg.cholesky(P + 1e-300 * np.eye(2)))
+    return tuple(out)
+
+
 @lru_cache(maxsize=4096)
 def gusts(level: str, seed: int, steps: int, tau_s: float) -> tuple[np.ndarray, np.ndarray]:
     """Draw the matched d_m [deg of dD] and unmatched d_u [deg of roll] gusts, (steps,) each.
 
     Both start in their stationary distribution; the draws are
     ``default_rng((seed, 1)).standard_normal((steps + 1, 4))``. The result is cached (a
-    study asks for the same run's gusts once per channel and law) and read only.
+    study asks for the same run's gusts once per channel and law) and read only. The
+    2-state recursion runs on Python floats (a 2 x 2 numpy product per sample costs ten
+    times the arithmetic; a battery study draws thousands of runs).
     """
-    (Pm, Lm, cm), (Pu, Lu, cu) = filters(level, tau_s)
     w = np.random.default_rng((int(seed), 1)).standard_normal((steps + 1, 4))
     out = []
-    for Phi, L, c, cols in ((Pm, Lm, cm, slice(0, 2)), (Pu, Lu, cu, slice(2, 4))):
-        from scipy.linalg import solve_discrete_lyapunov
-        P = solve_discrete_lyapunov(Phi, L @ L.T)
-        x = np.linalg.cholesky(P + 1e-300 * np.eye(2)) @ w[0, cols]
-        y = np.empty(steps)
+    for (Phi, L, c), S, cols in zip(filters(level, tau_s), _stationary(level, tau_s),
+                                    (slice(0, 2), slice(2, 4))):
+        x1, x2 = (float(v) for v in S @ w[0, cols])
+        (p11, p12), (p21, p22) = Phi.tolist()
+        c1, c2 = c.tolist()
+        # L w(k + 1) for every k at once, then the recursion.
+        drive = (w[1:, cols] @ L.T).tolist()
+        y = [0.0] * steps
         for k in range(steps):
-            y[k] = c @ x
-            x = Phi @ x + L @ w[k + 1, cols]
+            y[k] = c1 * x1 + c2 * x2
+            u1, u2 = drive[k]
+            x1, x2 = p11 * x1 + p12 * x2 + u1, p21 * x1 + p22 * x2 + u2
+        y = np.array(y)
         y.setflags(write=False)
         out.append(y)
     return out[0], out[1]
