@@ -1,7 +1,7 @@
 """Issue 10's table: each law flown on the JSBSim X8 against the same law on the identified model.
 
 Runs (unless --reuse) the identification flight and ``p15035 identify`` exactly as the
-README's workflow does, then for each law configuration flies the square:15:20 reference
+docs/flight.md's workflow does, then for each law configuration flies the square:15:20 reference
 for 120 s with no, light and moderate turbulence, and simulates the same controller on the
 identified linear model (no turbulence, the aircraft's elevon limit; the modelling
 gap). The metric is the flight's:
@@ -40,9 +40,9 @@ ROWS = (
     ('pid', 'pid', (), {}),
     ('lqr', 'lqr', (), {}),
     ("mrsmc --phi-r 0.5 (the core's default)", 'mrsmc', ('--phi-r', '0.5'), {}),
-    ("dsmc --q 0.4 (the paper's)", 'dsmc', ('--q', '0.4'), {}),
-    ("dsmc-de --q 0.4 --de-filter-pole 0 (the core's)", 'dsmc-de',
-     ('--q', '0.4', '--de-filter-pole', '0'), {}),
+    ("dsmc --q-per-s 0.4 (the paper's)", 'dsmc', ('--q-per-s', '0.4'), {}),
+    ("dsmc-de --q-per-s 0.4 --de-filter-pole 0 (the core's)", 'dsmc-de',
+     ('--q-per-s', '0.4', '--de-filter-pole', '0'), {}),
     ("pid, the core's gains (tuned on the printed model)", 'pid', (), _CORE_PID),
     ("lqr, the core's weights (tuned on the printed model)", 'lqr', (), _CORE_LQR),
 )
@@ -124,7 +124,7 @@ def _tuned_rows(model: Path) -> list:
                      'lqr_q_state': (1e-9, 1e-6, 1e-4, 1e-2)}}
     rows = []
     for law, grid in grids.items():
-        best = tb.search(grid, AutopilotConfig(law=law, model=str(model)))
+        best = tb.search(grid, AutopilotConfig.of(law=law, model=str(model)))
         if best is not None:
             changes = {k: getattr(best[0], k) for k in grid}
             label = f'{law} tuned on the identified model (' + ', '.join(

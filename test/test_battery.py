@@ -144,6 +144,6 @@ def test_tune_battery_writes_loadable_sets_and_validates_on_other_draws(tmp_path
     assert r['validation']['objective'] > 0 and report['validation_seed'] != report[
         'training_seed']
     params, _ = load_params(tmp_path)
-    assert set(params) == {'pid'} and params['pid']['pid_kp'] == r['changes']['pid_kp']
+    assert set(params) == {'pid'} and params['pid']['pid_kp_s'] == r['changes']['pid_kp_s']
     # The best candidate is never worse on the training draws than the starting one.
     assert r['training']['objective'] <= r['start']['training']['objective'] + 1e-12

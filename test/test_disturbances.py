@@ -80,12 +80,12 @@ def test_batch_matches_simulate_for_every_profile_and_fault(law, case):
         extra = [{'disturbances': (PROFILES[case],)}] * 3
     options = [PlantOptions(gain_scale=g, noise_deg=0.1, seed=s, **e)
                for (g, s), e in zip(((1.0, 1), (0.7, 2), (1.3, 3)), extra)]
-    config = AutopilotConfig(law=law, elevon_limit_deg=12.0)
+    config = AutopilotConfig.of(law=law, elevon_limit_deg=12.0)
     assert _worst(config, options) < 1e-9
 
 
 def test_a_fault_changes_the_closed_loop_and_a_profile_moves_the_roll():
-    config = AutopilotConfig(law='dsmc-kf')
+    config = AutopilotConfig.of(law='dsmc-kf')
     base = simulate(config, steps=150, reference=Reference('step', 10.0))
     stuck = simulate(config, steps=150, reference=Reference('step', 10.0),
                      plant=PlantOptions(fault=Fault('stuck', 'left', 10.0, angle_deg=5.0)))
@@ -124,6 +124,16 @@ def test_scenario_draws_profiles_per_run_and_keeps_the_old_draws():
     assert np.all((losses >= 0.3) & (losses <= 0.7))
     assert {p.fault.surface for p in plants} == {'left', 'right'}
     assert sc.sample_plants(3, start=7) == plants[7:10]
+
+
+def test_batch_plants_from_draws_equal_those_from_options():
+    sc = parse_scenario({**SCENARIO, 'steps': 120})
+    a = BatchPlant.from_draws(sc.draw(16, start=3), steps=120, tau_s=TAU)
+    b = BatchPlant.from_options(sc.sample_plants(16, start=3), steps=120, tau_s=TAU)
+    for name in ('A', 'b', 'disturbance_deg', 'output_disturbance_deg', 'fault_gain',
+                 'fault_offset'):
+        assert np.allclose(getattr(a, name), getattr(b, name), rtol=0, atol=1e-12), name
+    assert np.any(a.fault_gain != 1.0) and np.any(a.output_disturbance_deg != 0.0)
 
 
 @pytest.mark.parametrize('plant, words', [

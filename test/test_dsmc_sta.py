@@ -12,14 +12,14 @@ STEP = Reference('step', 10.0)
 
 
 def _law(**changes):
-    return LateralAutopilot(AutopilotConfig(law='dsmc-sta', estimator='true',
-                                            **changes)).law
+    return LateralAutopilot(AutopilotConfig.of(law='dsmc-sta', estimator='true',
+                                               **changes)).law
 
 
 @pytest.mark.parametrize('s0', [0.02, 0.7, -3.0, 40.0])
 def test_the_implicit_step_lands_where_the_backward_euler_equation_says(s0):
-    law = _law(sta_k1=2.0, sta_k2=0.0, q=0.5)
-    tau, decay = law.reaching.tau_s, 1.0 - law.reaching.q * law.reaching.tau_s
+    law = _law(sta_k1=2.0, sta_k2=0.0, q_per_s=0.5)
+    tau, decay = law.reaching.tau_s, 1.0 - law.reaching.q_per_s * law.reaching.tau_s
     stepper = LawStepper(law)
     x = np.zeros(4)
     x[0] = s0 / law.c[0]
@@ -33,8 +33,8 @@ def test_the_implicit_step_lands_where_the_backward_euler_equation_says(s0):
 
 def test_integral_absorbs_a_constant_disturbance_and_stops_when_limited():
     plant = PlantOptions(disturbance_deg=0.5)
-    res = simulate(AutopilotConfig(law='dsmc-sta', estimator='reconstruct',
-                                   boundary_layer=0.5), steps=300, reference=STEP,
+    res = simulate(AutopilotConfig.of(law='dsmc-sta', estimator='reconstruct',
+                                      boundary_layer=0.5), steps=300, reference=STEP,
                    plant=plant)
     assert abs(res.phi[-50:].mean() - 10.0) < 0.01           # no offset without d_hat
     law = _law(sta_k2=1.0, boundary_layer=0.0)
@@ -51,18 +51,18 @@ def test_integral_absorbs_a_constant_disturbance_and_stops_when_limited():
 
 
 def test_sta_gains_are_checked():
-    with pytest.raises(ValueError, match='sta_k1 > 0'):
+    with pytest.raises(ValueError, match='sta_k1'):
         _law(sta_k1=0.0)
-    with pytest.raises(ValueError, match='sta_k2 >= 0'):
+    with pytest.raises(ValueError, match='sta_k2'):
         _law(sta_k2=-1.0)
 
 
 def test_hold_leaves_hold_on_a_persistent_error_inside_the_release_band():
-    capture = {'q': 2.7, 'eps': 2.4, 'sliding_poles': (0.35, 0.87, 0.87),
+    capture = {'q_per_s': 2.7, 'eps': 2.4, 'sliding_poles': (0.35, 0.87, 0.87),
                'boundary_layer': 2.25, 'disturbance_var_deg2': 0.01,
                'process_var_deg2': 0.17, 'elevon_limit_deg': 20.0, 'hold_gain': 0.3,
                'hold_filter_pole': 0.95, 'release_band_deg': 5.0}
-    config = AutopilotConfig(law='dsmc-hold', **capture)
+    config = AutopilotConfig.of(law='dsmc-hold', **capture)
     ap = LateralAutopilot(config)
     # A slow 1.5 deg sine: the held law lags it by more than the capture band for many
     # samples while staying far inside the 5 deg release band.

@@ -56,7 +56,7 @@ def test_fly_params_dir_without_the_law_is_one_line(tmp_path, capsys):
 
 
 def test_a_stuck_elevon_and_a_step_change_the_flight_only_after_their_onset(x8):
-    config = AutopilotConfig(law='pid', model=str(MODEL))
+    config = AutopilotConfig.of(law='pid', model=str(MODEL))
     ref = parse_reference('step:10')
     base = fly(x8, config, ref, duration_s=16)
     stuck = fly(x8, config, ref, duration_s=16, fault=Fault('stuck', 'left', 8.0,

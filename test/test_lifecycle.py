@@ -24,6 +24,9 @@ from std_msgs.msg import Float64
 from std_srvs.srv import SetBool
 from support.ros import NodeProcess, Probe
 
+# ros: starts rclpy nodes or DDS participants; slow: takes more than about 20 s
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
 TAU = 0.2
 ROLL_DEG = 5.0
 RAMP_S = defaults('controller')['deactivate_ramp_s']

@@ -37,7 +37,23 @@ from dataclasses import dataclass
 import math
 from typing import ClassVar
 
-from .dsmc_kf import KalmanDisturbanceDSMC
+from .dsmc_kf import KalmanDisturbanceDSMC, KFParams
+from ..model.declare import param
+
+
+@dataclass(frozen=True)
+class STAParams(KFParams):
+    """Parameters of ``dsmc-sta``: dsmc-kf's (eps unused) and the super-twisting gains."""
+
+    eps: float = param(0.3, low=0.0, low_open=True,
+                       why="Gao's switching gain: not used by dsmc-sta (kept for Gao's "
+                           'conditions); not tuned')
+    sta_k1: float = param(1.0, low=0.0, low_open=True, tune=(1e-2, 10.0), tune_log=True,
+                          why='super-twisting proportional gain k1 (implicit), in units of '
+                              's^(1/2) per second')
+    sta_k2: float = param(0.5, low=0.0, tune=(1e-3, 10.0), tune_log=True,
+                          why='super-twisting integral gain k2, in units of s per second '
+                              'squared (0: no integral)')
 
 
 @dataclass(frozen=True, eq=False)
@@ -53,6 +69,7 @@ class SuperTwistingDSMC(KalmanDisturbanceDSMC):
     """
 
     name: ClassVar[str] = 'dsmc-sta'
+    Params: ClassVar[type] = STAParams
     memory: ClassVar[tuple] = (('v', None),)
 
     k1: float = 1.0
@@ -63,7 +80,7 @@ class SuperTwistingDSMC(KalmanDisturbanceDSMC):
         """Build from an AutopilotConfig (dsmc-kf's fields, sta_k1 and sta_k2)."""
         kf = KalmanDisturbanceDSMC.from_config(config, model)
         return cls(kf.A, kf.b, kf.C, kf.c, kf.reaching, boundary_layer=kf.boundary_layer,
-                   k1=config.sta_k1, k2=config.sta_k2)
+                   k1=config.gains.sta_k1, k2=config.gains.sta_k2)
 
     def __post_init__(self) -> None:
         for name, ok in (('sta_k1 > 0', self.k1 > 0.0), ('sta_k2 >= 0', self.k2 >= 0.0)):
@@ -74,18 +91,18 @@ class SuperTwistingDSMC(KalmanDisturbanceDSMC):
 
     def control(self, lin, memory, r, ops):
         """u(k) of the module docstring; v(k) is pending for :meth:`advance`."""
-        s = lin[0]
+        s = lin.sigma
         tau = self.reaching.tau_s
-        decay = 1.0 - self.reaching.q * tau
+        decay = 1.0 - self.reaching.q_per_s * tau
         w = self.boundary_layer
         switch = ops.sign(s) if w == 0.0 else ops.clip(s / w, -1.0, 1.0)
-        v = memory[0] - tau * self.k2 * switch
+        v = memory.v - tau * self.k2 * switch
         z = decay * s + tau * v
         a = tau * self.k1
         root = 0.5 * (-a + (a * a + 4.0 * ops.abs(z)) ** 0.5)
         s_next = ops.sign(z) * root * root
-        return lin[3] + (s_next - decay * s) / self.cb, v
+        return lin.u_linear + (s_next - decay * s) / self.cb, v
 
     def advance(self, lin, memory, pending, demanded, applied, ops):
         """Keep v(k) unless the mixer limited the command (then v(k-1))."""
-        return (ops.where(ops.abs(demanded - applied) > 1e-9, memory[0], pending),)
+        return (ops.where(ops.abs(demanded - applied) > 1e-9, memory.v, pending),)

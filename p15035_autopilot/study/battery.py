@@ -163,10 +163,11 @@ class FamilyDraws:
         from ..sim.batch import BatchPlant
         padded = -(-runs // BATCH_ALIGN) * BATCH_ALIGN
         sc = family.scenario
-        plants = sc.sample_plants(padded, start)
+        plants = sc.draw(padded, start)
         self.runs = runs
-        self.events = [profile_events(p.disturbances, p.fault) for p in plants[:runs]]
-        self.plant = BatchPlant.from_options(plants, steps=sc.steps, tau_s=tau_s, x0=sc.x0)
+        self.events = ([profile_events(p, f) for p, f in plants.events[:runs]]
+                       if plants.events else [()] * runs)
+        self.plant = BatchPlant.from_draws(plants, steps=sc.steps, tau_s=tau_s, x0=sc.x0)
 
 
 def family_metrics(config: AutopilotConfig, family: Family, draws: FamilyDraws,

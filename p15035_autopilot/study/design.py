@@ -39,6 +39,13 @@ closed-loop flight. The rules:
    the integral mode inside |z| <= 0.6 (the reference-model poles' speed), and
    ``lqr_q_int`` the smallest (same grid) that brings the integral mode to the model's
    slowest roll pole z_s or faster.
+
+Every pole of these rules is the paper's 5 Hz value carried to the model's sample period
+T by z = exp(sT) (:func:`~p15035_autopilot.model.rates.map_pole`): lambda = 0.5 ** (T /
+0.2 s), the reference and LQR bound 0.6 ** (T / 0.2 s), the search grid of rule 3 on the
+5 Hz scale mapped the same way; q = (1 - rho) / T and eps (a rate) are already
+continuous, the PID gains are continuous-time rate-loop gains. At T = 0.2 s every
+exponent is 1 and the design is the one of the 5 Hz model, bit for bit.
 """
 
 from __future__ import annotations
@@ -48,6 +55,7 @@ import math
 import numpy as np
 
 from ..model.plant import polynomials
+from ..model.rates import map_pole, PAPER_TAU_S
 
 SLIDING_POLE = 0.5
 """The paper's sliding pole lambda (its (0.5, 0.5, 0.5))."""
@@ -59,10 +67,11 @@ _GRID = 10.0 ** np.arange(-3.0, 3.01, 0.25)
 
 
 def heading_pole(model) -> float | None:
-    """Real roll zero in (0.5, 1) that is also a pole (the heading pole p0), else None."""
+    """Real roll zero in (0.5 at 5 Hz, 1) that is also a pole (the heading pole p0), or None."""
     num, den = polynomials(model)
     zeros = np.roots(np.trim_zeros(num[0], 'f'))
-    real = zeros[(np.abs(zeros.imag) < 1e-9) & (zeros.real > 0.5) & (zeros.real < 1.0)].real
+    low = map_pole(0.5, model.tau_s)
+    real = zeros[(np.abs(zeros.imag) < 1e-9) & (zeros.real > low) & (zeros.real < 1.0)].real
     if real.size == 0:
         return None
     return float(real.max())
@@ -112,10 +121,15 @@ def input_residual(model, phi: np.ndarray, u: np.ndarray) -> np.ndarray:
     return (lhs - rest) / g - u[ks - delay]
 
 
-def filter_pole(d: np.ndarray, upper: float) -> tuple[float, dict]:
-    """Rule 3: a in [0, upper] minimising the one-step prediction RMS of d by d_f."""
+def filter_pole(d: np.ndarray, upper: float, tau_s: float = PAPER_TAU_S) -> tuple[float, dict]:
+    """Rule 3: a in [0, upper] minimising the one-step prediction RMS of d by d_f.
+
+    The grid is 0.01 apart on the 5 Hz scale, mapped to ``tau_s`` (z = exp(sT)).
+    """
     import scipy.signal
-    grid = np.unique(np.concatenate([np.arange(0.0, upper, 0.01), [upper]]))
+    upper5 = map_pole(upper, PAPER_TAU_S, from_tau_s=tau_s)
+    grid = np.array([map_pole(float(a), tau_s) for a in np.arange(0.0, upper5, 0.01)])
+    grid = np.unique(np.concatenate([grid, [upper]]))
     errors = []
     for a in grid:
         d_f = scipy.signal.lfilter([1.0 - a], [1.0, -a], d)
@@ -127,23 +141,26 @@ def filter_pole(d: np.ndarray, upper: float) -> tuple[float, dict]:
 
 
 def lqr_weights(model, heading: float | None, slow: float) -> tuple[dict, dict]:
-    """Rule 5: (lqr_* fields, closed-loop poles) for ``model``."""
-    from ..laws.lqr import LQRIntegral
+    """Rule 5: (lqr weights by name, closed-loop poles) for ``model``."""
+    from ..laws.lqr import LQRIntegral, LQRParams
+
+    def weights(q_roll, q_int):
+        return LQRParams(lqr_q_roll=float(q_roll), lqr_q_int=float(q_int), lqr_q_state=0.0,
+                         lqr_r_input=1.0)
 
     def split(q_roll, q_int):
-        law = LQRIntegral(model.A, model.b, model.C, model.tau_s, q_roll=q_roll,
-                          q_int=q_int, q_state=0.0)
+        law = LQRIntegral(model.A, model.b, model.C, model.tau_s, weights(q_roll, q_int))
         poles = sorted(np.abs(law.closed_loop_poles()), reverse=True)
         if heading is not None:
             i = int(np.argmin([abs(p - heading) for p in poles]))
             poles.pop(i)
         return poles[0], poles[1:]          # the integral mode, the rest
 
-    q_roll = next((q for q in _GRID if max(split(q, 1e-3)[1]) <= REFERENCE_POLE), _GRID[-1])
+    bound = map_pole(REFERENCE_POLE, model.tau_s)
+    q_roll = next((q for q in _GRID if max(split(q, 1e-3)[1]) <= bound), _GRID[-1])
     q_int = next((q for q in _GRID if split(q_roll, q)[0] <= slow), _GRID[-1])
     integral, rest = split(q_roll, q_int)
-    return ({'lqr_q_roll': float(q_roll), 'lqr_q_int': float(q_int), 'lqr_q_state': 0.0,
-             'lqr_r_input': 1.0},
+    return (weights(q_roll, q_int).values(),
             {'lqr_integral_pole': float(integral), 'lqr_fastest_other_pole_abs':
              float(max(rest))})
 
@@ -166,40 +183,46 @@ def design(model, phi=None, u=None) -> tuple[dict, dict]:
     basis : dict
         The numbers the rules used.
     """
-    from ..laws import pid
-    from ..control.autopilot import DEFAULT_REFERENCE_POLES
+    from ..laws.dsmc import DEParams, GaoParams
+    from ..laws.mrsmc import MRSMCParams
+    from ..laws.pid import PIDParams
     from ..model.plant import printed_model
     p0 = heading_pole(model)
-    lam = SLIDING_POLE
-    out = {}
+    tau = model.tau_s
+    lam = map_pole(SLIDING_POLE, tau)
+    ref = map_pole(REFERENCE_POLE, tau)
     if p0 is not None:
-        out['sliding_poles'] = [p0, lam, lam]
-        out['reference_poles'] = [p0, REFERENCE_POLE, REFERENCE_POLE, REFERENCE_POLE]
+        sliding = (p0, lam, lam)
+        reference = (p0, ref, ref, ref)
     else:
-        out['sliding_poles'] = [lam, lam, lam]
-        out['reference_poles'] = list(DEFAULT_REFERENCE_POLES)
+        sliding = (lam, lam, lam)
+        reference = tuple(map_pole(z, tau) for z in MRSMCParams().reference_poles)
     rho = lam ** 2
-    out['phi_r'] = rho
-    out['q'] = (1.0 - rho) / model.tau_s
-    out['eps'] = PAPER_EPS
+    gao = GaoParams(sliding_poles=sliding, q_per_s=(1.0 - rho) / model.tau_s, eps=PAPER_EPS)
+    out = {**gao.values(),
+           **MRSMCParams(sliding_poles=sliding, reference_poles=reference,
+                         phi_r=rho).values()}
     slow = slowest_roll_pole(model)
     basis = {'heading_pole': p0, 'sliding_pole': lam, 'reaching_pole': rho,
              'slowest_roll_pole': slow}
     if phi is not None and u is not None:
         d = input_residual(model, phi, u)
-        a, info = filter_pole(d, min(slow, 0.99))
-        out['de_filter_pole'] = a
+        a, info = filter_pole(d, min(slow, map_pole(0.99, tau)), tau)
+        out.update(DEParams(**gao.values(), de_filter_pole=float(a)).values())
         basis.update(info)
     k_model = roll_rate_gain(model)
     k_printed = roll_rate_gain(printed_model())
     scale = k_printed / k_model
-    out.update({'pid_kp': pid.PID_KP * scale, 'pid_ki': pid.PID_KI * scale,
-                'pid_kd': pid.PID_KD * scale, 'pid_ff': pid.PID_FF * scale})
+    tuned = PIDParams()          # the printed model's gains, scaled to this model
+    out.update(PIDParams(pid_time_constant_s=tuned.pid_time_constant_s,
+                         pid_kp_s=tuned.pid_kp_s * scale, pid_ki=tuned.pid_ki * scale,
+                         pid_kd_s2=tuned.pid_kd_s2 * scale,
+                         pid_ff_s=tuned.pid_ff_s * scale).values())
     basis.update({'roll_rate_gain_deg_s_per_deg': k_model,
                   'printed_roll_rate_gain_deg_s_per_deg': k_printed, 'pid_gain_scale': scale})
     weights, poles = lqr_weights(model, p0, slow)
     out.update(weights)
     basis.update(poles)
-    return ({k: (v if isinstance(v, list) else float(v)) for k, v in out.items()},
+    return ({k: (list(v) if isinstance(v, tuple) else v) for k, v in out.items()},
             {k: (None if v is None else float(v)) for k, v in basis.items()
              if not (isinstance(v, float) and math.isnan(v))})

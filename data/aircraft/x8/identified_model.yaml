@@ -19,15 +19,19 @@ C:
 - [-0.020517645773071788, 0.040995566891950254, 0.0, 0.0]
 design:
   sliding_poles: [0.9995, 0.5, 0.5]
+  surface: place
+  q_per_s: 3.75
+  eps: 0.3
   reference_poles: [0.9995, 0.6, 0.6, 0.6]
   phi_r: 0.25
-  q: 3.75
-  eps: 0.3
   de_filter_pole: 0.9702915990970713
-  pid_kp: 0.08239186810331661
+  pid_time_constant_s: 0.6
+  pid_kp_s: 0.08239186810331661
   pid_ki: 0.24717560430994978
-  pid_kd: 0.0
-  pid_ff: 0.32956747241326645
+  pid_kd_s2: 0.0
+  pid_ff_s: 0.32956747241326645
+  pid_integrator_limit_deg: 5.0
+  pid_max_rate_deg_s: 60.0
   lqr_q_roll: 3.1622776601683795
   lqr_q_int: 0.1
   lqr_q_state: 0.0
@@ -67,3 +71,13 @@ report:
     phi: [0.0, 0.20712548091212193, -0.20702191817166588, 0.0, 0.0]
     psi: [0.0, -0.020517645773071788, 0.040995566891950254, 0.0, 0.0]
   designable: true
+  qualification:
+    qualified: true
+    failed: []
+    figures:
+      held_out_roll_vaf_percent: 99.292896757051
+      excitation_std_deg: 3.198672469732042
+      max_abs_input_deg: 5.551297026964784
+      roll_gain: 13.133606185707322
+      thresholds: {min_held_out_roll_vaf_percent: 80.0, min_excitation_std_deg: 0.1,
+        max_input_deg: 90.0, max_roll_gain: 100.0}
