@@ -16,7 +16,7 @@ from pathlib import Path
 import sys
 import time
 
-from common import update_results, verdict
+from common import add_results_option, update_results, verdict
 
 # BLAS on one thread, as the p15035 CLI sets it, before numpy loads (in main()).
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
@@ -39,6 +39,7 @@ def main(argv=None) -> int:
     ap.add_argument('--out', type=Path, default=None,
                     help="also write the study's report.json, table.md and figures here "
                          '(after the timing)')
+    add_results_option(ap)
     args = ap.parse_args(argv)
     load0 = os.getloadavg()
     t0 = time.perf_counter()
@@ -74,7 +75,7 @@ def main(argv=None) -> int:
                 f'recommended: {report["recommended"]}). The machine is shared: '
                 f'wall times move with the load.\n\n{line}.\n\n'
                 f'| family | wall [s] |\n| --- | --- |\n{rows}\n')
-        update_results('(l) Battery study wall time', body)
+        update_results('(l) Battery study wall time', body, update=args.update_results)
     return 0
 
 

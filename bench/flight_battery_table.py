@@ -23,7 +23,7 @@ from pathlib import Path
 import sys
 import time
 
-from common import update_results
+from common import add_results_option, update_results
 
 ROOT = Path(__file__).resolve().parents[1]
 MODEL = ROOT / 'data' / 'aircraft' / 'x8' / 'identified_model.yaml'
@@ -51,6 +51,7 @@ def main(argv=None) -> int:
     ap.add_argument('--duration-s', type=float, default=120.0)
     ap.add_argument('--out', type=Path, default=Path('out'))
     ap.add_argument('--no-results', action='store_true')
+    add_results_option(ap)
     args = ap.parse_args(argv)
     laws = (args.rec, 'pid')
     reference = parse_reference(REFERENCE)
@@ -101,7 +102,8 @@ def main(argv=None) -> int:
             'config/scenarios/battery_x8.yaml`, the same procedure for both) flown on the '
             'nominal X8 and on x8_heavy with the nominal identified model, square:15:20 for '
             f'{args.duration_s:.0f} s. {args.rec} RMS <= pid RMS: {summary}. Wall '
-            f'{wall:.0f} s, load average {min(loads):.1f}-{max(loads):.1f}.\n\n' + table))
+            f'{wall:.0f} s, load average {min(loads):.1f}-{max(loads):.1f}.\n\n' + table),
+            update=args.update_results)
     return 0
 
 
