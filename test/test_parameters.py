@@ -70,8 +70,9 @@ def test_every_autopilot_config_parameter_is_set_by_exactly_one_controller_param
     assert sorted(sets) == sorted(parameter_declarations())
     ctl = P.defaults('controller')
     config = P.autopilot_config(ctl)
-    # The node's defaults are the core's, except a finite deflection limit on an aircraft.
-    assert config == AutopilotConfig.of(elevon_limit_deg=25.0)
+    # The node's defaults are the core's, except a finite deflection limit on an aircraft
+    # and the law: the battery study's recommendation (docs/study.md, "Battery").
+    assert config == AutopilotConfig.of(law='dsmc-kf', elevon_limit_deg=25.0)
     LateralAutopilot(config)
     scenario = dict(ctl, **P.load_parameters(ROOT / 'config' / 'closed_loop.yaml',
                                              'controller'))
@@ -199,7 +200,7 @@ def test_ros_descriptors_carry_type_unit_range_choices_and_read_only():
     law = descriptors('controller')['law']
     assert law.type == ParameterType.PARAMETER_STRING
     assert law.additional_constraints == ('one of dsmc, mrsmc, dsmc-de, pid, lqr, dsmc-kf, '
-                                          'dsmc-hold')
+                                          'dsmc-hold, dsmc-sta')
     assert descriptors('controller')['tau_s'].read_only
     assert np.isclose(descriptors('plant_sim')['yaw_origin_rad'].floating_point_range[0]
                       .to_value, 2 * math.pi)

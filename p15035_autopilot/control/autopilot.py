@@ -18,6 +18,7 @@ from .estimators import ESTIMATORS, KalmanParams, make_estimator
 from .mixer import ElevonCommand, ElevonMixer, MixerParams
 from ..laws.dsmc import DisturbanceEstimatingDSMC, DSMC
 from ..laws.dsmc_kf import CaptureHoldDSMC, KalmanDisturbanceDSMC
+from ..laws.dsmc_sta import SuperTwistingDSMC
 from ..laws.law import Estimator, FLOAT_OPS, Law
 from ..laws.lqr import LQRIntegral
 from ..laws.mrsmc import MRSMC
@@ -34,6 +35,7 @@ LAWS: dict[str, type] = {
     'lqr': LQRIntegral,
     'dsmc-kf': KalmanDisturbanceDSMC,
     'dsmc-hold': CaptureHoldDSMC,
+    'dsmc-sta': SuperTwistingDSMC,
 }
 """The registry: law classes by name. A new law is one module (an
 :class:`~p15035_autopilot.laws.law.AffineLaw` with a ``Params`` dataclass declaring its

@@ -57,6 +57,9 @@ class BatchPlant:
         Unmatched roll-angle perturbation added to the true roll [deg]; None for none.
     measurement_lags : ndarray, shape (runs, steps), optional
         Age of the outputs the controller reads [samples]; None for the current sample.
+    fault_gain, fault_offset : ndarray, shape (runs, 2, steps), optional
+        Elevon fault: each surface [left, right] reaches the plant as gain * command +
+        offset (:mod:`p15035_autopilot.model.disturbances`); None for no fault in any run.
     """
 
     A: np.ndarray
@@ -70,6 +73,8 @@ class BatchPlant:
     dead_band_deg: float = 0.0
     output_disturbance_deg: np.ndarray | None = None
     measurement_lags: np.ndarray | None = None
+    fault_gain: np.ndarray | None = None
+    fault_offset: np.ndarray | None = None
 
     @property
     def runs(self) -> int:
@@ -117,7 +122,14 @@ class BatchPlant:
             if nz is not None:
                 noise = np.zeros((steps, 2, R)) if noise is None else noise
                 noise[:, :, i] = nz
-        return cls._time_major(A, b, nominal.C, x0, d, noise, first, out_d, lags)
+        plant = cls._time_major(A, b, nominal.C, x0, d, noise, first, out_d, lags)
+        if any(o.fault is not None for o in options):
+            gain, offset = np.ones((R, 2, steps)), np.zeros((R, 2, steps))
+            for i, o in enumerate(options):
+                if o.fault is not None:
+                    gain[i], offset[i] = o.fault_arrays(steps, tau_s)
+            plant.fault_gain, plant.fault_offset = gain, offset
+        return plant
 
     @classmethod
     def from_draws(cls, plants: PlantDraws, *, steps: int, tau_s: float,
@@ -128,11 +140,15 @@ class BatchPlant:
         (the per-run PlantOptions methods, on arrays of runs).
         """
         A, b = plants.perturbed()
-        return cls._time_major(A, b, get_model(plants.base.model).C, x0,
-                               plants.matched_sequences(steps, tau_s),
-                               plants.noise_sequences(steps), plants.base,
-                               plants.output_sequences(steps, tau_s),
-                               plants.measurement_lags(steps, tau_s))
+        plant = cls._time_major(A, b, get_model(plants.base.model).C, x0,
+                                plants.matched_sequences(steps, tau_s),
+                                plants.noise_sequences(steps), plants.base,
+                                plants.output_sequences(steps, tau_s),
+                                plants.measurement_lags(steps, tau_s))
+        faults = plants.fault_arrays(steps, tau_s)
+        if faults is not None:
+            plant.fault_gain, plant.fault_offset = faults
+        return plant
 
     @classmethod
     def _time_major(cls, A, b, C, x0, d, noise, first, out_d, lags) -> 'BatchPlant':
@@ -371,6 +387,11 @@ def simulate_batch(config: AutopilotConfig, plant: BatchPlant, *, steps: int,
     # Time-major copies, so that each step reads contiguous rows.
     dist = np.ascontiguousarray(plant.disturbance_deg[:, :steps].T)
     disturbed = bool(np.any(dist))
+    faulted = plant.fault_gain is not None
+    if faulted:
+        f_gain = np.ascontiguousarray(plant.fault_gain[:, :, :steps].transpose(2, 1, 0))
+        f_off = np.ascontiguousarray(plant.fault_offset[:, :, :steps].transpose(2, 1, 0))
+        f_left, f_right = np.empty(R), np.empty(R)
     y_true = np.empty((2, R))
     left, right, w = np.empty(R), np.empty(R), np.empty(R)
     with np.errstate(all='ignore'):
@@ -387,7 +408,7 @@ def simulate_batch(config: AutopilotConfig, plant: BatchPlant, *, steps: int,
                 # Symmetric about zero: dL = -dR = clip(dD/2, lim) and u = 2 dL, which is
                 # clip(dD, 2 lim) bit for bit (halving and doubling are exact).
                 u = clamp_rows(demanded, 2.0 * lim, ctl.u_next)
-                if 'dL' in rec or 'dR' in rec:
+                if 'dL' in rec or 'dR' in rec or faulted:
                     np.multiply(u, 0.5, out=left)
                     np.negative(left, out=right)
             else:
@@ -403,6 +424,14 @@ def simulate_batch(config: AutopilotConfig, plant: BatchPlant, *, steps: int,
             if record_states:
                 xs[k], xhs[k] = x.T, ctl.x_hat().T
             ctl.advance(pending, demanded, u)
+            if faulted:
+                # The fault acts on each surface between the mixer and the plant; the
+                # controller keeps the mixer's u (it does not know of the fault).
+                np.multiply(f_gain[k, 0], left, out=f_left)
+                f_left += f_off[k, 0]
+                np.multiply(f_gain[k, 1], right, out=f_right)
+                f_right += f_off[k, 1]
+                u = np.subtract(f_left, f_right, out=f_left)
             # Actuator (delay, dead band, rate limit), then the plant.
             if actuator.active:
                 u = actuator.apply(u)

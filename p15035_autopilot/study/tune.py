@@ -264,15 +264,22 @@ def _de_shape(dims: int, budget: int) -> tuple[int, int]:
 
 
 def tune_law(scenario: Scenario, law: str, *, budget: int = DEFAULT_BUDGET,
-             train_runs: int = DEFAULT_TRAIN_RUNS, client=None) -> dict:
-    """Tune one law; return its parameters, objective parts, evaluations and wall time."""
+             train_runs: int = DEFAULT_TRAIN_RUNS, client=None, objective=None,
+             start: Mapping | None = None) -> dict:
+    """Tune one law; return its parameters, objective parts, evaluations and wall time.
+
+    ``objective``: another objective of the same shape (``details(x)`` and a call), e.g.
+    the battery's (:mod:`p15035_autopilot.study.battery_tune`); the optimiser, its
+    budget and its seed are this procedure's whatever the objective. ``start``: config
+    changes of the starting member (e.g. a shipped tuned set; default: the scenario's).
+    """
     from scipy.optimize import differential_evolution
     if law not in SPACES:
         raise ValueError(f'law {law!r} has no search space; tunable: {sorted(SPACES)}')
     if budget < 2 * len(SPACES[law]):
         raise ValueError(f'budget >= {2 * len(SPACES[law])} failed for {law} '
                          f'(budget = {budget})')
-    objective = Objective(scenario, law, train_runs)
+    objective = objective or Objective(scenario, law, train_runs)
     dims = len(SPACES[law])
     popsize, maxiter = _de_shape(dims, budget)
     workers = 1
@@ -284,7 +291,7 @@ def tune_law(scenario: Scenario, law: str, *, budget: int = DEFAULT_BUDGET,
                                  pure=False)
             return client.gather(futures)
     t0 = time.perf_counter()
-    x0 = point_of(law, scenario.config(law))
+    x0 = point_of(law, scenario.config(law).with_changes(**(start or {})))
     heading = heading_of(scenario.config(law))
     result = differential_evolution(objective, bounds_of(law), popsize=popsize,
                                     maxiter=maxiter, init='latinhypercube', x0=x0,
