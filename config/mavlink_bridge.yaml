@@ -16,6 +16,8 @@
     signing: 'required'  # 'required' (key file needed) or 'disabled'
     signing_key_file: ''  # 32-byte key file (raw or 64 hex digits), mode 600
     signing_link_id: 0  # MAVLink 2 signing link id of our frames
+    controller_node: 'controller'  # commands sent only while this managed node is active ('' any)
+    require_armed: true  # and only while the vehicle is armed in PX4 OFFBOARD / ArduPilot MANUAL
     output_mode: 'rc_override'  # rc_override | do_set_actuator | actuator_control_target | servo
     elevon_limit_deg: 25.0  # surface limit applied before encoding [deg]
     surface_full_scale_deg: 25.0  # surface deflection at normalised 1 / PWM max [deg]

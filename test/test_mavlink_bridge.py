@@ -41,8 +41,10 @@ class Vehicle:
         self.next_hb = 0.0
 
     def heartbeat(self) -> None:
+        # Armed (128) in MANUAL (custom mode 0): the bridge may command.
         self.conn.mav.heartbeat_send(mavlink.MAV_TYPE_FIXED_WING,
-                                     mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA, 1, 0, 4)
+                                     mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA,
+                                     1 | mavlink.MAV_MODE_FLAG_SAFETY_ARMED, 0, 4)
 
     def attitude(self, roll, pitch=0.0, yaw=0.0, rates=(0.0, 0.0, 0.0)) -> bytes:
         msg = mavlink.MAVLink_attitude_message(0, roll, pitch, yaw, *rates)

@@ -93,9 +93,15 @@ def test_heartbeat_is_a_fixed_wing_autopilot_and_attitude_rate_is_honoured(vehic
     ground.settle(2.0)
     rate = len(ground.attitudes) / 2.0
     assert 40 <= rate <= 60, rate
-    # Unknown commands are answered, not ignored.
-    ground.send(mavlink.MAVLink_command_long_message(1, 1, 400, 0, 1, 0, 0, 0, 0, 0, 0))
-    assert ground.wait(lambda: any(a.command == 400 and a.result == 3 for a in ground.acks))
+    # Unknown commands (here NAV_TAKEOFF, 22) are answered, not ignored.
+    ground.send(mavlink.MAVLink_command_long_message(1, 1, 22, 0, 0, 0, 0, 0, 0, 0, 0))
+    assert ground.wait(lambda: any(a.command == 22 and a.result == 3 for a in ground.acks))
+    # Armed in MANUAL from the start; ARM_DISARM (400) disarms, and the heartbeat says so.
+    armed = mavlink.MAV_MODE_FLAG_SAFETY_ARMED
+    assert hb.base_mode & armed and hb.custom_mode == 0
+    ground.send(mavlink.MAVLink_command_long_message(1, 1, 400, 0, 0, 0, 0, 0, 0, 0, 0))
+    assert ground.wait(lambda: any(a.command == 400 and a.result == 0 for a in ground.acks))
+    assert ground.wait(lambda: not ground.heartbeats[-1].base_mode & armed)
 
 
 MODES = {

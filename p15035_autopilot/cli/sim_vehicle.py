@@ -71,6 +71,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--duration-s', type=positive, default=None,
                    help='exit 0 after this much wall time')
     p.add_argument('--log-csv', help='write one row per plant step')
+    p.add_argument('--disarmed', action='store_true',
+                   help='start disarmed (MAV_CMD_COMPONENT_ARM_DISARM arms)')
     return p
 
 

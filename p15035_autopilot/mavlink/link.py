@@ -105,6 +105,38 @@ MAV_TYPE_GCS = 6
 MAV_TYPE_ONBOARD_CONTROLLER = 18
 
 
+MAV_AUTOPILOT_ARDUPILOTMEGA = 3
+MAV_AUTOPILOT_PX4 = 12
+MAV_MODE_FLAG_SAFETY_ARMED = 128
+ARDUPILOT_PLANE_MANUAL = 0
+PX4_MAIN_MODE_OFFBOARD = 6
+PX4_MAIN_MODES = {1: 'MANUAL', 2: 'ALTCTL', 3: 'POSCTL', 4: 'AUTO', 5: 'ACRO', 6: 'OFFBOARD',
+                  7: 'STABILIZED', 8: 'RATTITUDE'}
+
+
+def command_refusal(vehicle: VehicleInfo | None, require_armed: bool = True) -> str:
+    """Why the vehicle would not take surface commands now ('' if it would).
+
+    Armed (MAV_MODE_FLAG_SAFETY_ARMED in the heartbeat's base_mode, unless not
+    ``require_armed``) and in the mode that hands the surfaces to a companion:
+    PX4 OFFBOARD (main mode 6 in bits 16-23 of custom_mode); ArduPilot Plane MANUAL
+    (custom_mode 0: RC_CHANNELS_OVERRIDE goes straight to its elevon mixer). Other
+    autopilots: armed is enough.
+    """
+    if vehicle is None:
+        return 'no vehicle heartbeat'
+    if require_armed and not vehicle.base_mode & MAV_MODE_FLAG_SAFETY_ARMED:
+        return 'vehicle disarmed'
+    if vehicle.autopilot == MAV_AUTOPILOT_PX4:
+        main = (vehicle.custom_mode >> 16) & 0xFF
+        if main != PX4_MAIN_MODE_OFFBOARD:
+            return f'PX4 in {PX4_MAIN_MODES.get(main, f"main mode {main}")}, not OFFBOARD'
+    elif vehicle.autopilot == MAV_AUTOPILOT_ARDUPILOTMEGA:
+        if vehicle.custom_mode != ARDUPILOT_PLANE_MANUAL:
+            return f'ArduPilot Plane in mode {vehicle.custom_mode}, not MANUAL (0)'
+    return ''
+
+
 def is_autopilot_heartbeat(autopilot: int, vehicle_type: int) -> bool:
     """Tell whether a heartbeat comes from a flight controller (not a GCS/companion)."""
     return autopilot != MAV_AUTOPILOT_INVALID and vehicle_type not in (

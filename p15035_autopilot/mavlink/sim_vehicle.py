@@ -4,7 +4,10 @@ It runs the P15035 plant (:mod:`p15035_autopilot.model.plant`, built from
 :class:`p15035_autopilot.sim.simulation.PlantOptions`) at 5 Hz in real time (or faster
 with ``--speedup``) and behaves towards the link like ArduPilot Plane or PX4:
 
-- HEARTBEAT at 1 Hz as MAV_TYPE_FIXED_WING with the chosen autopilot type;
+- HEARTBEAT at 1 Hz as MAV_TYPE_FIXED_WING with the chosen autopilot type, armed
+  (``--disarmed``: not) in the mode that hands the surfaces to a companion (ArduPilot
+  Plane MANUAL, PX4 OFFBOARD); MAV_CMD_COMPONENT_ARM_DISARM and MAV_CMD_DO_SET_MODE
+  change both (the surfaces move whatever the state: a bridge must not send);
 - ATTITUDE (and ATTITUDE_QUATERNION) at the rate asked with
   MAV_CMD_SET_MESSAGE_INTERVAL, NED/FRD, radians; COMMAND_ACK to every COMMAND_LONG;
 - accepts the four output modes of :mod:`msg_adapters.mavlink` with one channel
@@ -37,8 +40,9 @@ log = logging.getLogger('sim_vehicle')
 
 AUTOPILOTS = {'ardupilotmega': mavlink.MAV_AUTOPILOT_ARDUPILOTMEGA,
               'px4': mavlink.MAV_AUTOPILOT_PX4}
-# MANUAL: ArduPilot Plane custom mode 0; PX4 main mode MANUAL (1) in bits 16-23.
-MANUAL_MODE = {'ardupilotmega': 0, 'px4': 1 << 16}
+# The mode a companion commands the surfaces in: ArduPilot Plane MANUAL (custom mode 0),
+# PX4 OFFBOARD (main mode 6 in bits 16-23).
+COMMAND_MODE = {'ardupilotmega': 0, 'px4': 6 << 16}
 STREAMABLE = (mavlink.MAVLINK_MSG_ID_ATTITUDE, mavlink.MAVLINK_MSG_ID_ATTITUDE_QUATERNION)
 
 
@@ -73,6 +77,8 @@ class SimVehicle:
         self.rc_active = False
         self.commands = 0
         self.bad_frames = 0
+        self.armed = not getattr(args, 'disarmed', False)
+        self.custom_mode = COMMAND_MODE[args.autopilot]
         self.t0 = time.monotonic()
         self.prev_y = self.plant.measure()
         self.y = self.prev_y
@@ -81,7 +87,7 @@ class SimVehicle:
             self.csv_file = open(args.log_csv, 'w', newline='')
             self.csv = csv.writer(self.csv_file)
             self.csv.writerow(['k', 't_s', 'wall_s', 'phi_deg', 'psi_deg', 'dL_deg',
-                               'dR_deg', 'dD_deg', 'commands'])
+                               'dR_deg', 'dD_deg', 'commands', 'armed', 'monotonic_s'])
 
     # -- time ---------------------------------------------------------------------------
     def boot_ms(self) -> int:
@@ -140,6 +146,18 @@ class SimVehicle:
                 result = mavlink.MAV_RESULT_ACCEPTED
             else:
                 result = mavlink.MAV_RESULT_DENIED
+        elif msg.command == mavlink.MAV_CMD_COMPONENT_ARM_DISARM:
+            self.armed = msg.param1 == 1.0
+            log.info('%s', 'armed' if self.armed else 'disarmed')
+            self.heartbeat()  # tell the link now, not at the next 1 Hz beat
+            result = mavlink.MAV_RESULT_ACCEPTED
+        elif msg.command == mavlink.MAV_CMD_DO_SET_MODE and math.isfinite(msg.param2):
+            # ArduPilot: param2 is the custom mode; PX4: param2 main mode, param3 sub mode.
+            self.custom_mode = (int(msg.param2) if self.args.autopilot == 'ardupilotmega'
+                                else int(msg.param2) << 16 | int(msg.param3 or 0) << 24)
+            log.info('custom mode %d', self.custom_mode)
+            self.heartbeat()
+            result = mavlink.MAV_RESULT_ACCEPTED
         elif msg.command in (mavlink.MAV_CMD_DO_SET_ACTUATOR, mavlink.MAV_CMD_DO_SET_SERVO):
             surfaces = mavadapt.decode(self.cfg, msg)
             if surfaces is None:
@@ -159,10 +177,12 @@ class SimVehicle:
 
     def heartbeat(self) -> None:
         base = (mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
-                | mavlink.MAV_MODE_FLAG_MANUAL_INPUT_ENABLED)
+                | mavlink.MAV_MODE_FLAG_MANUAL_INPUT_ENABLED
+                | (mavlink.MAV_MODE_FLAG_SAFETY_ARMED if self.armed else 0))
         self.send(mavlink.MAVLink_heartbeat_message(
             mavlink.MAV_TYPE_FIXED_WING, AUTOPILOTS[self.args.autopilot], base,
-            MANUAL_MODE[self.args.autopilot], mavlink.MAV_STATE_ACTIVE, 3))
+            self.custom_mode, mavlink.MAV_STATE_ACTIVE if self.armed else
+            mavlink.MAV_STATE_STANDBY, 3))
 
     def attitude(self, mid: int) -> None:
         phi, psi = (math.radians(v) for v in self.y)
@@ -210,7 +230,8 @@ class SimVehicle:
             k = self.plant.k
             self.csv.writerow([k, f'{k * TAU_S:.1f}', f'{now_s - self.t0:.3f}',
                                repr(float(self.y[0])), repr(float(self.y[1])),
-                               repr(left), repr(right), repr(dD), self.commands])
+                               repr(left), repr(right), repr(dD), self.commands,
+                               int(self.armed), f'{now_s:.6f}'])
 
     # -- loop ---------------------------------------------------------------------------
     def run(self, stop) -> None:

@@ -6,6 +6,17 @@ Frames, units and output encodings live in :mod:`msg_adapters.mavlink`; link sta
 key loading in :mod:`p15035_autopilot.mavlink.link`; signing in
 :mod:`msg_adapters.signing`. The connection is polled non-blocking from a timer, so
 the executor never waits on MAVLink.
+
+Commands reach the vehicle only while all of these hold (else nothing is sent, an RC
+override is released, and ``/diagnostics`` says which one fails): the link is up, the
+elevons command is fresh, the managed controller ``controller_node`` is active (its
+``transition_event`` topic, and GetState asked every ``STATE_POLL_S``), and the vehicle's
+heartbeat says armed in the mode that hands the surfaces to a companion
+(:func:`~p15035_autopilot.mavlink.link.command_refusal`: PX4 OFFBOARD, ArduPilot Plane
+MANUAL).
+
+``~/arm`` (std_srvs/SetBool, MAVROS's ``cmd/arming`` habit) sends
+MAV_CMD_COMPONENT_ARM_DISARM to the vehicle; the heartbeat then tells whether it armed.
 """
 
 from __future__ import annotations
@@ -14,19 +25,25 @@ import math
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
+from lifecycle_msgs.msg import TransitionEvent
+from lifecycle_msgs.srv import GetState
 from msg_adapters import mavlink as mavadapt
 from msg_adapters.ros import diagnostic_array, InvalidCommand, joint_state_to_elevons
 from msg_adapters.signing import SigningGuard
-from p15035_autopilot.mavlink.link import (AUTOPILOT_NAMES, FreshCommand, LinkMonitor,
-                                           load_signing_key, SigningKeyError, VehicleInfo)
+from p15035_autopilot.mavlink.link import (AUTOPILOT_NAMES, command_refusal, FreshCommand,
+                                           LinkMonitor, load_signing_key,
+                                           MAV_MODE_FLAG_SAFETY_ARMED, SigningKeyError,
+                                           VehicleInfo)
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
+from std_srvs.srv import SetBool
 
 from .params import declare, on_set_validator
 from .spin import run_node
 
 mavlink = mavadapt.mavlink
+STATE_POLL_S = 0.5
 
 
 class MavlinkBridge(Node):
@@ -51,6 +68,8 @@ class MavlinkBridge(Node):
         self.last_attitude_s = -math.inf
         self.last_sent_s = -math.inf
         self.overriding = False
+        self.controller_state = 'unknown'  # lifecycle label of controller_node
+        self.refusal = ''  # why commands are not sent ('' while they are)
         self.imu_pub = self.create_publisher(Imu, 'imu', 10)
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.create_subscription(JointState, 'elevons', self._on_elevons, 10)
@@ -58,12 +77,49 @@ class MavlinkBridge(Node):
         self.create_timer(1.0, self._heartbeat)
         self.create_timer(1.0 / p['command_rate_hz'], self._resend)
         self.create_timer(1.0, self._publish_diagnostics)
+        self.create_service(SetBool, '~/arm', self._on_arm)
+        self.state_client = None
+        if p['controller_node']:
+            name = p['controller_node']
+            self.create_subscription(TransitionEvent, f'{name}/transition_event',
+                                     self._on_transition, 10)
+            self.state_client = self.create_client(GetState, f'{name}/get_state')
+            self._state_future = None
+            self.create_timer(STATE_POLL_S, self._poll_controller_state)
         self.get_logger().info(
             f"MAVLink 2 on {p['connection_url']} as {p['system_id']}/{p['component_id']}, "
             f"output {self.output.mode}, ATTITUDE at {p['attitude_rate_hz']:g} Hz, "
             f"signing {'ON' if key else 'OFF'}; in: {self.resolve_topic_name('elevons')}, "
             f"out: {self.resolve_topic_name('imu')}, /diagnostics "
-            '[reliable, volatile, keep_last 10]; real time (wall-clock timers)')
+            '[reliable, volatile, keep_last 10]; real time (wall-clock timers); commands '
+            'sent only while '
+            + (f"{self.resolve_topic_name(p['controller_node'])} is active"
+               if p['controller_node'] else 'fresh')
+            + (' and the vehicle is armed in its companion mode' if p['require_armed'] else ''))
+
+    # -- the controller's lifecycle -----------------------------------------------------
+    def _on_transition(self, msg: TransitionEvent) -> None:
+        self._controller_is(msg.goal_state.label)
+
+    def _poll_controller_state(self) -> None:
+        """Ask GetState (async); an unanswered request means the state is unknown."""
+        future = self._state_future
+        if future is not None and not future.done():
+            future.cancel()
+            self._controller_is('unknown')
+        if not self.state_client.service_is_ready():
+            self._controller_is('unknown')
+            return
+        self._state_future = self.state_client.call_async(GetState.Request())
+        self._state_future.add_done_callback(
+            lambda f: f.result() is not None and self._controller_is(
+                f.result().current_state.label))
+
+    def _controller_is(self, label: str) -> None:
+        if label != self.controller_state:
+            self.get_logger().debug(f"{self.p['controller_node']} lifecycle state "
+                                    f'{self.controller_state} -> {label}')
+            self.controller_state = label
 
     # -- parameters ---------------------------------------------------------------------
     def _declare_all(self) -> dict:
@@ -167,6 +223,21 @@ class MavlinkBridge(Node):
         if self.link.up and time.monotonic() - self.last_attitude_s > 2.0:
             self._request_attitude()
 
+    def _on_arm(self, request: SetBool.Request, response: SetBool.Response):
+        """Send MAV_CMD_COMPONENT_ARM_DISARM (the heartbeat says whether it took)."""
+        if not self.link.up:
+            response.success, response.message = False, f'refused: link {self.link.state}'
+        else:
+            sysid, compid = self._target()
+            self._send(mavlink.MAVLink_command_long_message(
+                sysid, compid, mavlink.MAV_CMD_COMPONENT_ARM_DISARM, 0,
+                1.0 if request.data else 0.0, 0, 0, 0, 0, 0, 0))
+            response.success = True
+            response.message = (f'{"arm" if request.data else "disarm"} sent to system '
+                                f'{sysid}; its heartbeat tells the outcome')
+        self.get_logger().info(f'arm {request.data}: {response.message}')
+        return response
+
     def _request_attitude(self) -> None:
         sysid, compid = self._target()
         interval_us = 1e6 / self.p['attitude_rate_hz']
@@ -185,9 +256,29 @@ class MavlinkBridge(Node):
         self.command.update(time.monotonic(), left, right)
         self._send_command()
 
+    def _why_not(self, now: float) -> str:
+        """Why no command may be sent now ('' if it may)."""
+        if not self.link.up:
+            return f'link {self.link.state}'
+        if self.p['controller_node'] and self.controller_state != 'active':
+            return f"{self.p['controller_node']} {self.controller_state}, not active"
+        refusal = command_refusal(self.link.vehicle, self.p['require_armed'])
+        if refusal:
+            return refusal
+        if not self.command.fresh(now):
+            return 'no fresh elevons command'
+        return ''
+
     def _send_command(self) -> bool:
         now = time.monotonic()
-        if not (self.link.up and self.command.fresh(now)):
+        why = self._why_not(now)
+        if why != self.refusal:
+            if why:
+                self.get_logger().info(f'not commanding: {why}')
+            else:
+                self.get_logger().info('commanding the vehicle')
+            self.refusal = why
+        if why:
             return False
         sysid, compid = self._target()
         for frame in mavadapt.encode(self.output, self.command.left_deg,
@@ -232,8 +323,8 @@ class MavlinkBridge(Node):
             level, text = 'WARN', 'waiting for a vehicle heartbeat'
         elif now - self.last_attitude_s > 2.0:
             level, text = 'WARN', 'link up, no ATTITUDE'
-        elif not fresh:
-            level, text = 'WARN', 'link up, no fresh elevons command: not commanding'
+        elif self._why_not(now):
+            level, text = 'WARN', f'link up, not commanding: {self._why_not(now)}'
         else:
             level, text = 'OK', f'link up, commanding ({self.output.mode})'
         v = self.link.vehicle
@@ -243,6 +334,9 @@ class MavlinkBridge(Node):
                   ('autopilot', AUTOPILOT_NAMES.get(v.autopilot, v.autopilot) if v else ''),
                   ('custom_mode', v.custom_mode if v else ''),
                   ('link_losses', self.link.losses), ('link_recoveries', self.link.recoveries),
+                  ('armed', bool(v.base_mode & MAV_MODE_FLAG_SAFETY_ARMED) if v else ''),
+                  ('controller_state', self.controller_state or ''),
+                  ('not_commanding', self._why_not(now)),
                   ('command_fresh', fresh), ('signing', 'on' if self.guard else 'off')]
         values += list(self.counts.items())
         if self.guard:

@@ -374,6 +374,12 @@ MAVLINK_BRIDGE = _table(
             'mode 600'),
     _bridge('signing_link_id', 'int', 0, '', 'MAVLink 2 signing link id of our frames',
             bounds=(0, 255)),
+    _bridge('controller_node', 'str', 'controller', '', 'managed controller whose lifecycle '
+            'state gates the commands (sent only while it is active; relative names resolve '
+            "in the bridge's namespace; '' sends whatever arrives on elevons)"),
+    _bridge('require_armed', 'bool', True, '', 'send commands only while the vehicle is '
+            'armed (its heartbeat) in the mode that takes them (PX4 OFFBOARD, ArduPilot '
+            'Plane MANUAL)'),
     _out('output_mode', 'str', 'rc_override', '', 'how the elevons are sent',
          choices=OUTPUT_MODES),
     _out('elevon_limit_deg', 'float', 25.0, 'deg', 'surface limit applied before encoding',

@@ -44,9 +44,14 @@ def sim_vehicle(port: int, *extra: str, url: str | None = None) -> Proc:
 
 
 def bridge(port: int, domain_id: int, *params: str, url: str | None = None) -> Proc:
-    """mavlink_bridge listening on 127.0.0.1:port (udpin), params as name:=value."""
+    """mavlink_bridge listening on 127.0.0.1:port (udpin), params as name:=value.
+
+    No controller runs beside it here: commands are sent without one being active
+    (``controller_node:=''``) unless the params say otherwise.
+    """
     args = [sys.executable, '-m', 'p15035_autopilot.nodes.mavlink_bridge', '--ros-args',
-            '-p', f'connection_url:={url or f"udpin:127.0.0.1:{port}"}']
+            '-p', f'connection_url:={url or f"udpin:127.0.0.1:{port}"}',
+            '-p', "controller_node:=''"]
     for p in params:
         args += ['-p', p]
     return Proc(args, env=ros_env(domain_id), name='mavlink_bridge')
