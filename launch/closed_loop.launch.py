@@ -17,6 +17,14 @@ launch arguments. Each node runs with its own SROS2 enclave
 those enclaves (README, section Security) the participants authenticate and encrypt;
 without security enabled the enclave argument is ignored.
 
+Ending: when controller or plant_sim exits, the launch shuts down with that reason
+(plant_sim's exit 0 after its lockstep steps is the normal end, status 0); a non-zero
+exit (``law:=foo``: the controller refuses its configuration in one line) ends the
+launch with status 1 and the node's last line as the reason. Incompatible arguments
+(``lockstep:=true use_sim_time:=false``...) are refused in one line before any node
+starts (:mod:`p15035_autopilot.runners.launch_rules`). The controller is a managed node
+started with ``autostart`` (configured and active).
+
 Without a ROS install, ``python -m p15035_autopilot.cli.closed_loop`` runs the same
 processes and also plots and compares them with ``p15035 simulate``.
 """
@@ -27,17 +35,18 @@ from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler
 from launch.conditions import IfCondition
-from launch.event_handlers import OnProcessExit
+from launch.event_handlers import OnProcessExit, OnProcessIO
 from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
+from p15035_autopilot.runners.launch_rules import argument_conflict, exit_verdict, law_help
 
 PACKAGE = 'p15035_autopilot'
 ENCLAVE_ROOT = '/p15035_autopilot'
 ARGUMENTS = (
     ('namespace', '', 'namespace of every node (topics become /<namespace>/imu ...)'),
-    ('law', 'mrsmc', 'controller law: dsmc, mrsmc, dsmc-de, pid or lqr'),
+    ('law', 'mrsmc', law_help()),
     ('params_file', '', 'your parameter file, applied on top of the defaults and the '
      'scenario (keys like /**/controller)'),
     ('lockstep', 'true', 'plant_sim drives /clock and steps when the command arrived'),
@@ -53,10 +62,37 @@ ARGUMENTS = (
 )
 
 
+def end_with(action, name: str, finished_ok: bool = False) -> list:
+    """Shut the launch down when ``action`` exits; fail it (status 1) on a non-zero exit.
+
+    The node's last stderr line (its one-line reason) becomes the launch's reason.
+    """
+    last = {'line': ''}
+
+    def on_stderr(event):
+        lines = [t for t in event.text.decode(errors='replace').splitlines() if t.strip()]
+        if lines:
+            last['line'] = lines[-1]
+
+    def on_exit(event, context):
+        reason, failed = exit_verdict(name, event.returncode, last['line'],
+                                      finished_ok=finished_ok)
+        if failed and not context.is_shutdown:
+            raise RuntimeError(reason)  # launch logs it, shuts down, exits 1
+        return [EmitEvent(event=Shutdown(reason=reason))]
+
+    return [RegisterEventHandler(OnProcessIO(target_action=action, on_stderr=on_stderr)),
+            RegisterEventHandler(OnProcessExit(target_action=action, on_exit=on_exit))]
+
+
 def _nodes(context):
     """Make the nodes once the arguments are known (parameter files are plain paths)."""
     def arg(name):
         return LaunchConfiguration(name).perform(context)
+
+    conflict = argument_conflict({name: arg(name) for name, _, _ in ARGUMENTS})
+    if conflict:
+        raise RuntimeError(conflict)  # before any node starts: one line, status 1
 
     scenario = os.path.join(get_package_share_directory(PACKAGE), 'config', 'closed_loop.yaml')
     files = [scenario] + ([arg('params_file')] if arg('params_file') else [])
@@ -78,13 +114,14 @@ def _nodes(context):
         # The recorder reads imu too: stepping starts once it has matched.
         'min_imu_subscribers': 2 if recording else 1,
         'exit_when_done': lockstep})
+    controller = node('controller', {'use_sim_time': sim_time, 'autostart': True,
+                                     'law': LaunchConfiguration('law')})
     actions = [
         # In lockstep the reference answers /clock only once the controller (and the
         # recorder) have matched it: the controller has the reference of step 0.
         node('reference', {'use_sim_time': sim_time,
                            'min_subscribers': (2 if recording else 1) if lockstep else 0}),
-        node('controller', {'use_sim_time': sim_time, 'autostart': True,
-                            'law': LaunchConfiguration('law')}),
+        controller, *end_with(controller, 'controller'),
     ]
     if recording:
         actions.append(node('recorder', {'use_sim_time': sim_time,
@@ -94,11 +131,8 @@ def _nodes(context):
         'port': ParameterValue(LaunchConfiguration('foxglove_port'), value_type=int)},
         condition=IfCondition(LaunchConfiguration('foxglove'))))
     actions.append(plant)
-    if lockstep:
-        # plant_sim exits 0 after max_steps: then stop the others (SIGINT, exit 0).
-        actions.append(RegisterEventHandler(OnProcessExit(
-            target_action=plant, on_exit=[EmitEvent(event=Shutdown(
-                reason='plant_sim finished its lockstep steps'))])))
+    # In lockstep plant_sim exits 0 after max_steps: then stop the others (SIGINT, exit 0).
+    actions += end_with(plant, 'plant_sim', finished_ok=lockstep)
     return actions
 
 

@@ -11,14 +11,20 @@ Parameters: the bridge's built-in defaults (``config/mavlink_bridge.yaml``), the
 ``params_file`` (yours, ``/**/mavlink_bridge:`` keys), then the arguments. With
 ``controller:=true`` the controller runs beside it on the bridge's ``imu`` (real time,
 best-effort imu like MAVROS) and sends ``elevons`` back. Each node has its own SROS2
-enclave (``/p15035_autopilot/<node>``; README, section Security).
+enclave (``/p15035_autopilot/<node>``; README, section Security). The bridge sends
+commands only while the controller (a managed node, started with ``autostart``) is
+active and the vehicle is armed in its companion mode. When the bridge or the
+controller exits, the launch shuts down with that reason; a non-zero exit (a bad
+signing key, ``law:=foo``) ends it with status 1.
 """
 
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, OpaqueFunction
-from launch.conditions import IfCondition
+from launch.actions import DeclareLaunchArgument, EmitEvent, OpaqueFunction, RegisterEventHandler
+from launch.event_handlers import OnProcessExit, OnProcessIO
+from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
+from p15035_autopilot.runners.launch_rules import exit_verdict, law_help, truthy
 
 PACKAGE = 'p15035_autopilot'
 ENCLAVE_ROOT = '/p15035_autopilot'
@@ -33,9 +39,28 @@ ARGUMENTS = (
     ('signing', 'required', "'required' or 'disabled' (unsigned: only on a trusted link)"),
     ('params_file', '', 'your parameter file, applied on top of the defaults'),
     ('controller', 'false', 'also run the controller on the bridge imu'),
-    ('law', 'dsmc', 'controller law when controller:=true'),
+    ('law', 'dsmc', law_help() + ' (when controller:=true)'),
     ('log_level', 'info', 'log level of the nodes'),
 )
+
+
+def end_with(action, name: str) -> list:
+    """Shut the launch down when ``action`` exits; fail it (status 1) on a non-zero exit."""
+    last = {'line': ''}
+
+    def on_stderr(event):
+        lines = [t for t in event.text.decode(errors='replace').splitlines() if t.strip()]
+        if lines:
+            last['line'] = lines[-1]
+
+    def on_exit(event, context):
+        reason, failed = exit_verdict(name, event.returncode, last['line'])
+        if failed and not context.is_shutdown:
+            raise RuntimeError(reason)  # launch logs it, shuts down, exits 1
+        return [EmitEvent(event=Shutdown(reason=reason))]
+
+    return [RegisterEventHandler(OnProcessIO(target_action=action, on_stderr=on_stderr)),
+            RegisterEventHandler(OnProcessExit(target_action=action, on_exit=on_exit))]
 
 
 def _nodes(context):
@@ -51,14 +76,16 @@ def _nodes(context):
                     ros_arguments=['--log-level', arg('log_level'),
                                    '--enclave', f'{ENCLAVE_ROOT}/{executable}'], **kw)
 
-    return [
-        node('mavlink_bridge', {'connection_url': arg('connection_url'),
-                                'output_mode': arg('output_mode'),
-                                'signing': arg('signing'),
-                                'signing_key_file': arg('signing_key_file')}),
-        node('controller', {'law': arg('law'), 'imu_qos': 'sensor_data', 'autostart': True},
-             condition=IfCondition(LaunchConfiguration('controller'))),
-    ]
+    bridge = node('mavlink_bridge', {'connection_url': arg('connection_url'),
+                                     'output_mode': arg('output_mode'),
+                                     'signing': arg('signing'),
+                                     'signing_key_file': arg('signing_key_file')})
+    actions = [bridge, *end_with(bridge, 'mavlink_bridge')]
+    if truthy(arg('controller')):
+        controller = node('controller', {'law': arg('law'), 'imu_qos': 'sensor_data',
+                                         'autostart': True})
+        actions += [controller, *end_with(controller, 'controller')]
+    return actions
 
 
 def generate_launch_description():
