@@ -36,6 +36,7 @@ from typing import Iterable, Sequence
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Vector3Stamped
 import numpy as np
 from p15035_autopilot.model.angles import unwrap_deg, wrap_180, wrap_pi  # noqa: F401 (re-exported)
 from sensor_msgs.msg import Imu, JointState
@@ -337,6 +338,35 @@ def deg_to_float64(value_deg: float) -> Float64:
 def float64_to_deg(msg: Float64) -> float:
     """Degrees of a std_msgs/Float64 in radians (may be non-finite: check it)."""
     return math.degrees(msg.data)
+
+
+def stamped_scalar(value: float, stamp_ns: int,
+                   msg: Vector3Stamped | None = None) -> Vector3Stamped:
+    """geometry_msgs/Vector3Stamped carrying one scalar in ``vector.x`` (y = z = 0).
+
+    ROS 2 has no stamped Float64 among its standard messages (std_msgs/Float64 itself
+    is marked deprecated); a stamp lets plots line the scalar up with the imu it
+    answers. ``msg``: one made by this function earlier, refilled in place.
+    """
+    if not math.isfinite(value):
+        raise ValueError(f'refusing to publish a non-finite value ({value})')
+    if msg is None:
+        msg = Vector3Stamped()
+    ns_to_stamp(stamp_ns, msg.header.stamp)
+    msg.vector.x = float(value)
+    return msg
+
+
+def deg_to_stamped_rad(value_deg: float, stamp_ns: int,
+                       msg: Vector3Stamped | None = None) -> Vector3Stamped:
+    """:func:`stamped_scalar` in radians of a value in degrees."""
+    return stamped_scalar(math.radians(value_deg) if math.isfinite(value_deg) else value_deg,
+                          stamp_ns, msg)
+
+
+def stamped_scalar_value(msg: Vector3Stamped) -> float:
+    """Return the scalar of a :func:`stamped_scalar` message (``vector.x``)."""
+    return msg.vector.x
 
 
 def reference_rad(msg: Float64) -> float:

@@ -9,6 +9,7 @@ non-zero dD) and records what the controller publishes.
 import math
 
 from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import Vector3Stamped
 from lifecycle_msgs.msg import Transition
 from lifecycle_msgs.srv import ChangeState, GetState
 from msg_adapters import ros as adapters
@@ -20,7 +21,6 @@ import pytest
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from sensor_msgs.msg import Imu, JointState
-from std_msgs.msg import Float64
 from std_srvs.srv import SetBool
 from support.ros import NodeProcess, Probe
 
@@ -71,9 +71,8 @@ class Managed:
         node.create_subscription(JointState, 'elevons', lambda m: self.elevons.append(
             (adapters.stamp_to_ns(m.header.stamp), *adapters.joint_state_to_elevons(m))),
             LOOP_WRITER)
-        node.create_subscription(Float64, 'elevon_difference',
-                                 lambda m: self.dD.append(adapters.float64_to_deg(m)),
-                                 LOOP_WRITER)
+        node.create_subscription(Vector3Stamped, 'elevon_difference', lambda m: self.dD.append(
+            math.degrees(adapters.stamped_scalar_value(m))), LOOP_WRITER)
         node.create_subscription(DiagnosticArray, '/diagnostics', lambda m: self.diagnostics
                                  .extend(adapters.diagnostic_values(m) | {'message': s.message}
                                          for s in m.status if 'controller' in s.name), 10)

@@ -270,7 +270,7 @@ def test_shipped_foxglove_layout_plots_the_recorded_topics():
         spec.loader.exec_module(tool)
         assert tool.main(['--check']) == 0, 'run .venv/bin/python tools/foxglove_layout.py'
     for path in ('/imu.orientation.@rpy.roll.@degrees', '/roll_reference.data.@degrees',
-                 '/elevons.position[0].@degrees', '/sliding_surface.data'):
+                 '/elevons.position[0].@degrees', '/sliding_surface.vector.x'):
         assert path in text, path
 
 

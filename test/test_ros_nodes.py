@@ -72,6 +72,16 @@ def test_lockstep_main_job_matches_simulate_and_records_mcap(tmp_path):
         assert reader.start_time == 0
         assert abs(reader.duration - 300 * 200_000_000) <= 1  # rosbags: end exclusive (+1 ns)
 
+    # Every output the controller publishes carries the stamp of the imu it answers.
+    from p15035_autopilot.runners.recording import read_topics
+    stamps: dict[str, list[int]] = {}
+    for topic, _, msg in read_topics(m['mcap']):
+        if hasattr(msg, 'header'):
+            stamps.setdefault(topic, []).append(adapters.stamp_to_ns(msg.header.stamp))
+    imu_stamps = stamps['/imu'][:300]
+    for topic in ('/elevons', '/elevon_difference', '/sliding_surface', '/reference_model_roll'):
+        assert stamps[topic][:300] == imu_stamps, topic
+
     # A positive roll reference turns the aircraft right: ENU yaw decreases.
     rec = closed_loop.load_recording(tmp_path / 'bag', 300)
     yaw = np.array([adapters.psi_deg_to_enu_yaw(p) for p in rec.psi])

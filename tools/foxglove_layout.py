@@ -34,15 +34,15 @@ def layout() -> fl.Layout:
     """Return the layout: three plots on the left, diagnostics on the right."""
     roll = _plot('Roll tracking [deg]', [
         ('/roll_reference.data.@degrees', 'roll command', 'step'),
-        ('/reference_model_roll.data.@degrees', 'reference model roll (MR-SMC)', 'linear'),
+        ('/reference_model_roll.vector.x.@degrees', 'reference model roll (MR-SMC)', 'linear'),
         ('/imu.orientation.@rpy.roll.@degrees', 'roll phi (imu)', 'linear'),
     ], 'deg')
     elevons = _plot('Elevons [deg]', [
         ('/elevons.position[0].@degrees', 'left elevon', 'step'),
         ('/elevons.position[1].@degrees', 'right elevon', 'step'),
-        ('/elevon_difference.data.@degrees', 'dD = dL - dR', 'step'),
+        ('/elevon_difference.vector.x.@degrees', 'dD = dL - dR', 'step'),
     ], 'deg')
-    surface = _plot('Sliding surface', [('/sliding_surface.data', 'sigma', 'linear')], 'sigma')
+    surface = _plot('Sliding surface', [('/sliding_surface.vector.x', 'sigma', 'linear')], 'sigma')
     diagnostics = fl.SplitContainer(direction='column', items=[
         fl.SplitItem(content=fl.DiagnosticsSummaryPanel(title='Diagnostics')),
         fl.SplitItem(content=fl.DiagnosticsDetailPanel(title='Diagnostic detail')),

@@ -28,14 +28,16 @@ deactivates (false); it refuses with the reason while unconfigured, and engaging
 state is unusable (no state yet, stale, out of range: the failsafe would hold).
 
 Subscribes ``imu`` (sensor_msgs/Imu), ``roll_reference`` and ``heading_reference``
-(std_msgs/Float64, rad); publishes ``elevon_difference`` (Float64, rad), ``elevons``
-(JointState left_elevon/right_elevon, rad; stamped with the Imu stamp it was computed
-from), ``sliding_surface`` (Float64), ``reference_model_roll`` (Float64, rad; MR-SMC's
-reference-model roll) and ``/diagnostics`` (lifecycle state, law, estimator, input age,
-the publishers matched on each input, failsafe state and reason, the last step's values,
-the messages dropped on each input and why the last one was, the callback errors; sent
-when the lifecycle state, the failsafe state, its reason or the law change, when an
-input's publishers change, and otherwise about once a second).
+(std_msgs/Float64, rad); publishes ``elevons`` (JointState left_elevon/right_elevon,
+rad), ``elevon_difference`` (rad), ``sliding_surface`` and ``reference_model_roll``
+(rad; MR-SMC's reference-model roll), the scalars as geometry_msgs/Vector3Stamped in
+``vector.x`` (:func:`msg_adapters.ros.stamped_scalar`), every one stamped with the Imu
+stamp it answers (the node clock when no imu drives the step), and ``/diagnostics``
+(lifecycle state, law, estimator, input age, the publishers matched on each input,
+failsafe state and reason, the last step's values, the messages dropped on each input
+and why the last one was, the callback errors; sent when the lifecycle state, the
+failsafe state, its reason or the law change, when an input's publishers change, and
+otherwise about once a second).
 
 Every field of an input is checked before use. An Imu whose stamp is invalid (sec < 0,
 nanosec >= 1e9, zero, more than 1 s ahead of or 60 s behind the node clock, before the
@@ -55,6 +57,7 @@ import math
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import Vector3Stamped
 from msg_adapters import ros as adapters
 import numpy as np
 from rclpy.clock import Clock, ClockType
@@ -178,9 +181,9 @@ class Controller(LifecycleNode):
         self.failsafe = Failsafe(float(self._p('hold_s')))
         self._last_failsafe = self.failsafe.state
         self.pub_elevons = self.create_publisher(JointState, 'elevons', LOOP_WRITER)
-        self.pub_dd = self.create_publisher(Float64, 'elevon_difference', LOOP_WRITER)
-        self.pub_sigma = self.create_publisher(Float64, 'sliding_surface', LOOP_WRITER)
-        self.pub_ref_model = self.create_publisher(Float64, 'reference_model_roll',
+        self.pub_dd = self.create_publisher(Vector3Stamped, 'elevon_difference', LOOP_WRITER)
+        self.pub_sigma = self.create_publisher(Vector3Stamped, 'sliding_surface', LOOP_WRITER)
+        self.pub_ref_model = self.create_publisher(Vector3Stamped, 'reference_model_roll',
                                                    LOOP_WRITER)
         self.entities = [self.pub_elevons, self.pub_dd, self.pub_sigma, self.pub_ref_model]
         ack_topic = str(self._p('reference_ack_topic'))
@@ -567,16 +570,16 @@ class Controller(LifecycleNode):
         else at most once per DIAGNOSTICS_PERIOD_S (ROS convention, about 1 Hz).
         """
         command = self._safe(command)
+        stamp_ns = adapters.valid_stamp_ns(stamp_ns, now_ns)
         self._elevons_msg = adapters.elevons_to_joint_state(
-            command.left_deg, command.right_deg, adapters.valid_stamp_ns(stamp_ns, now_ns),
-            self._elevons_msg)
+            command.left_deg, command.right_deg, stamp_ns, self._elevons_msg)
         self.pub_elevons.publish(self._elevons_msg)
-        self.pub_dd.publish(adapters.deg_to_float64(command.dD_deg))
+        self.pub_dd.publish(adapters.deg_to_stamped_rad(command.dD_deg, stamp_ns))
         if result is not None and math.isfinite(result.sigma):
-            self.pub_sigma.publish(Float64(data=float(result.sigma)))
+            self.pub_sigma.publish(adapters.stamped_scalar(float(result.sigma), stamp_ns))
             roll_model = float(result.reference_outputs[0])
             if self.autopilot.config.law == 'mrsmc' and math.isfinite(roll_model):
-                self.pub_ref_model.publish(adapters.deg_to_float64(roll_model))
+                self.pub_ref_model.publish(adapters.deg_to_stamped_rad(roll_model, stamp_ns))
         self._step_values = (command.saturated, ref, command.dD_deg)
         if (self._diagnosed != (self.failsafe.state, self.failsafe.reason,
                                 self.autopilot.config.law, self.reference_note, self.lifecycle)

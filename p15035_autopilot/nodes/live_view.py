@@ -39,8 +39,10 @@ from .spin import EXECUTOR_ENV, run_node
 
 KNOWN_TYPES = {
     'imu': 'sensor_msgs/msg/Imu', 'elevons': 'sensor_msgs/msg/JointState',
-    'roll_reference': 'std_msgs/msg/Float64', 'reference_model_roll': 'std_msgs/msg/Float64',
-    'elevon_difference': 'std_msgs/msg/Float64', 'sliding_surface': 'std_msgs/msg/Float64',
+    'roll_reference': 'std_msgs/msg/Float64',
+    'reference_model_roll': 'geometry_msgs/msg/Vector3Stamped',
+    'elevon_difference': 'geometry_msgs/msg/Vector3Stamped',
+    'sliding_surface': 'geometry_msgs/msg/Vector3Stamped',
     'diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
 }
 """Types of the loop's topics (by last name token): subscribed at start, reliable."""

@@ -50,9 +50,9 @@ LOOP_TOPICS = {
     '/roll_reference_ack': 'std_msgs/msg/Float64',
     '/heading_reference': 'std_msgs/msg/Float64',
     '/elevons': 'sensor_msgs/msg/JointState',
-    '/elevon_difference': 'std_msgs/msg/Float64',
-    '/sliding_surface': 'std_msgs/msg/Float64',
-    '/reference_model_roll': 'std_msgs/msg/Float64',
+    '/elevon_difference': 'geometry_msgs/msg/Vector3Stamped',
+    '/sliding_surface': 'geometry_msgs/msg/Vector3Stamped',
+    '/reference_model_roll': 'geometry_msgs/msg/Vector3Stamped',
     '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
     '/rosout': 'rcl_interfaces/msg/Log',
     '/parameter_events': 'rcl_interfaces/msg/ParameterEvent',
@@ -399,9 +399,9 @@ def load_recording(path: Path, steps: int, namespace: str = '') -> Recording:
         elif topic == '/clock':
             last_clock_ns = adapters.stamp_to_ns(msg.clock)
         elif topic == '/reference_model_roll':
-            model.append(math.degrees(msg.data))
+            model.append(math.degrees(adapters.stamped_scalar_value(msg)))
         elif topic == '/sliding_surface':
-            sigma.append(msg.data)
+            sigma.append(adapters.stamped_scalar_value(msg))
     if last_clock_ns == steps * tau_ns and command:
         command.pop()  # the answer to plant_sim's closing tick (t = steps * tau)
     psi = np.unwrap(np.radians(psi), period=2 * math.pi)
