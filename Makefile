@@ -10,15 +10,30 @@ OUT ?= out
 # setup: what the main job needs (requirements.txt); setup-test adds the test tools
 # (requirements-test.txt: linters, colcon, rosbags, and the MAVLink interop tools
 # MAVProxy and mavsdk, which pull opencv and vtk).
-setup: $(VENV)/.installed
+setup: $(VENV)/.installed interfaces
 
-setup-test: $(VENV)/.installed-test
+setup-test: setup $(VENV)/.installed-test
 
 $(VENV)/.installed: requirements.txt setup.py
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet -r requirements.txt
 	$(PY) -m pip install --quiet --no-deps -e .
 	touch $@
+
+# The package's own messages (interfaces/p15035_msgs: LateralStatus on /lateral_status),
+# built with colcon and rosidl from the index's wheels into the venv itself, so that no
+# environment variable is needed afterwards (cmake >= 3.19, a C/C++ compiler, make).
+# A failed build is reported in one line and does not fail setup: the package then runs
+# on its stamped standard types alone (docs/ros.md, "p15035_msgs").
+.PHONY: interfaces
+interfaces: $(VENV)/.interfaces
+
+$(VENV)/.interfaces: $(VENV)/.installed requirements-interfaces.txt tools/build_interfaces.sh \
+		$(wildcard interfaces/*/package.xml interfaces/*/CMakeLists.txt interfaces/*/msg/*.msg)
+	$(PY) -m pip install --quiet -r requirements-interfaces.txt
+	if BUILD_DIR=$(VENV)/interfaces.build bash tools/build_interfaces.sh $(VENV) interfaces \
+		$(VENV) > $(VENV)/interfaces.log 2>&1; then touch $@; \
+	else echo "p15035_msgs not built (see $(VENV)/interfaces.log): no /lateral_status"; fi
 
 $(VENV)/.installed-test: $(VENV)/.installed requirements-test.txt
 	$(PY) -m pip install --quiet -r requirements-test.txt

@@ -59,6 +59,7 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Vector3Stamped
 from msg_adapters import ros as adapters
+from msg_adapters import status
 import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
@@ -186,6 +187,11 @@ class Controller(LifecycleNode):
         self.pub_ref_model = self.create_publisher(Vector3Stamped, 'reference_model_roll',
                                                    LOOP_WRITER)
         self.entities = [self.pub_elevons, self.pub_dd, self.pub_sigma, self.pub_ref_model]
+        self.pub_status, self._status_msg = None, None
+        if status.LateralStatus is not None:  # the interfaces are built (make interfaces)
+            self.pub_status = self.create_publisher(status.LateralStatus, 'lateral_status',
+                                                    LOOP_WRITER)
+            self.entities.append(self.pub_status)
         ack_topic = str(self._p('reference_ack_topic'))
         # Lockstep: plant_sim publishes the state once this node has the step's reference
         # (the reference and the state come from two writers: no order between them).
@@ -243,7 +249,7 @@ class Controller(LifecycleNode):
             else:
                 self.destroy_timer(entity)
         self.entities = []
-        self.pub_ack = None
+        self.pub_ack = self.pub_status = None
         self.autopilot = None
         self.commanding = False
         self.ramp = []
@@ -379,7 +385,9 @@ class Controller(LifecycleNode):
             + ', '.join(self.resolve_topic_name(t) for t in OUTPUTS[:-1])
             + f' [{qos_text(LOOP_WRITER)}], /diagnostics [{qos_text(QOS_10)}]; '
             f'elevon limit {cfg.elevon_limit_deg:g} deg; deactivate ramp '
-            f'{self._p("deactivate_ramp_s"):g} s')
+            f'{self._p("deactivate_ramp_s"):g} s; '
+            + (f'{self.resolve_topic_name("lateral_status")} (p15035_msgs/LateralStatus)'
+               if status.LateralStatus is not None else f'no lateral_status: {status.MISSING}'))
 
     def _drop(self, topic: str, reason: str) -> None:
         """Count a refused message of ``topic`` (shown on /diagnostics) and log it."""
@@ -580,6 +588,15 @@ class Controller(LifecycleNode):
             roll_model = float(result.reference_outputs[0])
             if self.autopilot.config.law == 'mrsmc' and math.isfinite(roll_model):
                 self.pub_ref_model.publish(adapters.deg_to_stamped_rad(roll_model, stamp_ns))
+        if self.pub_status is not None:
+            fs = self.failsafe
+            self._status_msg = status.lateral_status(
+                stamp_ns, self.autopilot.config.law,
+                fs.state.lower() if self.commanding else 'ramp', ref,
+                self.sample.phi_deg if self.sample else math.nan,
+                result.sigma if result is not None else math.nan, command.dD_deg,
+                command.saturated, fs.reason if fs.state != OK else '', self._status_msg)
+            self.pub_status.publish(self._status_msg)
         self._step_values = (command.saturated, ref, command.dD_deg)
         if (self._diagnosed != (self.failsafe.state, self.failsafe.reason,
                                 self.autopilot.config.law, self.reference_note, self.lifecycle)
