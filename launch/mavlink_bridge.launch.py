@@ -11,11 +11,11 @@ Parameters: the bridge's built-in defaults (``config/mavlink_bridge.yaml``), the
 ``params_file`` (yours, ``/**/mavlink_bridge:`` keys), then the arguments. With
 ``controller:=true`` the controller runs beside it on the bridge's ``imu`` (real time,
 best-effort imu like MAVROS) and sends ``elevons`` back. Each node has its own SROS2
-enclave (``/p15035_autopilot/<node>``; README, section Security). The bridge sends
-commands only while the controller (a managed node, started with ``autostart``) is
-active and the vehicle is armed in its companion mode. When the bridge or the
-controller exits, the launch shuts down with that reason; a non-zero exit (a bad
-signing key, ``law:=foo``) ends it with status 1.
+enclave (``/p15035_autopilot/<node>``; docs/security.md). The bridge sends commands
+only while the controller (a managed node, started with ``autostart``) is active and
+the vehicle is armed in its companion mode. When the bridge or the controller exits,
+the launch shuts down with that reason; a non-zero exit (a bad signing key,
+``law:=foo``) ends it with status 1.
 """
 
 from launch import LaunchDescription

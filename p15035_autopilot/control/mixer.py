@@ -12,6 +12,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 import math
 
+from ..model.declare import Declared, param
+
 
 class ElevonCommand:
     """One mixed command [deg] (immutable).
@@ -81,6 +83,34 @@ class ElevonCommand:
                 f'demanded_dD_deg={self._demanded!r})')
 
 
+def clamp(v: float, lim: float) -> float:
+    """Return min(max(v, -lim), lim): one surface's travel limit (a float)."""
+    # Written out: the builtins cost more than the rest of a mix.
+    return -lim if v < -lim else (lim if v > lim else v)
+
+
+def clamp_rows(v, lim: float, out):
+    """Return :func:`clamp` of every element of the array ``v``, written into ``out``."""
+    import numpy as np
+    np.maximum(v, -lim, out=out)
+    np.minimum(out, lim, out=out)
+    return out
+
+
+@dataclass(frozen=True)
+class MixerParams(Declared):
+    """What the mixer needs: the surface limit and the pitch trim."""
+
+    elevon_limit_deg: float = param(math.inf, unit='deg', low=0.0, low_open=True,
+                                    why='per-surface deflection limit (inf: none)')
+    trim_deg: float = param(0.0, unit='deg',
+                            why='elevon average dA held for pitch trim; |trim| < the limit')
+
+    def check_more(self) -> None:
+        """|trim_deg| < elevon_limit_deg (through the mixer's own check)."""
+        ElevonMixer(self.elevon_limit_deg, self.trim_deg)
+
+
 @dataclass(frozen=True)
 class ElevonMixer:
     """Mixer with symmetric per-surface limits.
@@ -108,12 +138,8 @@ class ElevonMixer:
             raise ValueError(f'dD must be finite, got {dD_deg}')
         dA = self.trim_deg if dA_deg is None else dA_deg
         lim = self.limit_deg
-        # min(max(v, -lim), lim), written out: the builtins cost more than the rest here.
-        left = dA + 0.5 * dD_deg
-        left = -lim if left < -lim else (lim if left > lim else left)
-        right = dA - 0.5 * dD_deg
-        right = -lim if right < -lim else (lim if right > lim else right)
-        return ElevonCommand(left, right, dD_deg)
+        return ElevonCommand(clamp(dA + 0.5 * dD_deg, lim), clamp(dA - 0.5 * dD_deg, lim),
+                             dD_deg)
 
     def neutral(self) -> ElevonCommand:
         """Both surfaces at trim, dD = 0."""

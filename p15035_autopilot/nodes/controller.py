@@ -210,7 +210,8 @@ class Controller(LifecycleNode):
                    if self._p('imu_qos') == 'reliable' else qos_profile_sensor_data)
         self.entities.append(self.create_subscription(
             Imu, 'imu', self._on_imu, imu_qos, event_callbacks=self._matched_events('imu')))
-        self.timer = self.create_timer(self._p('tau_s'), self._on_timer)
+        # The config's period: a model file's own (its rate), not the parameter's 0.2 s.
+        self.timer = self.create_timer(self.autopilot.config.tau_s, self._on_timer)
         self.entities.append(self.timer)
         self._log_start(imu_qos)
         self._transition('inactive')
@@ -331,11 +332,7 @@ class Controller(LifecycleNode):
             return
         config = autopilot_config(values)
         if config != self.autopilot.config:
-            LateralAutopilot(config)
-        if config.law != 'mrsmc' and (config.reference_poles, config.phi_r) != (
-                self.autopilot.config.reference_poles, self.autopilot.config.phi_r):
-            # Check the reference model now, so a later switch to mrsmc cannot fail.
-            LateralAutopilot(config.with_changes(law='mrsmc'))
+            LateralAutopilot(config)        # designs the flying law only
         heading_loop(values)
 
     def _on_parameters_set(self, parameters) -> None:
@@ -566,7 +563,7 @@ class Controller(LifecycleNode):
 
     def _safe(self, command):
         """Return the command if finite and within limits, else neutral surfaces."""
-        lim = self.autopilot.config.elevon_limit_deg
+        lim = self.autopilot.config.mixer.elevon_limit_deg
         ok = all(math.isfinite(v) and abs(v) <= lim + 1e-9
                  for v in (command.left_deg, command.right_deg))
         return command if ok else self.autopilot.mixer.neutral()

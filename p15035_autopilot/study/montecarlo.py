@@ -26,8 +26,8 @@ infinite values (never settled) and undefined ones (no sliding variable) are ``n
 from __future__ import annotations
 
 from dataclasses import dataclass
-import io
 import math
+import os
 from pathlib import Path
 import shutil
 import sys
@@ -48,9 +48,11 @@ HEADLINE = ('rms_tracking_error_deg', 'settling_time_s', 'settling_time_spec_s',
 DRAW_COLUMNS = ('gain_scale', 'pole_scale', 'disturbance_deg', 'disturbance_sine_deg',
                 'noise_deg', 'seed')
 CSV_HEADER = ('run', 'law', *DRAW_COLUMNS, *METRICS, 'bounded', 'success')
-DEFAULT_CHUNK_RUNS = 1000
-"""Runs simulated together: large enough for numpy to amortise, small enough for memory
-(about 30 MB of trajectories per law and chunk at 300 steps)."""
+DEFAULT_CHUNK_RUNS = 4096
+"""Runs simulated together: wide enough that numpy's per-call cost is small against the
+work of a step (2.5x less time per run than 1000 here), narrow enough that a step's rows
+stay in the L2 cache (about 30 rows of 32 kB); about 40 MB of trajectories per law and
+chunk at 300 steps. A multiple of the 128-run draw blocks."""
 BATCH_ALIGN = 8
 """Batch widths are padded to a multiple of this (see :func:`simulate_chunk`)."""
 PARETO_SAMPLE = 1000
@@ -61,6 +63,14 @@ CONFIDENCE = 0.95
 
 class SchedulerError(RuntimeError):
     """A Dask scheduler could not be reached."""
+
+
+class ClusterLost(RuntimeError):
+    """The Dask cluster went away mid-study (scheduler gone, or no worker left)."""
+
+
+NO_WORKER_PATIENCE_S = 10.0
+"""A study on a cluster that has had no worker for this long stops (ClusterLost)."""
 
 
 def parse_laws(text: str) -> tuple[str, ...]:
@@ -103,15 +113,18 @@ def batch_plants(scenario: Scenario, plants, tau_s: float):
     the simulation of one law, and the simulator only reads it: build it once per batch
     of plants and hand it to :func:`law_metrics` for every law and candidate.
     """
+    from ..model.plant_options import PlantDraws
     from ..sim.batch import BatchPlant
-    return BatchPlant.from_options(plants, steps=scenario.steps, tau_s=tau_s, x0=scenario.x0)
+    build = BatchPlant.from_draws if isinstance(plants, PlantDraws) else BatchPlant.from_options
+    return build(plants, steps=scenario.steps, tau_s=tau_s, x0=scenario.x0)
 
 
-def law_metrics(config: AutopilotConfig, scenario: Scenario, plants) -> dict:
+def law_metrics(config: AutopilotConfig, scenario: Scenario, plants, parts=None) -> dict:
     """Simulate ``config`` on ``plants`` (one batch) and return every metric per run.
 
-    ``plants`` is a list of PlantOptions or the BatchPlant :func:`batch_plants` built of
-    them (for the same sample period).
+    ``plants`` is a PlantDraws, a list of PlantOptions or the BatchPlant
+    :func:`batch_plants` built of them (for the same sample period). ``parts``: see
+    :func:`~p15035_autopilot.sim.batch.simulate_batch`.
     """
     from ..sim.batch import BatchPlant, simulate_batch
     from ..sim.metrics import evaluate
@@ -120,7 +133,7 @@ def law_metrics(config: AutopilotConfig, scenario: Scenario, plants) -> dict:
                    else batch_plants(scenario, plants, config.tau_s))
     res = simulate_batch(config, batch_plant, steps=scenario.steps,
                          reference=scenario.reference,
-                         record=('phi', 's', 'dD', 'dD_demanded'))
+                         record=('phi', 's', 'dD', 'dD_demanded'), parts=parts)
     return evaluate(res.t, res.phi, res.roll_command, res.dD, res.dD_demanded, config.tau_s,
                     s=res.s if config.law in SLIDING_LAWS else None, spec=scenario.spec)
 
@@ -136,7 +149,7 @@ def simulate_chunk(scenario: Scenario, configs: Mapping[str, AutopilotConfig], s
     """
     runs = stop - start
     padded = -(-runs // BATCH_ALIGN) * BATCH_ALIGN
-    plants = scenario.sample_plants(padded, start)
+    plants = scenario.draw(padded, start)
     metrics, seconds = {}, {}
     built: dict = {}                # one BatchPlant per sample period, shared by the laws
     for law, config in configs.items():
@@ -146,21 +159,29 @@ def simulate_chunk(scenario: Scenario, configs: Mapping[str, AutopilotConfig], s
         m = law_metrics(config, scenario, built[config.tau_s])
         metrics[law] = {k: v[:runs] for k, v in m.items()}
         seconds[law] = time.perf_counter() - t0
-    plants = plants[:runs]
-    buf = io.StringIO()
-    draws = [','.join(str(getattr(p, c)) if c == 'seed' else repr(float(getattr(p, c)))
-                      for c in DRAW_COLUMNS) for p in plants]
-    columns = {law: [[repr(v) for v in m[name].tolist()] for name in METRICS]
-               for law, m in metrics.items()}
-    flags = {law: (m['bounded'].astype(int).tolist(), m['success'].astype(int).tolist())
-             for law, m in metrics.items()}
-    for i, p in enumerate(plants):
-        run = start + i
-        for law in configs:
-            cols = columns[law]
-            buf.write(f'{run},{law},{draws[i]},' + ','.join(c[i] for c in cols)
-                      + f',{flags[law][0][i]},{flags[law][1][i]}\r\n')
-    return Chunk(start, stop, buf.getvalue(), metrics, seconds)
+    return Chunk(start, stop, csv_rows(start, runs, plants, metrics), metrics, seconds)
+
+
+def _column(values: np.ndarray) -> list[str]:
+    """Return the repr of every value (the shortest text that reads back to the float)."""
+    return list(map(repr, np.asarray(values, dtype=np.float64).tolist()))
+
+
+def csv_rows(start: int, runs: int, plants, metrics: Mapping[str, Mapping]) -> str:
+    """runs.csv rows of runs ``start`` .. ``start + runs - 1``, every law (run-major).
+
+    Built column by column from the arrays (one ``repr`` per value, one join per row).
+    """
+    draws = [_column(plants.value(c)[:runs]) if c != 'seed' else [str(plants.base.seed)] * runs
+             for c in DRAW_COLUMNS]
+    index = [str(i) for i in range(start, start + runs)]
+    per_law = []
+    for law, m in metrics.items():
+        cols = [index, [law] * runs, *draws, *(_column(m[name]) for name in METRICS),
+                [str(int(v)) for v in m['bounded']], [str(int(v)) for v in m['success']]]
+        per_law.append(list(map(','.join, zip(*cols))))
+    lines = [row for group in zip(*per_law) for row in group]
+    return '\r\n'.join(lines) + '\r\n'
 
 
 def chunk_bounds(runs: int, chunk_runs: int) -> list[tuple[int, int]]:
@@ -186,6 +207,9 @@ def open_client(workers: int = 1, scheduler: str | None = None):
 
     from distributed import Client, LocalCluster
     if scheduler:
+        # A cluster lost mid-study is reported in one line (ClusterLost), not by the
+        # client's reconnection warnings.
+        logging.getLogger('distributed').setLevel(logging.CRITICAL)
         try:
             return Client(scheduler, timeout='5s')
         except (OSError, TimeoutError, ValueError) as exc:
@@ -202,7 +226,10 @@ def close_client(client) -> None:
     if client is None:
         return
     cluster = getattr(client, 'cluster', None)
-    client.close()
+    try:
+        client.close(timeout=5)
+    except Exception:                      # noqa: B902 (a scheduler already gone)
+        pass
     if cluster is not None:
         cluster.close()
 
@@ -219,6 +246,21 @@ def iter_chunks(scenario: Scenario, configs: Mapping[str, AutopilotConfig], runs
         for a, b in bounds:
             yield simulate_chunk(scenario, configs, a, b)
         return
+    try:
+        yield from _on_cluster(client, scenario, configs, bounds)
+    except _lost_errors() as exc:
+        raise ClusterLost(f'the Dask cluster was lost ({_reason(exc)})') from None
+
+
+def _lost_errors() -> tuple:
+    """Exceptions that mean the cluster, not the chunk, failed (a chunk's own error passes)."""
+    from concurrent.futures import CancelledError
+
+    from distributed.scheduler import KilledWorker
+    return CancelledError, KilledWorker, OSError, TimeoutError     # OSError: comm closed
+
+
+def _on_cluster(client, scenario, configs, bounds) -> Iterator[Chunk]:
     in_flight = max(2, 2 * len(client.scheduler_info().get('workers', {})) or 2)
     scenario_f, configs_f = client.scatter([scenario, dict(configs)], broadcast=True)
     pending = []
@@ -227,15 +269,52 @@ def iter_chunks(scenario: Scenario, configs: Mapping[str, AutopilotConfig], runs
         pending.append(client.submit(simulate_chunk, scenario_f, configs_f, a, b, pure=False))
         if len(pending) >= in_flight:
             break
+    done = 0
     while pending:
         future = pending.pop(0)
-        chunk = future.result()
+        chunk = _result(client, future, done, len(bounds))
         future.release()
+        done += 1
         nxt = next(todo, None)
         if nxt is not None:
             pending.append(client.submit(simulate_chunk, scenario_f, configs_f, *nxt,
                                          pure=False))
         yield chunk
+
+
+def _result(client, future, done: int, total: int,
+            patience_s: float = NO_WORKER_PATIENCE_S) -> Chunk:
+    """Wait for a chunk; ClusterLost when the scheduler goes or no worker is left.
+
+    A worker that dies is replaced by Dask (its chunks run again elsewhere, with the
+    same result); a cluster without workers would wait forever, so after ``patience_s``
+    without one the study stops.
+    """
+    lost = f'the Dask cluster was lost after {done} of {total} chunks'
+    alone_since = None
+    while True:
+        try:
+            return future.result(timeout=1.0)
+        except TimeoutError:
+            pass
+        except _lost_errors() as exc:
+            raise ClusterLost(f'{lost} ({_reason(exc)})') from None
+        try:
+            workers = client.nthreads()
+        except _lost_errors() as exc:      # the scheduler itself is gone
+            raise ClusterLost(f'{lost} ({_reason(exc)})') from None
+        now = time.monotonic()
+        if workers:
+            alone_since = None
+        elif alone_since is None:
+            alone_since = now
+        elif now - alone_since >= patience_s:
+            raise ClusterLost(f'{lost} (no worker for {patience_s:g} s)')
+
+
+def _reason(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()
+    return f'{type(exc).__name__}: {text[0]}' if text else type(exc).__name__
 
 
 # --- reduction ----------------------------------------------------------------------------
@@ -481,20 +560,29 @@ def montecarlo(scenario: Scenario, runs: int, laws: Sequence[str], out_dir: str 
     out_dir.mkdir(parents=True, exist_ok=True)
     configs = study_configs(scenario, laws, params)
     reducer = Reducer(laws, out_dir)
+    total = len(chunk_bounds(runs, chunk_runs))
     bar = None
     if progress:
         from tqdm import tqdm
-        bar = tqdm(total=runs, unit='run', file=sys.stderr, leave=False)
+        bar = tqdm(total=total, unit='chunk', file=sys.stderr, leave=False,
+                   desc=f'{runs} runs in chunks of {chunk_runs}')
+    # runs.csv appears complete or not at all: written under a temporary name, renamed
+    # at the end, removed if the study stops (a lost cluster, an interrupt).
+    fd, partial = tempfile.mkstemp(prefix='.runs.csv.', suffix='.partial', dir=out_dir)
     try:
-        with (out_dir / 'runs.csv').open('w', newline='') as f:
+        with open(fd, 'w', newline='') as f:
             f.write(','.join(CSV_HEADER) + '\r\n')
             for chunk in iter_chunks(scenario, configs, runs, chunk_runs=chunk_runs,
                                      client=client):
                 f.write(chunk.csv_text)
                 reducer.add(chunk)
                 if bar is not None:
-                    bar.update(chunk.stop - chunk.start)
+                    bar.update(1)
         stats = reducer.reduce()
+        os.replace(partial, out_dir / 'runs.csv')
+    except BaseException:
+        Path(partial).unlink(missing_ok=True)
+        raise
     finally:
         if bar is not None:
             bar.close()
