@@ -390,6 +390,7 @@ class Controller(LifecycleNode):
         """Count a refused message of ``topic`` (shown on /diagnostics) and log it."""
         self.dropped[topic] += 1
         self.drop_reason = f'{topic}: {reason}'
+        self.get_logger().debug(f'dropped {self.drop_reason}')  # every one; the WARN is throttled
         now = time.monotonic_ns()
         if now - self._last_drop_log_ns >= LOG_THROTTLE_S * 1e9:
             self._last_drop_log_ns = now
