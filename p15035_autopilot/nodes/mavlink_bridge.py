@@ -10,10 +10,10 @@ the executor never waits on MAVLink.
 Commands reach the vehicle only while all of these hold (else nothing is sent, an RC
 override is released, and ``/diagnostics`` says which one fails): the link is up, the
 elevons command is fresh, the managed controller ``controller_node`` is active (its
-``transition_event`` topic, and GetState asked every ``STATE_POLL_S``), and the vehicle's
-heartbeat says armed in the mode that hands the surfaces to a companion
-(:func:`~p15035_autopilot.mavlink.link.command_refusal`: PX4 OFFBOARD, ArduPilot Plane
-MANUAL).
+``transition_event`` topic, and GetState asked every ``STATE_POLL_S``; unknown after two
+unanswered), and the vehicle's heartbeat says armed in the mode that hands the surfaces to
+a companion (:func:`~p15035_autopilot.mavlink.link.command_refusal`: PX4 OFFBOARD,
+ArduPilot Plane MANUAL).
 
 ``~/arm`` (std_srvs/SetBool, MAVROS's ``cmd/arming`` habit) sends
 MAV_CMD_COMPONENT_ARM_DISARM to the vehicle; the heartbeat then tells whether it armed.
@@ -84,7 +84,7 @@ class MavlinkBridge(Node):
             self.create_subscription(TransitionEvent, f'{name}/transition_event',
                                      self._on_transition, 10)
             self.state_client = self.create_client(GetState, f'{name}/get_state')
-            self._state_future = None
+            self._state_future, self._state_misses = None, 0
             self.create_timer(STATE_POLL_S, self._poll_controller_state)
         self.get_logger().info(
             f"MAVLink 2 on {p['connection_url']} as {p['system_id']}/{p['component_id']}, "
@@ -102,11 +102,15 @@ class MavlinkBridge(Node):
         self._controller_is(msg.goal_state.label)
 
     def _poll_controller_state(self) -> None:
-        """Ask GetState (async); an unanswered request means the state is unknown."""
+        """Ask GetState (async); two polls unanswered (1 s) make the state unknown."""
         future = self._state_future
         if future is not None and not future.done():
+            self._state_misses += 1
+            if self._state_misses < 2:
+                return  # a loaded machine: give it one more period
             future.cancel()
             self._controller_is('unknown')
+        self._state_misses = 0
         if not self.state_client.service_is_ready():
             self._controller_is('unknown')
             return
