@@ -10,15 +10,30 @@ OUT ?= out
 # setup: what the main job needs (requirements.txt); setup-test adds the test tools
 # (requirements-test.txt: linters, colcon, rosbags, and the MAVLink interop tools
 # MAVProxy and mavsdk, which pull opencv and vtk).
-setup: $(VENV)/.installed
+setup: $(VENV)/.installed interfaces
 
-setup-test: $(VENV)/.installed-test
+setup-test: setup $(VENV)/.installed-test
 
 $(VENV)/.installed: requirements.txt setup.py
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet -r requirements.txt
 	$(PY) -m pip install --quiet --no-deps -e .
 	touch $@
+
+# The package's own messages (interfaces/p15035_msgs: LateralStatus on /lateral_status),
+# built with colcon and rosidl from the index's wheels into the venv itself, so that no
+# environment variable is needed afterwards (cmake >= 3.19, a C/C++ compiler, make).
+# A failed build is reported in one line and does not fail setup: the package then runs
+# on its stamped standard types alone (docs/ros.md, "p15035_msgs").
+.PHONY: interfaces
+interfaces: $(VENV)/.interfaces
+
+$(VENV)/.interfaces: $(VENV)/.installed requirements-interfaces.txt tools/build_interfaces.sh \
+		$(wildcard interfaces/*/package.xml interfaces/*/CMakeLists.txt interfaces/*/msg/*.msg)
+	$(PY) -m pip install --quiet -r requirements-interfaces.txt
+	if BUILD_DIR=$(VENV)/interfaces.build bash tools/build_interfaces.sh $(VENV) interfaces \
+		$(VENV) > $(VENV)/interfaces.log 2>&1; then touch $@; \
+	else echo "p15035_msgs not built (see $(VENV)/interfaces.log): no /lateral_status"; fi
 
 $(VENV)/.installed-test: $(VENV)/.installed requirements-test.txt
 	$(PY) -m pip install --quiet -r requirements-test.txt
@@ -51,6 +66,17 @@ flight-demo: setup
 	$(VENV)/bin/p15035 fly --law pid --excite prbs --duration-s 300 --out $(OUT)/flight/ident-flight --no-figures
 	$(VENV)/bin/p15035 identify --log $(OUT)/flight/ident-flight/trajectory.csv --out $(OUT)/flight/model.yaml
 	$(PY) -m p15035_autopilot.cli.flight_demo --model $(OUT)/flight/model.yaml --out $(OUT)/flight/ros
+
+# The integrator's path on the JSBSim X8 (issue 21): identification flight and identify at
+# RATE_HZ, then sim_vehicle --plant jsbsim <-> signed MAVLink 2 <-> mavlink_bridge <-> ROS 2
+# <-> controller + reference in real time, and the same flight through p15035 fly; exits
+# non-zero unless every process exits 0 and the roll RMS is within 15 % of fly's.
+RATE_HZ ?= 5
+.PHONY: mavlink-flight-demo
+mavlink-flight-demo: setup
+	$(VENV)/bin/p15035 fly --law pid --excite prbs --duration-s 300 --rate-hz $(RATE_HZ) --out $(OUT)/mavlink-flight/ident-flight --no-figures
+	$(VENV)/bin/p15035 identify --log $(OUT)/mavlink-flight/ident-flight/trajectory.csv --rate-hz $(RATE_HZ) --out $(OUT)/mavlink-flight/model.yaml
+	$(PY) -m p15035_autopilot.cli.mavlink_flight_demo --model $(OUT)/mavlink-flight/model.yaml --out $(OUT)/mavlink-flight/chain
 
 # The robustness study (issue 11, docs/study.md): tune every law on the robust set's
 # training draws (seed 15035), evaluate on held-out draws (seed 4242) with the paper's

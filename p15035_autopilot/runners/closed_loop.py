@@ -52,9 +52,9 @@ LOOP_TOPICS = {
     '/roll_reference_ack': 'std_msgs/msg/Float64',
     '/heading_reference': 'std_msgs/msg/Float64',
     '/elevons': 'sensor_msgs/msg/JointState',
-    '/elevon_difference': 'std_msgs/msg/Float64',
-    '/sliding_surface': 'std_msgs/msg/Float64',
-    '/reference_model_roll': 'std_msgs/msg/Float64',
+    '/elevon_difference': 'geometry_msgs/msg/Vector3Stamped',
+    '/sliding_surface': 'geometry_msgs/msg/Vector3Stamped',
+    '/reference_model_roll': 'geometry_msgs/msg/Vector3Stamped',
     '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
     '/rosout': 'rcl_interfaces/msg/Log',
     '/parameter_events': 'rcl_interfaces/msg/ParameterEvent',
@@ -331,7 +331,8 @@ def run_loop(out: Path, steps: int, domain_id: int, timeout_s: float,
                 error = 'the outputs of the last step were not all recorded'
         if not complete and not error and not STOP:
             dead = procs.dead()
-            error = (f'{", ".join(dead)} ended during the run' if dead else
+            error = (', '.join(f'{name} ended (code {procs[name].returncode})'
+                               for name in dead) + ' during the run' if dead else
                      f'{steps} steps were not recorded before the deadline')
         if STOP:
             error = f'stopped by {signal_name(STOP.signal)}'
@@ -408,9 +409,9 @@ def load_recording(path: Path, steps: int, namespace: str = '') -> Recording:
         elif topic == '/clock':
             last_clock_ns = adapters.stamp_to_ns(msg.clock)
         elif topic == '/reference_model_roll':
-            model.append(math.degrees(msg.data))
+            model.append(math.degrees(adapters.stamped_scalar_value(msg)))
         elif topic == '/sliding_surface':
-            sigma.append(msg.data)
+            sigma.append(adapters.stamped_scalar_value(msg))
     if last_clock_ns == steps * tau_ns and command:
         command.pop()  # the answer to plant_sim's closing tick (t = steps * tau)
     psi = np.unwrap(np.radians(psi), period=2 * math.pi)
@@ -513,6 +514,16 @@ def checks(m: dict) -> list[str]:
     return failed
 
 
+def _disk_note(out: Path) -> str:
+    """'; the disk of OUT is full' when it has less than 64 kB free ('' otherwise)."""
+    import shutil
+    try:
+        free = shutil.disk_usage(out).free
+    except OSError:
+        return ''
+    return f'; the disk of {out} is full ({free} bytes free)' if free < 65536 else ''
+
+
 def run(out: Path, steps: int, domain_id: int, timeout_s: float = 120.0,
         foxglove_port: int | None = None, foxglove_wait: bool = False) -> dict:
     """Run the whole main job; return the metrics (with 'failed' checks)."""
@@ -526,11 +537,25 @@ def run(out: Path, steps: int, domain_id: int, timeout_s: float = 120.0,
     if facts['stopped']:
         return {'stopped': facts['error'], 'mcap': facts['mcap'], 'bag': facts['bag'],
                 'exit_codes': facts['exit_codes'], 'left_running': facts['left_running']}
-    if not Path(facts['mcap']).is_file():  # the recorder never started
-        return {'failed': [facts['error'] or f'no recording {facts["mcap"]}'],
+    recorder_code = facts['exit_codes'].get('recorder')
+    recorder_ended = recorder_code not in (0, None) and not facts['complete']
+    if not Path(facts['mcap']).is_file() or recorder_ended:
+        # The recorder never started, or it ended mid-run (its bag is unfinished:
+        # p15035 bag-recover makes it readable): no metrics from it.
+        error = facts['error'] or f'no recording {facts["mcap"]}'
+        if recorder_ended:
+            error = f'recorder ended (code {recorder_code}) during the run{_disk_note(out)}'
+        if Path(facts['mcap']).is_file():
+            error += f' (p15035 bag-recover {facts["bag"]} makes its bag readable)'
+        return {'failed': [error], 'exit_codes': facts['exit_codes'],
+                'left_running': facts['left_running'], 'logs': facts['logs']}
+    try:
+        rec = load_recording(Path(facts['mcap']), steps)
+    except Exception as exc:  # noqa: B902 (any reader error of a damaged file: one line)
+        return {'failed': [f'the recording {facts["bag"]} is unreadable '
+                           f'({type(exc).__name__}){_disk_note(out)}'],
                 'exit_codes': facts['exit_codes'], 'left_running': facts['left_running'],
                 'logs': facts['logs']}
-    rec = load_recording(Path(facts['mcap']), steps)
     m = metrics(rec, sim, facts)
     m['bag'] = facts['bag']
     m['figures'] = [str(p) for p in write_figures(rec, sim, out)]
