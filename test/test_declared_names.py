@@ -13,6 +13,10 @@ from p15035_autopilot.model.declare import declarations
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / 'p15035_autopilot'
+HOMONYMS = {('model/disturbances.py', 'surface'):
+            'the elevon an actuator fault acts on (left, right), a plant key of scenarios: '
+            'not the sliding-surface design'}
+"""Literals that spell a law parameter's name but mean something else (file, word)."""
 
 
 def test_no_law_parameter_name_is_a_string_literal_outside_its_declaration():
@@ -21,7 +25,8 @@ def test_no_law_parameter_name_is_a_string_literal_outside_its_declaration():
     found = []
     for path in sorted(PACKAGE.rglob('*.py')):
         for node in ast.walk(ast.parse(path.read_text())):
-            if isinstance(node, ast.Constant) and node.value in names:
+            if (isinstance(node, ast.Constant) and node.value in names
+                    and (str(path.relative_to(PACKAGE)), node.value) not in HOMONYMS):
                 found.append(f'{path.relative_to(PACKAGE.parent)}:{node.lineno} {node.value}')
     assert found == []
 
@@ -31,8 +36,11 @@ def test_each_name_is_declared_by_one_dataclass_field():
     owners: dict = {}
     for cls in LAWS.values():
         for d in declarations(cls.Params):
+            # retune() keeps the base's declaration (only its search interval differs).
             field_owner = next(k for k in cls.Params.__mro__
-                               if d.name in getattr(k, '__annotations__', {}))
+                               if d.name in getattr(k, '__annotations__', {})
+                               and not k.__dataclass_fields__[d.name].metadata[
+                                   'declaration'].get('retuned'))
             owners.setdefault(d.name, set()).add(field_owner)
     assert {n: o for n, o in owners.items() if len(o) > 1} == {}
 

@@ -38,16 +38,14 @@ import math
 from typing import ClassVar
 
 from .dsmc_kf import KalmanDisturbanceDSMC, KFParams
-from ..model.declare import param
+from ..model.declare import param, retune
 
 
 @dataclass(frozen=True)
 class STAParams(KFParams):
     """Parameters of ``dsmc-sta``: dsmc-kf's (eps unused) and the super-twisting gains."""
 
-    eps: float = param(0.3, low=0.0, low_open=True,
-                       why="Gao's switching gain: not used by dsmc-sta (kept for Gao's "
-                           'conditions); not tuned')
+    eps: float = retune()      # Gao's switching gain: dsmc-sta does not use it, not tuned
     sta_k1: float = param(1.0, low=0.0, low_open=True, tune=(1e-2, 10.0), tune_log=True,
                           why='super-twisting proportional gain k1 (implicit), in units of '
                               's^(1/2) per second')
@@ -83,10 +81,10 @@ class SuperTwistingDSMC(KalmanDisturbanceDSMC):
                    k1=config.gains.sta_k1, k2=config.gains.sta_k2)
 
     def __post_init__(self) -> None:
-        for name, ok in (('sta_k1 > 0', self.k1 > 0.0), ('sta_k2 >= 0', self.k2 >= 0.0)):
-            v = self.k1 if name.startswith('sta_k1') else self.k2
-            if not (ok and math.isfinite(v)):
-                raise ValueError(f'{name} failed ({name.split()[0]} = {v!r})')
+        if not (math.isfinite(self.k1) and self.k1 > 0.0):
+            raise ValueError(f'k1 > 0 failed (k1 = {self.k1!r})')
+        if not (math.isfinite(self.k2) and self.k2 >= 0.0):
+            raise ValueError(f'k2 >= 0 failed (k2 = {self.k2!r})')
         super().__post_init__()
 
     def control(self, lin, memory, r, ops):

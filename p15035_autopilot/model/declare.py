@@ -48,6 +48,7 @@ class Declaration:
     tune: tuple | None = None
     tune_log: bool = False
     was: tuple = ()
+    retuned: bool = False
 
     def condition(self) -> str:
         """Return the range as text, e.g. ``0 < eps`` or ``0 <= hold_filter_pole < 1``."""
@@ -182,6 +183,17 @@ def param(default, *, unit: str = '', low=None, high=None, low_open: bool = Fals
     return field(default=default, metadata=meta)
 
 
+def retune(tune=None, tune_log: bool = False):
+    """Keep a base class's declaration but change its search interval (None: not tuned).
+
+    For a law that inherits a parameter it does not use (``eps: float = retune()``): the
+    name, default, unit, range and reason stay the base's, written once there.
+    """
+    return field(metadata={'retune': {'tune': None if tune is None else
+                                      (float(tune[0]), float(tune[1])),
+                                      'tune_log': tune_log}})
+
+
 def declarations(cls_or_instance) -> tuple[Declaration, ...]:
     """Return the declarations of a parameter dataclass, in field order."""
     if not is_dataclass(cls_or_instance):
@@ -196,6 +208,22 @@ class Declared:
     A subclass adds checks a range cannot express in :meth:`check_more` (and, if they need
     the sample period, :meth:`check_with`).
     """
+
+    def __init_subclass__(cls, **kwargs):
+        # retune() fields take the base's declaration (before @dataclass reads them).
+        super().__init_subclass__(**kwargs)
+        for name, value in list(vars(cls).items()):
+            meta = getattr(value, 'metadata', None) or {}
+            if 'retune' not in meta:
+                continue
+            base = next((b.__dataclass_fields__[name] for b in cls.__mro__[1:]
+                         if name in getattr(b, '__dataclass_fields__', {})), None)
+            if base is None or 'declaration' not in base.metadata:
+                raise TypeError(f'{cls.__name__}.{name}: retune() needs a declared base')
+            declaration = {**base.metadata['declaration'], **meta['retune'],
+                           'retuned': True}
+            setattr(cls, name, field(default=base.default,
+                                     metadata={'declaration': declaration}))
 
     def __post_init__(self) -> None:
         for d in declarations(self):
