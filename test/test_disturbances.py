@@ -167,3 +167,17 @@ def test_plant_sim_parameters_draw_a_scenarios_profiles_and_fault(tmp_path):
     path.write_text(yaml.safe_dump(SCENARIO))          # has an unmatched profile
     with pytest.raises(ValueError, match='matched'):
         plant_options(values)
+
+
+@pytest.mark.parametrize('name', list(FAULTS))
+def test_one_command_at_a_time_faults_like_the_arrays(name):
+    """plant_sim applies faulty_surfaces per command; it must match surface_arrays."""
+    fault = FAULTS[name]
+    gain, offset = fault.surface_arrays(100, TAU)
+    rng = np.random.default_rng(4)
+    for k in range(100):
+        left, right = rng.uniform(-10.0, 10.0, 2)
+        a = dist.faulty_surfaces(fault, k * TAU, left, right)
+        expected = (gain[0, k] * left + offset[0, k], gain[1, k] * right + offset[1, k])
+        assert a == pytest.approx(expected, abs=1e-12)
+    assert dist.faulty_surfaces(None, 50.0, 1.0, -2.0) == (1.0, -2.0)

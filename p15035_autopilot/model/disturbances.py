@@ -189,6 +189,21 @@ def apply_fault(gain, offset, left: float, right: float, k: int) -> float:
     return ((gain[0, k] * left + offset[0, k]) - (gain[1, k] * right + offset[1, k]))
 
 
+def faulty_surfaces(fault: Fault | None, t_s: float, left: float,
+                    right: float) -> tuple[float, float]:
+    """Return the (left, right) deflections [deg] reaching the plant at time t_s [s].
+
+    The per-sample arithmetic of :meth:`Fault.surface_arrays` (gain x command + offset
+    from the onset t_s >= time_s on), for a node that gets one command at a time.
+    """
+    if fault is None or not t_s >= fault.time_s:
+        return left, right
+    row = SURFACES.index(fault.surface)
+    value = ((1.0 - fault.loss) * (left, right)[row] if fault.kind == 'loss'
+             else fault.angle_deg)
+    return (value, right) if row == 0 else (left, value)
+
+
 def events(profiles: Sequence[Profile], fault: Fault | None) -> tuple[float, ...]:
     """Sorted event times [s]: steps, ramps and gusts start, and the fault's onset."""
     times = [p.event_s for p in profiles if p.event_s is not None]

@@ -47,6 +47,7 @@ from .qos import LOOP_WRITER
 from .spin import run_node
 from ..control.mixer import clamp
 from ..model.actuators import ActuatedPlant
+from ..model.disturbances import faulty_surfaces
 from ..model.plant import get_model, TAU_S
 from ..params.tables import initial_state, plant_options, PLANT_SIM, table
 
@@ -189,15 +190,12 @@ class PlantSim(Node):
             self._warn(f'command not applied: {exc}')
             return None
         lim = self.elevon_limit_deg
-        left, right = clamp(left, lim), clamp(right, lim)
         fault = getattr(self.sim, 'fault', None)
-        if fault is not None and self.sim.k * self.tau_s >= fault.time_s:
-            # The faulty surface between the actuator limits and the plant, as offline
-            # (the same onset test as Fault.surface_arrays: t_k >= time_s).
-            row = 0 if fault.surface == 'left' else 1
-            value = ((1.0 - fault.loss) * (left, right)[row] if fault.kind == 'loss'
-                     else fault.angle_deg)
-            left, right = (value, right) if row == 0 else (left, value)
+        if fault is None:
+            return clamp(left, lim) - clamp(right, lim)
+        # The faulty surface between the actuator limits and the plant, as offline.
+        left, right = faulty_surfaces(fault, self.sim.k * self.tau_s, clamp(left, lim),
+                                      clamp(right, lim))
         return left - right
 
     def _on_elevons(self, msg: JointState) -> None:
