@@ -210,16 +210,20 @@ class _Controller:
         self._views()
 
     def _views(self) -> None:
-        m, n, p, nt, width = self.sizes
-        z, other = self.buffers[self.i], self.buffers[1 - self.i]
-        self.z = z[:width]
-        self.out = other[width - m:]                        # [e(k); lin(k)] of the other
-        self.u_next = other[0]
-        self.y = z[1:3]
-        self.x_true = z[3:3 + nt] if nt else None
-        self.memory, self.memory_next = z[3 + nt:3 + nt + p], other[3 + nt:3 + nt + p]
-        self.e_prev = z[width - m:width]
-        self.lin = z[width:]
+        """Point the views at buffer ``i`` (made once per buffer: they never move)."""
+        if not hasattr(self, '_cache'):
+            m, n, p, nt, width = self.sizes
+            law, cache = self.law, []
+            for i in (0, 1):
+                z, other = self.buffers[i], self.buffers[1 - i]
+                memory = z[3 + nt:3 + nt + p]
+                cache.append((z[:width], other[width - m:], other[0], z[1:3],
+                              z[3:3 + nt] if nt else None, memory,
+                              other[3 + nt:3 + nt + p], z[width - m:width], z[width:],
+                              law.Lin._make(other[width:]), law.Memory._make(memory)))
+            self._cache = cache
+        (self.z, self.out, self.u_next, self.y, self.x_true, self.memory, self.memory_next,
+         self.e_prev, self.lin, self._lin_named, self._memory_named) = self._cache[self.i]
 
     def update(self, r: float) -> np.ndarray:
         """lin(k) from the inputs already in place (y, x_true); written to the other buffer."""
@@ -242,15 +246,12 @@ class _Controller:
 
     def control(self, r: float):
         """Demanded dD (R,) and the law's pending values."""
-        law = self.law
-        return law.control(law.Lin._make(self.lin), law.Memory._make(self.memory), r,
-                           ARRAY_OPS)
+        return self.law.control(self._lin_named, self._memory_named, r, ARRAY_OPS)
 
     def advance(self, pending, demanded, applied) -> None:
         """Law memory for the next sample (``applied`` is already in place); swap buffers."""
-        law = self.law
-        memory = law.advance(law.Lin._make(self.lin), law.Memory._make(self.memory), pending,
-                             demanded, applied, ARRAY_OPS)
+        memory = self.law.advance(self._lin_named, self._memory_named, pending, demanded,
+                                  applied, ARRAY_OPS)
         for row, value in zip(self.memory_next, memory):
             row[...] = value
         self.i = 1 - self.i

@@ -114,8 +114,18 @@ def _repeated(d) -> bool:
     return len(set(d.default)) == 1
 
 
+_DECLARED: dict = {}
+
+
 def _declared(name: str):
-    return parameter_declarations()[name]
+    # Read for every dimension of every candidate: kept per state of the law registry
+    # (a law registered later gets a fresh table).
+    key = tuple(LAWS.items())
+    table = _DECLARED.get(key)
+    if table is None:
+        _DECLARED.clear()
+        table = _DECLARED[key] = parameter_declarations()
+    return table[name]
 
 
 def changes_of(law: str, x: Sequence[float], heading: float | None = None) -> dict:
@@ -211,6 +221,7 @@ class Objective:
     def __init__(self, scenario: Scenario, law: str, train_runs: int):
         self.scenario, self.law, self.train_runs = scenario, law, train_runs
         self._plants = None
+        self._base = None
         self._estimators: dict = {}
 
     def __getstate__(self) -> dict:
@@ -235,9 +246,12 @@ class Objective:
 
     def details(self, x) -> dict:
         from .montecarlo import BATCH_ALIGN, batch_plants, law_metrics
-        base = self.scenario.config(self.law)
+        if self._base is None:                  # the scenario's configuration, once
+            base = self.scenario.config(self.law)
+            self._base = base, heading_of(base)
+        base, heading = self._base
         try:
-            config = base.with_changes(**changes_of(self.law, x, heading_of(base)))
+            config = base.with_changes(**changes_of(self.law, x, heading))
         except ValueError:
             return {'objective': INVALID}
         if self._plants is None:
