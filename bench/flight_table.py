@@ -7,30 +7,36 @@ identified linear model (no turbulence, the aircraft's elevon limit; the modelli
 gap). The metric is the flight's:
 RMS of roll minus roll command from 2.5 s after each edge. Prints a Markdown table and
 writes it with the raw numbers to OUT/flight_table.md and OUT/flight_table.json.
+``--doc docs/flight.md`` also replaces the doc's tables between their markers
+(``<!-- flight-table -->`` ... ``<!-- /flight-table -->``, the same for
+``identify-table``); test/test_flight_doc.py checks the doc against a fresh run.
 
-    .venv/bin/python bench/flight_table.py --out out
+    .venv/bin/python bench/flight_table.py --out out --tune --doc docs/flight.md
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 from pathlib import Path
+import re
 import sys
 
 from p15035_autopilot.cli.fly import flight_config
 from p15035_autopilot.cli.main import build_parser, main
-from p15035_autopilot.control.autopilot import DESIGN_FIELDS
 from p15035_autopilot.flight.aircraft import find_aircraft
 from p15035_autopilot.flight.fly import fly, metrics, rms_tracking_error
-from p15035_autopilot.laws import lqr as _lqr, pid as _pid
+from p15035_autopilot.laws.lqr import LQRParams
+from p15035_autopilot.laws.pid import PIDParams
 from p15035_autopilot.model.references import parse_reference
 from p15035_autopilot.sim.simulation import simulate
 
 REFERENCE = 'square:15:20'
-_CORE_PID = {'pid_kp': _pid.PID_KP, 'pid_ki': _pid.PID_KI, 'pid_ff': _pid.PID_FF}
-_CORE_LQR = {'lqr_q_roll': _lqr.LQR_Q_ROLL, 'lqr_q_int': _lqr.LQR_Q_INTEGRAL,
-             'lqr_q_state': _lqr.LQR_Q_STATE}
+_CORE_PID = {k: v for k, v in PIDParams().values().items()
+             if k in ('pid_kp_s', 'pid_ki', 'pid_ff_s')}
+_CORE_LQR = {k: v for k, v in LQRParams().values().items()
+             if k in ('lqr_q_roll', 'lqr_q_int', 'lqr_q_state')}
 ROWS = (
     # (row label, law, fly options, AutopilotConfig changes); no options: the design the
     # model file carries (p15035_autopilot/design.py), the other rows for comparison.
@@ -56,6 +62,8 @@ def main_(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--out', type=Path, default=Path('out'))
     ap.add_argument('--reuse', action='store_true', help='reuse OUT/model.yaml')
+    ap.add_argument('--doc', type=Path, default=None, metavar='FILE',
+                    help='replace the tables between the markers of FILE (docs/flight.md)')
     ap.add_argument('--tune', action='store_true',
                     help='add pid and lqr tuned on the identified model by '
                          'tools/tune_baselines.py (minutes)')
@@ -67,6 +75,7 @@ def main_(argv=None) -> int:
               '--out', str(out / 'ident-flight'), '--no-figures'])
         main(['identify', '--log', str(out / 'ident-flight' / 'trajectory.csv'),
               '--out', str(model)])
+    identify_table = _identify_table(model)
     aircraft = find_aircraft('x8')
     reference = parse_reference(REFERENCE)
     rows, raw = [], []
@@ -85,7 +94,8 @@ def main_(argv=None) -> int:
         lin = simulate(config.with_changes(elevon_limit_deg=aircraft.operating.elevon_limit_deg),
                        steps=600, reference=reference)
         cells['linear'] = rms_tracking_error(lin.t, lin.phi, lin.roll_command)
-        design = {k: getattr(config, k) for k in DESIGN_FIELDS}
+        design = {k: (list(v) if isinstance(v, tuple) else v)
+                  for k, v in config.gains.values().items()}
         raw.append({'row': label, 'law': law, 'options': list(extra), 'changes': changes,
                     'config': design, 'linear_rms_deg': cells['linear'],
                     **{t: cells[t] for t in ('none', 'light', 'moderate')}})
@@ -107,7 +117,34 @@ def main_(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     (out / 'flight_table.md').write_text(text)
     (out / 'flight_table.json').write_text(json.dumps(raw, indent=2, default=str) + '\n')
+    if args.doc:
+        replace_block(args.doc, 'identify-table', identify_table)
+        replace_block(args.doc, 'flight-table', text)
     return 0
+
+
+def _identify_table(model: Path) -> str:
+    """Return section 2's held-out VAF/fit table (identify's report in the model file)."""
+    import yaml
+    held = yaml.safe_load(model.read_text())['report']['held_out']
+    lines = ['| held out | VAF | fit | (ARX alone: VAF) |', '|---|---|---|---|']
+    for name, label in (('phi', 'roll phi'), ('psi', 'yaw psi')):
+        h = held[name]
+        lines.append(f'| {label} | {h["vaf_percent"]:.2f} % | {h["fit_percent"]:.2f} % | '
+                     f'{h["arx_vaf_percent"]:.2f} % |')
+    return '\n'.join(lines) + '\n'
+
+
+def replace_block(path: Path, name: str, text: str) -> None:
+    """Replace what stands between ``<!-- name -->`` and ``<!-- /name -->`` in path."""
+    doc = path.read_text()
+    pattern = re.compile(rf'(<!-- {name} -->\n).*?(<!-- /{name} -->)', re.S)
+    if not pattern.search(doc):
+        raise SystemExit(f'{path}: no <!-- {name} --> ... <!-- /{name} --> block')
+    new = pattern.sub(lambda m: m.group(1) + text + m.group(2), doc)
+    tmp = path.with_name(path.name + '.tmp')
+    tmp.write_text(new)
+    os.replace(tmp, path)
 
 
 def _tuned_rows(model: Path) -> list:
@@ -116,9 +153,9 @@ def _tuned_rows(model: Path) -> list:
     import tune_baselines as tb
     from p15035_autopilot.control.autopilot import AutopilotConfig
     grids = {'pid': {'pid_time_constant_s': (0.4, 0.5, 0.6, 0.8, 1.0),
-                     'pid_kp': (0.05, 0.1, 0.2, 0.3, 0.5),
+                     'pid_kp_s': (0.05, 0.1, 0.2, 0.3, 0.5),
                      'pid_ki': (0.1, 0.2, 0.3, 0.5, 0.7, 1.0),
-                     'pid_ff': (0.2, 0.3, 0.4, 0.5, 0.6)},
+                     'pid_ff_s': (0.2, 0.3, 0.4, 0.5, 0.6)},
              'lqr': {'lqr_q_roll': (0.1, 0.3, 1.0, 3.0, 10.0),
                      'lqr_q_int': (1e-3, 3e-3, 1e-2, 3e-2, 0.1),
                      'lqr_q_state': (1e-9, 1e-6, 1e-4, 1e-2)}}

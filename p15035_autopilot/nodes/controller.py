@@ -28,14 +28,16 @@ deactivates (false); it refuses with the reason while unconfigured, and engaging
 state is unusable (no state yet, stale, out of range: the failsafe would hold).
 
 Subscribes ``imu`` (sensor_msgs/Imu), ``roll_reference`` and ``heading_reference``
-(std_msgs/Float64, rad); publishes ``elevon_difference`` (Float64, rad), ``elevons``
-(JointState left_elevon/right_elevon, rad; stamped with the Imu stamp it was computed
-from), ``sliding_surface`` (Float64), ``reference_model_roll`` (Float64, rad; MR-SMC's
-reference-model roll) and ``/diagnostics`` (lifecycle state, law, estimator, input age,
-the publishers matched on each input, failsafe state and reason, the last step's values,
-the messages dropped on each input and why the last one was, the callback errors; sent
-when the lifecycle state, the failsafe state, its reason or the law change, when an
-input's publishers change, and otherwise about once a second).
+(std_msgs/Float64, rad); publishes ``elevons`` (JointState left_elevon/right_elevon,
+rad), ``elevon_difference`` (rad), ``sliding_surface`` and ``reference_model_roll``
+(rad; MR-SMC's reference-model roll), the scalars as geometry_msgs/Vector3Stamped in
+``vector.x`` (:func:`msg_adapters.ros.stamped_scalar`), every one stamped with the Imu
+stamp it answers (the node clock when no imu drives the step), and ``/diagnostics``
+(lifecycle state, law, estimator, input age, the publishers matched on each input,
+failsafe state and reason, the last step's values, the messages dropped on each input
+and why the last one was, the callback errors; sent when the lifecycle state, the
+failsafe state, its reason or the law change, when an input's publishers change, and
+otherwise about once a second).
 
 Every field of an input is checked before use. An Imu whose stamp is invalid (sec < 0,
 nanosec >= 1e9, zero, more than 1 s ahead of or 60 s behind the node clock, before the
@@ -55,7 +57,9 @@ import math
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import Vector3Stamped
 from msg_adapters import ros as adapters
+from msg_adapters import status
 import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
@@ -78,10 +82,13 @@ from ..params.tables import autopilot_config, CONTROLLER, heading_loop
 LOG_THROTTLE_S = 1.0
 DIAGNOSTICS_PERIOD_S = 1.0
 PARAMETER_BUDGET_S = 0.25
-"""Time [s] parameter changes (checks, designs, applying) may take in the executor within
-one second: past it, further changes are refused at once ('busy', send again), so a
-burst (200 parameters in one SetParameters request, 7.5 s before) cannot stop the
-commands for more than about a sample, and every request is answered."""
+"""Time [s] the parameters of one SetParameters request (rclpy runs the callbacks once per
+parameter, back to back) may take in the executor (checks, designs, applying): past it,
+the rest of the request is refused at once ('busy', send again), so a burst (200
+parameters in one request, 7.5 s before) cannot stop the commands, and every request is
+answered."""
+BURST_GAP_S = 0.01
+"""Callbacks closer than this belong to one request (the next request needs a round trip)."""
 DESIGN_WAIT_S = 0.3
 """How long a parameter change waits for its design (run in a worker thread, the current
 design flying meanwhile); a longer design is refused ('designing: send it again'), and
@@ -140,7 +147,7 @@ class Controller(LifecycleNode):
         self._designs: dict = {}  # AutopilotConfig -> Future of its LateralAutopilot
         self._design_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix='design')
         self._config_memo: tuple = (None, None)  # (values key, AutopilotConfig)
-        self._spent: list[tuple[float, float]] = []  # (steady time, s) of parameter work
+        self._burst = [0.0, -1.0]  # parameter work of the request in progress [s], end
         self._start_values = {name: self._p(name) for name in RESTART_ONLY}
         self._cache_parameters([])
 
@@ -196,11 +203,16 @@ class Controller(LifecycleNode):
         self.failsafe = self.supervisor.failsafe
         self._last_failsafe = self.failsafe.state
         self.pub_elevons = self.create_publisher(JointState, 'elevons', LOOP_WRITER)
-        self.pub_dd = self.create_publisher(Float64, 'elevon_difference', LOOP_WRITER)
-        self.pub_sigma = self.create_publisher(Float64, 'sliding_surface', LOOP_WRITER)
-        self.pub_ref_model = self.create_publisher(Float64, 'reference_model_roll',
+        self.pub_dd = self.create_publisher(Vector3Stamped, 'elevon_difference', LOOP_WRITER)
+        self.pub_sigma = self.create_publisher(Vector3Stamped, 'sliding_surface', LOOP_WRITER)
+        self.pub_ref_model = self.create_publisher(Vector3Stamped, 'reference_model_roll',
                                                    LOOP_WRITER)
         self.entities = [self.pub_elevons, self.pub_dd, self.pub_sigma, self.pub_ref_model]
+        self.pub_status, self._status_msg = None, None
+        if status.LateralStatus is not None:  # the interfaces are built (make interfaces)
+            self.pub_status = self.create_publisher(status.LateralStatus, 'lateral_status',
+                                                    LOOP_WRITER)
+            self.entities.append(self.pub_status)
         ack_topic = str(self._p('reference_ack_topic'))
         # Lockstep: plant_sim publishes the state once this node has the step's reference
         # (the reference and the state come from two writers: no order between them).
@@ -259,7 +271,7 @@ class Controller(LifecycleNode):
             else:
                 self.destroy_timer(entity)
         self.entities = []
-        self.pub_ack = None
+        self.pub_ack = self.pub_status = None
         self.autopilot = None
         self.commanding = False
         self.ramp = []
@@ -352,24 +364,26 @@ class Controller(LifecycleNode):
         return SetParametersResult(successful=True)
 
     def _timed(self, callback, *args):
-        """Run ``callback(*args)`` and count its time against PARAMETER_BUDGET_S."""
+        """Run ``callback(*args)`` and count its time against the request's budget."""
         t0 = time.monotonic()
         try:
             return callback(*args)
         finally:
-            self._spent.append((t0, time.monotonic() - t0))
+            t1 = time.monotonic()
+            self._burst = [self._burst[0] + (t1 - t0), t1]
 
     def _refuse_when_busy(self, parameters):
-        """Refuse at once while parameter work took more than its budget in the last second."""
+        """Refuse at once once the request in progress used its PARAMETER_BUDGET_S."""
         from rcl_interfaces.msg import SetParametersResult
-        now = time.monotonic()
-        self._spent = [(t, d) for t, d in self._spent if now - t < 1.0]
-        spent = sum(d for _, d in self._spent)
+        spent, end = self._burst
+        if time.monotonic() - end > BURST_GAP_S:  # a new request
+            self._burst = [0.0, time.monotonic()]
+            return SetParametersResult(successful=True)
         if spent > PARAMETER_BUDGET_S:
             return SetParametersResult(
-                successful=False, reason=f'busy: parameter changes took {spent:.2f} s in the '
-                f'last second (budget {PARAMETER_BUDGET_S:g} s, so that the commands keep '
-                'flowing): send it again')
+                successful=False, reason=f'busy: this request took {spent:.2f} s of parameter '
+                f'work (budget {PARAMETER_BUDGET_S:g} s, so that the commands keep flowing): '
+                'send the rest again')
         return SetParametersResult(successful=True)
 
     def _design(self, config):
@@ -468,12 +482,15 @@ class Controller(LifecycleNode):
             + ', '.join(self.resolve_topic_name(t) for t in OUTPUTS[:-1])
             + f' [{qos_text(LOOP_WRITER)}], /diagnostics [{qos_text(QOS_10)}]; '
             f'elevon limit {cfg.elevon_limit_deg:g} deg; deactivate ramp '
-            f'{self._p("deactivate_ramp_s"):g} s')
+            f'{self._p("deactivate_ramp_s"):g} s; '
+            + (f'{self.resolve_topic_name("lateral_status")} (p15035_msgs/LateralStatus)'
+               if status.LateralStatus is not None else f'no lateral_status: {status.MISSING}'))
 
     def _drop(self, topic: str, reason: str) -> None:
         """Count a refused message of ``topic`` (shown on /diagnostics) and log it."""
         self.dropped[topic] += 1
         self.drop_reason = f'{topic}: {reason}'
+        self.get_logger().debug(f'dropped {self.drop_reason}')  # every one; the WARN is throttled
         now = time.monotonic_ns()
         if now - self._last_drop_log_ns >= LOG_THROTTLE_S * 1e9:
             self._last_drop_log_ns = now
@@ -634,16 +651,25 @@ class Controller(LifecycleNode):
         else at most once per DIAGNOSTICS_PERIOD_S (ROS convention, about 1 Hz).
         """
         command = self._safe(command)
+        stamp_ns = adapters.valid_stamp_ns(stamp_ns, now_ns)
         self._elevons_msg = adapters.elevons_to_joint_state(
-            command.left_deg, command.right_deg, adapters.valid_stamp_ns(stamp_ns, now_ns),
-            self._elevons_msg)
+            command.left_deg, command.right_deg, stamp_ns, self._elevons_msg)
         self.pub_elevons.publish(self._elevons_msg)
-        self.pub_dd.publish(adapters.deg_to_float64(command.dD_deg))
+        self.pub_dd.publish(adapters.deg_to_stamped_rad(command.dD_deg, stamp_ns))
         if result is not None and math.isfinite(result.sigma):
-            self.pub_sigma.publish(Float64(data=float(result.sigma)))
+            self.pub_sigma.publish(adapters.stamped_scalar(float(result.sigma), stamp_ns))
             roll_model = float(result.reference_outputs[0])
             if self.autopilot.config.law == 'mrsmc' and math.isfinite(roll_model):
-                self.pub_ref_model.publish(adapters.deg_to_float64(roll_model))
+                self.pub_ref_model.publish(adapters.deg_to_stamped_rad(roll_model, stamp_ns))
+        if self.pub_status is not None:
+            fs = self.failsafe
+            self._status_msg = status.lateral_status(
+                stamp_ns, self.autopilot.config.law,
+                fs.state.lower() if self.commanding else 'ramp', ref,
+                self.sample.phi_deg if self.sample else math.nan,
+                result.sigma if result is not None else math.nan, command.dD_deg,
+                command.saturated, fs.reason if fs.state != OK else '', self._status_msg)
+            self.pub_status.publish(self._status_msg)
         self._step_values = (command.saturated, ref, command.dD_deg)
         steady = time.monotonic_ns()
         self.supervisor.commanded(steady)

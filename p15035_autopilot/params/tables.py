@@ -176,10 +176,24 @@ def _declared(d: Declaration, *, sets: str = 'AutopilotConfig', **changes) -> Pa
 P = Parameter
 
 
+def declared_parameters(params: type, sets: str, **changes) -> tuple[Parameter, ...]:
+    """Node parameters from a declaration dataclass (the hook for node-side groups).
+
+    A group of node parameters declared in its own module (a
+    :class:`~p15035_autopilot.model.declare.Declared` dataclass, e.g. the supervisor's
+    limits) becomes table entries with ``sets`` ``'<sets>.<name>'``: list
+    ``*declared_parameters(SupervisorLimits, 'SupervisorLimits')`` in a table and build
+    the object with ``SupervisorLimits(**_fields(node, values, 'SupervisorLimits'))``.
+    ``changes`` apply to every entry (``read_only=True``...).
+    """
+    return tuple(_declared(d, sets=sets, **changes) for d in declarations(params))
+
+
 def _controller_core() -> tuple[Parameter, ...]:
     """Return the controller parameters that set AutopilotConfig, from the declarations."""
     shared = SHARED
-    out = [_declared(shared['law'], choices=tuple(LAWS)),
+    # The node's default law: the battery study's recommendation (docs/study.md, Battery).
+    out = [_declared(shared['law'], default='dsmc-kf', choices=tuple(LAWS)),
            _declared(shared['model'], description=shared['model'].why + ', checked when '
                      'the law is designed'),
            _declared(shared['estimator'], choices=NODE_ESTIMATORS),
@@ -292,6 +306,11 @@ PLANT_SIM = _table(
       bounds=(0.2, 1e4), read_only=True, sets='PlantOptions.disturbance_period_s'),
     P('noise_deg', 'float', 0.0, 'deg', 'output noise standard deviation', bounds=(0.0, 90.0),
       read_only=True, sets='PlantOptions.noise_deg'),
+    P('disturbance_scenario', 'str', '', '', 'scenario YAML whose matched plant.disturbances '
+      "and plant.fault this plant applies, as drawn for run disturbance_run ('' none)",
+      read_only=True),
+    P('disturbance_run', 'int', 0, '', 'run of the disturbance_scenario draws',
+      bounds=(0, 10**9), read_only=True),
     P('seed', 'int', 0, '', 'noise seed', bounds=(0, 2**31 - 1), read_only=True,
       sets='PlantOptions.seed'),
     P('elevon_limit_deg', 'float', 30.0, 'deg', 'actuator limit per surface',
@@ -373,6 +392,12 @@ MAVLINK_BRIDGE = _table(
             'mode 600'),
     _bridge('signing_link_id', 'int', 0, '', 'MAVLink 2 signing link id of our frames',
             bounds=(0, 255)),
+    _bridge('controller_node', 'str', 'controller', '', 'managed controller whose lifecycle '
+            'state gates the commands (sent only while it is active; relative names resolve '
+            "in the bridge's namespace; '' sends whatever arrives on elevons)"),
+    _bridge('require_armed', 'bool', True, '', 'send commands only while the vehicle is '
+            'armed (its heartbeat) in the mode that takes them (PX4 OFFBOARD, ArduPilot '
+            'Plane MANUAL)'),
     _out('output_mode', 'str', 'rc_override', '', 'how the elevons are sent',
          choices=OUTPUT_MODES),
     _out('elevon_limit_deg', 'float', 25.0, 'deg', 'surface limit applied before encoding',
@@ -448,7 +473,7 @@ LIVE_VIEW = _table(
 
 _PLANT_ONLY = ('model', 'gain_scale', 'pole_scale', 'x0', 'disturbance_deg',
                'disturbance_sine_deg', 'disturbance_period_s', 'noise_deg', 'seed',
-               'elevon_limit_deg')
+               'elevon_limit_deg', 'disturbance_scenario', 'disturbance_run')
 
 JSBSIM_SIM = _table(
     P('aircraft', 'str', 'x8', '', 'aircraft name or ROOT/aircraft/NAME/NAME.xml',
@@ -558,8 +583,22 @@ def heading_loop(values: Mapping[str, Any]) -> HeadingLoop:
 
 
 def plant_options(values: Mapping[str, Any]) -> PlantOptions:
-    """Build the PlantOptions of plant_sim parameter values (the one place they are built)."""
-    return PlantOptions(**_fields('plant_sim', values, 'PlantOptions'))
+    """Build the PlantOptions of plant_sim parameter values (the one place they are built).
+
+    ``disturbance_scenario`` (a scenario file) adds the profiles and the fault of its run
+    ``disturbance_run``, drawn as every study draws them; ValueError names a file that
+    cannot be read or a profile on the unmatched channel (the node's plant has none).
+    """
+    options = PlantOptions(**_fields('plant_sim', values, 'PlantOptions'))
+    path = values.get('disturbance_scenario', '')
+    if not path:
+        return options
+    from dataclasses import replace
+    from ..sim.scenarios import load_scenario
+    drawn = load_scenario(path).sample_plants(1, start=int(values.get('disturbance_run', 0)))[0]
+    if any(p.channel != 'matched' for p in drawn.disturbances):
+        raise ValueError(f'{path}: plant_sim applies matched disturbance profiles only')
+    return replace(options, disturbances=drawn.disturbances, fault=drawn.fault)
 
 
 def initial_state(values: Mapping[str, Any]) -> tuple | None:

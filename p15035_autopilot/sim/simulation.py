@@ -15,6 +15,7 @@ import numpy as np
 from ..control.autopilot import AutopilotConfig, LateralAutopilot, LAWS, SLIDING_LAWS
 from ..laws.dsmc import DSMC, GaoReachingLaw
 from ..model.actuators import Actuator  # noqa: F401 (re-exported)
+from ..model.disturbances import apply_fault
 from ..model.plant_options import PlantOptions
 from ..model.references import Reference
 from ..model.sensors import Sensor
@@ -99,6 +100,7 @@ def simulate(config: AutopilotConfig, *, steps: int = DEFAULT_STEPS, x0=None,
     sensor = Sensor(plant_options.measurement_lags(steps, config.tau_s),
                     plant_options.noise_sequence(steps))
     actuator = plant_options.actuator(config.tau_s)
+    fault = plant_options.fault_arrays(steps, config.tau_s)
     n = sim.model.n
     rec = {name: np.zeros(steps) for name in (
         'phi', 'psi', 'phi_ref', 'psi_ref', 'roll_command', 's', 'dD', 'dL', 'dR',
@@ -119,7 +121,9 @@ def simulate(config: AutopilotConfig, *, steps: int = DEFAULT_STEPS, x0=None,
                         ('dR', cmd.right_deg), ('dD_demanded', cmd.demanded_dD_deg)):
             rec[name][k] = v
         xs[k], xhs[k] = sim.x, out.x_hat
-        sim.advance(actuator.apply(cmd.dD_deg))
+        dD = cmd.dD_deg if fault is None else apply_fault(*fault, cmd.left_deg,
+                                                          cmd.right_deg, k)
+        sim.advance(actuator.apply(dD))
     return SimulationResult(config.law, config, t, x=xs, x_hat=xhs, **rec)
 
 
