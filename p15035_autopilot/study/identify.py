@@ -432,10 +432,14 @@ def write_model(result: Identification, path: Path) -> Path:
     Its ``design`` mapping holds every law's parameters designed on the model (and the
     estimation data) by :func:`p15035_autopilot.study.design.design`, ``design_basis`` the
     numbers the rules used; a model the rules cannot be carried out on gets no design
-    and the reason in ``design_basis``.
+    and the reason in ``design_basis``. An identification's report carries its gates'
+    figures (:func:`qualification`, computed here when the caller did not), so the file
+    says whether it may be flown.
     """
     import yaml
     from .design import design
+    if 'held_out' in result.report and 'qualification' not in result.report:
+        result.report['qualification'] = qualification(result)
     m = result.model
     est = result.estimation or {}
     try:
