@@ -666,7 +666,7 @@ class Controller(LifecycleNode):
             self._status_msg = status.lateral_status(
                 stamp_ns, self.autopilot.config.law,
                 fs.state.lower() if self.commanding else 'ramp', ref,
-                self.sample.phi_deg if self.sample else math.nan,
+                sample.phi_deg if (sample := self.supervisor.sample) else math.nan,
                 result.sigma if result is not None else math.nan, command.dD_deg,
                 command.saturated, fs.reason if fs.state != OK else '', self._status_msg)
             self.pub_status.publish(self._status_msg)
