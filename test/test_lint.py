@@ -114,8 +114,9 @@ PYTHON_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'pyth
                'pyulog': 'python3-pyulog', 'tqdm': 'python3-tqdm',
                'distributed': 'python3-distributed'}
 """rosdep-style key of each third-party Python module (the others are ROS packages)."""
-OWN = {'p15035_autopilot', 'msg_adapters', 'setuptools', 'support', 'common', 'ros_common',
-       'parameter_table', '__future__'}
+OWN = ({'p15035_autopilot', 'msg_adapters', 'setuptools', 'support', '__future__'}
+       | {p.stem for folder in ('test', 'tools', 'bench') for p in (ROOT / folder).glob('*.py')})
+"""Our own modules: the packages, and scripts of test/, tools/ and bench/ imported by name."""
 
 
 def _imported(folders) -> set[str]:
