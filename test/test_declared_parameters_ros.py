@@ -182,20 +182,19 @@ def test_shipped_controller_files_load_through_params_file_and_set_parameters(li
                 continue                               # set at start-up only
             result = live.set_one(Parameter(name, value=value).to_parameter_msg())
             assert result.successful, (path.name, name, value, result.reason)
-        # What ros2 param load sends (rclpy reads str(value) back as YAML); only a float
-        # that Python prints with an exponent and no point (1e-06) arrives as a string.
+        # What ros2 param load sends (rclpy reads str(value) back as YAML): a float that
+        # Python prints with an exponent and no point (1e-06) arrives as a string, which
+        # the nodes read back as the double (nodes.params.numbers_from_text).
         if path.name != 'closed_loop.yaml':              # /**/node keys: rcl only
             msgs = parameter_dict_from_yaml_file(str(path), True, ['/controller'])
             for name, msg in msgs.items():
                 if name in read_only or name == 'use_sim_time':
                     continue
                 result = live.set_one(msg)
-                value = expected[name]
-                text = repr(value)
-                printed_as_exponent = isinstance(value, float) and 'e' in text and (
-                    '.' not in text)
-                assert result.successful != printed_as_exponent, (
-                    path.name, name, value, result.reason)
+                assert result.successful, (path.name, name, expected[name], result.reason)
+                got = live.controller.get_parameter(name).value
+                got = list(got) if isinstance(expected[name], list) else got
+                assert got == expected[name], (path.name, name, got)
         live.close()
 
 

@@ -89,7 +89,33 @@ def declare(node, name: str) -> dict[str, Any]:
         except ParameterException as exc:
             raise ValueError(_declare_error(param, exc)) from None
     check_values(name, values)
+    node.add_pre_set_parameters_callback(numbers_from_text(name))
     return values
+
+
+def numbers_from_text(name: str) -> Callable[[list], list]:
+    """Return a pre-set callback that reads a double sent as text back as the double.
+
+    ``ros2 param load`` sends each value of a file as ``str(value)`` read back as YAML,
+    and Python prints 1e-6 as ``1e-06``, which YAML reads as a string: without this a
+    value that rcl itself reads from the same file (``--params-file``) is refused. Only a
+    string that ``float()`` reads, set on a parameter declared as a double, is converted;
+    the declared range then judges it like any other value.
+    """
+    from rclpy.parameter import Parameter as RosParameter
+    floats = {n for n, p in table(name).items() if p.kind == 'float'}
+
+    def convert(parameters: list) -> list:
+        out = []
+        for p in parameters:
+            if p.name in floats and p.type_ == RosParameter.Type.STRING:
+                try:
+                    p = RosParameter(p.name, RosParameter.Type.DOUBLE, float(p.value))
+                except ValueError:
+                    pass
+            out.append(p)
+        return out
+    return convert
 
 
 def _declare_error(param: Parameter, exc: Exception) -> str:
