@@ -14,7 +14,8 @@ PRIOR = {'roll_rate_gain_deg_s_per_deg': 2.55, 'roll_time_constant_s': 0.169,
 
 
 def test_map_pole_keeps_the_continuous_pole():
-    assert map_pole(0.5, 0.2) is 0.5                         # the very same number at 5 Hz
+    half = 0.5
+    assert map_pole(half, 0.2) is half                       # the very same number at 5 Hz
     assert map_pole(0.0, 0.02) == 0.0
     for z in (0.5, 0.9995, complex(0.42, 0.44)):
         fast = map_pole(z, 0.02)
