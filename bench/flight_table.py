@@ -94,7 +94,8 @@ def main_(argv=None) -> int:
         lin = simulate(config.with_changes(elevon_limit_deg=aircraft.operating.elevon_limit_deg),
                        steps=600, reference=reference)
         cells['linear'] = rms_tracking_error(lin.t, lin.phi, lin.roll_command)
-        design = config.gains.values()
+        design = {k: (list(v) if isinstance(v, tuple) else v)
+                  for k, v in config.gains.values().items()}
         raw.append({'row': label, 'law': law, 'options': list(extra), 'changes': changes,
                     'config': design, 'linear_rms_deg': cells['linear'],
                     **{t: cells[t] for t in ('none', 'light', 'moderate')}})

@@ -16,7 +16,9 @@ EXPECTED = {'nominal', 'disturbance_constant', 'disturbance_sine', 'noise', 'lim
 
 
 def test_every_shipped_scenario_loads():
-    names = {load_scenario(p).name for p in SCENARIOS.glob('*.yaml')}
+    # battery*.yaml are batteries of scenarios (test/test_battery.py loads them).
+    names = {load_scenario(p).name for p in SCENARIOS.glob('*.yaml')
+             if not p.name.startswith('battery')}
     assert names == EXPECTED
 
 

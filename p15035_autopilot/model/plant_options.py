@@ -16,6 +16,8 @@ import numpy as np
 
 from . import draws
 from .actuators import Actuator
+from .disturbances import Fault
+from .disturbances import sequence as disturbance_sequence
 from .plant import get_model, perturbed, PlantSimulator
 
 
@@ -61,6 +63,12 @@ class PlantOptions:
         Run index of a study whose seed is ``seed``: noise, gusts and jitter are the run's
         columns of the study's block draws (:mod:`p15035_autopilot.model.draws`); None:
         they come from ``seed`` alone.
+    disturbances : tuple of Profile
+        Disturbance profiles (:mod:`p15035_autopilot.model.disturbances`), added to the
+        constant, sine and turbulence on their channel.
+    fault : Fault, optional
+        One elevon's loss of effectiveness or stuck angle between the mixer and the
+        plant (unknown to the controller).
     """
 
     model: str = 'printed'
@@ -79,6 +87,8 @@ class PlantOptions:
     measurement_delay_s: float = 0.0
     measurement_jitter_s: float = 0.0
     run: int | None = None
+    disturbances: tuple = ()
+    fault: Fault | None = None
 
     def __post_init__(self) -> None:
         from .turbulence import CHANNELS, INTENSITIES_KT
@@ -135,13 +145,20 @@ class PlantOptions:
                 2 * math.pi * k * tau_s / self.disturbance_period_s)
         if self.turbulence != 'none' and self.turbulence_channel in ('matched', 'both'):
             d = d + self._gusts(steps, tau_s)[0]
-        return d
+        profiles = disturbance_sequence(self.disturbances, 'matched', steps, tau_s)
+        return d if profiles is None else d + profiles
 
     def output_sequence(self, steps: int, tau_s: float) -> np.ndarray | None:
         """Return the unmatched roll-angle perturbation at every step [deg] (None: none)."""
+        profiles = disturbance_sequence(self.disturbances, 'unmatched', steps, tau_s)
         if self.turbulence == 'none' or self.turbulence_channel == 'matched':
-            return None
-        return self._gusts(steps, tau_s)[1]
+            return profiles
+        out = self._gusts(steps, tau_s)[1]
+        return out if profiles is None else out + profiles
+
+    def fault_arrays(self, steps: int, tau_s: float):
+        """Return the fault's per-surface (gain, offset), each (2, steps) (None: no fault)."""
+        return None if self.fault is None else self.fault.surface_arrays(steps, tau_s)
 
     def measurement_lags(self, steps: int, tau_s: float) -> np.ndarray | None:
         """Return the age of the outputs the controller reads at every step [samples] (None: 0).
@@ -159,7 +176,12 @@ class PlantOptions:
         return (self.measurement_delay_s + self.measurement_jitter_s * u) / tau_s
 
     def build(self, x0, tau_s: float) -> PlantSimulator:
-        """Build the plant simulator these options describe."""
+        """Build the plant simulator these options describe.
+
+        Its own noise generator (``measure()``, for a plant that runs without end, as the
+        plant node) draws ``default_rng(seed)``, which is :meth:`noise_sequence` only for
+        ``run`` None; ``simulate`` reads :meth:`noise_sequence` through the sensor model.
+        """
         model = perturbed(get_model(self.model), gain_scale=self.gain_scale,
                           pole_scale=self.pole_scale)
         if self.disturbance_sine_deg:
@@ -169,6 +191,13 @@ class PlantOptions:
                 return d0 + a * math.sin(2 * math.pi * k * tau_s / T)
         else:
             disturbance = self.disturbance_deg
+        matched = [p for p in self.disturbances if p.channel == 'matched']
+        if matched:
+            base = disturbance
+
+            def disturbance(k: int) -> float:
+                d = base(k) if callable(base) else base
+                return d + sum(p.value(k * tau_s) for p in matched)
         return PlantSimulator(model, x0=x0, disturbance_deg=disturbance,
                               noise_deg=self.noise_deg, seed=self.seed)
 
@@ -194,6 +223,9 @@ class PlantDraws:
     start: int
     runs: int
     values: dict
+    events: tuple | None = None
+    """Per run (profiles, fault) of :func:`p15035_autopilot.model.disturbances.draw`, or
+    None when the scenario has neither."""
 
     def __len__(self) -> int:
         return self.runs
@@ -208,8 +240,11 @@ class PlantDraws:
         if not 0 <= i < self.runs:
             raise IndexError(f'run {i} of {self.runs}')
         from dataclasses import replace
+        extra = {}
+        if self.events is not None:
+            extra = {'disturbances': self.events[i][0], 'fault': self.events[i][1]}
         return replace(self.base, run=self.start + i,
-                       **{k: float(v[i]) for k, v in self.values.items()})
+                       **{k: float(v[i]) for k, v in self.values.items()}, **extra)
 
     def _gather(self, draw) -> np.ndarray:
         return draws.gather(draw, self.start, self.runs)
@@ -251,15 +286,40 @@ class PlantDraws:
         if b.turbulence != 'none' and b.turbulence_channel in ('matched', 'both'):
             d = d + self._gather(lambda blk: draws.gusts(b.turbulence, b.seed, blk, steps,
                                                          tau_s)[0])
-        return d
+        extra = self._profiles('matched', steps, tau_s)
+        return d if extra is None else d + extra
+
+    def _profiles(self, channel: str, steps: int, tau_s: float) -> np.ndarray | None:
+        """Sum of each run's profiles on ``channel``, (steps, runs) (None: none)."""
+        if self.events is None or not any(
+                p.channel == channel for profiles, _ in self.events for p in profiles):
+            return None
+        out = np.zeros((steps, self.runs))
+        for i, (profiles, _) in enumerate(self.events):
+            seq = disturbance_sequence(profiles, channel, steps, tau_s)
+            if seq is not None:
+                out[:, i] = seq
+        return out
+
+    def fault_arrays(self, steps: int, tau_s: float):
+        """Return the faults' gain and offset, each (runs, 2, steps) (None: no fault)."""
+        if self.events is None or all(f is None for _, f in self.events):
+            return None
+        gain, offset = np.ones((self.runs, 2, steps)), np.zeros((self.runs, 2, steps))
+        for i, (_, fault) in enumerate(self.events):
+            if fault is not None:
+                gain[i], offset[i] = fault.surface_arrays(steps, tau_s)
+        return gain, offset
 
     def output_sequences(self, steps: int, tau_s: float) -> np.ndarray | None:
         """Return the unmatched roll-angle perturbation (steps, runs) [deg] (None: none)."""
         b = self.base
+        extra = self._profiles('unmatched', steps, tau_s)
         if b.turbulence == 'none' or b.turbulence_channel == 'matched':
-            return None
-        return self._gather(lambda blk: draws.gusts(b.turbulence, b.seed, blk, steps,
-                                                    tau_s)[1])
+            return extra
+        out = self._gather(lambda blk: draws.gusts(b.turbulence, b.seed, blk, steps,
+                                                   tau_s)[1])
+        return out if extra is None else out + extra
 
     def measurement_lags(self, steps: int, tau_s: float) -> np.ndarray | None:
         """Return the age of the outputs read (steps, runs) [samples] (None: none)."""
