@@ -45,7 +45,10 @@ class Recorder(Node):
     Parameters
     ----------
     path : Path
-        MCAP file to write.
+        MCAP file to write. Until :meth:`close` finishes it, ``PATH.incomplete`` beside
+        it says so (a runner killed with SIGKILL leaves that mark); the file reaches the
+        disk every 0.2 s (the discovery timer), so a streaming MCAP reader gets all but
+        the last moment of such a file.
     topics : dict
         Topics to subscribe at once, name -> type string (``sensor_msgs/msg/Imu``).
     """
@@ -53,6 +56,9 @@ class Recorder(Node):
     def __init__(self, path: Path, topics: dict[str, str], **node_kwargs) -> None:
         super().__init__('recorder', **node_kwargs)
         self._lock = threading.Lock()
+        self._mark = Path(str(path) + '.incomplete')
+        self._mark.write_text(f'{path} is being recorded; this file stays if the recording '
+                              'was not finished (the runner was killed)\n')
         self._file = Path(path).open('wb')
         self._writer = Writer(self._file, compression=CompressionType.ZSTD)
         self._writer.start(profile='ros2', library='p15035_autopilot recorder (raw CDR)')
@@ -94,6 +100,9 @@ class Recorder(Node):
         for topic, types in self.get_topic_names_and_types():
             if topic not in self._subs and types:
                 self._subscribe(topic, types[0])
+        with self._lock:  # on disk up to now (a SIGKILL loses at most 0.2 s)
+            if not self._file.closed:
+                self._writer.flush()
 
     def _write(self, topic: str, channel: int, stamped: bool, data: bytes) -> None:
         now = time.time_ns()
@@ -146,6 +155,7 @@ class Recorder(Node):
             if not self._file.closed:
                 self._writer.finish()
                 self._file.close()
+                self._mark.unlink(missing_ok=True)
 
 
 def read_topics(path: str | Path) -> Iterator[tuple[str, int, object]]:
