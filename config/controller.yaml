@@ -2,7 +2,7 @@
 # declarations by tools/parameter_table.py: do not edit. Units in the names.
 /**:
   ros__parameters:
-    law: dsmc  # the control law (a name of the LAWS registry)
+    law: dsmc-kf  # the control law (a name of the LAWS registry)
     model: printed  # design model: printed (5), factored (3)-(4) or a model YAML file (p15035 identify), checked when the law is designed
     estimator: kalman  # state estimate the law runs on (true: simulation only)
     tau_s: 0.2  # sample period [s]
@@ -36,6 +36,8 @@
     hold_filter_pole: 0.9  # disturbance-estimate low-pass pole in full hold
     hold_gain: 0.5  # feedback scale in full hold (1: no change)
     hold_ramp_s: 2.0  # time over which the hold reaches full strength (at least one sample) [s]
+    sta_k1: 1.0  # super-twisting proportional gain k1 (implicit), in units of s^(1/2) per second
+    sta_k2: 0.5  # super-twisting integral gain k2, in units of s per second squared (0: no integral)
     trigger: timer  # timer: step at 1/tau_s on the node clock
     imu_qos: sensor_data  # imu subscription QoS: sensor_data (best effort, MAVROS) or reliable
     reference_ack_topic: ''  # echo each reference received (std_msgs/Float64) on this topic: a lockstep plant_sim syncs on it ('' none)

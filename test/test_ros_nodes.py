@@ -12,6 +12,7 @@ rclpy = pytest.importorskip('rclpy', reason='rclpy (ros-rclpy) not installed')
 
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402, I100
 from msg_adapters import ros as adapters  # noqa: E402
+from p15035_autopilot.params import tables as P  # noqa: E402
 from rcl_interfaces.srv import SetParameters  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
@@ -74,6 +75,16 @@ def test_lockstep_main_job_matches_simulate_and_records_mcap(tmp_path):
         assert {'/imu', '/elevons', '/clock'} <= {c.topic for c in reader.connections}
         assert reader.start_time == 0
         assert abs(reader.duration - 300 * 200_000_000) <= 1  # rosbags: end exclusive (+1 ns)
+
+    # Every output the controller publishes carries the stamp of the imu it answers.
+    from p15035_autopilot.runners.recording import read_topics
+    stamps: dict[str, list[int]] = {}
+    for topic, _, msg in read_topics(m['mcap']):
+        if hasattr(msg, 'header'):
+            stamps.setdefault(topic, []).append(adapters.stamp_to_ns(msg.header.stamp))
+    imu_stamps = stamps['/imu'][:300]
+    for topic in ('/elevons', '/elevon_difference', '/sliding_surface', '/reference_model_roll'):
+        assert stamps[topic][:300] == imu_stamps, topic
 
     # A positive roll reference turns the aircraft right: ENU yaw decreases.
     rec = closed_loop.load_recording(tmp_path / 'bag', 300)
@@ -266,7 +277,8 @@ def test_controller_failsafe_recovery_and_validated_parameters(cleanup):
         assert not result.successful and why in result.reason.lower(), (bad, result.reason)
     n = len(rec.elevons)
     probe.wait_until(lambda: len(rec.elevons) >= n + 3, 5, 'still running')
-    assert rec.diags[-1][2]['law'] == 'dsmc' and rec.state() == 'OK' and ctl.alive()
+    default_law = P.CONTROLLER['law'].default
+    assert rec.diags[-1][2]['law'] == default_law and rec.state() == 'OK' and ctl.alive()
     unknown = _set(probe, client, no_such_param_deg=1.0)
     assert not unknown.successful and 'no_such_param_deg' in unknown.reason, unknown.reason
     # Every law of the table can be selected and tuned at run time (pid, lqr too).

@@ -17,6 +17,9 @@ success::
       pole_scale: {uniform: [0.7, 1.3]}
       disturbance_deg: 0.5
       noise_deg: 0.2
+      disturbances:               # profiles, p15035_autopilot.model.disturbances
+        - {kind: step, time_s: {uniform: [20, 40]}, size_deg: {signed_uniform: [0.3, 0.8]}}
+      fault: {kind: loss, surface: either, loss: {uniform: [0.3, 0.7]}, time_s: 20}
     spec:                         # p15035_autopilot.sim.metrics.Spec fields
       settling_time_s: 10
 
@@ -26,7 +29,10 @@ order of :class:`PlantOptions` fields), output noise, gusts and jitter are colum
 ``i % 128`` of the block ``i // 128`` streams of ``seed``. Run i's draws therefore depend
 only on (seed, i), not on how many runs a study has or how it is chunked, and run i is
 reproducible on its own with ``simulate(config, plant=plants[i])`` (its PlantOptions
-carry ``seed`` and ``run = i``).
+carry ``seed`` and ``run = i``). The disturbance profiles and the fault are drawn from a
+generator of their own, ``default_rng((seed, i, 3))``
+(:func:`p15035_autopilot.model.disturbances.draw`), so adding them leaves every other
+draw of a scenario as it was.
 """
 
 from __future__ import annotations
@@ -35,11 +41,13 @@ from dataclasses import dataclass, fields, replace
 import math
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 from .metrics import Spec
 from ..control.autopilot import (apply_model_design, AutopilotConfig, check_names,
                                  LateralAutopilot, parameter_declarations)
+from ..model import disturbances as dist
 from ..model import draws
 from ..model.plant_options import PlantDraws, PlantOptions
 from ..model.references import parse_reference, Reference
@@ -107,7 +115,8 @@ class Scenario:
             raise ScenarioError(f'runs >= 1 failed (runs = {runs})')
         if start < 0:
             raise ScenarioError(f'start >= 0 failed (start = {start})')
-        fixed = {k: v for k, v in self.plant.items() if not isinstance(v, Uniform)}
+        fixed = {k: v for k, v in self.plant.items()
+                 if not isinstance(v, Uniform) and k not in ('disturbances', 'fault')}
         drawn = [(k, v) for k in _PLANT_KEYS
                  if isinstance(v := self.plant.get(k), Uniform)]
         values = {}
@@ -115,7 +124,12 @@ class Scenario:
             u = draws.gather(lambda blk: draws.uniform(self.seed, blk, len(drawn)),
                              start, runs)
             values = {k: d.low + (d.high - d.low) * u[j] for j, (k, d) in enumerate(drawn)}
-        return PlantDraws(PlantOptions(**fixed, seed=self.seed), start, runs, values)
+        specs, fault = self.plant.get('disturbances', ()), self.plant.get('fault')
+        events = None
+        if specs or fault is not None:
+            events = tuple(dist.draw(specs, fault, np.random.default_rng((self.seed, i, 3)))
+                           for i in range(start, start + runs))
+        return PlantDraws(PlantOptions(**fixed, seed=self.seed), start, runs, values, events)
 
     def sample_plants(self, runs: int, start: int = 0) -> list[PlantOptions]:
         """Return the PlantOptions of runs ``start`` .. ``start + runs - 1`` (see :meth:`draw`)."""
@@ -148,6 +162,13 @@ def _number(where: str, v, *, positive: bool = False, nonneg: bool = False,
 
 def _plant_value(key: str, v):
     where = f'plant.{key}'
+    try:
+        if key == 'disturbances':
+            return dist.parse_profiles(v, where)
+        if key == 'fault':
+            return None if v is None else dist.parse_fault(v, where)
+    except ValueError as exc:
+        raise ScenarioError(str(exc)) from None
     positive = key in ('gain_scale', 'pole_scale', 'disturbance_period_s', 'rate_limit_deg_s')
     nonneg = key in ('noise_deg', 'dead_band_deg', 'measurement_delay_s',
                      'measurement_jitter_s')
@@ -242,7 +263,8 @@ def parse_scenario(data, source: str = '<scenario>') -> Scenario:
         LateralAutopilot(config)
         if x0 is not None and len(x0) != 4:
             raise ValueError(f'x0 must have 4 entries, got {len(x0)}')
-        nominal = {k: (v.low if isinstance(v, Uniform) else v) for k, v in plant.items()}
+        nominal = {k: (v.low if isinstance(v, Uniform) else v) for k, v in plant.items()
+                   if k not in ('disturbances', 'fault')}
         PlantOptions(**nominal).build(x0, config.tau_s)
         PlantOptions(**nominal).actuator(config.tau_s)
     except (TypeError, ValueError) as exc:
