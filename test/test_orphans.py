@@ -75,7 +75,8 @@ def kill_runner_mid_run(kind: str, tmp_path: Path, domain_id: int,
         while len([p for p, z in reaper.descendants(runner.pid).items() if not z]) < \
                 NODES_UP[kind]:
             assert runner.poll() is None, (tmp_path / f'{kind}.log').read_text()[-2000:]
-            assert time.monotonic() < deadline, f'{kind}: nodes not up'
+            assert time.monotonic() < deadline, (
+                f'{kind}: nodes not up: ' + (tmp_path / f'{kind}.log').read_text()[-2000:])
             time.sleep(0.05)
         time.sleep(2.0)  # mid-run: the nodes are stepping
         children = list(reaper.descendants(runner.pid))
