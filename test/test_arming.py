@@ -20,6 +20,8 @@ from std_srvs.srv import SetBool
 from support.mavlink import bridge, free_udp_port, sim_vehicle
 from support.ros import NodeProcess, Probe
 
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
 DOMAIN_ID = 124
 READY_WITHIN_S = 0.5
 

@@ -16,7 +16,8 @@ import pytest
 from sensor_msgs.msg import Imu
 from support.ros import NodeProcess, Probe
 
-pytestmark = pytest.mark.skipif(status.LateralStatus is None, reason=status.MISSING)
+pytestmark = [pytest.mark.ros,
+              pytest.mark.skipif(status.LateralStatus is None, reason=status.MISSING)]
 
 
 def test_lateral_status_answers_each_imu_with_the_step_values():
