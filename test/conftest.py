@@ -58,3 +58,16 @@ def factored():
 @pytest.fixture
 def rng():
     return np.random.default_rng(12345)
+
+
+@pytest.fixture
+def cleanup():
+    """Stop the processes (SIGINT) and close the probes appended, whatever happens."""
+    from support.ros import NodeProcess
+    items = []
+    yield items
+    for item in reversed(items):
+        if isinstance(item, NodeProcess):
+            item.sigint()
+        else:
+            item.close()

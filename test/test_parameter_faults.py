@@ -85,18 +85,6 @@ def _msg(name, value):
     return Parameter(name, value=value).to_parameter_msg()
 
 
-@pytest.fixture
-def cleanup():
-    """Stop the processes and probes appended, whatever happens."""
-    items = []
-    yield items
-    for item in reversed(items):
-        if isinstance(item, NodeProcess):
-            item.sigint()
-        else:
-            item.close()
-
-
 def test_the_requests_that_froze_the_controller(cleanup, tmp_path):
     live = Live(cleanup, 96)
     t_start = time.monotonic()

@@ -31,18 +31,6 @@ LIMIT_DEG = 25.0  # elevon_limit_deg of config/controller.yaml
 INT32_MAX, UINT32_MAX = 2**31 - 1, 2**32 - 1
 
 
-@pytest.fixture
-def cleanup():
-    """Stop the processes and probes appended, whatever happens."""
-    items = []
-    yield items
-    for item in reversed(items):
-        if isinstance(item, NodeProcess):
-            item.sigint()
-        else:
-            item.close()
-
-
 class Watch:
     """The controller's elevons (stamp ns, left, right) and diagnostics seen by a probe."""
 

@@ -27,18 +27,6 @@ RELIABLE = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
 TAU = 0.2
 
 
-@pytest.fixture
-def cleanup():
-    """Stop the processes and probes appended, whatever happens."""
-    items = []
-    yield items
-    for item in reversed(items):
-        if isinstance(item, NodeProcess):
-            item.sigint()
-        else:
-            item.close()
-
-
 def test_lockstep_main_job_matches_simulate_and_records_mcap(tmp_path):
     """Main job over 300 steps: MCAP, figures, equality <= 1e-9 deg, clean SIGINT exit."""
     from mcap.reader import make_reader

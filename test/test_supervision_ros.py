@@ -61,18 +61,6 @@ def _controller(domain_id: int) -> NodeProcess:
 
 
 @pytest.fixture
-def cleanup():
-    """Stop the processes and probes appended, whatever happens."""
-    items = []
-    yield items
-    for item in reversed(items):
-        if isinstance(item, NodeProcess):
-            item.sigint()
-        else:
-            item.close()
-
-
-@pytest.fixture
 def sim(cleanup):
     def make(domain_id):
         probe = SimProbe(domain_id)
