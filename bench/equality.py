@@ -143,6 +143,9 @@ def main(argv=None) -> int:
     p.add_argument('--seeds', type=int, default=10, help='noise seeds per plant (default 10)')
     p.add_argument('--steps', type=int, default=300, help='samples per run (default 300)')
     p.add_argument('--tolerance', type=float, default=1e-9)
+    p.add_argument('--changed', default='', metavar='LAW,LAW',
+                   help='laws changed on purpose since the revision: their differences are '
+                        'printed but do not fail the check')
     add_results_option(p)
     args = p.parse_args(argv)
     if args.seeds < 1 or args.steps < 1:
@@ -159,21 +162,30 @@ def main(argv=None) -> int:
     if missing:
         print(f'missing in this tree: {missing[:5]}...', file=sys.stderr)
         return 1
+    changed = {law for law in args.changed.split(',') if law}
     worst, where = 0.0, ''
+    per_law: dict = {}
     for key, a in old.items():
         b = new[key]
         if a.shape != b.shape:
             print(f'{key}: shapes differ {a.shape} vs {b.shape}', file=sys.stderr)
             return 1
         diff = float(np.max(np.abs(b - a) / np.maximum(1.0, np.abs(a))))
-        if not diff <= worst:
+        law = key.split('|')[0]
+        per_law[law] = max(per_law.get(law, 0.0), diff)
+        if law not in changed and not diff <= worst:
             worst, where = diff, key
+    for law, diff in sorted(per_law.items()):
+        note = ' (changed on purpose: not judged)' if law in changed else ''
+        print(f'{law:10s} worst relative difference {diff:.3g}{note}')
     load = ' '.join(f'{v:.2f}' for v in os.getloadavg())
     what = (f'revision {args.revision}: {len(old)} trajectories ({len(spec["laws"])} laws x '
             f'{len(ESTIMATORS)} estimators x {len(PLANTS)} plants x {args.seeds} seeds, '
             f'simulate and simulate_batch, x and x_hat included), {args.steps} steps')
     verdict = (f'worst relative difference {worst:.3g} at {where or "-"} (tolerance '
-               f'{args.tolerance:g}); load {load}')
+               f'{args.tolerance:g}'
+               + (f'; not judged: {", ".join(sorted(changed))}' if changed else '')
+               + f'); load {load}')
     print(what)
     print(verdict)
     update_results('(l) Equality with another revision',

@@ -39,14 +39,21 @@ def test_lateral_status_answers_each_imu_with_the_step_values():
             sent.append(node.get_clock().now().nanoseconds)
             pub.publish(adapters.attitude_to_imu(roll, 0.0, sent[-1]))
             probe.spin_for(0.2)
-        probe.wait_until(lambda: len(got) >= len(sent) and len(dD) >= len(sent), 10,
+        probe.wait_until(lambda: sum(not m.failsafe_reason for m in got) >= len(sent)
+                         and all(s in dD for s in sent), 10,
                          'a status per imu')
     finally:
         probe.close()
         assert ctl.sigint() == 0
+    # On a loaded machine an imu can arrive later than state_timeout_s after the one before:
+    # the controller then steps on its timer in failsafe (stamp = now, a reason given).
+    failsafe = [m for m in got if m.failsafe_reason]
+    assert all(m.mode != 'ok' and adapters.stamp_to_ns(m.header.stamp) not in sent
+               for m in failsafe)
+    got = [m for m in got if not m.failsafe_reason]
     stamps = [adapters.stamp_to_ns(m.header.stamp) for m in got]
     assert stamps == sent
-    assert all(m.law == 'dsmc' and m.mode == 'ok' and m.failsafe_reason == '' for m in got)
+    assert all(m.law == 'dsmc' and m.mode == 'ok' for m in got)
     assert [m.elevon_difference_rad for m in got] == [dD[s] for s in sent]
     assert got[0].roll_estimate_rad == pytest.approx(math.radians(4.0), abs=1e-9)
     assert all(m.roll_reference_rad == 0.0 and math.isfinite(m.sliding_variable)
