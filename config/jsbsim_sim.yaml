@@ -1,6 +1,6 @@
 # Defaults of the jsbsim_sim node: the JSBSim flying wing closing the lateral loop
 # (the plant_sim loop; see p15035_autopilot/nodes/jsbsim_sim.py).
-/**/jsbsim_sim:
+/**:
   ros__parameters:
     aircraft: x8
     fdm_rate_hz: 100.0

@@ -1,5 +1,5 @@
 # Defaults of the live_view node (Foxglove WebSocket server).
-/**/live_view:
+/**:
   ros__parameters:
     host: 127.0.0.1           # bind address
     port: 8765                # WebSocket port (0: any free port)

@@ -1,7 +1,7 @@
 # mavlink_bridge parameters. Each value is also the built-in default; see the README
 # section "MAVLink bridge (PX4 / ArduPilot)" for what to set on the autopilot.
 # sim_vehicle --config reads the output mapping (output_mode ... servo_right) from here.
-/**/mavlink_bridge:
+/**:
   ros__parameters:
     connection_url: 'udpin:127.0.0.1:14550'  # udpin:/udpout:/tcp:HOST:PORT or serial:DEVICE:BAUD
     baud: 57600  # serial baud rate when the URL gives none

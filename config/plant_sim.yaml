@@ -1,5 +1,5 @@
 # Defaults of the plant_sim node: the discrete P15035 lateral plant closing the loop.
-/**/plant_sim:
+/**:
   ros__parameters:
     lockstep: false           # true: drive /clock, step only when the command arrived
     rate_hz: 5.0              # real-time sample rate [Hz] (the model's 5 Hz)

@@ -1,5 +1,5 @@
 # Defaults of the recorder node (rosbag2 bag, MCAP storage).
-/**/recorder:
+/**:
   ros__parameters:
     path: bag                 # bag directory to create (must not exist)
     topics: ['']              # '' records every topic discovered

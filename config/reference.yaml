@@ -1,5 +1,5 @@
 # Defaults of the reference node.
-/**/reference:
+/**:
   ros__parameters:
     target: roll              # roll -> roll_reference | heading -> heading_reference
     shape: square             # none | step | square | doublet | sine

@@ -31,6 +31,10 @@ ROOT = Path(__file__).resolve().parents[1]
 DOMAIN = 91
 CONTROLLER_FILES = [ROOT / 'config' / 'controller.yaml', ROOT / 'config' / 'closed_loop.yaml',
                     *sorted((ROOT / 'config' / 'tuned' / 'robust').glob('*.yaml'))]
+NODE_CLASSES = {'controller': ('p15035_autopilot.nodes.controller', 'Controller'),
+                'plant_sim': ('p15035_autopilot.nodes.plant_sim', 'PlantSim'),
+                'reference': ('p15035_autopilot.nodes.reference', 'ReferenceNode')}
+"""The nodes whose shipped files are loaded live here (in this process)."""
 COMPANIONS = {'release_band_deg': {'capture_band_deg': 0.0001}}
 """Values set with a probe so that only its own range decides (release > capture)."""
 
@@ -38,19 +42,21 @@ COMPANIONS = {'release_band_deg': {'capture_band_deg': 0.0001}}
 class Live:
     """A controller node and a probe node on one executor, with the parameter clients."""
 
-    def __init__(self, *ros_args: str):
-        from p15035_autopilot.nodes.controller import Controller
-        rclpy.init(args=['--ros-args', '-p', 'autostart:=true', *ros_args])
-        self.controller = Controller()
+    def __init__(self, *ros_args: str, node: str = 'controller'):
+        import importlib
+        rclpy.init(args=['--ros-args', *(('-p', 'autostart:=true') if node == 'controller'
+                                         else ()), *ros_args])
+        module, cls = NODE_CLASSES[node]
+        self.controller = getattr(importlib.import_module(module), cls)()
         self.probe = Node('declared_parameters_probe')
         self.executor = SingleThreadedExecutor()
         self.executor.add_node(self.controller)
         self.executor.add_node(self.probe)
         self.atomic = self.probe.create_client(
-            SetParametersAtomically, '/controller/set_parameters_atomically')
-        self.single = self.probe.create_client(SetParameters, '/controller/set_parameters')
+            SetParametersAtomically, f'/{node}/set_parameters_atomically')
+        self.single = self.probe.create_client(SetParameters, f'/{node}/set_parameters')
         self.describe = self.probe.create_client(DescribeParameters,
-                                                 '/controller/describe_parameters')
+                                                 f'/{node}/describe_parameters')
         for client in (self.atomic, self.single, self.describe):
             self._spin_until(client.service_is_ready, 10.0, client.srv_name)
 
@@ -222,3 +228,31 @@ def test_a_new_law_is_described_and_flown_by_the_node(live_env, monkeypatch):
     assert live.controller.autopilot.config.gains.k1_per_s == 2.0
     assert math.isfinite(live.controller.autopilot.step([3.0, 0.0]).command.dD_deg)
     assert os.environ['ROS_DOMAIN_ID'] == str(DOMAIN)
+
+
+@pytest.mark.parametrize('node', ['plant_sim', 'reference'])
+def test_shipped_node_files_load_through_params_file_and_set_parameters(node):
+    from p15035_autopilot.params.tables import table
+    from rclpy.parameter import parameter_dict_from_yaml_file
+    read_only = {n for n, p in table(node).items() if p.read_only}
+    for path in (ROOT / 'config' / f'{node}.yaml', ROOT / 'config' / 'closed_loop.yaml'):
+        expected = load_parameters(path, node)
+        expected.pop('use_sim_time', None)
+        live = Live('--params-file', str(path), node=node)
+        try:
+            for name, value in expected.items():
+                got = live.controller.get_parameter(name).value
+                got = list(got) if isinstance(value, list) else got
+                assert got == value, (path.name, name, got)
+                if name not in read_only:
+                    result = live.set_one(Parameter(name, value=value).to_parameter_msg())
+                    assert result.successful, (path.name, name, value, result.reason)
+            if path.name != 'closed_loop.yaml':          # /**/node keys: rcl only
+                msgs = parameter_dict_from_yaml_file(str(path), True, [f'/{node}'])
+                for name, msg in msgs.items():
+                    if name in read_only or name == 'use_sim_time':
+                        continue
+                    result = live.set_one(msg)
+                    assert result.successful, (path.name, name, result.reason)
+        finally:
+            live.close()
