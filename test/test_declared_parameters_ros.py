@@ -26,6 +26,7 @@ from rcl_interfaces.srv import (  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
+import yaml  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 DOMAIN = 91
@@ -33,7 +34,11 @@ CONTROLLER_FILES = [ROOT / 'config' / 'controller.yaml', ROOT / 'config' / 'clos
                     *sorted((ROOT / 'config' / 'tuned' / 'robust').glob('*.yaml'))]
 NODE_CLASSES = {'controller': ('p15035_autopilot.nodes.controller', 'Controller'),
                 'plant_sim': ('p15035_autopilot.nodes.plant_sim', 'PlantSim'),
-                'reference': ('p15035_autopilot.nodes.reference', 'ReferenceNode')}
+                'reference': ('p15035_autopilot.nodes.reference', 'ReferenceNode'),
+                'recorder': ('p15035_autopilot.nodes.recorder', 'Recorder'),
+                'live_view': ('p15035_autopilot.nodes.live_view', 'LiveView'),
+                'mavlink_bridge': ('p15035_autopilot.nodes.mavlink_bridge', 'MavlinkBridge'),
+                'jsbsim_sim': ('p15035_autopilot.nodes.jsbsim_sim', 'JSBSimSim')}
 """The nodes whose shipped files are loaded live here (in this process)."""
 COMPANIONS = {'release_band_deg': {'capture_band_deg': 0.0001}}
 """Values set with a probe so that only its own range decides (release > capture)."""
@@ -47,7 +52,11 @@ class Live:
         rclpy.init(args=['--ros-args', *(('-p', 'autostart:=true') if node == 'controller'
                                          else ()), *ros_args])
         module, cls = NODE_CLASSES[node]
-        self.controller = getattr(importlib.import_module(module), cls)()
+        try:
+            self.controller = getattr(importlib.import_module(module), cls)()
+        except BaseException:
+            rclpy.shutdown()
+            raise
         self.probe = Node('declared_parameters_probe')
         self.executor = SingleThreadedExecutor()
         self.executor.add_node(self.controller)
@@ -230,15 +239,30 @@ def test_a_new_law_is_described_and_flown_by_the_node(live_env, monkeypatch):
     assert os.environ['ROS_DOMAIN_ID'] == str(DOMAIN)
 
 
-@pytest.mark.parametrize('node', ['plant_sim', 'reference'])
-def test_shipped_node_files_load_through_params_file_and_set_parameters(node):
+@pytest.mark.parametrize('node', sorted(set(NODE_CLASSES) - {'controller'}))
+def test_shipped_node_files_load_through_params_file_and_set_parameters(
+        node, tmp_path, monkeypatch):
+    given = {}                                    # set on the command line, not from the file
+    if node == 'mavlink_bridge':                  # signing is required: a key of its own
+        key = tmp_path / 'key'
+        key.write_bytes(os.urandom(32))
+        key.chmod(0o600)
+        given['signing_key_file'] = str(key)
+    extra = [a for k, v in given.items() for a in ('-p', f'{k}:={v}')]
     from p15035_autopilot.params.tables import table
     from rclpy.parameter import parameter_dict_from_yaml_file
     read_only = {n for n, p in table(node).items() if p.read_only}
-    for path in (ROOT / 'config' / f'{node}.yaml', ROOT / 'config' / 'closed_loop.yaml'):
+    scenario = ROOT / 'config' / 'closed_loop.yaml'
+    for path in (ROOT / 'config' / f'{node}.yaml', scenario):
+        if path == scenario and f'/**/{node}' not in yaml.safe_load(path.read_text()):
+            continue
         expected = load_parameters(path, node)
         expected.pop('use_sim_time', None)
-        live = Live('--params-file', str(path), node=node)
+        for k in given:
+            expected.pop(k, None)
+        (tmp_path / path.stem).mkdir()
+        monkeypatch.chdir(tmp_path / path.stem)  # a recorder's bag per file
+        live = Live('--params-file', str(path), *extra, node=node)
         try:
             for name, value in expected.items():
                 got = live.controller.get_parameter(name).value
@@ -250,7 +274,7 @@ def test_shipped_node_files_load_through_params_file_and_set_parameters(node):
             if path.name != 'closed_loop.yaml':          # /**/node keys: rcl only
                 msgs = parameter_dict_from_yaml_file(str(path), True, [f'/{node}'])
                 for name, msg in msgs.items():
-                    if name in read_only or name == 'use_sim_time':
+                    if name in read_only or name == 'use_sim_time' or name in given:
                         continue
                     result = live.set_one(msg)
                     assert result.successful, (path.name, name, result.reason)
