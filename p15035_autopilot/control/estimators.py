@@ -13,7 +13,6 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-import scipy.linalg
 
 from ..laws.law import AffineEstimator
 from ..model.declare import Declared, param
@@ -92,7 +91,8 @@ class SteadyStateKalman(AffineEstimator):
             A, b, C = model.A, model.b, model.C
             Q = process_var_deg2 * np.outer(model.b, model.b)
         R = measurement_var_deg2 * np.eye(2)
-        P = scipy.linalg.solve_discrete_are(A.T, C.T, Q, R)
+        from scipy.linalg import solve_discrete_are   # 0.2 s to import: only when designed
+        P = solve_discrete_are(A.T, C.T, Q, R)
         self.gain = P @ C.T @ np.linalg.inv(C @ P @ C.T + R)
         self.covariance = P
         self.A, self.b, self.C = A, b, C

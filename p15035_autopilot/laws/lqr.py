@@ -34,7 +34,6 @@ from functools import cached_property
 from typing import ClassVar
 
 import numpy as np
-import scipy.linalg
 
 from .law import AffineLaw
 from ..model.declare import Declared, param
@@ -71,7 +70,8 @@ def lqr_gain(A: np.ndarray, b: np.ndarray, C: np.ndarray, tau_s: float,
     Q[:n, :n] = q_roll * np.outer(c_phi, c_phi) + q_state * np.eye(n)
     Q[n, n] = q_int
     R = np.array([[r_input]])
-    P = scipy.linalg.solve_discrete_are(Aa, Ba, Q, R)
+    from scipy.linalg import solve_discrete_are   # 0.2 s to import: only when designed
+    P = solve_discrete_are(Aa, Ba, Q, R)
     K = np.linalg.solve(R + Ba.T @ P @ Ba, Ba.T @ P @ Aa).reshape(-1)
     return K
 

@@ -11,7 +11,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 
 from .declare import Declared, param
 
@@ -126,7 +125,8 @@ def lq_surface(A: np.ndarray, b: np.ndarray, Q: np.ndarray | None = None,
     Qb = T @ Q @ T.T
     A11, A12 = Abar[:-1, :-1], Abar[:-1, -1:]
     Q11, Q12, Q22 = Qb[:-1, :-1], Qb[:-1, -1:], Qb[-1:, -1:] + r
-    P = scipy.linalg.solve_discrete_are(A11, A12, Q11, Q22, s=Q12)
+    from scipy.linalg import solve_discrete_are   # 0.2 s to import: only when designed
+    P = solve_discrete_are(A11, A12, Q11, Q22, s=Q12)
     K = np.linalg.solve(Q22 + A12.T @ P @ A12, A12.T @ P @ A11 + Q12.T).reshape(-1)
     c = np.concatenate([K, [1.0]]) @ T
     return c / (c @ b)
