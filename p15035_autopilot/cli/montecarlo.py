@@ -32,8 +32,11 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument('--out', type=Path, required=True, metavar='DIR',
                    help='write DIR/runs.csv and DIR/summary.md (and the figures)')
     add_dask_arguments(p)
+    p.add_argument('--jobs', type=positive_int, default=None, metavar='N',
+                   help='without Dask: local processes computing chunks (default: the CPUs '
+                        'this process may use; 1: all in this process); same output bytes')
     p.add_argument('--chunk-runs', type=positive_int, default=None, metavar='N',
-                   help='runs simulated together (default 1000; memory grows with it)')
+                   help='runs simulated together (default 4096; memory grows with it)')
     p.add_argument('--figures', action='store_true',
                    help='also draw DIR/boxplots.png and DIR/pareto.png (about 1 s)')
     p.add_argument('--json', action='store_true', help='print the report as JSON on stdout')
@@ -45,14 +48,17 @@ def run(args: argparse.Namespace) -> int:
                                     open_client, parse_laws)
     from ..sim.scenarios import load_scenario
     from ..params.files import load_params
+    from ..study.local_pool import available_cpus
     laws = parse_laws(args.laws)
     chunk_runs = min(args.chunk_runs or DEFAULT_CHUNK_RUNS, args.runs)
-    check_footprint(args.runs, None, len(laws), chunk_runs, args.out)  # before any design
+    # Local processes: never more than the chunks (a one-chunk study stays in here).
+    jobs = min(args.jobs or available_cpus(), -(-args.runs // chunk_runs))
+    check_footprint(args.runs, None, len(laws), chunk_runs, args.out, jobs)  # before design
     scenario = load_scenario(args.scenario)
     if args.seed is not None:
         scenario = scenario.with_seed(args.seed)
     check_out(args.out)
-    check_footprint(args.runs, scenario.steps, len(laws), chunk_runs, args.out)
+    check_footprint(args.runs, scenario.steps, len(laws), chunk_runs, args.out, jobs)
     params, sources = load_params(args.params, laws) if args.params else ({}, {})
     client = None
     if args.scheduler or args.workers > 1:
@@ -61,7 +67,7 @@ def run(args: argparse.Namespace) -> int:
         result = montecarlo(scenario, args.runs, laws, args.out, params=params,
                             sources=sources, figures=args.figures,
                             chunk_runs=chunk_runs, client=client,
-                            progress=sys.stderr.isatty())
+                            progress=sys.stderr.isatty(), jobs=jobs)
     except ClusterLost as exc:
         # One line and exit 1; runs.csv was not written (its partial file is removed).
         print(f'p15035 montecarlo: error: {exc}; no runs.csv written', file=sys.stderr)
@@ -93,15 +99,16 @@ CSV_ROW_BYTES = 400
 """A runs.csv row (one run and law), a generous bound [B] (measured: about 250)."""
 
 
-def footprint(runs: int, steps: int, laws: int, chunk_runs: int) -> tuple[int, int]:
+def footprint(runs: int, steps: int, laws: int, chunk_runs: int,
+              jobs: int = 1) -> tuple[int, int]:
     """Return the memory and the disk [B] a study needs (estimates with margins).
 
-    Memory: a chunk's trajectories, plus one metric column over every run reduced at
-    the end (with the copies of its sort). Disk: runs.csv (temporary name, then
-    renamed) and the per-run metric files of the reduction.
+    Memory: a chunk's trajectories in each of ``jobs`` processes, plus one metric column
+    over every run reduced at the end (with the copies of its sort). Disk: runs.csv
+    (temporary name, then renamed) and the per-run metric files of the reduction.
     """
     from ..study.montecarlo import Reducer
-    memory = laws * chunk_runs * steps * CHUNK_BYTES_PER_STEP + 3 * 8 * runs + 200 * (
+    memory = jobs * laws * chunk_runs * steps * CHUNK_BYTES_PER_STEP + 3 * 8 * runs + 200 * (
         -(-runs // chunk_runs))
     disk = runs * laws * (CSV_ROW_BYTES + 8 * len(Reducer.COLUMNS))
     return memory, disk
@@ -127,12 +134,12 @@ def _size(n: float) -> str:
 
 
 def check_footprint(runs: int, steps: int | None, laws: int, chunk_runs: int,
-                    out: Path) -> None:
+                    out: Path, jobs: int = 1) -> None:
     """Refuse (ValueError, one line) a study that cannot fit in memory or on disk.
 
     ``steps`` None: the check before the scenario is read (with the shortest run).
     """
-    memory, disk = footprint(runs, steps or 2, laws, chunk_runs)
+    memory, disk = footprint(runs, steps or 2, laws, chunk_runs, jobs)
     what = (f'--runs {runs} x {laws} laws' + (f' x {steps} steps' if steps else '')
             + f' (chunks of {chunk_runs} runs)')
     have = available_memory()

@@ -42,6 +42,28 @@ def gather(draw: Callable[[int], np.ndarray], start: int, runs: int) -> np.ndarr
     return whole[..., lo:lo + runs]
 
 
+def scaled_noise(seed: int, start: int, runs: int, steps: int,
+                 scale: np.ndarray) -> np.ndarray:
+    """Return ``scale`` times the output-noise normals of runs ``start`` .. (steps, 2, runs).
+
+    The numbers of :func:`noise`, gathered as :func:`gather` would and multiplied by
+    ``scale`` (runs,): each block is drawn into one reused buffer and written scaled into
+    its columns of the result, one pass over the memory instead of a concatenation, a
+    slice copy and a product.
+    """
+    if runs < 1 or start < 0:
+        raise ValueError(f'runs >= 1 and start >= 0 failed ({runs}, {start})')
+    out = np.empty((steps, 2, runs))
+    buf = np.empty((steps, 2, BLOCK_RUNS))
+    for b in range(start // BLOCK_RUNS, (start + runs - 1) // BLOCK_RUNS + 1):
+        block_rng(seed, NOISE, b).standard_normal(out=buf)
+        lo, hi = max(start, b * BLOCK_RUNS), min(start + runs, (b + 1) * BLOCK_RUNS)
+        first = b * BLOCK_RUNS
+        np.multiply(buf[..., lo - first:hi - first], scale[lo - start:hi - start],
+                    out=out[..., lo - start:hi - start])
+    return out
+
+
 def uniform(seed: int, block: int, count: int) -> np.ndarray:
     """Return the U[0, 1) draws (count, BLOCK_RUNS) of one block."""
     return block_rng(seed, UNIFORM, block).random((count, BLOCK_RUNS))

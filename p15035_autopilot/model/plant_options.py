@@ -334,4 +334,4 @@ class PlantDraws:
         sigma = self.value('noise_deg')
         if not np.any(sigma > 0):
             return None
-        return sigma * self._gather(lambda blk: draws.noise(self.base.seed, blk, steps))
+        return draws.scaled_noise(self.base.seed, self.start, self.runs, steps, sigma)

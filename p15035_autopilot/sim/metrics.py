@@ -49,6 +49,10 @@ SETTLING_BAND = 0.02
 RISE_LOW, RISE_HIGH = 0.1, 0.9
 STEADY_TAIL = 0.1
 SATURATION_TOL_DEG = 1e-12
+BLOCK_RUNS = 256
+"""Runs whose metrics :func:`evaluate` computes together: a block's signals and the
+metrics' temporaries over 300 steps are 600 kB each (cache-sized), where a whole study
+chunk's are 10 MB each (a dozen alive at once: 100 MB more per process)."""
 
 
 @dataclass(frozen=True)
@@ -243,6 +247,28 @@ def evaluate(t, phi, roll_command, dD, dD_demanded, tau_s: float, *, s=None,
     y = _2d(phi)
     r = np.broadcast_to(np.asarray(roll_command, dtype=float), y.shape)
     dD, dD_demanded = _2d(dD), _2d(dD_demanded)
+    s = None if s is None else _2d(s)
+    runs = y.shape[0]
+    if runs <= BLOCK_RUNS:
+        return _evaluate(t, y, r, dD, dD_demanded, tau_s, s, spec)
+    # Column blocks: each run's metrics depend on its own column only, and every reduction
+    # runs along time (one row after another, the same additions in the same order), so
+    # the blocks give the whole batch's values to the last bit.
+    # Each block is copied time-major and contiguous first: a column block of the
+    # batch's (steps, runs) arrays has rows a power of two apart (32 kB at 4096 runs),
+    # which the cache maps onto a few sets.
+
+    def block(a, v):
+        return None if v is None else np.ascontiguousarray(v[a:a + BLOCK_RUNS].T).T
+
+    parts = [_evaluate(t, block(a, y), r[a:a + BLOCK_RUNS], block(a, dD),
+                       block(a, dD_demanded), tau_s, block(a, s), spec)
+             for a in range(0, runs, BLOCK_RUNS)]
+    return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+
+
+def _evaluate(t, y, r, dD, dD_demanded, tau_s: float, s, spec: Spec) -> dict[str, np.ndarray]:
+    """:func:`evaluate` on one block of runs (2-D arrays (runs, steps))."""
     e = r - y
     target = r[:, -1]
     tail = max(1, int(math.ceil(STEADY_TAIL * y.shape[1])))

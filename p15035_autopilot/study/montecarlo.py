@@ -40,6 +40,7 @@ import numpy as np
 from ..control.autopilot import AutopilotConfig, LAWS
 from ..sim.metrics import METRICS
 from ..sim.scenarios import Scenario
+from ..system.allocator import keep_freed_memory
 from ..system.files import atomic_savefig, atomic_write
 
 DEFAULT_LAWS = ('dsmc', 'mrsmc', 'dsmc-de', 'pid', 'lqr')
@@ -130,6 +131,7 @@ def law_metrics(config: AutopilotConfig, scenario: Scenario, plants, parts=None)
     from ..sim.batch import BatchPlant, simulate_batch
     from ..sim.metrics import evaluate
     from ..sim.simulation import SLIDING_LAWS
+    keep_freed_memory()          # once per process (here, a local worker or a Dask worker)
     batch_plant = (plants if isinstance(plants, BatchPlant)
                    else batch_plants(scenario, plants, config.tau_s))
     res = simulate_batch(config, batch_plant, steps=scenario.steps,
@@ -148,6 +150,7 @@ def simulate_chunk(scenario: Scenario, configs: Mapping[str, AutopilotConfig], s
     depending on the batch width modulo the vector width, and an aligned width makes each
     run's result, to the last bit, independent of how the study is chunked.
     """
+    keep_freed_memory()
     runs = stop - start
     padded = -(-runs // BATCH_ALIGN) * BATCH_ALIGN
     plants = scenario.draw(padded, start)
@@ -242,16 +245,29 @@ def close_client(client) -> None:
 
 
 def iter_chunks(scenario: Scenario, configs: Mapping[str, AutopilotConfig], runs: int, *,
-                chunk_runs: int = DEFAULT_CHUNK_RUNS, client=None) -> Iterator[Chunk]:
-    """Yield the chunks of a study in run order, computed here or on a Dask client.
+                chunk_runs: int = DEFAULT_CHUNK_RUNS, client=None,
+                jobs: int = 1) -> Iterator[Chunk]:
+    """Yield the chunks of a study in run order, computed here, on local processes or Dask.
 
-    On Dask at most two chunks per worker are in flight, so the memory of this process
+    ``jobs`` > 1 (and no client): that many local worker processes
+    (:func:`~p15035_autopilot.study.local_pool.ordered_map`). On Dask or the local
+    processes at most two chunks per worker are in flight, so the memory of this process
     stays bounded however many runs the study has.
     """
     bounds = chunk_bounds(runs, chunk_runs)
-    if client is None:
+    if client is None and (jobs <= 1 or len(bounds) == 1):
         for a, b in bounds:
             yield simulate_chunk(scenario, configs, a, b)
+        return
+    if client is None:
+        from concurrent.futures.process import BrokenProcessPool
+
+        from .local_pool import ordered_map
+        work = ((scenario, configs, a, b) for a, b in bounds)
+        try:
+            yield from ordered_map(simulate_chunk, work, min(jobs, len(bounds)))
+        except BrokenProcessPool as exc:
+            raise ClusterLost(f'a local worker process died ({_reason(exc)})') from None
         return
     try:
         yield from _on_cluster(client, scenario, configs, bounds)
@@ -537,7 +553,7 @@ def montecarlo(scenario: Scenario, runs: int, laws: Sequence[str], out_dir: str 
                params: Mapping[str, Mapping] | None = None,
                sources: Mapping[str, str] | None = None, figures: bool = True,
                chunk_runs: int = DEFAULT_CHUNK_RUNS, client=None,
-               progress: bool = False) -> dict:
+               progress: bool = False, jobs: int = 1) -> dict:
     """Run the study chunk by chunk; write runs.csv, summary.md and figures; return the report.
 
     Parameters
@@ -559,9 +575,12 @@ def montecarlo(scenario: Scenario, runs: int, laws: Sequence[str], out_dir: str 
     chunk_runs : int
         Runs per chunk.
     client : dask.distributed.Client, optional
-        Compute the chunks on this client (None: in this process).
+        Compute the chunks on this client (None: in this process, or ``jobs`` local ones).
     progress : bool
         Show a progress bar (tqdm) on stderr.
+    jobs : int
+        Local worker processes when there is no client (1: this process); the output is
+        the same bytes whatever the number.
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -571,6 +590,7 @@ def montecarlo(scenario: Scenario, runs: int, laws: Sequence[str], out_dir: str 
     bar = None
     if progress:
         from tqdm import tqdm
+        tqdm.monitor_interval = 0        # no monitor thread: the local workers are forked
         bar = tqdm(total=total, unit='chunk', file=sys.stderr, leave=False,
                    desc=f'{runs} runs in chunks of {chunk_runs}')
     # runs.csv appears complete or not at all: written under a temporary name, renamed
@@ -580,7 +600,7 @@ def montecarlo(scenario: Scenario, runs: int, laws: Sequence[str], out_dir: str 
         with open(fd, 'w', newline='') as f:
             f.write(','.join(CSV_HEADER) + '\r\n')
             for chunk in iter_chunks(scenario, configs, runs, chunk_runs=chunk_runs,
-                                     client=client):
+                                     client=client, jobs=jobs):
                 f.write(chunk.csv_text)
                 reducer.add(chunk)
                 if bar is not None:
