@@ -18,7 +18,7 @@ import time
 import numpy as np
 from p15035_autopilot.model import draws
 from p15035_autopilot.sim import metrics
-from p15035_autopilot.study.local_pool import ordered_map
+from p15035_autopilot.study.local_pool import ObjectivePool, ordered_map
 from p15035_autopilot.system.allocator import keep_freed_memory
 import pytest
 
@@ -79,6 +79,52 @@ def test_dead_worker_is_reported():
 def test_bad_jobs_refused():
     with pytest.raises(ValueError, match='jobs >= 1'):
         list(ordered_map(_fail, [(1,)], jobs=0))
+
+
+class _Quadratic:
+    """An objective that counts its calls where it runs (here, or in a worker)."""
+
+    def __init__(self):
+        self.calls = 0
+
+    def __call__(self, x):
+        self.calls += 1
+        return float(np.sum((np.asarray(x) - 0.3) ** 2)), os.getpid()
+
+
+class _Wrapper:
+    def __init__(self, f, args=()):
+        self.f, self.args = f, args
+
+    def __call__(self, x):
+        return self.f(x, *self.args)
+
+
+def test_objective_pool_evaluates_on_workers_in_order():
+    objective = _Quadratic()
+    points = [np.full(3, v) for v in np.linspace(0, 1, 9)]
+    with ObjectivePool(objective, 2) as pool:
+        out = pool(_Wrapper(objective), points)
+        # Another function (or the objective with extra arguments) is mapped here.
+        here = pool(_Wrapper(lambda x: (0.0, os.getpid())), points[:2])
+    assert [v for v, _ in out] == [objective(p)[0] for p in points]
+    assert os.getpid() not in {pid for _, pid in out}
+    assert {pid for _, pid in here} == {os.getpid()}
+    assert objective.calls == len(points)          # only the checks above ran here
+
+
+@pytest.mark.slow
+def test_tune_same_result_whatever_the_jobs(tmp_path):
+    files = {}
+    for jobs in (1, 2):
+        res = subprocess.run(
+            [sys.executable, '-m', 'p15035_autopilot.cli.main', 'tune', '--scenario',
+             str(ROBUST), '--laws', 'pid', '--budget', '12', '--train-runs', '16',
+             '--jobs', str(jobs), '--out', str(tmp_path / f'j{jobs}')],
+            capture_output=True, text=True, timeout=300)
+        assert res.returncode == 0, res.stderr
+        files[jobs] = (tmp_path / f'j{jobs}' / 'pid.yaml').read_bytes()
+    assert files[1] == files[2]
 
 
 def _montecarlo(out: Path, *extra: str, **kw) -> subprocess.Popen:

@@ -37,6 +37,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument('--out', type=Path, required=True, metavar='DIR',
                    help='write DIR/LAW.yaml per law and DIR/tune.json')
     add_dask_arguments(p)
+    p.add_argument('--jobs', type=positive_int, default=None, metavar='N',
+                   help="without Dask: local processes evaluating each generation's "
+                        'candidates (default: the CPUs this process may use; 1: here); the '
+                        'same result')
     p.add_argument('--json', action='store_true', help='print the report as JSON on stdout')
     return p
 
@@ -55,10 +59,11 @@ def run(args: argparse.Namespace) -> int:
     client = None
     if args.scheduler or args.workers > 1:
         client = open_client(args.workers, args.scheduler)
+    from ..study.local_pool import available_cpus
     try:
         report = tune(scenario, laws, args.out, budget=args.budget,
                       train_runs=args.train_runs, client=client,
-                      scenario_path=str(args.scenario))
+                      scenario_path=str(args.scenario), jobs=args.jobs or available_cpus())
     finally:
         close_client(client)
     if args.json:

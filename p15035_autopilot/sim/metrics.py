@@ -249,7 +249,7 @@ def evaluate(t, phi, roll_command, dD, dD_demanded, tau_s: float, *, s=None,
     dD, dD_demanded = _2d(dD), _2d(dD_demanded)
     s = None if s is None else _2d(s)
     runs = y.shape[0]
-    if runs <= BLOCK_RUNS:
+    if runs <= 2 * BLOCK_RUNS:       # a tuner's few hundred runs: one block
         return _evaluate(t, y, r, dD, dD_demanded, tau_s, s, spec)
     # Column blocks: each run's metrics depend on its own column only, and every reduction
     # runs along time (one row after another, the same additions in the same order), so

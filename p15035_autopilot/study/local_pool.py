@@ -87,3 +87,53 @@ def ordered_map(fn: Callable, args: Iterable[tuple], jobs: int,
         # Normal end, an error, an interrupt or the consumer closing the generator: no
         # worker is left (those running a unit finish it, then exit).
         pool.shutdown(wait=True, cancel_futures=True)
+
+
+_OBJECTIVE = None
+"""The objective of an :class:`ObjectivePool` worker (set by its initializer)."""
+
+
+def _init_objective(parent: int, objective) -> None:
+    global _OBJECTIVE
+    _init_worker(parent)
+    _OBJECTIVE = objective
+
+
+def _evaluate(x):
+    return _OBJECTIVE(x)
+
+
+class ObjectivePool:
+    """An objective evaluated point by point on local worker processes (scipy's ``workers``).
+
+    The objective reaches each worker once, when it is forked, and keeps what it builds
+    there (a tuner's training plants); a task sends one point and gets back one value, in
+    order. Use as a context manager: leaving it ends every worker.
+    """
+
+    def __init__(self, objective, jobs: int):
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        if jobs < 1:
+            raise ValueError(f'jobs >= 1 failed (jobs = {jobs})')
+        self.objective = objective
+        self.pool = ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context('fork'),
+                                        initializer=_init_objective,
+                                        initargs=(os.getpid(), objective))
+
+    def __call__(self, func, points) -> list:
+        """Map ``func`` over ``points``: on the workers when it wraps this objective.
+
+        scipy hands its own wrapper of the objective (``func.f``); anything else is
+        mapped here, in this process.
+        """
+        if getattr(func, 'f', None) is not self.objective or getattr(func, 'args', ()):
+            return list(map(func, points))
+        return list(self.pool.map(_evaluate, points))
+
+    def __enter__(self) -> 'ObjectivePool':
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.pool.shutdown(wait=True, cancel_futures=True)

@@ -279,13 +279,16 @@ def _de_shape(dims: int, budget: int) -> tuple[int, int]:
 
 def tune_law(scenario: Scenario, law: str, *, budget: int = DEFAULT_BUDGET,
              train_runs: int = DEFAULT_TRAIN_RUNS, client=None, objective=None,
-             start: Mapping | None = None) -> dict:
+             start: Mapping | None = None, jobs: int = 1) -> dict:
     """Tune one law; return its parameters, objective parts, evaluations and wall time.
 
     ``objective``: another objective of the same shape (``details(x)`` and a call), e.g.
     the battery's (:mod:`p15035_autopilot.study.battery_tune`); the optimiser, its
     budget and its seed are this procedure's whatever the objective. ``start``: config
     changes of the starting member (e.g. a shipped tuned set; default: the scenario's).
+    ``jobs`` > 1 (and no client): each generation's candidates are evaluated on that many
+    local processes (:class:`~p15035_autopilot.study.local_pool.ObjectivePool`); the
+    objective values, so the result, are the same.
     """
     from scipy.optimize import differential_evolution
     if law not in SPACES:
@@ -307,11 +310,19 @@ def tune_law(scenario: Scenario, law: str, *, budget: int = DEFAULT_BUDGET,
     t0 = time.perf_counter()
     x0 = point_of(law, scenario.config(law).with_changes(**(start or {})))
     heading = heading_of(scenario.config(law))
-    result = differential_evolution(objective, bounds_of(law), popsize=popsize,
-                                    maxiter=maxiter, init='latinhypercube', x0=x0,
-                                    polish=False, updating='deferred', workers=workers,
-                                    rng=np.random.default_rng(scenario.seed), tol=0.0,
-                                    atol=0.0)
+    pool = None
+    if client is None and jobs > 1:
+        from .local_pool import ObjectivePool
+        pool = workers = ObjectivePool(objective, jobs)
+    try:
+        result = differential_evolution(objective, bounds_of(law), popsize=popsize,
+                                        maxiter=maxiter, init='latinhypercube', x0=x0,
+                                        polish=False, updating='deferred', workers=workers,
+                                        rng=np.random.default_rng(scenario.seed), tol=0.0,
+                                        atol=0.0)
+    finally:
+        if pool is not None:
+            pool.__exit__(None, None, None)
     seconds = time.perf_counter() - t0
     best = objective.details(result.x)
     default = objective.details(x0)
@@ -323,7 +334,7 @@ def tune_law(scenario: Scenario, law: str, *, budget: int = DEFAULT_BUDGET,
 
 def tune(scenario: Scenario, laws: Sequence[str], out_dir: str | Path, *,
          budget: int = DEFAULT_BUDGET, train_runs: int = DEFAULT_TRAIN_RUNS, client=None,
-         scenario_path: str = '') -> dict:
+         scenario_path: str = '', jobs: int = 1) -> dict:
     """Tune every law of ``laws`` and write ``out_dir/LAW.yaml`` and ``out_dir/tune.json``."""
     import json
 
@@ -338,7 +349,8 @@ def tune(scenario: Scenario, laws: Sequence[str], out_dir: str | Path, *,
               'laws': {}}
     t0 = time.perf_counter()
     for law in laws:
-        r = tune_law(scenario, law, budget=budget, train_runs=train_runs, client=client)
+        r = tune_law(scenario, law, budget=budget, train_runs=train_runs, client=client,
+                     jobs=jobs)
         t = r['training']
         header = (f'Tuned by p15035 tune --scenario {scenario_path or scenario.name} '
                   f'--budget {budget} (differential evolution, {r["evaluations"]} '
