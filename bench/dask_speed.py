@@ -5,9 +5,9 @@
 Starts a scheduler and two ``dask worker --nthreads 1`` processes on 127.0.0.1 (run it
 in a private network namespace on a shared machine: ``unshare -n sh -c 'ip link set lo
 up && exec .venv/bin/python bench/dask_speed.py'``), runs the same ``p15035 montecarlo``
-in one process and with ``--scheduler``, alternately, prints both wall times, the
-speed-up, the load and whether runs.csv is byte-identical, and kills the cluster. Target
-(issue 19): the cluster >= 1.6x faster when the machine is otherwise idle.
+in one process (``--jobs 1``) and with ``--scheduler``, alternately, prints both wall
+times, the speed-up, the load and whether runs.csv is byte-identical, and kills the
+cluster. Target (issue 19): the cluster >= 1.6x faster when the machine is otherwise idle.
 """
 
 from __future__ import annotations
@@ -66,7 +66,8 @@ def main() -> None:
             loads = [os.getloadavg()]
             same = True
             for i in range(args.repeat):
-                times['one process'].append(_study(tmp / f'here{i}', args.runs, args.law))
+                times['one process'].append(_study(tmp / f'here{i}', args.runs, args.law,
+                                                   '--jobs', '1'))
                 loads.append(os.getloadavg())
                 times['scheduler + 2 workers'].append(
                     _study(tmp / f'dask{i}', args.runs, args.law, '--scheduler', address))

@@ -395,6 +395,14 @@ def simulate_batch(config: AutopilotConfig, plant: BatchPlant, *, steps: int,
         f_left, f_right = np.empty(R), np.empty(R)
     y_true = np.empty((2, R))
     left, right, w = np.empty(R), np.empty(R), np.empty(R)
+    # What each step records, bound once (a tuner's narrow batches spent a fifth of a
+    # step building and walking the list of every signal): rows that never move, the
+    # rows of lin by index, and the two arrays that change every step.
+    fixed = [(rec[name], v) for name, v in (('phi', y_true[0]), ('psi', y_true[1]),
+                                            ('dL', left), ('dR', right)) if name in rec]
+    of_lin = [(rec[name], i) for i, name in enumerate(('s', 'phi_ref', 'psi_ref'))
+              if name in rec]
+    rec_u, rec_demanded = rec.get('dD'), rec.get('dD_demanded')
     with np.errstate(all='ignore'):
         for k in range(steps):
             r = float(r_all[k])
@@ -417,11 +425,14 @@ def simulate_batch(config: AutopilotConfig, plant: BatchPlant, *, steps: int,
                 clamp_rows(np.add(w, dA, out=left), lim, left)
                 clamp_rows(np.subtract(dA, w, out=right), lim, right)
                 u = np.subtract(left, right, out=ctl.u_next)
-            for name, v in (('phi', y_true[0]), ('psi', y_true[1]), ('s', lin[0]),
-                            ('phi_ref', lin[1]), ('psi_ref', lin[2]), ('dD', u),
-                            ('dD_demanded', demanded), ('dL', left), ('dR', right)):
-                if name in rec:
-                    rec[name][k] = v
+            for dest, v in fixed:
+                dest[k] = v
+            for dest, i in of_lin:
+                dest[k] = lin[i]
+            if rec_u is not None:
+                rec_u[k] = u
+            if rec_demanded is not None:
+                rec_demanded[k] = demanded
             if record_states:
                 xs[k], xhs[k] = x.T, ctl.x_hat().T
             ctl.advance(pending, demanded, u)
