@@ -121,7 +121,8 @@ def main() -> None:
             f'<= {target_s:g} s{" and < 500 MB" if n_laws == 1 else ""}: {verdict(ok)}')
     print(line)
     if args.update:
-        update_results(f'(s2) Monte Carlo at scale, {n_laws} law(s)', line, update=True)
+        update_results(f'(s2) Monte Carlo at scale, {n_laws} law(s), --jobs '
+                       f'{args.jobs or "default"}', line, update=True)
 
 
 if __name__ == '__main__':
