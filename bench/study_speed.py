@@ -47,11 +47,20 @@ def _load() -> str:
     return '/'.join(f'{v:.1f}' for v in os.getloadavg())
 
 
-def study_s(sc, law, params, runs, chunk_runs) -> float:
+def study_s(sc, law, params, runs, chunk_runs, jobs: int = 1) -> float:
+    """Wall and CPU [s] of the study (CPU: this process and its waited local workers)."""
     with tempfile.TemporaryDirectory() as tmp:
-        t0, c0 = time.perf_counter(), time.process_time()
-        montecarlo(sc, runs, (law,), tmp, params=params, figures=False, chunk_runs=chunk_runs)
-        return time.perf_counter() - t0, time.process_time() - c0
+        t0, c0 = time.perf_counter(), _cpu()
+        montecarlo(sc, runs, (law,), tmp, params=params, figures=False, chunk_runs=chunk_runs,
+                   jobs=jobs)
+        return time.perf_counter() - t0, _cpu() - c0
+
+
+def _cpu() -> float:
+    import resource
+    own, kids = (resource.getrusage(w) for w in (resource.RUSAGE_SELF,
+                                                  resource.RUSAGE_CHILDREN))
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
 
 
 def _chunks(sc, config, runs, chunk_runs):
@@ -166,6 +175,8 @@ def main() -> None:
     p.add_argument('--law', default='pid')
     p.add_argument('--chunk-runs', type=int, default=DEFAULT_CHUNK_RUNS)
     p.add_argument('--repeat', type=int, default=1)
+    p.add_argument('--jobs', type=int, default=2,
+                   help='also time the study on this many local processes (0: no)')
     p.add_argument('--update', action='store_true', help='write bench/RESULTS.md')
     args = p.parse_args()
     sc = load_scenario(ROBUST)
@@ -176,7 +187,10 @@ def main() -> None:
              'kernel': lambda: kernel_s(sc, config, args.runs, args.chunk_runs)}
     if args.law == 'pid':
         parts['floor'] = lambda: floor_s(sc, config, args.runs, args.chunk_runs)
-    best = {name: (np.inf, np.inf) for name in ('study', 'kernel', 'floor')}
+    if args.jobs > 1:
+        parts['jobs'] = lambda: study_s(sc, args.law, params, args.runs, args.chunk_runs,
+                                        args.jobs)
+    best = {name: (np.inf, np.inf) for name in ('study', 'kernel', 'floor', 'jobs')}
     for _ in range(args.repeat):                     # alternated, best of each kept
         for name, run in parts.items():
             wall, cpu = run()
@@ -196,6 +210,10 @@ def main() -> None:
              f'kernel : floor   wall {kw / fw:5.2f}  CPU {kc / fc:5.2f}   target <= 3: '
              f'{verdict(kc / fc <= 3 and kw / fw <= 3)}',
              f'study : floor    wall {sw / fw:5.2f}  CPU {sc_ / fc:5.2f}']
+    if args.jobs > 1:
+        jw, jc = best['jobs']
+        lines.append(f'study, --jobs {args.jobs} on {os.cpu_count()} CPUs: {jw:.2f} s wall, '
+                     f'{jc:.2f} s CPU ({sw / jw:.2f}x the one-process wall)')
     print('\n'.join(lines))
     if args.update:
         update_results('(s) Study speed', '```\n' + '\n'.join(lines) + '\n```')
