@@ -174,6 +174,29 @@ def test_killed_worker_is_one_line_exit_1_and_no_runs_csv(tmp_path):
         assert not _alive(pid) or _zombie(pid)
 
 
+@pytest.mark.slow
+def test_workers_die_with_a_killed_parent(tmp_path):
+    proc = _montecarlo(tmp_path / 'orphans', '--runs', '400000', '--jobs', '2')
+    try:
+        children = []
+        deadline = time.monotonic() + 60.0
+        while len(children) < 2 and time.monotonic() < deadline:
+            children = _children(proc.pid)
+            time.sleep(0.1)
+        assert children, 'no worker process started'
+        proc.kill()                       # SIGKILL: the parent cannot stop them itself
+        proc.wait(timeout=30)
+        deadline = time.monotonic() + 10.0
+        while any(_alive(p) and not _zombie(p) for p in children) and (
+                time.monotonic() < deadline):
+            time.sleep(0.1)
+        assert not any(_alive(p) and not _zombie(p) for p in children)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+
+
 def _children(pid: int) -> list[int]:
     try:
         text = Path(f'/proc/{pid}/task/{pid}/children').read_text()
