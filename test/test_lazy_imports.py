@@ -46,7 +46,8 @@ def test_help_imports_no_optimiser_and_no_figures():
     ('simulate', '--law', 'no-such-law'),
     ('tune', '--laws', 'pid', '--budget', '-3'),
     ('fly', '--law', 'pid', '--turbulence', 'hurricane'),
-], ids=lambda a: '-'.join(a[:2]))
+    ('fly', '--law', 'pid', '--duration-s', '-1'),
+], ids=lambda a: '-'.join(a))
 def test_refusals_import_no_scipy(argv, tmp_path):
     # An argument refused before any design: nothing heavy is imported for it.
     rc, mods = _imported(*argv, '--out', str(tmp_path / 'out'))

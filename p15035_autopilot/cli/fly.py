@@ -37,8 +37,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    metavar='SHAPE:AMPLITUDE_DEG:PERIOD_S', help='roll reference (default none)')
     p.add_argument('--turbulence', choices=list(TURBULENCE), default='none',
                    help='MIL-F-8785C / Tustin turbulence level')
-    p.add_argument('--duration-s', type=finite, default=60.0, help='flight time [s]')
-    p.add_argument('--fdm-rate-hz', type=finite, default=100.0, help='JSBSim rate [Hz]')
+    # Refused by the parser, before the prior model is designed and written into --out.
+    p.add_argument('--duration-s', type=_positive, default=60.0, help='flight time [s]')
+    p.add_argument('--fdm-rate-hz', type=_positive, default=100.0, help='JSBSim rate [Hz]')
     p.add_argument('--rate-hz', type=finite, default=None,
                    help="loop rate [Hz], 5..100 (default: the model file's; 5 for prior); "
                         'a multiple of it must be the FDM rate')
@@ -59,6 +60,13 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument('--no-figures', action='store_true', help='skip the PNG figures')
     p.add_argument('--json', action='store_true', help='print the metrics as JSON')
     return p
+
+
+def _positive(text: str) -> float:
+    value = finite(text)
+    if not value > 0:
+        raise argparse.ArgumentTypeError('must be > 0')
+    return value
 
 
 def _model_or_prior(text: str) -> str:
