@@ -27,7 +27,7 @@ import time
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _run(tree: Path, laws: str, budget: int) -> tuple[float, float]:
+def _run(tree: Path, laws: str, budget: int, extra: tuple = ()) -> tuple[float, float]:
     """Return (wall, CPU) seconds of one tune command (CPU: user + system of the child)."""
     env = {**os.environ, 'PYTHONPATH': str(tree), 'OPENBLAS_NUM_THREADS': '1'}
     # Before the layout commit (7207d2f) the command line was one module.
@@ -38,7 +38,7 @@ def _run(tree: Path, laws: str, budget: int) -> tuple[float, float]:
         t0 = time.perf_counter()
         subprocess.run([sys.executable, '-m', cli, 'tune', '--scenario',
                         'config/scenarios/robust.yaml', '--laws', laws, '--budget', str(budget),
-                        '--out', tmp], cwd=tree, env=env, check=True,
+                        '--out', tmp, *extra], cwd=tree, env=env, check=True,
                        stdout=subprocess.DEVNULL)
         wall = time.perf_counter() - t0
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -51,13 +51,16 @@ def main() -> None:
     p.add_argument('--laws', default='pid,dsmc-hold')
     p.add_argument('--budget', type=int, default=100)
     p.add_argument('--repeat', type=int, default=2)
+    p.add_argument('--jobs', type=int, default=None,
+                   help="this checkout's tune --jobs (default: the command's, the CPUs)")
     args = p.parse_args()
+    extra = () if args.jobs is None else ('--jobs', str(args.jobs))
     times: dict[str, list] = {'this': [], 'other': []}
     cpu: dict[str, list] = {'this': [], 'other': []}
     loads = [os.getloadavg()[0]]
     for _ in range(args.repeat):
         for name, tree in (('this', ROOT), ('other', args.other.resolve())):
-            wall, used = _run(tree, args.laws, args.budget)
+            wall, used = _run(tree, args.laws, args.budget, extra if name == 'this' else ())
             times[name].append(wall)
             cpu[name].append(used)
             loads.append(os.getloadavg()[0])
@@ -65,7 +68,8 @@ def main() -> None:
                   flush=True)
     this, other = statistics.median(times['this']), statistics.median(times['other'])
     c_this, c_other = statistics.median(cpu['this']), statistics.median(cpu['other'])
-    print(f'p15035 tune --laws {args.laws} --budget {args.budget} (medians of {args.repeat}): '
+    print(f'p15035 tune --laws {args.laws} --budget {args.budget} (this checkout --jobs '
+          f'{args.jobs or "default"} on {os.cpu_count()} CPUs; medians of {args.repeat}): '
           f'this checkout {this:.1f} s wall / {c_this:.1f} s CPU, {args.other.name} '
           f'{other:.1f} s / {c_other:.1f} s; ratio wall {this / other:.2f}, CPU '
           f'{c_this / c_other:.2f} (target <= 0.5); load 1-min '
