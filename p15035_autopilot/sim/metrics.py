@@ -303,8 +303,8 @@ def _evaluate(t, y, r, dD, dD_demanded, tau_s: float, s, spec: Spec) -> dict[str
         out['reaching_step'] = nan if s is None else reaching_step(s)
         out['sliding_band'] = nan if s is None else sliding_band(s)
         finite = np.all(np.isfinite(Y), axis=0) & np.all(np.isfinite(U), axis=0)
-        bounded = finite & (np.max(np.abs(np.where(np.isfinite(Y), Y, np.inf)), axis=0)
-                            <= spec.max_abs_roll_deg)
+        # max |y| is inf or nan in a run that is not finite: that run is out already.
+        bounded = finite & (np.max(np.abs(Y), axis=0) <= spec.max_abs_roll_deg)
         out['bounded'] = bounded
         out['success'] = (bounded & (out['settling_time_spec_s'] <= spec.settling_time_s)
                           & (out['overshoot_pct'] <= spec.overshoot_pct)

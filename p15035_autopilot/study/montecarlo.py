@@ -134,11 +134,13 @@ def law_metrics(config: AutopilotConfig, scenario: Scenario, plants, parts=None)
     keep_freed_memory()          # once per process (here, a local worker or a Dask worker)
     batch_plant = (plants if isinstance(plants, BatchPlant)
                    else batch_plants(scenario, plants, config.tau_s))
+    sliding = config.law in SLIDING_LAWS     # the sliding variable only where it is read
     res = simulate_batch(config, batch_plant, steps=scenario.steps,
                          reference=scenario.reference,
-                         record=('phi', 's', 'dD', 'dD_demanded'), parts=parts)
+                         record=('phi', 's', 'dD', 'dD_demanded') if sliding else (
+                             'phi', 'dD', 'dD_demanded'), parts=parts)
     return evaluate(res.t, res.phi, res.roll_command, res.dD, res.dD_demanded, config.tau_s,
-                    s=res.s if config.law in SLIDING_LAWS else None, spec=scenario.spec)
+                    s=res.s if sliding else None, spec=scenario.spec)
 
 
 def simulate_chunk(scenario: Scenario, configs: Mapping[str, AutopilotConfig], start: int,
