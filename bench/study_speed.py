@@ -58,8 +58,8 @@ def study_s(sc, law, params, runs, chunk_runs, jobs: int = 1) -> float:
 
 def _cpu() -> float:
     import resource
-    own, kids = (resource.getrusage(w) for w in (resource.RUSAGE_SELF,
-                                                  resource.RUSAGE_CHILDREN))
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
     return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
 
 

@@ -313,7 +313,7 @@ def tune_law(scenario: Scenario, law: str, *, budget: int = DEFAULT_BUDGET,
     pool = None
     if client is None and jobs > 1:
         from .local_pool import ObjectivePool
-        pool = workers = ObjectivePool(objective, jobs)
+        pool = workers = ObjectivePool(objective, jobs)  # noqa: F811 - map-like for scipy
     try:
         result = differential_evolution(objective, bounds_of(law), popsize=popsize,
                                         maxiter=maxiter, init='latinhypercube', x0=x0,
