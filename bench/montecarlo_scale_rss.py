@@ -1,7 +1,7 @@
 """Wall time, CPU and memory of the whole ``p15035 montecarlo`` command at scale.
 
     .venv/bin/python bench/montecarlo_scale_rss.py [--runs 1000000] [--laws pid]
-                                                   [--jobs N] [--update]
+                                                   [--jobs N] [--update-results]
 
 Runs the command of issue 19's first done-when line (robust scenario, the shipped tuned
 parameters, runs.csv and summary.md, no figures) as a child process and samples its
@@ -26,7 +26,7 @@ import tempfile
 import threading
 import time
 
-from common import update_results, verdict
+from common import add_results_option, update_results, verdict
 
 ROOT = Path(__file__).resolve().parents[1]
 SEVEN = 'dsmc,dsmc-de,dsmc-hold,dsmc-kf,lqr,mrsmc,pid'
@@ -106,7 +106,7 @@ def main() -> None:
     p.add_argument('--runs', type=int, default=1_000_000)
     p.add_argument('--laws', default='pid', help=f'laws, or "seven" ({SEVEN})')
     p.add_argument('--jobs', type=int, default=None, help="the command's --jobs (default its)")
-    p.add_argument('--update', action='store_true', help='write bench/RESULTS.md')
+    add_results_option(p)
     args = p.parse_args()
     laws = SEVEN if args.laws == 'seven' else args.laws
     r = run(args.runs, laws, args.jobs)
@@ -120,9 +120,8 @@ def main() -> None:
             f'{r["csv_mb"]:.0f} MB; load {_load(r["load0"])} -> {_load(r["load1"])}; target '
             f'<= {target_s:g} s{" and < 500 MB" if n_laws == 1 else ""}: {verdict(ok)}')
     print(line)
-    if args.update:
-        update_results(f'(s2) Monte Carlo at scale, {n_laws} law(s), --jobs '
-                       f'{args.jobs or "default"}', line, update=True)
+    update_results(f'(s2) Monte Carlo at scale, {n_laws} law(s), --jobs '
+                   f'{args.jobs or "default"}', line, update=args.update_results)
 
 
 if __name__ == '__main__':
