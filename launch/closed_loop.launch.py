@@ -19,11 +19,12 @@ without security enabled the enclave argument is ignored.
 
 Ending: when controller or plant_sim exits, the launch shuts down with that reason
 (plant_sim's exit 0 after its lockstep steps is the normal end, status 0); a non-zero
-exit (``law:=foo``: the controller refuses its configuration in one line) ends the
-launch with status 1 and the node's last line as the reason. Incompatible arguments
-(``lockstep:=true use_sim_time:=false``...) are refused in one line before any node
-starts (:mod:`p15035_autopilot.runners.launch_rules`). The controller is a managed node
-started with ``autostart`` (configured and active).
+exit (a configuration the controller refuses, in one line) ends the launch with
+status 1 and the node's last line as the reason. Incompatible arguments
+(``lockstep:=true use_sim_time:=false``..., and ``law:=foo`` with the controller's own
+line) are refused in one line before any node starts
+(:mod:`p15035_autopilot.runners.launch_rules`). The controller is a managed node started
+with ``autostart`` (configured and active).
 
 Without a ROS install, ``python -m p15035_autopilot.cli.closed_loop`` runs the same
 processes and also plots and compares them with ``p15035 simulate``.
@@ -90,12 +91,11 @@ def _nodes(context):
     def arg(name):
         return LaunchConfiguration(name).perform(context)
 
-    conflict = argument_conflict({name: arg(name) for name, _, _ in ARGUMENTS})
-    if conflict:
-        raise RuntimeError(conflict)  # before any node starts: one line, status 1
-
     scenario = os.path.join(get_package_share_directory(PACKAGE), 'config', 'closed_loop.yaml')
     files = [scenario] + ([arg('params_file')] if arg('params_file') else [])
+    conflict = argument_conflict({name: arg(name) for name, _, _ in ARGUMENTS}, files)
+    if conflict:
+        raise RuntimeError(conflict)  # before any node starts: one line, status 1
     lockstep = arg('lockstep').lower() in ('true', '1', 'yes')
     sim_time = ParameterValue(LaunchConfiguration('use_sim_time'), value_type=bool)
     recording = bool(arg('record'))

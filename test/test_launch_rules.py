@@ -33,10 +33,26 @@ def test_incompatible_arguments_are_refused_in_one_line(args, needle):
 
 @pytest.mark.parametrize('args', [
     {}, {'lockstep': 'true'}, {'lockstep': 'false', 'use_sim_time': 'false', 'max_steps': '0'},
-    {'lockstep': 'True', 'use_sim_time': '1', 'law': 'foo'},  # the law: the controller's job
+    {'lockstep': 'True', 'use_sim_time': '1', 'law': 'pid'},
+    {'law': '5'},  # not a string law: the controller names the type
 ])
 def test_compatible_arguments_pass(args):
     assert argument_conflict(args) == ''
+
+
+def test_an_unknown_law_is_refused_with_the_controller_s_line():
+    reason = argument_conflict({'law': 'foo'}, [str(ROOT / 'config' / 'closed_loop.yaml')])
+    assert reason == f"controller: law must be one of {', '.join(LAWS)}; got 'foo'"
+
+
+def test_a_law_the_params_file_sets_for_the_node_after_the_argument_wins(tmp_path):
+    # rcl's order: '/**' (the launch argument, as launch_ros writes it) was seen first,
+    # the node's own key later: the controller would fly pid, so nothing is refused.
+    own = tmp_path / 'own.yaml'
+    own.write_text('/**:\n  ros__parameters:\n    eps: 0.1\n'
+                   '/controller:\n  ros__parameters:\n    law: pid\n')
+    assert argument_conflict({'law': 'foo'}, [str(own)]) == ''
+    assert argument_conflict({'law': 'foo', 'namespace': 'wing1'}, [str(own)]) != ''
 
 
 def test_use_sim_time_follows_lockstep_by_default():

@@ -2,7 +2,8 @@
 
 Each function installs :data:`p15035_autopilot.system.stop.STOP` for SIGINT and SIGTERM
 before it imports its node (rclpy, numpy, scipy: hundreds of ms), so the program
-exits 0 on a signal at any point after the interpreter started.
+exits 0 on a signal at any point after the interpreter started: at once during the
+imports (``starting``: nothing to tear down yet), in order once the node has begun.
 
 Without an install step (the runners start their children so)::
 
@@ -11,6 +12,7 @@ Without an install step (the runners start their children so)::
 
 from __future__ import annotations
 
+import os
 import sys
 
 from ..system.stop import install, NODE_EXIT_AFTER_S
@@ -19,48 +21,76 @@ RECORDER_EXIT_AFTER_S = 2.5
 """The recorder still running this long after SIGINT/SIGTERM exits 0 at once."""
 
 
+def refused(status: int) -> int:
+    """Return ``status``; after a refusal (non-zero) end the process at once instead.
+
+    A node that refused its configuration has printed its one line, destroyed its node
+    and shut rclpy down; what is left is the interpreter's finalization (the DDS
+    participant factory, numpy's and scipy's modules): 0.4-0.9 s on a loaded machine
+    between the line and the exit, which a launch waits for before it stops the rest.
+    """
+    if status:
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (AttributeError, OSError, ValueError):  # closed or no stream
+                pass
+        os._exit(status)
+    return status
+
+
 def controller() -> int:
-    """Console script ``controller``."""
-    install(NODE_EXIT_AFTER_S)
+    """Console script ``controller``.
+
+    An unknown ``law`` on the command line is refused before rclpy, numpy and scipy are
+    imported (:mod:`p15035_autopilot.params.preflight`: one line, exit 1, in about
+    0.3 s instead of seconds); every other check is the node's.
+    """
+    install(NODE_EXIT_AFTER_S, starting=True)
+    from ..params.preflight import law_refusal
+    reason = law_refusal(sys.argv[1:])
+    if reason:
+        print(f'controller: {reason}', file=sys.stderr)
+        return 1
     from ..nodes.controller import main
-    return main()
+    return refused(main())
 
 
 def plant_sim() -> int:
     """Console script ``plant_sim``."""
-    install(NODE_EXIT_AFTER_S)
+    install(NODE_EXIT_AFTER_S, starting=True)
     from ..nodes.plant_sim import main
-    return main()
+    return refused(main())
 
 
 def reference() -> int:
     """Console script ``reference``."""
-    install(NODE_EXIT_AFTER_S)
+    install(NODE_EXIT_AFTER_S, starting=True)
     from ..nodes.reference import main
-    return main()
+    return refused(main())
 
 
 def mavlink_bridge() -> int:
     """Console script ``mavlink_bridge``."""
-    install(NODE_EXIT_AFTER_S)
+    install(NODE_EXIT_AFTER_S, starting=True)
     from ..nodes.mavlink_bridge import main
-    return main()
+    return refused(main())
 
 
 def recorder() -> int:
     """Console script ``recorder``."""
     # Longer than the nodes: finishing the MCAP summary takes a moment; a teardown that
     # hangs still ends (its bag is on disk up to the last 0.2 s checkpoint: bag-recover).
-    install(RECORDER_EXIT_AFTER_S)
+    install(RECORDER_EXIT_AFTER_S, starting=True)
     from ..nodes.recorder import main
-    return main()
+    return refused(main())
 
 
 def live_view() -> int:
     """Console script ``live_view``."""
-    install()
+    install(starting=True)
     from ..nodes.live_view import main
-    return main()
+    return refused(main())
 
 
 def sim_vehicle() -> int:
@@ -72,9 +102,9 @@ def sim_vehicle() -> int:
 
 def jsbsim_sim() -> int:
     """Console script ``jsbsim_sim``."""
-    install()
+    install(starting=True)
     from ..nodes.jsbsim_sim import main
-    return main()
+    return refused(main())
 
 
 PROGRAMS = {'controller': controller, 'plant_sim': plant_sim, 'reference': reference,

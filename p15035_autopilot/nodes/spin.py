@@ -112,6 +112,7 @@ def run_node(make_node: Callable[[], Node], name: str, args=None, *,
     stop = install_stop_flag(NODE_EXIT_AFTER_S)  # the console script installed it first
     if stop:
         return 0  # stopped during the imports
+    stop.started()  # from here a signal stops the node in order
     try:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     except RCLError as exc:  # a bad --ros-args (params file, remap, log level)

@@ -18,7 +18,6 @@ from __future__ import annotations
 from pathlib import Path
 import re
 
-import numpy as np
 import yaml
 
 
@@ -99,6 +98,7 @@ class _Dumper(yaml.SafeDumper):
 def _float(dumper, value: float):
     if value != value or value in (float('inf'), float('-inf')):
         return dumper.represent_float(value)
+    import numpy as np  # here: reading a file (the controller's preflight) needs no numpy
     text = np.format_float_positional(value, trim='0')    # shortest round-trip digits
     return dumper.represent_scalar('tag:yaml.org,2002:float', text)
 

@@ -7,7 +7,9 @@ package index as wheels).
 
 from __future__ import annotations
 
-from ..control.autopilot import LAWS
+from typing import Sequence
+
+from ..params.preflight import LAW_NAMES, law_refusal
 
 ESSENTIAL = ('controller', 'plant_sim', 'jsbsim_sim', 'mavlink_bridge')
 """Nodes without which a launch makes no sense: when one exits, the launch ends."""
@@ -19,16 +21,32 @@ def truthy(text: str) -> bool:
 
 
 def law_help() -> str:
-    """Help of the ``law`` argument: every law of the registry."""
-    return 'controller law: ' + ', '.join(LAWS)
+    """Help of the ``law`` argument: every law of the registry.
+
+    The registry's names as :data:`~p15035_autopilot.params.preflight.LAW_NAMES` writes
+    them (kept equal by a test): loading a launch file imports no law, no scipy.
+    """
+    return 'controller law: ' + ', '.join(LAW_NAMES)
 
 
-def argument_conflict(args: dict[str, str]) -> str:
+def argument_conflict(args: dict[str, str], params_files: Sequence[str] = ()) -> str:
     """Why a set of closed-loop launch arguments cannot run ('' if it can).
 
     Checked before any node starts: each refusal names the arguments and the fix. The
-    law is left to the controller (its refusal, one line, becomes the launch's reason).
+    controller's law (its ``params_files``, then the ``law`` argument as launch_ros
+    gives it: a last ``/**`` section) is refused with the controller's own line when
+    :func:`~p15035_autopilot.params.preflight.law_refusal` is certain the controller
+    would refuse it; any other check of the law is the controller's.
     """
+    if 'law' in args:
+        ros_args = ['--ros-args']
+        if args.get('namespace'):
+            ros_args += ['-r', f'__ns:=/{args["namespace"].strip("/")}']
+        for path in params_files:
+            ros_args += ['--params-file', str(path)]
+        law = law_refusal(ros_args + ['-p', f'law:={args["law"]}'])
+        if law:
+            return f'controller: {law}'
     lockstep = truthy(args.get('lockstep', 'true'))
     sim_time = truthy(args.get('use_sim_time', args.get('lockstep', 'true')))
     if lockstep and not sim_time:

@@ -21,6 +21,11 @@ simultaneous stops) starves it forever. So the first signal also arms
 thread that needs no GIL, prints every thread's stack to stderr (why the teardown hung)
 and ends the process (``_exit(1)``). A teardown that hangs with the GIL released still
 ends with status 0 through the watcher, 0.3 s earlier.
+
+A ROS node's executable installs the flag ``starting``: until its node begins (rclpy
+init, :meth:`StopFlag.started`) there is nothing to tear down, so a signal during the
+imports ends the process at once, status 0, instead of after ``exit_after_s`` (a launch
+that stops while its nodes are still importing numpy and scipy: 1.5 s saved).
 """
 
 from __future__ import annotations
@@ -55,6 +60,7 @@ class StopFlag:
         self.signal: int | None = None
         self.installed = False
         self.exit_after_s: float | None = None
+        self.starting = False  # a signal now ends the process at once (see started)
         self._first_ns: int | None = None
 
     def install(self, exit_after_s: float | None = None) -> 'StopFlag':
@@ -77,6 +83,10 @@ class StopFlag:
                          daemon=True).start()
         self.installed = True
         return self
+
+    def started(self) -> None:
+        """Say that the program has begun what a stop must tear down (rclpy init)."""
+        self.starting = False
 
     def _on_signal(self, signum, _frame) -> None:
         self._set(signum)
@@ -110,6 +120,8 @@ class StopFlag:
             if not stops:
                 continue
             self._set(stops[0])
+            if self.starting:  # still importing: nothing to stop in order
+                os._exit(0)
             if self.exit_after_s is not None:
                 break
         time.sleep(self.exit_after_s)
@@ -159,12 +171,16 @@ def _alive(pid: str) -> bool:
     return True
 
 
-def install(exit_after_s: float | None = None) -> StopFlag:
+def install(exit_after_s: float | None = None, starting: bool = False) -> StopFlag:
     """Install :data:`STOP` for SIGINT and SIGTERM (idempotent); return it.
 
     ``exit_after_s``: see :meth:`StopFlag.install` (a later call can set it). A child of
     a runner also gets its parent's death as SIGTERM (:func:`die_with_parent`).
+    ``starting``: a signal ends the process at once (status 0) until
+    :meth:`StopFlag.started`.
     """
+    if starting:
+        STOP.starting = True
     if not STOP.installed:
         STOP.install(exit_after_s)
         die_with_parent()
