@@ -20,11 +20,12 @@ $(VENV)/.installed: requirements.txt setup.py
 	$(PY) -m pip install --quiet --no-deps -e .
 	touch $@
 
-# The package's own messages (interfaces/p15035_msgs: LateralStatus on /lateral_status),
-# built with colcon and rosidl from the index's wheels into the venv itself, so that no
-# environment variable is needed afterwards (cmake >= 3.19, a C/C++ compiler, make).
-# A failed build is reported in one line and does not fail setup: the package then runs
-# on its stamped standard types alone (docs/ros.md, "p15035_msgs").
+# The package's own messages (interfaces/p15035_msgs: LateralStatus on /lateral_status)
+# and PX4's three that px4_bridge speaks (interfaces/px4_msgs), built with colcon and
+# rosidl from the index's wheels into the venv itself, so that no environment variable is
+# needed afterwards (cmake >= 3.19, a C/C++ compiler, make). A failed build is reported
+# in one line and does not fail setup: the package then runs on its stamped standard
+# types alone, without px4_bridge (docs/ros.md, "p15035_msgs"; docs/mavlink.md).
 .PHONY: interfaces
 interfaces: $(VENV)/.interfaces
 
@@ -33,7 +34,8 @@ $(VENV)/.interfaces: $(VENV)/.installed requirements-interfaces.txt tools/build_
 	$(PY) -m pip install --quiet -r requirements-interfaces.txt
 	if BUILD_DIR=$(VENV)/interfaces.build bash tools/build_interfaces.sh $(VENV) interfaces \
 		$(VENV) > $(VENV)/interfaces.log 2>&1; then touch $@; \
-	else echo "p15035_msgs not built (see $(VENV)/interfaces.log): no /lateral_status"; fi
+	else echo "interfaces not all built (see $(VENV)/interfaces.log): without p15035_msgs" \
+		"no /lateral_status, without px4_msgs no px4_bridge"; fi
 
 $(VENV)/.installed-test: $(VENV)/.installed requirements-test.txt
 	$(PY) -m pip install --quiet -r requirements-test.txt

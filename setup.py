@@ -33,6 +33,7 @@ setup(
             'plant_sim = p15035_autopilot.cli.entry:plant_sim',
             'reference = p15035_autopilot.cli.entry:reference',
             'mavlink_bridge = p15035_autopilot.cli.entry:mavlink_bridge',
+            'px4_bridge = p15035_autopilot.cli.entry:px4_bridge',
             'recorder = p15035_autopilot.cli.entry:recorder',
             'live_view = p15035_autopilot.cli.entry:live_view',
             'sim_vehicle = p15035_autopilot.cli.entry:sim_vehicle',

@@ -94,6 +94,14 @@ export PATH="$VENV/bin:$PATH"
 export COLCON_HOME="$BUILD/colcon_home"   # no user defaults/mixins
 mkdir -p "$COLCON_HOME"
 
+# A build tree made for other sources (a venv copied from another checkout) makes CMake
+# stop ("CMakeCache.txt directory ... is different"): start that package's build afresh.
+for cache in "$BUILD"/build/*/CMakeCache.txt; do
+  [ -f "$cache" ] || continue
+  pkg=$(basename "$(dirname "$cache")")
+  grep -qxF "CMAKE_HOME_DIRECTORY:INTERNAL=$SRC/$pkg" "$cache" || rm -rf "$(dirname "$cache")"
+done
+
 start=$(date +%s)
 "$VENV/bin/colcon" --log-base "$BUILD/log" build \
   --base-paths "$SRC" \

@@ -41,6 +41,7 @@ prefix="$ws/install/p15035_autopilot"
 for f in lib/p15035_autopilot/controller lib/p15035_autopilot/plant_sim \
          lib/p15035_autopilot/reference lib/p15035_autopilot/recorder \
          lib/p15035_autopilot/live_view lib/p15035_autopilot/mavlink_bridge \
+         lib/p15035_autopilot/px4_bridge \
          share/ament_index/resource_index/packages/p15035_autopilot \
          share/p15035_autopilot/package.xml share/p15035_autopilot/config/controller.yaml \
          share/p15035_autopilot/config/foxglove_layout.json \

@@ -77,6 +77,13 @@ def mavlink_bridge() -> int:
     return refused(main())
 
 
+def px4_bridge() -> int:
+    """Console script ``px4_bridge``."""
+    install(NODE_EXIT_AFTER_S, starting=True)
+    from ..nodes.px4_bridge import main
+    return refused(main())
+
+
 def recorder() -> int:
     """Console script ``recorder``."""
     # Longer than the nodes: finishing the MCAP summary takes a moment; a teardown that
@@ -108,7 +115,8 @@ def jsbsim_sim() -> int:
 
 
 PROGRAMS = {'controller': controller, 'plant_sim': plant_sim, 'reference': reference,
-            'mavlink_bridge': mavlink_bridge, 'recorder': recorder, 'live_view': live_view,
+            'mavlink_bridge': mavlink_bridge, 'px4_bridge': px4_bridge, 'recorder': recorder,
+            'live_view': live_view,
             'sim_vehicle': sim_vehicle, 'jsbsim_sim': jsbsim_sim}
 
 
