@@ -10,6 +10,7 @@ Domains 80-89.
 
 from __future__ import annotations
 
+import importlib.util
 import os
 from pathlib import Path
 import shlex
@@ -92,6 +93,7 @@ def _executables(port: int) -> dict[str, tuple[list[str], str]]:
                             'signing:=disabled'], ''),
         'sim_vehicle': ([str(BIN / 'sim_vehicle'), '--url', f'udpout:127.0.0.1:{port}'],
                         'fixed wing'),
+        'px4_bridge': ([str(BIN / 'px4_bridge')], ''),
     }
 
 
@@ -101,14 +103,19 @@ def _is_up(name: str, up_text: str, log: Path, probe) -> bool:
     return name in probe.node.get_node_names()
 
 
-@pytest.mark.parametrize('name', ['controller', 'plant_sim', 'reference', 'mavlink_bridge',
-                                  'sim_vehicle'])
+BACKGROUND = ('controller', 'plant_sim', 'reference', 'mavlink_bridge', 'sim_vehicle',
+              'px4_bridge')
+PX4_BUILT = importlib.util.find_spec('px4_msgs') is not None
+
+
+@pytest.mark.parametrize('name', [
+    *BACKGROUND[:-1], pytest.param('px4_bridge', marks=pytest.mark.skipif(
+        not PX4_BUILT, reason='px4_msgs not built (make interfaces)'))])
 @pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
 def test_executable_started_in_background_stops_on_signal(tmp_path, name, sig):
     """Up and running, SIGINT ignored at start: exit 0 within 2 s of the signal."""
     from support.ros import Probe
-    domain = 80 + ['controller', 'plant_sim', 'reference', 'mavlink_bridge',
-                   'sim_vehicle'].index(name)
+    domain = 80 + BACKGROUND.index(name)
     argv, up_text = _executables(free_udp_port())[name]
     log = tmp_path / f'{name}.log'
     probe = Probe(domain)
