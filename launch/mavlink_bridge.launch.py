@@ -14,8 +14,9 @@ best-effort imu like MAVROS) and sends ``elevons`` back. Each node has its own S
 enclave (``/p15035_autopilot/<node>``; docs/security.md). The bridge sends commands
 only while the controller (a managed node, started with ``autostart``) is active and
 the vehicle is armed in its companion mode. When the bridge or the controller exits,
-the launch shuts down with that reason; a non-zero exit (a bad signing key,
-``law:=foo``) ends it with status 1.
+the launch shuts down with that reason; a non-zero exit (a bad signing key) ends it
+with status 1. ``controller:=true law:=foo`` is refused before any node starts, with the
+controller's own line.
 """
 
 from launch import LaunchDescription
@@ -24,7 +25,7 @@ from launch.event_handlers import OnProcessExit, OnProcessIO
 from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
-from p15035_autopilot.runners.launch_rules import exit_verdict, law_help, truthy
+from p15035_autopilot.runners.launch_rules import exit_verdict, law_conflict, law_help, truthy
 
 PACKAGE = 'p15035_autopilot'
 ENCLAVE_ROOT = '/p15035_autopilot'
@@ -68,6 +69,10 @@ def _nodes(context):
         return LaunchConfiguration(name).perform(context)
 
     files = [arg('params_file')] if arg('params_file') else []
+    if truthy(arg('controller')):
+        conflict = law_conflict(arg('law'), files, arg('namespace'))
+        if conflict:
+            raise RuntimeError(conflict)  # before any node starts: the controller's line
 
     def node(executable, extra, **kw):
         return Node(package=PACKAGE, executable=executable, name=executable,

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from p15035_autopilot.control.autopilot import LAWS
 from p15035_autopilot.runners.launch_rules import (argument_conflict, ESSENTIAL, exit_verdict,
-                                                   law_help, truthy)
+                                                   law_conflict, law_help, truthy)
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -88,3 +88,10 @@ def test_the_launch_files_end_with_every_essential_node_they_start(name):
     started = {args[0] for args in calls['node'] if args[0] in ESSENTIAL}
     ended = {args[1] for args in calls['end_with']}
     assert started and started == ended, (started, ended)
+
+
+def test_the_mavlink_launch_checks_the_law_the_same_way(tmp_path):
+    assert law_conflict('foo') == f"controller: law must be one of {', '.join(LAWS)}; got 'foo'"
+    assert law_conflict('dsmc') == '' and law_conflict('5') == ''
+    calls = _calls(ROOT / 'launch' / 'mavlink_bridge.launch.py')
+    assert 'law_conflict' in calls

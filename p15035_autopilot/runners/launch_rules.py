@@ -29,6 +29,22 @@ def law_help() -> str:
     return 'controller law: ' + ', '.join(LAW_NAMES)
 
 
+def law_conflict(law: str, params_files: Sequence[str] = (), namespace: str = '') -> str:
+    """Return the controller's own refusal line for launch argument ``law`` (or '').
+
+    The controller's parameters are ``params_files``, then the argument as launch_ros
+    gives it (a last ``/**`` section); :func:`~p15035_autopilot.params.preflight.law_refusal`
+    says whether the controller would certainly refuse the law they resolve to.
+    """
+    ros_args = ['--ros-args']
+    if namespace:
+        ros_args += ['-r', f'__ns:=/{namespace.strip("/")}']
+    for path in params_files:
+        ros_args += ['--params-file', str(path)]
+    reason = law_refusal(ros_args + ['-p', f'law:={law}'])
+    return f'controller: {reason}' if reason else ''
+
+
 def argument_conflict(args: dict[str, str], params_files: Sequence[str] = ()) -> str:
     """Why a set of closed-loop launch arguments cannot run ('' if it can).
 
@@ -39,14 +55,9 @@ def argument_conflict(args: dict[str, str], params_files: Sequence[str] = ()) ->
     would refuse it; any other check of the law is the controller's.
     """
     if 'law' in args:
-        ros_args = ['--ros-args']
-        if args.get('namespace'):
-            ros_args += ['-r', f'__ns:=/{args["namespace"].strip("/")}']
-        for path in params_files:
-            ros_args += ['--params-file', str(path)]
-        law = law_refusal(ros_args + ['-p', f'law:={args["law"]}'])
-        if law:
-            return f'controller: {law}'
+        refused = law_conflict(args['law'], params_files, args.get('namespace', ''))
+        if refused:
+            return refused
     lockstep = truthy(args.get('lockstep', 'true'))
     sim_time = truthy(args.get('use_sim_time', args.get('lockstep', 'true')))
     if lockstep and not sim_time:
