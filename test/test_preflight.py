@@ -129,6 +129,22 @@ def test_executable_refuses_in_one_line_without_rclpy_numpy_or_scipy():
     assert not {m for m in imported if m.split('.')[0] in ('rclpy', 'numpy', 'scipy')}
 
 
+NODE_MAIN = """
+import sys
+from p15035_autopilot.nodes.controller import main
+sys.exit(main(['controller', *sys.argv[1:]]))
+"""
+
+
+@pytest.mark.parametrize('autostart', ['true', 'false'])
+def test_the_node_itself_refuses_with_the_same_line(autostart):
+    argv = ['--ros-args', '-p', 'law:=foo', '-p', f'autostart:={autostart}']
+    node = subprocess.run([sys.executable, '-c', NODE_MAIN, *argv], capture_output=True,
+                          text=True, timeout=180, env={**os.environ, **ros_env(DOMAIN)})
+    assert node.returncode == 1
+    assert node.stderr.strip().splitlines()[-1] == 'controller: ' + preflight.law_refusal(argv)
+
+
 STARTING = """
 import sys, time
 from p15035_autopilot.system.stop import install
