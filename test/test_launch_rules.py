@@ -9,7 +9,7 @@ from pathlib import Path
 
 from p15035_autopilot.control.autopilot import LAWS
 from p15035_autopilot.runners.launch_rules import (argument_conflict, ESSENTIAL, exit_verdict,
-                                                   law_help, truthy)
+                                                   law_conflict, law_help, truthy)
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -33,10 +33,26 @@ def test_incompatible_arguments_are_refused_in_one_line(args, needle):
 
 @pytest.mark.parametrize('args', [
     {}, {'lockstep': 'true'}, {'lockstep': 'false', 'use_sim_time': 'false', 'max_steps': '0'},
-    {'lockstep': 'True', 'use_sim_time': '1', 'law': 'foo'},  # the law: the controller's job
+    {'lockstep': 'True', 'use_sim_time': '1', 'law': 'pid'},
+    {'law': '5'},  # not a string law: the controller names the type
 ])
 def test_compatible_arguments_pass(args):
     assert argument_conflict(args) == ''
+
+
+def test_an_unknown_law_is_refused_with_the_controller_s_line():
+    reason = argument_conflict({'law': 'foo'}, [str(ROOT / 'config' / 'closed_loop.yaml')])
+    assert reason == f"controller: law must be one of {', '.join(LAWS)}; got 'foo'"
+
+
+def test_a_law_the_params_file_sets_for_the_node_after_the_argument_wins(tmp_path):
+    # rcl's order: '/**' (the launch argument, as launch_ros writes it) was seen first,
+    # the node's own key later: the controller would fly pid, so nothing is refused.
+    own = tmp_path / 'own.yaml'
+    own.write_text('/**:\n  ros__parameters:\n    eps: 0.1\n'
+                   '/controller:\n  ros__parameters:\n    law: pid\n')
+    assert argument_conflict({'law': 'foo'}, [str(own)]) == ''
+    assert argument_conflict({'law': 'foo', 'namespace': 'wing1'}, [str(own)]) != ''
 
 
 def test_use_sim_time_follows_lockstep_by_default():
@@ -72,3 +88,10 @@ def test_the_launch_files_end_with_every_essential_node_they_start(name):
     started = {args[0] for args in calls['node'] if args[0] in ESSENTIAL}
     ended = {args[1] for args in calls['end_with']}
     assert started and started == ended, (started, ended)
+
+
+def test_the_mavlink_launch_checks_the_law_the_same_way(tmp_path):
+    assert law_conflict('foo') == f"controller: law must be one of {', '.join(LAWS)}; got 'foo'"
+    assert law_conflict('dsmc') == '' and law_conflict('5') == ''
+    calls = _calls(ROOT / 'launch' / 'mavlink_bridge.launch.py')
+    assert 'law_conflict' in calls
