@@ -1,4 +1,4 @@
-"""Loop rates: the 5 Hz design values carried by z = exp(sT), exact at 5 Hz."""
+"""Loop rates: design values in continuous time (z = exp(sT)), exact at 5 Hz."""
 
 import cmath
 import math
@@ -32,22 +32,31 @@ def test_check_rate_bounds():
             check_rate(bad)
 
 
-def test_design_at_5_hz_is_the_papers_and_at_50_hz_the_same_time_scales():
+def test_design_at_5_hz_is_the_papers_and_faster_loops_are_tighter():
     slow, _ = design(prior_model(PRIOR, 18.0, 0.2))
     assert slow['sliding_poles'][1:] == [0.5, 0.5]
     assert slow['phi_r'] == 0.25 and slow['q_per_s'] == 3.75
     assert slow['reference_poles'][1:] == [0.6, 0.6, 0.6]
-    fast, basis = design(prior_model(PRIOR, 18.0, 0.02))
-    lam = 0.5 ** 0.1
-    assert fast['sliding_poles'][1:] == pytest.approx([lam, lam])
-    assert fast['phi_r'] == pytest.approx(lam ** 2)
-    assert fast['q_per_s'] == pytest.approx((1 - lam ** 2) / 0.02)
-    assert fast['reference_poles'][1:] == pytest.approx([0.6 ** 0.1] * 3)
-    # The heading pole is found at 50 Hz too (the prior's leak, 200 s), mapped.
-    assert basis['heading_pole'] == pytest.approx(math.exp(-0.02 / 200.0), abs=1e-6)
-    assert slow['eps'] == fast['eps'] == 0.3
-    # PID: continuous-time gains, scaled by the roll-rate effectiveness (nearly equal).
-    assert fast['pid_kp_s'] == pytest.approx(slow['pid_kp_s'], rel=0.1)
+    # The prior's fastest roll mode is its 0.1 s servo lag: the sliding time constant is
+    # T / ln 2 (0.5 per sample) down to a quarter of it, 0.025 s.
+    for tau_s, lam in ((0.05, 0.5), (0.02, 0.5), (0.01, math.exp(-0.01 / 0.025))):
+        fast, basis = design(prior_model(PRIOR, 18.0, tau_s))
+        assert fast['sliding_poles'][1:] == pytest.approx([lam, lam], rel=1e-6)
+        # Reference poles on the same design period: the paper's ratio ln 0.6 / ln 0.5.
+        for z in fast['reference_poles'][1:]:
+            assert math.log(z) / math.log(lam) == pytest.approx(math.log(0.6) / math.log(0.5),
+                                                                rel=1e-6)
+        # The reaching law keeps the paper's continuous rate (0.25 at 5 Hz by exp(sT)).
+        rho = 0.25 ** (tau_s / 0.2)
+        assert fast['phi_r'] == pytest.approx(rho)
+        assert fast['q_per_s'] == pytest.approx((1 - rho) / tau_s)
+        assert -tau_s / math.log(lam) >= 0.025 * (1 - 1e-9)     # never below tau_a / 4
+        # The heading pole is found at the fast rates too (the prior's leak, 200 s).
+        assert basis['heading_pole'] == pytest.approx(math.exp(-tau_s / 200.0), abs=1e-6)
+        assert slow['eps'] == fast['eps'] == 0.3
+        # PID: continuous-time gains, scaled by the roll-rate effectiveness (nearly equal).
+        assert fast['pid_kp_s'] == pytest.approx(slow['pid_kp_s'], rel=0.1)
+    assert basis['design_period_s'] == pytest.approx(math.log(2) * 0.025, rel=1e-6)
 
 
 def test_excitation_bit_lasts_0_2_s_at_any_rate():

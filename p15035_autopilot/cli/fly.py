@@ -11,11 +11,10 @@ import sys
 from .common import add_controller_arguments, config_from_args, finite, model, reference
 from ..control.autopilot import AutopilotConfig
 from ..flight.aircraft import Aircraft, find_aircraft
-from ..flight.fly import (figures, FLIGHT_MEASUREMENT_VAR_DEG2, FLIGHT_PROCESS_VAR_DEG2, fly,
-                          metrics, write_prior)
+from ..flight.fly import figures, flight_variances, fly, metrics, write_prior
 from ..flight.jsbsim_plant import TURBULENCE
 from ..model.plant import check_qualified, get_model
-from ..model.rates import check_rate, scale_variance
+from ..model.rates import check_rate
 from ..system.files import atomic_write
 
 PAPER_RATE_HZ = 5.0
@@ -81,12 +80,11 @@ def flight_config(args: argparse.Namespace, aircraft: Aircraft) -> AutopilotConf
                              f'{rate_hz:g})')
     check_qualified(args.model, getattr(args, 'allow_unqualified_model', False))
     config = config_from_args(args)
-    if args.process_var_deg2 is None:
-        # A continuous process: the per-sample variance scales with the period.
-        config = config.with_changes(process_var_deg2=scale_variance(
-            FLIGHT_PROCESS_VAR_DEG2, config.tau_s))
-    if args.measurement_var_deg2 is None:
-        config = config.with_changes(measurement_var_deg2=FLIGHT_MEASUREMENT_VAR_DEG2)
+    # The flight's Kalman variances unless given (continuous processes: per-sample
+    # variances scale with the period).
+    variances = flight_variances(config.tau_s, config.law)
+    config = config.with_changes(**{k: v for k, v in variances.items()
+                                    if getattr(args, k) is None})
     if getattr(args, 'params', None) is not None:
         from ..params.files import load_params, ParamsError, read_params
         if args.params.is_dir():

@@ -39,13 +39,13 @@ EQUALITY_TOLERANCE_DEG = 1e-6
 
 def scenario(model: str, steps: int, turbulence: str, law: str) -> dict:
     """Parameters of the three nodes (a ROS 2 params file as a dict)."""
-    get_model(model)       # the controller loads the model file's design (its `model`)
-    from ..flight.fly import FLIGHT_MEASUREMENT_VAR_DEG2, FLIGHT_PROCESS_VAR_DEG2
+    # the controller loads the model file's design (its `model`)
+    tau_s = get_model(model).tau_s
+    from ..flight.fly import flight_variances
     controller = {'use_sim_time': True, 'autostart': True, 'law': law,
                   'model': str(Path(model).resolve()),
                   'trigger': 'imu', 'imu_qos': 'reliable', 'elevon_limit_deg': 25.0,
-                  'process_var_deg2': FLIGHT_PROCESS_VAR_DEG2,
-                  'measurement_var_deg2': FLIGHT_MEASUREMENT_VAR_DEG2,
+                  **flight_variances(tau_s, law),
                   # the state of step k goes out once the controller has the reference of
                   # step k (as in config/closed_loop.yaml)
                   'reference_ack_topic': 'roll_reference_ack'}

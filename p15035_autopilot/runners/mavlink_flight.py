@@ -23,9 +23,8 @@ from pathlib import Path
 
 from . import mavlink_demo
 from ..flight.aircraft import find_aircraft
-from ..flight.fly import FLIGHT_MEASUREMENT_VAR_DEG2, FLIGHT_PROCESS_VAR_DEG2, fly, metrics
+from ..flight.fly import flight_variances, fly, metrics
 from ..model.plant import get_model
-from ..model.rates import scale_variance
 from ..model.references import parse_reference
 from ..params.tables import autopilot_config
 
@@ -36,9 +35,7 @@ TOLERANCE = 0.15
 def controller_values(model: str, law: str) -> dict:
     """Return the flight's controller parameters: law, model and the Kalman variances of fly."""
     tau_s = get_model(model).tau_s
-    return {'law': law, 'model': model,
-            'process_var_deg2': scale_variance(FLIGHT_PROCESS_VAR_DEG2, tau_s),
-            'measurement_var_deg2': FLIGHT_MEASUREMENT_VAR_DEG2}
+    return {'law': law, 'model': model, **flight_variances(tau_s, law)}
 
 
 def run(model: str, out: Path, *, law: str, turbulence: str = 'light', seed: int = 1,

@@ -40,12 +40,24 @@ closed-loop flight. The rules:
    ``lqr_q_int`` the smallest (same grid) that brings the integral mode to the model's
    slowest roll pole z_s or faster.
 
-Every pole of these rules is the paper's 5 Hz value carried to the model's sample period
-T by z = exp(sT) (:func:`~p15035_autopilot.model.rates.map_pole`): lambda = 0.5 ** (T /
-0.2 s), the reference and LQR bound 0.6 ** (T / 0.2 s), the search grid of rule 3 on the
-5 Hz scale mapped the same way; q = (1 - rho) / T and eps (a rate) are already
-continuous, the PID gains are continuous-time rate-loop gains. At T = 0.2 s every
-exponent is 1 and the design is the one of the 5 Hz model, bit for bit.
+Loop rates, stated in continuous time. The paper's per-sample poles (0.5 sliding, 0.6
+reference and LQR bound) hold at the **design period** T_d = max(T, ln 2 tau_a / 4), and at
+the loop period T they are the same continuous poles, z ** (T / T_d)
+(:func:`~p15035_autopilot.model.rates.map_pole`): the sliding time constant is the
+paper's T / ln 2 (half the error left after one sample, as fast as the loop permits) but
+never below a quarter of tau_a, the time constant of the model's fastest roll mode (the
+servo and roll lags; a surface faster than that inverts dynamics the model does not
+hold). So a faster loop is a tighter loop, down to that bound. The reaching pole of rule 2
+is the paper's 5 Hz one carried by z = exp(sT), rho = 0.25 ** (T / 0.2 s) (= lambda^2 at
+5 Hz): the reaching law's gain q = (1 - rho) / T is an input-side gain that the actuator
+lag bounds, not the sample rate (measured at 50 Hz on the X8, light turbulence: rho =
+lambda^2, q = 27.5 /s, limit-cycles at 3.6-4.3 deg rms; q = 6.5 /s flies 0.42 deg). The
+search grid of rule 3 is the 5 Hz scale mapped by exp(sT); eps (a rate) is already
+continuous and the PID gains are continuous-time rate-loop gains. On the X8's 5 Hz model
+tau_a / 4 = 0.10 s < T / ln 2 = 0.29 s, so T_d = T, every exponent is 1 and the design is
+the 5 Hz one bit for bit; at 50 Hz tau_a = 0.20 s, T_d = 0.035 s and lambda = 0.67
+(the exp(sT) map of 0.5 would give 0.93: the 5 Hz time scale, measured 1.7 deg against
+0.42 deg in light turbulence).
 """
 
 from __future__ import annotations
@@ -63,6 +75,10 @@ REFERENCE_POLE = 0.6
 """The package's MR-SMC reference pole (its (0.9044, 0.6, 0.6, 0.6))."""
 PAPER_EPS = 0.3
 """The paper's Gao switching gain."""
+REACHING_POLE = 0.25
+"""The paper's reaching pole at 5 Hz (lambda^2, rule 2), carried to T by exp(sT)."""
+AIRFRAME_FRACTION = 0.25
+"""The sliding time constant is at least this fraction of the fastest roll mode's."""
 _GRID = 10.0 ** np.arange(-3.0, 3.01, 0.25)
 
 
@@ -94,6 +110,19 @@ def slowest_roll_pole(model) -> float:
     """Largest |pole| of the roll transfer function after the cancellation."""
     _, a = roll_polynomials(model)
     return float(np.max(np.abs(np.roots(a))))
+
+
+def fastest_roll_time_constant(model) -> float:
+    """Time constant [s] of the fastest roll pole after the cancellation (0 if deadbeat)."""
+    _, a = roll_polynomials(model)
+    z = float(np.min(np.abs(np.roots(a))))
+    return 0.0 if z < 1e-12 else -model.tau_s / math.log(z)
+
+
+def design_period(model) -> float:
+    """Return the period T_d [s] at which the paper's per-sample poles hold (module notes)."""
+    floor = math.log(2.0) * AIRFRAME_FRACTION * fastest_roll_time_constant(model)
+    return max(model.tau_s, floor)
 
 
 def roll_rate_gain(model, duration_s: float = 30.0) -> float:
@@ -140,7 +169,8 @@ def filter_pole(d: np.ndarray, upper: float, tau_s: float = PAPER_TAU_S) -> tupl
                             'prediction_rms_deg': errors[i]}
 
 
-def lqr_weights(model, heading: float | None, slow: float) -> tuple[dict, dict]:
+def lqr_weights(model, heading: float | None, slow: float,
+                t_d: float | None = None) -> tuple[dict, dict]:
     """Rule 5: (lqr weights by name, closed-loop poles) for ``model``."""
     from ..laws.lqr import LQRIntegral, LQRParams
 
@@ -156,7 +186,7 @@ def lqr_weights(model, heading: float | None, slow: float) -> tuple[dict, dict]:
             poles.pop(i)
         return poles[0], poles[1:]          # the integral mode, the rest
 
-    bound = map_pole(REFERENCE_POLE, model.tau_s)
+    bound = map_pole(REFERENCE_POLE, model.tau_s, from_tau_s=t_d or PAPER_TAU_S)
     q_roll = next((q for q in _GRID if max(split(q, 1e-3)[1]) <= bound), _GRID[-1])
     q_int = next((q for q in _GRID if split(q_roll, q)[0] <= slow), _GRID[-1])
     integral, rest = split(q_roll, q_int)
@@ -189,15 +219,17 @@ def design(model, phi=None, u=None) -> tuple[dict, dict]:
     from ..model.plant import printed_model
     p0 = heading_pole(model)
     tau = model.tau_s
-    lam = map_pole(SLIDING_POLE, tau)
-    ref = map_pole(REFERENCE_POLE, tau)
+    t_d = design_period(model)
+    lam = map_pole(SLIDING_POLE, tau, from_tau_s=t_d)
+    ref = map_pole(REFERENCE_POLE, tau, from_tau_s=t_d)
     if p0 is not None:
         sliding = (p0, lam, lam)
         reference = (p0, ref, ref, ref)
     else:
         sliding = (lam, lam, lam)
-        reference = tuple(map_pole(z, tau) for z in MRSMCParams().reference_poles)
-    rho = lam ** 2
+        reference = tuple(map_pole(z, tau, from_tau_s=t_d)
+                          for z in MRSMCParams().reference_poles)
+    rho = map_pole(REACHING_POLE, tau)
     gao = GaoParams(sliding_poles=sliding, q_per_s=(1.0 - rho) / model.tau_s, eps=PAPER_EPS)
     out = {**gao.values(),
            **MRSMCParams(sliding_poles=sliding, reference_poles=reference,
@@ -205,6 +237,9 @@ def design(model, phi=None, u=None) -> tuple[dict, dict]:
     slow = slowest_roll_pole(model)
     basis = {'heading_pole': p0, 'sliding_pole': lam, 'reaching_pole': rho,
              'slowest_roll_pole': slow}
+    if t_d != tau:      # the 5 Hz basis of the X8 keeps its keys
+        basis.update({'design_period_s': t_d,
+                      'fastest_roll_time_constant_s': fastest_roll_time_constant(model)})
     if phi is not None and u is not None:
         d = input_residual(model, phi, u)
         a, info = filter_pole(d, min(slow, map_pole(0.99, tau)), tau)
@@ -220,7 +255,7 @@ def design(model, phi=None, u=None) -> tuple[dict, dict]:
                          pid_ff_s=tuned.pid_ff_s * scale).values())
     basis.update({'roll_rate_gain_deg_s_per_deg': k_model,
                   'printed_roll_rate_gain_deg_s_per_deg': k_printed, 'pid_gain_scale': scale})
-    weights, poles = lqr_weights(model, p0, slow)
+    weights, poles = lqr_weights(model, p0, slow, t_d)
     out.update(weights)
     basis.update(poles)
     return ({k: (list(v) if isinstance(v, tuple) else v) for k, v in out.items()},
