@@ -7,6 +7,8 @@ both with the NOMINAL aircraft's identified model (data/aircraft/x8/identified_m
 light and moderate turbulence, seeds 1-3, the square:15:20 reference for 120 s. SETS
 (default config/tuned/battery/x8) holds the sets ``p15035 tune --battery
 config/scenarios/battery_x8.yaml`` tuned on that model, every law by the same procedure.
+dsmc-kf flies its set's law parameters with the flight's Kalman variances (``p15035 fly``
+applies them over a set: :data:`p15035_autopilot.flight.fly.FLIGHT_DISTURBANCE_VAR_DEG2`).
 Metric: the flight's RMS of roll minus roll command from 2.5 s after each edge. Prints a
 Markdown table; writes OUT/flight_battery_table.md and .json; replaces section (m) of
 bench/RESULTS.md.
@@ -99,7 +101,8 @@ def main(argv=None) -> int:
         update_results('(m) Flight table, battery-tuned sets', (
             f'`python bench/flight_battery_table.py --rec {args.rec}`: {args.rec} and pid with '
             f'their sets of {args.params.relative_to(ROOT)} (tuned by `p15035 tune --battery '
-            'config/scenarios/battery_x8.yaml`, the same procedure for both) flown on the '
+            'config/scenarios/battery_x8.yaml`, the same procedure for both; the Kalman '
+            "variances are the flight's) flown on the "
             'nominal X8 and on x8_heavy with the nominal identified model, square:15:20 for '
             f'{args.duration_s:.0f} s. {args.rec} RMS <= pid RMS: {summary}. Wall '
             f'{wall:.0f} s, load average {min(loads):.1f}-{max(loads):.1f}.\n\n' + table),

@@ -80,11 +80,15 @@ def flight_config(args: argparse.Namespace, aircraft: Aircraft) -> AutopilotConf
                              f'{rate_hz:g})')
     check_qualified(args.model, getattr(args, 'allow_unqualified_model', False))
     config = config_from_args(args)
-    # The flight's Kalman variances unless given (continuous processes: per-sample
-    # variances scale with the period).
-    variances = flight_variances(config.tau_s, config.law)
-    config = config.with_changes(**{k: v for k, v in variances.items()
-                                    if getattr(args, k) is None})
+    # The flight's Kalman variances (per sample of the loop's period) unless given on the
+    # command line; applied over a tuned set too: they describe the aircraft's attitudes
+    # and disturbances, a set's the plant it was tuned on (FLIGHT_DISTURBANCE_VAR_DEG2 in
+    # flight/fly.py says what that cost).
+
+    def variances(law):
+        return {k: (v if getattr(args, k) is None else getattr(args, k))
+                for k, v in flight_variances(config.tau_s, law).items()}
+    config = config.with_changes(**variances(config.law))
     if getattr(args, 'params', None) is not None:
         from ..params.files import load_params, ParamsError, read_params
         if args.params.is_dir():
@@ -96,7 +100,7 @@ def flight_config(args: argparse.Namespace, aircraft: Aircraft) -> AutopilotConf
             law, changes = read_params(args.params)
             config = config.with_changes(law=law)
         # A tuned set is complete: the aircraft's PID gains do not replace it.
-        return config.with_changes(**changes)
+        return config.with_changes(**{**changes, **variances(config.law)})
     if config.law == 'pid':
         defaults = AutopilotConfig()
         # The aircraft's PID gains unless the user chose others.

@@ -37,34 +37,40 @@ modelling gap drive the state, so the filter trusts the measurements. With the c
 defaults (0.01, 0.04, tuned for the paper's noisy-measurement studies) every law tracks
 worse in turbulence (measured: mrsmc 2.31 against 1.87 deg rms in light turbulence)."""
 
-FLIGHT_DISTURBANCE_VAR_DEG2 = 1.0
+FLIGHT_DISTURBANCE_VAR_DEG2 = 3.0
 """Random-walk variance of the Kalman filter's matched-disturbance state in ``p15035 fly``
-at 5 Hz [deg^2 per sample] (scaled by T / 0.2 s at other rates, a continuous random
-walk), for the laws that cancel the estimate (``reads_disturbance``: dsmc-kf, dsmc-hold,
-dsmc-sta). The aircraft's lumped disturbance on dD (turbulence's rolling moment, the
-identified model's gap: 1.5 deg input-referred rms on the identification flight) moves
-within seconds; the core's default (1e-3, the paper's near-constant disturbance) makes
-an estimate too slow to follow it, and those laws then lose to PID. Measured, x8, light
-turbulence, seed 1, the identified model's design: dsmc-kf 1.28 deg rms at 1e-3, 1.03 at
-1, 0.92 at 10 (5 Hz); at 50 Hz 0.42 deg at 0.1 per sample, 0.49 at 0.3, 0.53 at 1. The
-other laws keep the core's value: for them the state only shifts the estimate, and their
-flights, the identification flight (pid) among them, stay what they were."""
+at 5 Hz [deg^2 per sample], for the laws that cancel the estimate (``reads_disturbance``:
+dsmc-kf, dsmc-hold, dsmc-sta), with or without a tuned set. The aircraft's lumped
+disturbance on dD (turbulence's rolling moment and the identified model's gap: 1.5 deg
+input-referred rms on the identification flight) moves within seconds; the core's
+default (1e-3, the paper's near-constant disturbance) and the sets tuned on the linear
+model (0.0014-0.37: that plant has no model gap to follow) make the estimate too slow,
+and those laws then lose to PID. Measured on the x8, 5 Hz, the battery-tuned x8 set of
+dsmc-kf: light turbulence seeds 1-3 1.30-1.51 deg rms with its own 0.0014, 0.94-1.04 at
+3, 0.90-0.97 at 10; moderate 1.81-2.04 at 3 but 1.86-2.63 at 10 (the faster estimate
+saturates the elevons in the stronger gusts), so 3. At other rates the variance is
+3 (T / 0.2 s)^2: at 50 Hz (0.03) light 0.40-0.44, moderate 0.73-0.81 deg, while the
+T-linear scaling of a continuous random walk (0.3) gives 0.49 and 0.82 on seed 1. The
+square is a fit of what was measured at 5 and 50 Hz, not a derivation; 20 and 100 Hz are
+in the rate table. The other laws keep the core's value: for them the state only shifts
+the estimate, and their flights, the identification flight (pid) among them, stay what
+they were."""
 
 
 def flight_variances(tau_s: float, law: str | None = None) -> dict:
     """Return the Kalman variances of a flight at sample period ``tau_s`` (config fields).
 
-    Process and disturbance variances are those of continuous white processes (Q_d = Q_c T,
+    The process variance is a continuous white process's (Q_d = Q_c T,
     :func:`~p15035_autopilot.model.rates.scale_variance`); the measurement variance is the
     attitude's resolution. The disturbance variance is set only for a ``law`` that reads
     the disturbance estimate (see :data:`FLIGHT_DISTURBANCE_VAR_DEG2`).
     """
     from ..control.autopilot import LAWS
-    from ..model.rates import scale_variance
+    from ..model.rates import PAPER_TAU_S, scale_variance
     out = {'process_var_deg2': scale_variance(FLIGHT_PROCESS_VAR_DEG2, tau_s),
            'measurement_var_deg2': FLIGHT_MEASUREMENT_VAR_DEG2}
     if law in LAWS and LAWS[law].reads_disturbance:
-        out['disturbance_var_deg2'] = scale_variance(FLIGHT_DISTURBANCE_VAR_DEG2, tau_s)
+        out['disturbance_var_deg2'] = FLIGHT_DISTURBANCE_VAR_DEG2 * (tau_s / PAPER_TAU_S) ** 2
     return out
 
 

@@ -186,9 +186,18 @@ def lqr_weights(model, heading: float | None, slow: float,
             poles.pop(i)
         return poles[0], poles[1:]          # the integral mode, the rest
 
+    def meets(q_roll, q_int, which):
+        # A weight whose Riccati equation scipy cannot solve (ill-conditioned on a
+        # fast-rate model) does not meet the condition; the grid goes on.
+        try:
+            integral, rest = split(q_roll, q_int)
+        except (ValueError, np.linalg.LinAlgError):
+            return False
+        return max(rest) <= bound if which == 'rest' else integral <= slow
+
     bound = map_pole(REFERENCE_POLE, model.tau_s, from_tau_s=t_d or PAPER_TAU_S)
-    q_roll = next((q for q in _GRID if max(split(q, 1e-3)[1]) <= bound), _GRID[-1])
-    q_int = next((q for q in _GRID if split(q_roll, q)[0] <= slow), _GRID[-1])
+    q_roll = next((q for q in _GRID if meets(q, 1e-3, 'rest')), _GRID[-1])
+    q_int = next((q for q in _GRID if meets(q_roll, q, 'integral')), _GRID[-1])
     integral, rest = split(q_roll, q_int)
     return (weights(q_roll, q_int).values(),
             {'lqr_integral_pole': float(integral), 'lqr_fastest_other_pole_abs':
@@ -255,9 +264,14 @@ def design(model, phi=None, u=None) -> tuple[dict, dict]:
                          pid_ff_s=tuned.pid_ff_s * scale).values())
     basis.update({'roll_rate_gain_deg_s_per_deg': k_model,
                   'printed_roll_rate_gain_deg_s_per_deg': k_printed, 'pid_gain_scale': scale})
-    weights, poles = lqr_weights(model, p0, slow, t_d)
-    out.update(weights)
-    basis.update(poles)
+    try:
+        weights, poles = lqr_weights(model, p0, slow, t_d)
+    except (ValueError, np.linalg.LinAlgError) as exc:
+        # The other laws' rules stand without rule 5 (the lqr law keeps its defaults).
+        basis['lqr_refused'] = str(exc)
+    else:
+        out.update(weights)
+        basis.update(poles)
     return ({k: (list(v) if isinstance(v, tuple) else v) for k, v in out.items()},
-            {k: (None if v is None else float(v)) for k, v in basis.items()
+            {k: (v if v is None or isinstance(v, str) else float(v)) for k, v in basis.items()
              if not (isinstance(v, float) and math.isnan(v))})
