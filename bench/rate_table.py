@@ -136,7 +136,14 @@ def main_(argv=None) -> int:
                 cli += ['--params', str(sets)]
             for name in args.aircraft:
                 aircraft = find_aircraft(name)
-                config = flight_config(build_parser().parse_args(cli), aircraft)
+                try:
+                    config = flight_config(build_parser().parse_args(cli), aircraft)
+                    fly(aircraft, config, reference, duration_s=config.tau_s)
+                except ValueError as exc:       # the law cannot be built on this model
+                    print(f'{name} {rate:g} Hz {row}: refused ({exc})', file=sys.stderr)
+                    for turb in args.turbulence:
+                        raw[f'{name}/{rate:g}/{row}/{turb}'] = 'refused'
+                    continue
                 for turb in args.turbulence:
                     rms = []
                     for seed in args.seeds:
@@ -150,6 +157,8 @@ def main_(argv=None) -> int:
     load1 = os.getloadavg()
 
     def cell(values):
+        if values == 'refused':
+            return 'refused'
         if any(v is None for v in values):
             return 'diverged'
         return f'{sum(values) / len(values):.2f} ({max(values):.2f})'

@@ -1,10 +1,11 @@
 """docs/flight.md's tables are what the commands print now (a small case, run fresh).
 
 ``bench/flight_table.py --tune --doc docs/flight.md`` writes the tables between their
-markers; this test re-runs the identification (300 s flight, identify) and one cell of
-the flight table (mrsmc with the model's design, light turbulence, 120 s) and compares
-them with the doc's numbers as printed (two decimals). The flights are deterministic
-(seeded turbulence), so any change of the results shows here.
+markers (``bench/rate_table.py --doc docs/flight.md`` the rate table); this test re-runs
+the identification (300 s flight, identify), one cell of the flight table (mrsmc with the
+model's design, light turbulence, 120 s) and one of the rate table (dsmc-kf at 5 Hz,
+light, seeds 1-3) and compares them with the doc's numbers as printed (two decimals).
+The flights are deterministic (seeded turbulence), so any change of the results shows here.
 """
 
 import json
@@ -67,3 +68,26 @@ def test_flight_table_cell_is_current(identified, capsys):
     capsys.readouterr()
     assert abs(doc_light - fresh) <= HALF_LAST_DIGIT, json.dumps(
         {'doc': doc_light, 'fresh': fresh})
+
+
+def test_rate_table_cell_is_current(identified, capsys):
+    """The 5 Hz dsmc-kf light cell (mean and worst of seeds 1-3) of bench/rate_table.py."""
+    m = re.search(r'<!-- rate-table -->\n(.*?)<!-- /rate-table -->', DOC.read_text(), re.S)
+    assert m, f'{DOC}: no rate-table block'
+    first = m.group(1).split('\n\n')[0]             # the nominal X8's table comes first
+    assert first.startswith('| x8 |')
+    rows = {r[0]: r for r in ([c.strip() for c in line.strip().strip('|').split('|')]
+                              for line in first.splitlines()[2:] if line.startswith('|'))}
+    mean, worst = (float(v) for v in re.match(r'([\d.]+) \(([\d.]+)\)',
+                                              rows['dsmc-kf'][1]).groups())
+    aircraft = find_aircraft('x8')
+    args = build_parser().parse_args(['fly', '--law', 'dsmc-kf', '--model',
+                                      str(identified / 'model.yaml'), '--rate-hz', '5',
+                                      '--out', str(identified / 'rates')])
+    config = flight_config(args, aircraft)
+    rms = [metrics(fly(aircraft, config, parse_reference('square:15:20'), duration_s=120,
+                       turbulence='light', seed=seed))['rms_tracking_error_deg']
+           for seed in (1, 2, 3)]
+    capsys.readouterr()
+    assert abs(mean - sum(rms) / 3) <= HALF_LAST_DIGIT, (mean, rms)
+    assert abs(worst - max(rms)) <= HALF_LAST_DIGIT, (worst, rms)
