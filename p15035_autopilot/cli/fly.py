@@ -11,11 +11,10 @@ import sys
 from .common import add_controller_arguments, config_from_args, finite, model, reference
 from ..control.autopilot import AutopilotConfig
 from ..flight.aircraft import Aircraft, find_aircraft
-from ..flight.fly import (figures, FLIGHT_MEASUREMENT_VAR_DEG2, FLIGHT_PROCESS_VAR_DEG2, fly,
-                          metrics, write_prior)
+from ..flight.fly import figures, flight_variances, fly, metrics, write_prior
 from ..flight.jsbsim_plant import TURBULENCE
 from ..model.plant import check_qualified, get_model
-from ..model.rates import check_rate, scale_variance
+from ..model.rates import check_rate
 from ..system.files import atomic_write
 
 PAPER_RATE_HZ = 5.0
@@ -89,12 +88,15 @@ def flight_config(args: argparse.Namespace, aircraft: Aircraft) -> AutopilotConf
                              f'{rate_hz:g})')
     check_qualified(args.model, getattr(args, 'allow_unqualified_model', False))
     config = config_from_args(args)
-    if args.process_var_deg2 is None:
-        # A continuous process: the per-sample variance scales with the period.
-        config = config.with_changes(process_var_deg2=scale_variance(
-            FLIGHT_PROCESS_VAR_DEG2, config.tau_s))
-    if args.measurement_var_deg2 is None:
-        config = config.with_changes(measurement_var_deg2=FLIGHT_MEASUREMENT_VAR_DEG2)
+    # The flight's Kalman variances (per sample of the loop's period) unless given on the
+    # command line; applied over a tuned set too: they describe the aircraft's attitudes
+    # and disturbances, a set's the plant it was tuned on (FLIGHT_DISTURBANCE_VAR_DEG2 in
+    # flight/fly.py says what that cost).
+
+    def variances(law):
+        return {k: (v if getattr(args, k) is None else getattr(args, k))
+                for k, v in flight_variances(config.tau_s, law).items()}
+    config = config.with_changes(**variances(config.law))
     if getattr(args, 'params', None) is not None:
         from ..params.files import load_params, ParamsError, read_params
         if args.params.is_dir():
@@ -106,7 +108,7 @@ def flight_config(args: argparse.Namespace, aircraft: Aircraft) -> AutopilotConf
             law, changes = read_params(args.params)
             config = config.with_changes(law=law)
         # A tuned set is complete: the aircraft's PID gains do not replace it.
-        return config.with_changes(**changes)
+        return config.with_changes(**{**changes, **variances(config.law)})
     if config.law == 'pid':
         defaults = AutopilotConfig()
         # The aircraft's PID gains unless the user chose others.
