@@ -9,6 +9,7 @@
     process_var_deg2: 0.01  # variance of white noise entering with dD [deg^2]
     measurement_var_deg2: 0.04  # variance of the noise on each of phi and psi [deg^2]
     disturbance_var_deg2: 0.001  # random-walk variance of the matched disturbance per sample (0: no disturbance state) [deg^2]
+    disturbance_rate_var_deg2: 0.0  # random-walk variance of the matched disturbance change per sample (0: a constant-disturbance model [deg^2]
     elevon_limit_deg: 25.0  # per-surface deflection limit (inf: none) [deg]
     trim_deg: 0.0  # elevon average dA held for pitch trim [deg]
     sliding_poles: [0.5, 0.5, 0.5]  # poles of the ideal sliding mode (n - 1 of them), inside the unit circle

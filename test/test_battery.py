@@ -141,9 +141,35 @@ def test_tune_battery_writes_loadable_sets_and_validates_on_other_draws(tmp_path
     assert r['evaluations'] <= 8 + 4
     assert set(r['training']['families']) == set(report['training_families'])
     assert 'constant_neg' not in report['training_families']
-    assert r['validation']['objective'] > 0 and report['validation_seed'] != report[
+    assert math.isfinite(r['validation']['objective']) and report['validation_seed'] != report[
         'training_seed']
+    # Every registered law's starting set is a reference (defaults without --start).
+    assert report['reference_laws'] == [] and set(report['reference']['training']) == set(
+        report['training_families'])
     params, _ = load_params(tmp_path)
     assert set(params) == {'pid'} and params['pid']['pid_kp_s'] == r['changes']['pid_kp_s']
     # The best candidate is never worse on the training draws than the starting one.
     assert r['training']['objective'] <= r['start']['training']['objective'] + 1e-12
+
+
+def test_battery_objective_is_regret_in_tolerance_units_with_a_soft_worst_case():
+    from p15035_autopilot.study.battery_tune import best_figures, combine, family_loss
+    ref = {'success_rate': 0.9, 'p95_rms_after_settling_deg': 0.2}
+    same = {**ref, 'p95_total_variation_deg': 50.0, 'p95_max_abs_dD_deg': 10.0}
+    assert family_loss(same, ref) == pytest.approx(0.0)
+    # 3 points of success and 15 % (in log) of P95 RMS are one unit each.
+    worse = {**same, 'success_rate': 0.87, 'p95_rms_after_settling_deg': 0.2 * math.exp(0.15)}
+    assert family_loss(worse, ref) == pytest.approx(2.0)
+    # Where the reference succeeds below 50 % only the RMS counts (the study's rule).
+    low = {'success_rate': 0.3, 'p95_rms_after_settling_deg': 0.2}
+    assert family_loss({**same, 'success_rate': 0.0}, low) == pytest.approx(0.0)
+    # The caps cost what they cost in points, over 3.
+    assert family_loss({**same, 'p95_total_variation_deg': 120.0}, ref) == pytest.approx(10 / 3)
+    # mean + soft max: between mean + max and mean + max + ln(n).
+    losses = [0.0, 1.0, 5.0, -2.0]
+    j = combine(losses)
+    assert np.mean(losses) + 5.0 < j < np.mean(losses) + 5.0 + math.log(4)
+    assert combine([3.0] * 4) == pytest.approx(3.0 + 3.0 + math.log(4))
+    best = best_figures({'a': {'f': {'success_rate': 0.5, 'p95_rms_after_settling_deg': 0.3}},
+                         'b': {'f': {'success_rate': 0.4, 'p95_rms_after_settling_deg': 0.2}}})
+    assert best == {'f': {'success_rate': 0.5, 'p95_rms_after_settling_deg': 0.2}}

@@ -26,7 +26,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    help='objective evaluations per law (default 200)')
     p.add_argument('--train-runs', type=positive_int, default=None, metavar='N',
                    help='training runs per evaluation (default 300; with --battery runs '
-                        'per training family, default 48)')
+                        'per training family, default 64)')
     p.add_argument('--start', type=Path, default=None, metavar='DIR',
                    help='--battery: start each law from its tuned set in DIR (LAW.yaml)')
     p.add_argument('--validation-seed', type=nonneg_int, default=777, metavar='S',
@@ -88,7 +88,7 @@ def _run_battery(args: argparse.Namespace) -> int:
     start = {}
     if args.start is not None:
         from ..params.files import load_params
-        start = load_params(args.start, laws)[0]
+        start = load_params(args.start)[0]     # every law's: the objective's references
     client = None
     if args.scheduler or args.workers > 1:
         client = open_client(args.workers, args.scheduler)
@@ -104,8 +104,9 @@ def _run_battery(args: argparse.Namespace) -> int:
         report = tune_battery(battery, laws, args.out, budget=args.budget,
                               train_runs=args.train_runs or DEFAULT_TRAIN_RUNS,
                               validation_seed=args.validation_seed,
-                              battery_path=str(args.battery), start=start, client=client,
-                              progress=progress)
+                              battery_path=str(args.battery),
+                              start={k: v for k, v in start.items() if k in laws},
+                              reference=start, client=client, progress=progress)
     finally:
         close_client(client)
     if args.json:

@@ -22,6 +22,7 @@ from ..laws.dsmc_sta import SuperTwistingDSMC
 from ..laws.law import Estimator, FLOAT_OPS, Law
 from ..laws.lqr import LQRIntegral
 from ..laws.mrsmc import MRSMC
+from ..laws.mrsmc_kf import KalmanDisturbanceMRSMC
 from ..laws.pid import PIDRoll
 from ..model.declare import Declaration, declarations, param
 from ..model.plant import get_model, LateralModel, MODELS
@@ -36,6 +37,7 @@ LAWS: dict[str, type] = {
     'dsmc-kf': KalmanDisturbanceDSMC,
     'dsmc-hold': CaptureHoldDSMC,
     'dsmc-sta': SuperTwistingDSMC,
+    'mrsmc-kf': KalmanDisturbanceMRSMC,
 }
 """The registry: law classes by name. A new law is one module (an
 :class:`~p15035_autopilot.laws.law.AffineLaw` with a ``Params`` dataclass declaring its

@@ -34,6 +34,11 @@ class KalmanParams(Declared):
                                         why='random-walk variance of the matched '
                                             'disturbance per sample (0: no disturbance '
                                             'state)')
+    disturbance_rate_var_deg2: float = param(0.0, unit='deg^2', low=0.0, tune=(1e-8, 1e-2),
+                                             tune_log=True,
+                                             why='random-walk variance of the matched '
+                                                 'disturbance change per sample (0: a '
+                                                 'constant-disturbance model; > 0: d, d-dot)')
 
 
 class TrueState(AffineEstimator):
@@ -59,7 +64,11 @@ class SteadyStateKalman(AffineEstimator):
 
     The model is augmented with a constant matched input disturbance d,
     x(k+1) = A x + b (u + d), d(k+1) = d, so that a constant disturbance on dD biases
-    neither the state estimate nor, through it, the laws. The gain comes from
+    neither the state estimate nor, through it, the laws. With a rate variance > 0 the
+    disturbance model is second order (an integrated random walk, the constant-velocity
+    model of tracking filters): d(k+1) = d(k) + g(k), g(k+1) = g(k) + w_g, so that a ramp
+    is estimated without lag and a slow sine with less (the estimate of d(k) is a
+    one-sample prediction from y(k), which sees d only up to k - 1). The gain comes from
     scipy.linalg.solve_discrete_are.
 
     Parameters
@@ -78,16 +87,22 @@ class SteadyStateKalman(AffineEstimator):
         process_var_deg2 = variances.process_var_deg2
         measurement_var_deg2 = variances.measurement_var_deg2
         disturbance_var_deg2 = variances.disturbance_var_deg2
+        rate_var_deg2 = variances.disturbance_rate_var_deg2
         self.variances = variances
         n = self.n = model.n
         self.augmented = disturbance_var_deg2 > 0
         if self.augmented:
-            A = np.block([[model.A, model.b[:, None]], [np.zeros((1, n)), np.ones((1, 1))]])
-            b = np.concatenate([model.b, [0.0]])
-            C = np.hstack([model.C, np.zeros((2, 1))])
-            Q = np.zeros((n + 1, n + 1))
+            k = 2 if rate_var_deg2 > 0 else 1           # d, or d and its change g
+            D = np.eye(k) + np.eye(k, k=1)              # d+ = d (+ g), g+ = g
+            A = np.block([[model.A, np.outer(model.b, np.eye(k)[0])],
+                          [np.zeros((k, n)), D]])
+            b = np.concatenate([model.b, np.zeros(k)])
+            C = np.hstack([model.C, np.zeros((2, k))])
+            Q = np.zeros((n + k, n + k))
             Q[:n, :n] = process_var_deg2 * np.outer(model.b, model.b)
             Q[n, n] = disturbance_var_deg2
+            if k == 2:
+                Q[n + 1, n + 1] = rate_var_deg2
         else:
             A, b, C = model.A, model.b, model.C
             Q = process_var_deg2 * np.outer(model.b, model.b)

@@ -180,7 +180,7 @@ def point_of(law: str, config: AutopilotConfig) -> np.ndarray:
             v = float(np.real(value[0 if not heading else 1]))
         else:
             v = float(np.mean(np.real(value[1:])))
-        v = math.log10(v) if dim.log else v
+        v = math.log10(max(v, dim.lo)) if dim.log else v    # 0 (off): the interval's end
         lo, hi = (math.log10(dim.lo), math.log10(dim.hi)) if dim.log else (dim.lo, dim.hi)
         x.append(min(max(v, lo), hi))
     return np.array(x)
