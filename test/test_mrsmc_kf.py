@@ -17,7 +17,7 @@ STEP = Reference('step', 10.0)
 
 
 def test_without_a_disturbance_estimate_it_is_mrsmc():
-    """The reconstruct estimator has no d_hat: the law is (35) itself."""
+    """The reconstruct estimator has no d_hat and the boost is 0: the law is (35) itself."""
     plant = PlantOptions(disturbance_deg=0.3, noise_deg=0.05, seed=3)
     a = simulate(AutopilotConfig.of(law='mrsmc', estimator='reconstruct'), steps=150,
                  reference=STEP, plant=plant)
@@ -37,9 +37,11 @@ def test_the_estimate_removes_mrsmcs_constant_disturbance_offset():
     assert np.max(np.abs(kf.dD)) < 20.0                      # inside the elevon limit
 
 
-def test_reaching_law_on_the_design_model_carries_the_estimate_error():
-    """sigma(k+1) = phi_r sigma(k) + S b (d - d_hat) on x+ = A x + b (u + d)."""
-    law = LateralAutopilot(AutopilotConfig.of(law='mrsmc-kf', phi_r=0.4)).law
+@pytest.mark.parametrize('boost', [0.0, 0.7])
+def test_reaching_law_on_the_design_model_carries_the_estimate_error(boost):
+    """sigma(k+1) = phi(k) sigma(k) + S b (d - d_hat) on x+ = A x + b (u + d)."""
+    law = LateralAutopilot(AutopilotConfig.of(law='mrsmc-kf', phi_r=0.4, reaching_boost=boost,
+                                              reaching_width=0.5)).law
     rng = np.random.default_rng(5)
     stepper = LawStepper(law)
     x = rng.normal(size=4)
@@ -53,7 +55,9 @@ def test_reaching_law_on_the_design_model_carries_the_estimate_error():
         x = law.A @ x + law.b * (u + d)
         w_next = np.array(stepper.memory)
         assert np.allclose(w_next, law.reference.G @ w + law.reference.H * r)
-        assert law.S @ (x - w_next) == pytest.approx(law.phi_r * sigma + law.Sb * (d - d_hat))
+        phi = law.phi_r * (1.0 - boost * abs(sigma) / (abs(sigma) + 0.5))
+        assert 0.4 * (1.0 - boost) <= phi <= 0.4
+        assert law.S @ (x - w_next) == pytest.approx(phi * sigma + law.Sb * (d - d_hat))
 
 
 @pytest.mark.parametrize('changes, name', [
@@ -62,6 +66,8 @@ def test_reaching_law_on_the_design_model_carries_the_estimate_error():
     ({'reference_poles': (0.9044, 1.2, 0.6, 0.6)}, 'reference_poles'),
     ({'sliding_poles': (0.5, 0.5)}, 'sliding_poles'),
     ({'disturbance_rate_var_deg2': -1e-3}, 'disturbance_rate_var_deg2'),
+    ({'reaching_boost': 1.0}, 'reaching_boost'),
+    ({'reaching_width': 0.0}, 'reaching_width'),
 ])
 def test_bad_parameters_are_refused_with_their_name(changes, name):
     with pytest.raises(ValueError, match=name):

@@ -13,18 +13,29 @@ already makes (:class:`~p15035_autopilot.control.estimators.SteadyStateKalman`: 
 and its change per sample when ``disturbance_rate_var_deg2`` > 0)::
 
     sigma(k)  = S (x_hat(k) - w(k))                                          (31)
-    u(k)      = u_35(k) - d_hat(k)
+    phi(k)    = phi_r (1 - beta |sigma(k)| / (|sigma(k)| + W))
+    u(k)      = u_35(k) - (phi_r - phi(k)) sigma(k) / (S b) - d_hat(k)
     w(k+1)    = G w(k) + H r(k)                                               (20)
 
 On the design model with x_hat = x, x(k+1) = A x + b (u + d):
 
-    sigma(k+1) = phi_r sigma(k) + S b (d(k) - d_hat(k))
+    sigma(k+1) = phi(k) sigma(k) + S b (d(k) - d_hat(k))
 
-so the reaching law is (34) exactly when the estimate is right, and a constant d leaves
-no offset once d_hat has converged (the filter is offset-free for a constant matched
-input). The disturbance estimate acts on the low frequencies, the reaching law and the
-sliding poles on the fast ones; the split between them is the filter's variances, tuned
-with the law's poles.
+so the reaching law is a variable-rate one (``reaching_boost`` beta, ``reaching_width``
+W) exactly when the estimate is right, and a constant d leaves no offset once d_hat has
+converged (the filter is offset-free for a constant matched input). The disturbance
+estimate acts on the low frequencies, the reaching law and the sliding poles on the
+fast ones; the split between them is the filter's variances, tuned with the law's
+poles.
+
+The variable rate is the discrete form of the exponential reaching law of Fallaha et
+al. (IEEE TIE 58(2), 2011), whose gain grows with |s| (k / N(s), N = d0 + (1 - d0)
+exp(-a |s|^p)), written with a rational instead of an exponential shape: near the
+surface (|sigma| << W, output noise) the pole is phi_r and the loop is as quiet as
+(34); far from it (a gust, turbulence, a step) the pole tends to phi_r (1 - beta) and
+the state is pulled back faster. beta = 0 is the linear reaching law (34). Since
+0 < phi(k) <= phi_r < 1, |sigma| contracts geometrically on the design model for any
+beta in [0, 1) and any W > 0 (no chattering: the control is continuous in sigma).
 
 Assumptions: the disturbance and the model mismatch are matched (in the range of b: on
 this plant the gain and pole scalings are), and the reference model satisfies Theorem
@@ -40,24 +51,72 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-from .mrsmc import MRSMC
+from .mrsmc import design_reference_model, MRSMC, MRSMCParams
+from ..model.declare import param
+from ..model.surface import design_surface
+
+
+@dataclass(frozen=True)
+class MRKFParams(MRSMCParams):
+    """Parameters of ``mrsmc-kf``: MR-SMC's and the variable reaching rate."""
+
+    reaching_boost: float = param(0.0, low=0.0, high=1.0, high_open=True, tune=(0.0, 0.95),
+                                  why='fraction beta by which the reaching pole shrinks far '
+                                      'from the surface (0: the linear reaching law (34))')
+    reaching_width: float = param(1.0, low=0.0, low_open=True, tune=(0.1, 10.0),
+                                  tune_log=True,
+                                  why='|sigma| W at which half the reaching boost acts, in '
+                                      'units of the sliding variable')
 
 
 @dataclass(frozen=True, eq=False)
 class KalmanDisturbanceMRSMC(MRSMC):
     """MR-SMC control (35) minus the Kalman disturbance estimate (see the module docstring).
 
-    Parameters are MR-SMC's (:class:`~p15035_autopilot.laws.mrsmc.MRSMCParams`); the
+    Parameters are MR-SMC's and the variable reaching rate (:class:`MRKFParams`); the
     filter's variances (``process_var_deg2``, ``disturbance_var_deg2``,
     ``disturbance_rate_var_deg2``) are the estimator's, tuned with this law.
+
+    Parameters
+    ----------
+    reaching_boost : float
+        beta, 0 <= beta < 1.
+    reaching_width : float
+        W > 0, in units of sigma.
     """
 
     name: ClassVar[str] = 'mrsmc-kf'
+    Params: ClassVar[type] = MRKFParams
     reads_disturbance: ClassVar[bool] = True
     tunes_estimator: ClassVar[bool] = True
     split_poles: ClassVar[bool] = True
+
+    reaching_boost: float = 0.0
+    reaching_width: float = 1.0
+
+    @classmethod
+    def from_config(cls, config, model) -> 'KalmanDisturbanceMRSMC':
+        """Build from an AutopilotConfig (``gains``, an :class:`MRKFParams`)."""
+        p = config.gains
+        reference = design_reference_model(model.A, model.b, model.C, p.reference_poles)
+        S = design_surface(p.surface, model.A, model.b, p.sliding_poles)
+        return cls(model.A, model.b, S, reference, p.phi_r,
+                   reaching_boost=p.reaching_boost, reaching_width=p.reaching_width)
+
+    def __post_init__(self) -> None:
+        if not (0.0 <= self.reaching_boost < 1.0 and self.reaching_width > 0.0):
+            raise ValueError('mrsmc-kf: 0 <= reaching_boost < 1 and reaching_width > 0 '
+                             f'failed ({self.reaching_boost!r}, {self.reaching_width!r})')
+        super().__post_init__()
 
     def linear(self, x, w, r):
         """MR-SMC's (31), (35), (20) on x_hat = x[:n], the control minus d_hat = x[n]."""
         sigma, phi_ref, psi_ref, u, w_next = super().linear(x[:self.n], w, r)
         return sigma, phi_ref, psi_ref, u - x[self.n], w_next
+
+    def control(self, lin, memory, r, ops):
+        """Return the linear row minus the variable-rate part (phi_r - phi(k)) sigma / S b."""
+        s = lin.sigma
+        a = ops.abs(s)
+        boost = self.phi_r * self.reaching_boost * a / (a + self.reaching_width)
+        return lin.u - boost * s / self.Sb, None
