@@ -41,6 +41,7 @@
     sta_k2: 0.5  # super-twisting integral gain k2, in units of s per second squared (0: no integral)
     reaching_boost: 0.0  # fraction beta by which the reaching pole shrinks far from the surface (0: the linear reaching law (34))
     reaching_width: 1.0  # |sigma| W at which half the reaching boost acts, in units of the sliding variable
+    compensation_pole: 0.0  # pole a of the low-pass between the disturbance estimate and the control (0: d_hat itself)
     trigger: timer  # timer: step at 1/tau_s on the node clock
     imu_qos: sensor_data  # imu subscription QoS: sensor_data (best effort, MAVROS) or reliable
     reference_ack_topic: ''  # echo each reference received (std_msgs/Float64) on this topic: a lockstep plant_sim syncs on it ('' none)

@@ -37,27 +37,31 @@ def test_the_estimate_removes_mrsmcs_constant_disturbance_offset():
     assert np.max(np.abs(kf.dD)) < 20.0                      # inside the elevon limit
 
 
-@pytest.mark.parametrize('boost', [0.0, 0.7])
-def test_reaching_law_on_the_design_model_carries_the_estimate_error(boost):
-    """sigma(k+1) = phi(k) sigma(k) + S b (d - d_hat) on x+ = A x + b (u + d)."""
-    law = LateralAutopilot(AutopilotConfig.of(law='mrsmc-kf', phi_r=0.4, reaching_boost=boost,
-                                              reaching_width=0.5)).law
+@pytest.mark.parametrize('boost, pole', [(0.0, 0.0), (0.7, 0.9)])
+def test_reaching_law_on_the_design_model_carries_the_estimate_error(boost, pole):
+    """sigma(k+1) = phi(k) sigma(k) + S b (d - d_f) on x+ = A x + b (u + d)."""
+    law = LateralAutopilot(AutopilotConfig.of(
+        law='mrsmc-kf', phi_r=0.4, reaching_boost=boost, reaching_width=0.5,
+        compensation_pole=pole)).law
     rng = np.random.default_rng(5)
     stepper = LawStepper(law)
     x = rng.normal(size=4)
     stepper.command(x, 2.0)                                  # w(0) = x(0)
     stepper.applied(stepper.command(x, 2.0))
+    d_f = 0.0
     for _ in range(5):
         d, d_hat, r = rng.normal(scale=0.5, size=3)
         u = stepper.command(x, r, d_hat=d_hat)
-        sigma, w = stepper.sigma, np.array(stepper.memory)
+        sigma, w = stepper.sigma, np.array(stepper.memory[:4])
+        d_f = pole * d_f + (1.0 - pole) * d_hat
         stepper.applied(u)
         x = law.A @ x + law.b * (u + d)
-        w_next = np.array(stepper.memory)
+        w_next = np.array(stepper.memory[:4])
+        assert stepper.state['d_filtered'] == pytest.approx(d_f)
         assert np.allclose(w_next, law.reference.G @ w + law.reference.H * r)
         phi = law.phi_r * (1.0 - boost * abs(sigma) / (abs(sigma) + 0.5))
         assert 0.4 * (1.0 - boost) <= phi <= 0.4
-        assert law.S @ (x - w_next) == pytest.approx(phi * sigma + law.Sb * (d - d_hat))
+        assert law.S @ (x - w_next) == pytest.approx(phi * sigma + law.Sb * (d - d_f))
 
 
 @pytest.mark.parametrize('changes, name', [
@@ -68,6 +72,7 @@ def test_reaching_law_on_the_design_model_carries_the_estimate_error(boost):
     ({'disturbance_rate_var_deg2': -1e-3}, 'disturbance_rate_var_deg2'),
     ({'reaching_boost': 1.0}, 'reaching_boost'),
     ({'reaching_width': 0.0}, 'reaching_width'),
+    ({'compensation_pole': 1.0}, 'compensation_pole'),
 ])
 def test_bad_parameters_are_refused_with_their_name(changes, name):
     with pytest.raises(ValueError, match=name):

@@ -14,19 +14,26 @@ and its change per sample when ``disturbance_rate_var_deg2`` > 0)::
 
     sigma(k)  = S (x_hat(k) - w(k))                                          (31)
     phi(k)    = phi_r (1 - beta |sigma(k)| / (|sigma(k)| + W))
-    u(k)      = u_35(k) - (phi_r - phi(k)) sigma(k) / (S b) - d_hat(k)
+    d_f(k)    = a d_f(k-1) + (1 - a) d_hat(k)
+    u(k)      = u_35(k) - (phi_r - phi(k)) sigma(k) / (S b) - d_f(k)
     w(k+1)    = G w(k) + H r(k)                                               (20)
 
 On the design model with x_hat = x, x(k+1) = A x + b (u + d):
 
-    sigma(k+1) = phi(k) sigma(k) + S b (d(k) - d_hat(k))
+    sigma(k+1) = phi(k) sigma(k) + S b (d(k) - d_f(k))
 
 so the reaching law is a variable-rate one (``reaching_boost`` beta, ``reaching_width``
 W) exactly when the estimate is right, and a constant d leaves no offset once d_hat has
 converged (the filter is offset-free for a constant matched input). The disturbance
 estimate acts on the low frequencies, the reaching law and the sliding poles on the
-fast ones; the split between them is the filter's variances, tuned with the law's
-poles.
+fast ones; the split between them is the filter's variances and the compensation
+pole a (``compensation_pole``), tuned with the law's poles. Why a separate low-pass:
+the filter's disturbance bandwidth sets two things at once, how fast d_hat follows d
+and how well x_hat stays unbiased while d moves (with a slow disturbance state the
+filter explains a moving d by a wrong state, and (35) then feeds back a wrong state).
+With a > 0 the filter can keep a fast disturbance state (an unbiased x_hat for the
+feedback) while the compensation -d_f acts as a slow integral only: a = 0 is the
+compensation by d_hat itself, a -> 1 tends to MR-SMC (35) without compensation.
 
 The variable rate is the discrete form of the exponential reaching law of Fallaha et
 al. (IEEE TIE 58(2), 2011), whose gain grows with |s| (k / N(s), N = d0 + (1 - d0)
@@ -67,6 +74,10 @@ class MRKFParams(MRSMCParams):
                                   tune_log=True,
                                   why='|sigma| W at which half the reaching boost acts, in '
                                       'units of the sliding variable')
+    compensation_pole: float = param(0.0, low=0.0, high=1.0, high_open=True,
+                                     tune=(0.0, 0.995),
+                                     why='pole a of the low-pass between the disturbance '
+                                         'estimate and the control (0: d_hat itself)')
 
 
 @dataclass(frozen=True, eq=False)
@@ -83,6 +94,8 @@ class KalmanDisturbanceMRSMC(MRSMC):
         beta, 0 <= beta < 1.
     reaching_width : float
         W > 0, in units of sigma.
+    compensation_pole : float
+        a, 0 <= a < 1.
     """
 
     name: ClassVar[str] = 'mrsmc-kf'
@@ -93,6 +106,7 @@ class KalmanDisturbanceMRSMC(MRSMC):
 
     reaching_boost: float = 0.0
     reaching_width: float = 1.0
+    compensation_pole: float = 0.0
 
     @classmethod
     def from_config(cls, config, model) -> 'KalmanDisturbanceMRSMC':
@@ -101,22 +115,44 @@ class KalmanDisturbanceMRSMC(MRSMC):
         reference = design_reference_model(model.A, model.b, model.C, p.reference_poles)
         S = design_surface(p.surface, model.A, model.b, p.sliding_poles)
         return cls(model.A, model.b, S, reference, p.phi_r,
-                   reaching_boost=p.reaching_boost, reaching_width=p.reaching_width)
+                   reaching_boost=p.reaching_boost, reaching_width=p.reaching_width,
+                   compensation_pole=p.compensation_pole)
 
     def __post_init__(self) -> None:
-        if not (0.0 <= self.reaching_boost < 1.0 and self.reaching_width > 0.0):
-            raise ValueError('mrsmc-kf: 0 <= reaching_boost < 1 and reaching_width > 0 '
-                             f'failed ({self.reaching_boost!r}, {self.reaching_width!r})')
+        if not (0.0 <= self.reaching_boost < 1.0 and self.reaching_width > 0.0
+                and 0.0 <= self.compensation_pole < 1.0):
+            raise ValueError('mrsmc-kf: 0 <= reaching_boost < 1, reaching_width > 0 and '
+                             '0 <= compensation_pole < 1 failed')
         super().__post_init__()
 
+    @property
+    def outputs(self) -> tuple:
+        """After sigma and the reference outputs: u_35, d_hat and w(k+1)."""
+        return (('u', None), ('d_hat', None), ('w_next', self.n))
+
+    @property
+    def memory(self) -> tuple:
+        """Return the memory blocks: the reference state w(k) and d_f(k-1)."""
+        return (('w', self.n), ('d_filtered', None))
+
+    def start(self, x_hat):
+        """w(0) = x_hat(0), d_f = 0 (the filter's d_hat starts at 0 too)."""
+        return (*x_hat[:self.n], 0.0)
+
     def linear(self, x, w, r):
-        """MR-SMC's (31), (35), (20) on x_hat = x[:n], the control minus d_hat = x[n]."""
-        sigma, phi_ref, psi_ref, u, w_next = super().linear(x[:self.n], w, r)
-        return sigma, phi_ref, psi_ref, u - x[self.n], w_next
+        """MR-SMC's (31), (35), (20) on x_hat = x[:n] and w = memory[:n]; d_hat = x[n]."""
+        sigma, phi_ref, psi_ref, u, w_next = super().linear(x[:self.n], w[:self.n], r)
+        return sigma, phi_ref, psi_ref, u, x[self.n], w_next
 
     def control(self, lin, memory, r, ops):
-        """Return the linear row minus the variable-rate part (phi_r - phi(k)) sigma / S b."""
+        """Return u(k) of the module docstring; d_f(k) as pending."""
         s = lin.sigma
         a = ops.abs(s)
         boost = self.phi_r * self.reaching_boost * a / (a + self.reaching_width)
-        return lin.u - boost * s / self.Sb, None
+        pole = self.compensation_pole
+        d_f = pole * memory.d_filtered + (1.0 - pole) * lin.d_hat
+        return lin.u - boost * s / self.Sb - d_f, d_f
+
+    def advance(self, lin, memory, pending, demanded, applied, ops):
+        """w(k+1), open loop, and d_f(k)."""
+        return (*self.block(lin, 'w_next'), pending)
