@@ -1,13 +1,13 @@
-# Tuned by p15035 tune --battery config/scenarios/battery.yaml --budget 120 (differential evolution, 120 evaluations)
-# on 32 runs of each training family, seed 15035. Objective J = mean over training families of 100 (1 - success) + 20 P95 RMS after settling [deg] + 10 max(0, P95 TV / 60 deg - 1) + 10 max(0, P95 max|dD| / 20 deg - 1), equal weights.
-# Training: J 52.25, mean success 58.6%; validation (seed 777): J 51.6, mean success 59.8%.
+# Tuned by p15035 tune --battery config/scenarios/battery.yaml --budget 240 (differential evolution, 240 evaluations)
+# on 128 runs of each training family, seed 15035. Objective J = mean_f l_f + T ln sum_f exp(l_f / T), T = 1, over the training families, with l_f = 100 (s*_f - s_f) / 3 (if s*_f >= 50%) + 100 ln(P95 RMS_f / RMS*_f) / 15 + (10 max(0, P95 TV / 60 deg - 1) + 10 max(0, P95 max|dD| / 20 deg - 1)) / 3; s*_f, RMS*_f: the best success and P95 RMS of every law starting set on the same draws.
+# Training: J 23.79, mean success 60.9%; validation (seed 777): J 25.33, mean success 61.1%.
 # Load: p15035 study --battery FILE --params DIR; controller node: --ros-args --params-file FILE.
 controller:
   ros__parameters:
     law: dsmc
-    q_per_s: 1.0984318983664414
-    eps: 0.16957581633418073
     sliding_poles:
-    - 0.4418011971712275
-    - 0.4418011971712275
-    - 0.4418011971712275
+    - 0.6379319828164954
+    - 0.6379319828164954
+    - 0.6379319828164954
+    q_per_s: 3.588970373595613
+    eps: 1.1982162040347513

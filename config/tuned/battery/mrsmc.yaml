@@ -1,17 +1,17 @@
-# Tuned by p15035 tune --battery config/scenarios/battery.yaml --budget 120 (differential evolution, 120 evaluations)
-# on 32 runs of each training family, seed 15035. Objective J = mean over training families of 100 (1 - success) + 20 P95 RMS after settling [deg] + 10 max(0, P95 TV / 60 deg - 1) + 10 max(0, P95 max|dD| / 20 deg - 1), equal weights.
-# Training: J 44.72, mean success 62.1%; validation (seed 777): J 45.81, mean success 60.9%.
+# Tuned by p15035 tune --battery config/scenarios/battery.yaml --budget 240 (differential evolution, 240 evaluations)
+# on 128 runs of each training family, seed 15035. Objective J = mean_f l_f + T ln sum_f exp(l_f / T), T = 1, over the training families, with l_f = 100 (s*_f - s_f) / 3 (if s*_f >= 50%) + 100 ln(P95 RMS_f / RMS*_f) / 15 + (10 max(0, P95 TV / 60 deg - 1) + 10 max(0, P95 max|dD| / 20 deg - 1)) / 3; s*_f, RMS*_f: the best success and P95 RMS of every law starting set on the same draws.
+# Training: J 11.52, mean success 63.8%; validation (seed 777): J 10.91, mean success 63.5%.
 # Load: p15035 study --battery FILE --params DIR; controller node: --ros-args --params-file FILE.
 controller:
   ros__parameters:
     law: mrsmc
-    phi_r: 0.7988770795516258
     sliding_poles:
-    - 0.3385458362331858
-    - 0.3385458362331858
-    - 0.3385458362331858
+    - 0.27020288957065636
+    - 0.27020288957065636
+    - 0.27020288957065636
     reference_poles:
     - 0.9044
-    - 0.8490728618692962
-    - 0.8490728618692962
-    - 0.8490728618692962
+    - 0.7429323577019695
+    - 0.7429323577019695
+    - 0.7429323577019695
+    phi_r: 0.8281714820379051

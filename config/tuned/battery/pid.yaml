@@ -1,11 +1,11 @@
-# Tuned by p15035 tune --battery config/scenarios/battery.yaml --budget 120 (differential evolution, 120 evaluations)
-# on 32 runs of each training family, seed 15035. Objective J = mean over training families of 100 (1 - success) + 20 P95 RMS after settling [deg] + 10 max(0, P95 TV / 60 deg - 1) + 10 max(0, P95 max|dD| / 20 deg - 1), equal weights.
-# Training: J 42.88, mean success 63.7%; validation (seed 777): J 43.16, mean success 63.3%.
+# Tuned by p15035 tune --battery config/scenarios/battery.yaml --budget 240 (differential evolution, 224 evaluations)
+# on 128 runs of each training family, seed 15035. Objective J = mean_f l_f + T ln sum_f exp(l_f / T), T = 1, over the training families, with l_f = 100 (s*_f - s_f) / 3 (if s*_f >= 50%) + 100 ln(P95 RMS_f / RMS*_f) / 15 + (10 max(0, P95 TV / 60 deg - 1) + 10 max(0, P95 max|dD| / 20 deg - 1)) / 3; s*_f, RMS*_f: the best success and P95 RMS of every law starting set on the same draws.
+# Training: J 4.335, mean success 64.3%; validation (seed 777): J 4.408, mean success 63.4%.
 # Load: p15035 study --battery FILE --params DIR; controller node: --ros-args --params-file FILE.
 controller:
   ros__parameters:
     law: pid
-    pid_time_constant_s: 0.747085693550317
-    pid_kp_s: 0.209384031754155
-    pid_ki: 1.2481284659193763
-    pid_ff_s: 0.48617924031579457
+    pid_time_constant_s: 0.5398363637509918
+    pid_kp_s: 0.33540224840086347
+    pid_ki: 0.9040555115949188
+    pid_ff_s: 0.3017523078534998
