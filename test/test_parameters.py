@@ -72,7 +72,7 @@ def test_every_autopilot_config_parameter_is_set_by_exactly_one_controller_param
     config = P.autopilot_config(ctl)
     # The node's defaults are the core's, except a finite deflection limit on an aircraft
     # and the law: the battery study's recommendation (docs/study.md, "Battery").
-    assert config == AutopilotConfig.of(law='dsmc-kf', elevon_limit_deg=25.0)
+    assert config == AutopilotConfig.of(law='mrsmc', elevon_limit_deg=25.0)
     LateralAutopilot(config)
     scenario = dict(ctl, **P.load_parameters(ROOT / 'config' / 'closed_loop.yaml',
                                              'controller'))
@@ -168,7 +168,9 @@ def test_cli_defaults_are_the_table_defaults():
             assert getattr(args, name) is None, name
     assert cli_common.flag('q_per_s') == '--q-per-s'
     config = cli_common.config_from_args(args)
-    assert (config.q_per_s, config.eps) == (c['q_per_s'].default, c['eps'].default)
+    for name, value in config.gains.values().items():        # the default law's own
+        default = c[name].default
+        assert value == (tuple(default) if isinstance(default, list) else default), name
     assert config.sliding_poles == tuple(c['sliding_poles'].default)
     assert (args.disturbance, args.noise, args.seed, args.gain_scale, args.pole_scale) == (
         0.0, 0.0, 0, 1.0, 1.0)
