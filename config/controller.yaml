@@ -9,6 +9,7 @@
     process_var_deg2: 0.01  # variance of white noise entering with dD [deg^2]
     measurement_var_deg2: 0.04  # variance of the noise on each of phi and psi [deg^2]
     disturbance_var_deg2: 0.001  # random-walk variance of the matched disturbance per sample (0: no disturbance state) [deg^2]
+    disturbance_rate_var_deg2: 0.0  # random-walk variance of the matched disturbance change per sample (0: a constant-disturbance model, > 0: d and d-dot) [deg^2]
     elevon_limit_deg: 25.0  # per-surface deflection limit (inf: none) [deg]
     trim_deg: 0.0  # elevon average dA held for pitch trim [deg]
     sliding_poles: [0.5, 0.5, 0.5]  # poles of the ideal sliding mode (n - 1 of them), inside the unit circle
@@ -38,6 +39,9 @@
     hold_ramp_s: 2.0  # time over which the hold reaches full strength (at least one sample) [s]
     sta_k1: 1.0  # super-twisting proportional gain k1 (implicit), in units of s^(1/2) per second
     sta_k2: 0.5  # super-twisting integral gain k2, in units of s per second squared (0: no integral)
+    reaching_boost: 0.0  # fraction beta by which the reaching pole shrinks far from the surface (0: the linear reaching law (34))
+    reaching_width: 1.0  # |sigma| W at which half the reaching boost acts, in units of the sliding variable
+    compensation_pole: 0.0  # pole a of the low-pass between the disturbance estimate and the control (0: d_hat itself)
     trigger: timer  # timer: step at 1/tau_s on the node clock
     imu_qos: sensor_data  # imu subscription QoS: sensor_data (best effort, MAVROS) or reliable
     reference_ack_topic: ''  # echo each reference received (std_msgs/Float64) on this topic: a lockstep plant_sim syncs on it ('' none)

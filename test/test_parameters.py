@@ -168,7 +168,9 @@ def test_cli_defaults_are_the_table_defaults():
             assert getattr(args, name) is None, name
     assert cli_common.flag('q_per_s') == '--q-per-s'
     config = cli_common.config_from_args(args)
-    assert (config.q_per_s, config.eps) == (c['q_per_s'].default, c['eps'].default)
+    for name, value in config.gains.values().items():        # the default law's own
+        default = c[name].default
+        assert value == (tuple(default) if isinstance(default, list) else default), name
     assert config.sliding_poles == tuple(c['sliding_poles'].default)
     assert (args.disturbance, args.noise, args.seed, args.gain_scale, args.pole_scale) == (
         0.0, 0.0, 0, 1.0, 1.0)
@@ -200,7 +202,7 @@ def test_ros_descriptors_carry_type_unit_range_choices_and_read_only():
     law = descriptors('controller')['law']
     assert law.type == ParameterType.PARAMETER_STRING
     assert law.additional_constraints == ('one of dsmc, mrsmc, dsmc-de, pid, lqr, dsmc-kf, '
-                                          'dsmc-hold, dsmc-sta')
+                                          'dsmc-hold, dsmc-sta, mrsmc-kf')
     assert descriptors('controller')['tau_s'].read_only
     assert np.isclose(descriptors('plant_sim')['yaw_origin_rad'].floating_point_range[0]
                       .to_value, 2 * math.pi)
