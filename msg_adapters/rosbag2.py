@@ -17,11 +17,20 @@ so no message is re-encoded:
   hashes, start time and duration: what ``ros2 bag info`` reads (checked here with
   rosbags' rosbag2 Reader, an independent reader; rosbag2 itself is not on the index).
 
-A recorder killed mid-run (SIGKILL: no summary, no footer) leaves a bag the normal
-readers refuse; :meth:`BagWriter.checkpoint` (the recorder calls it every
-``CHECKPOINT_PERIOD_S``) ends the chunk in progress on disk and rewrites metadata.yaml,
-so :func:`recover` (``p15035 bag-recover DIR``) can rebuild a complete bag from every
-message written before the last checkpoint.
+Durability: the recorder's MCAP file is unchunked (MCAP allows Message records
+directly in the data section) and each message is handed to the kernel as it is
+written (one ``write`` per message: 12 us per message measured, against 22 us for
+zstd chunks, about 6 times the bytes of zstd chunks), so a recorder killed with
+SIGKILL leaves every message it wrote on disk, at most the one being written cut
+short. The file then lacks its summary and footer, which the normal readers need;
+:func:`recover` (``p15035 bag-recover DIR``) reads it record by record up to the cut
+and writes a complete, chunked and indexed bag from every message on disk.
+:meth:`BagWriter.checkpoint` (the recorder calls it every ``CHECKPOINT_PERIOD_S``)
+rewrites metadata.yaml. An unindexed MCAP is read in file order (rosbags refuses one
+whose log times go back), so log times never decrease within a bag: a message that
+arrives with an earlier node clock than the last one written (a ``/clock`` message is
+logged at the time it carries, which the node clock reaches a moment later) is logged
+at the last time.
 """
 
 from __future__ import annotations
@@ -200,7 +209,8 @@ class BagWriter:
         self.path.mkdir(parents=True)
         self.file_name = f'{self.path.name}_0.mcap'
         self._file = (self.path / self.file_name).open('wb')
-        self._writer = Writer(self._file, compression=CompressionType.ZSTD)
+        # Unchunked: each message reaches the file as it is written (see the module notes).
+        self._writer = Writer(self._file, use_chunking=False)
         self._writer.start(profile=Profile.ROS2, library='p15035_autopilot recorder (mcap)')
         self._schemas: dict[str, int] = {}
         self.topics: dict[str, Topic] = {}
@@ -210,10 +220,10 @@ class BagWriter:
         self.checkpoint()  # metadata.yaml from the start: the folder is a bag at once
 
     def checkpoint(self) -> None:
-        """Put everything written so far on disk (chunk ended, flushed); update metadata.yaml."""
+        """Update metadata.yaml with what was written so far (the messages are on disk)."""
         if self.closed:
             return
-        self._writer.flush()
+        self._file.flush()
         _write_metadata(self.path, self.metadata(), complete=False)
 
     def add_topic(self, name: str, datatype: str, offered_qos: list[dict],
@@ -236,11 +246,17 @@ class BagWriter:
         return topic
 
     def write(self, topic: Topic, data: bytes, log_time_ns: int, publish_time_ns: int) -> None:
-        """Write one serialized (CDR) message of a registered topic."""
+        """Write one serialized (CDR) message of a registered topic, on to the kernel.
+
+        The log time is at least the last one written (see the module notes).
+        """
         if self.closed:
             return
+        if self.end_ns is not None and log_time_ns < self.end_ns:
+            log_time_ns = self.end_ns
         self._writer.add_message(topic.channel_id, log_time=int(log_time_ns), data=bytes(data),
                                  publish_time=int(publish_time_ns), sequence=topic.count)
+        self._file.flush()  # one write(2): survives a SIGKILL of this process
         topic.count += 1
         self.start_ns = (log_time_ns if self.start_ns is None
                          else min(self.start_ns, log_time_ns))
@@ -302,9 +318,9 @@ def recover(path: str | Path) -> dict:
     """Rebuild the bag directory ``path`` of a recorder that was killed; return counts.
 
     Reads the MCAP file record by record up to the first incomplete one (a killed
-    writer leaves a chunk half written), writes a complete MCAP (summary, footer) with
-    the same schemas, channels and messages through a temporary name, and a new
-    metadata.yaml. The original file is kept as ``NAME.mcap.orig``. A bag that was
+    writer leaves at most the message it was writing cut short), writes a complete,
+    chunked MCAP (summary, footer) with the same schemas, channels and messages through
+    a temporary name, and a new metadata.yaml. The original file is kept as ``NAME.mcap.orig``. A bag that was
     finished is left as it is.
     """
     from mcap.exceptions import McapError

@@ -58,9 +58,8 @@ def test_montecarlo_too_large_for_the_disk_is_refused_before_any_run(tmp_path):
     result = run_on_tmpfs([P15035, 'montecarlo', '--scenario',
                            str(ROOT / 'config/scenarios/robust.yaml'), '--runs', '300',
                            '--laws', 'dsmc,pid', '--out', str(disk / 'mc')], disk, '8k')
-    err = result.stderr.strip().splitlines()
-    assert result.returncode == 2 and 'Traceback' not in result.stderr
-    assert 'writes about' in err[-1] and 'free' in err[-1]
+    err = _one_clear_line(result)  # the machine's state, not a bad argument: exit 1
+    assert 'writes about' in err and 'free' in err and 'nothing written' in err, err
     assert listing(result.stdout) == {}
 
 

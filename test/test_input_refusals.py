@@ -42,7 +42,7 @@ def test_the_footprint_grows_with_runs_steps_and_laws():
 
 def test_runs_beyond_the_disk_are_refused(tmp_path, monkeypatch):
     monkeypatch.setattr(mc_cli.shutil, 'disk_usage', lambda p: type('U', (), {'free': 10**6}))
-    with pytest.raises(ValueError, match=r'writes about .* under .*, 1 MB free'):
+    with pytest.raises(OSError, match=r'writes about .*, 1 MB free; nothing written'):
         mc_cli.check_footprint(10 ** 5, 300, 5, 1000, tmp_path)
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import errno
 import json
 import os
 from pathlib import Path
@@ -128,9 +129,11 @@ def _size(n: float) -> str:
 
 def check_footprint(runs: int, steps: int | None, laws: int, chunk_runs: int,
                     out: Path) -> None:
-    """Refuse (ValueError, one line) a study that cannot fit in memory or on disk.
+    """Refuse a study that cannot fit in memory (ValueError) or on disk (OSError ENOSPC).
 
-    ``steps`` None: the check before the scenario is read (with the shortest run).
+    ``steps`` None: the check before the scenario is read (with the shortest run). Too
+    little free disk is the machine's state, not a bad argument: an ``OSError`` (the
+    command's one line and exit 1, as a disk that fills while writing), not exit 2.
     """
     memory, disk = footprint(runs, steps or 2, laws, chunk_runs)
     what = (f'--runs {runs} x {laws} laws' + (f' x {steps} steps' if steps else '')
@@ -142,7 +145,8 @@ def check_footprint(runs: int, steps: int | None, laws: int, chunk_runs: int,
                          f'available: use fewer runs{hint}')
     free = shutil.disk_usage(_existing(out)).free
     if disk > free:
-        raise ValueError(f'{what} writes about {_size(disk)} under {out}, {_size(free)} free')
+        raise OSError(errno.ENOSPC, f'no space left on the device: {what} writes about '
+                      f'{_size(disk)}, {_size(free)} free; nothing written', str(out))
 
 
 def _existing(path: Path) -> Path:

@@ -5,7 +5,12 @@ the ``topics`` parameter), with the QoS rosbag2 picks from the offered ones (rel
 unless a publisher is best effort, transient local only if every publisher is), and
 writes the CDR bytes as received into ``<path>/<name>_0.mcap`` with rosbag2's channel
 metadata (``offered_qos_profiles``, ``topic_type_hash``); ``metadata.yaml`` is written
-when the node stops (SIGINT, SIGTERM). See :mod:`msg_adapters.rosbag2` for the format.
+at start, every ``CHECKPOINT_PERIOD_S`` and when the node stops (SIGINT, SIGTERM). Each
+message reaches the file as it is written, so a recorder killed with SIGKILL loses at
+most the one in progress (``p15035 bag-recover DIR`` then makes the bag complete). See
+:mod:`msg_adapters.rosbag2` for the format. At log level debug (``--ros-args
+--log-level recorder:=debug``) each message received is logged (``received TOPIC #N``)
+before it is written: the count a killed recorder had received.
 
 Time: ``log_time`` is this node's clock when a message arrives, so with
 ``use_sim_time`` (lockstep) the bag's timeline is the simulated time; a ``/clock``
@@ -33,6 +38,7 @@ from msg_adapters import ros as adapters
 from msg_adapters import rosbag2
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.logging import LoggingSeverity
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -43,7 +49,7 @@ CLOCK_TYPE = 'rosgraph_msgs/msg/Clock'
 
 
 CHECKPOINT_PERIOD_S = 0.2
-"""The recording reaches the disk this often (one sample of the 5 Hz loop) [s]."""
+"""metadata.yaml is rewritten this often [s] (the messages reach the disk one by one)."""
 
 
 def subscription_qos(offered: list, depth: int) -> QoSProfile:
@@ -78,8 +84,8 @@ class Recorder(Node):
         self.create_timer(float(values['discovery_period_s']), self._discover, clock=wall)
         self.create_timer(float(values['diagnostics_period_s']), self._on_diagnostics_timer,
                           clock=wall)
-        # On disk every CHECKPOINT_PERIOD_S (chunk ended, metadata.yaml updated): a
-        # recorder killed with SIGKILL loses at most that much (p15035 bag-recover DIR).
+        # metadata.yaml follows the bag every CHECKPOINT_PERIOD_S (the messages are on
+        # disk as they come: a SIGKILL loses at most one; p15035 bag-recover DIR).
         self.create_timer(CHECKPOINT_PERIOD_S, self.bag.checkpoint, clock=wall)
         clock = 'sim time (/clock)' if self.get_parameter('use_sim_time').value else 'wall time'
         self.get_logger().info(
@@ -119,6 +125,8 @@ class Recorder(Node):
             return
         stamped = bool(rosbag2.stamp_field(cls))
         is_clock = datatype == CLOCK_TYPE
+        logger = self.get_logger()
+        each = logger.is_enabled_for(LoggingSeverity.DEBUG)  # the count, for a kill test
 
         def on_message(data: bytes, record=record) -> None:
             now = self.get_clock().now().nanoseconds
@@ -127,6 +135,8 @@ class Recorder(Node):
                 stamp = now
             elif is_clock:
                 now = stamp  # a /clock message is logged at the time it sets
+            if each:
+                logger.debug(f'received {topic} #{record.count + 1}')
             self.bag.write(record, data, now, stamp)
 
         self.subscriptions_by_topic[topic] = self.create_subscription(

@@ -85,9 +85,10 @@ def output_error(exc: OSError, what: str = 'output') -> str:
     name = errno.errorcode.get(exc.errno or 0, 'error')
     where = f' ({exc.filename})' if getattr(exc, 'filename', None) else ''
     reason = exc.strerror or str(exc)
-    if exc.errno == errno.ENOSPC:
+    if exc.errno == errno.ENOSPC and not reason.startswith('no space left'):
         reason = 'no space left on the device'
-    return f'cannot write {what}{where}: {reason} [{name}]; no partial file was left'
+    tail = '' if 'nothing written' in reason else '; no partial file was left'
+    return f'cannot write {what}{where}: {reason} [{name}]{tail}'
 
 
 def is_output_error(exc: BaseException) -> bool:
