@@ -2,9 +2,13 @@
 
 A wall-clock controller (timer trigger, 5 Hz) fed by a probe's Imu at 20 Hz. Each
 probe request must be answered within 1 s, nothing invalid accepted, and the commands
-keep flowing (the largest gap between two commands is measured and printed with the
-load). Then a seeded fuzz of ``P15035_PARAM_FUZZ`` (default 500) SetParameters requests
-over the live service. Domains 96-97.
+keep flowing: no gap between two commands longer than one sample plus an allowance
+(:func:`gap_limit`), printed with the load. Then a seeded fuzz of ``P15035_PARAM_FUZZ``
+(default 500) SetParameters requests over the live service. Domains 96-97.
+
+The gap is measured on the commands' stamps: in timer mode the controller stamps each
+command with its clock when the step ran, so the gap is the control path's own, not
+the probe's delivery (also printed: the gap between receipts in the probe).
 """
 
 from __future__ import annotations
@@ -32,12 +36,30 @@ RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 ANSWER_WITHIN_S = 1.0
 TAU_S = 0.2
 FUZZ_REQUESTS = int(os.environ.get('P15035_PARAM_FUZZ', '500'))
-GAP_LIMIT_S = 2.0
-"""Largest gap between two commands this test allows. The issue's target is one sample
-(0.2 s): met by the four requests (0.20 s measured at load 9-11), not by the fuzz on a
-machine at load 10-16 (0.6-1.6 s measured: a change waits up to DESIGN_WAIT_S = 0.3 s for
-its design, twice when the mrsmc reference model is checked too). The gaps are printed
-with the load."""
+BASELINE_S = 4.0
+"""Commands watched before any request: the gaps the machine alone makes."""
+ONE_PARAMETER_S = 0.03
+"""One parameter's work [s] (rclpy's, the checks, a design of the paper's model): the
+budget is checked before each parameter, so a request may overrun it by this much
+(measured in-process: 10-30 ms at load 9-11)."""
+SCHEDULING_S = 0.05
+"""Scheduling allowance on an idle machine [s]: a 5 Hz timer on a 2-core machine wakes
+within a few ms (measured at idle: the largest gap over a run 0.2 s + 5-15 ms)."""
+
+
+def gap_limit(baseline_gap_s: float) -> float:
+    """Largest gap between two commands allowed while parameters are being set [s].
+
+    One sample (TAU_S), plus the most one request may hold the executor that also runs
+    the step (the controller's PARAMETER_BUDGET_S and ONE_PARAMETER_S: the step due
+    during a request runs right after it), plus what the OS alone delays a step at
+    this load: the larger of
+    SCHEDULING_S and the excess over a sample of the largest gap seen with no request
+    at all (BASELINE_S before the requests, on the same processes).
+    """
+    from p15035_autopilot.nodes.controller import PARAMETER_BUDGET_S
+    return (TAU_S + PARAMETER_BUDGET_S + ONE_PARAMETER_S
+            + max(SCHEDULING_S, baseline_gap_s - TAU_S))
 
 
 class Live:
@@ -48,9 +70,9 @@ class Live:
         cleanup.append(self.probe)
         node = self.probe.node
         self.imu = node.create_publisher(Imu, 'imu', RELIABLE)
-        self.commands: list[float] = []
-        node.create_subscription(JointState, 'elevons',
-                                 lambda m: self.commands.append(time.monotonic()), RELIABLE)
+        self.commands: list[tuple[float, int]] = []  # (received [s], stamp [ns])
+        node.create_subscription(JointState, 'elevons', lambda m: self.commands.append(
+            (time.monotonic(), adapters.stamp_to_ns(m.header.stamp))), RELIABLE)
         node.create_timer(0.05, lambda: self.imu.publish(adapters.attitude_to_imu(
             2.0, 0.0, node.get_clock().now().nanoseconds)))
         self.ctl = NodeProcess('controller', domain_id, {'trigger': 'timer'})
@@ -59,6 +81,10 @@ class Live:
         self.get_client = node.create_client(GetParameters, '/controller/get_parameters')
         assert self.set_client.wait_for_service(timeout_sec=30.0)
         self.probe.wait_until(lambda: len(self.commands) > 10, 20, 'commands')
+        t0 = time.monotonic()
+        self.probe.spin_for(BASELINE_S)
+        self.baseline = self.largest_gap(t0)
+        self.limit = gap_limit(self.baseline[0])
 
     def request(self, params: list) -> tuple[list, float]:
         """Send one SetParameters request; (results, seconds to the answer)."""
@@ -76,9 +102,19 @@ class Live:
             type('P', (), {'name': n, 'value': v})()).value
             for n, v in zip(names, future.result().values)}
 
-    def largest_gap(self, since: float) -> float:
-        t = [c for c in self.commands if c >= since]
-        return max((b - a for a, b in zip(t, t[1:])), default=math.inf)
+    def largest_gap(self, since: float) -> tuple[float, float]:
+        """Largest gap [s] between two commands received since ``since``: (stamps, receipts)."""
+        got = [c for c in self.commands if c[0] >= since]
+        stamps = [c[1] * 1e-9 for c in got]
+        received = [c[0] for c in got]
+        return tuple(max((b - a for a, b in zip(t, t[1:])), default=math.inf)
+                     for t in (stamps, received))
+
+    def report(self, gap: tuple[float, float]) -> str:
+        return (f'largest command gap {gap[0]:.3f} s (stamps; receipts {gap[1]:.3f} s), '
+                f'limit {self.limit:.3f} s = one sample {TAU_S:g} s + parameter budget + '
+                f'scheduling (baseline with no request {self.baseline[0]:.3f} s), '
+                f'load {os.getloadavg()[0]:.1f}')
 
 
 def _msg(name, value):
@@ -114,10 +150,9 @@ def test_the_requests_that_froze_the_controller(cleanup, tmp_path):
     assert all(r.startswith(('busy:', 'designing:')) for r in refused), refused[:3]
     live.probe.spin_for(1.0)
     gap = live.largest_gap(t_start)
-    print(f'\nlargest command gap {gap:.3f} s through the four requests '
-          f'(load {os.getloadavg()[0]:.1f}); 200-parameter request answered in {took:.3f} s, '
-          f'{len(refused)} refused as busy')
-    assert gap < GAP_LIMIT_S
+    print(f'\nfour requests: {live.report(gap)}; 200-parameter request answered in '
+          f'{took:.3f} s, {len(refused)} refused as busy')
+    assert gap[0] <= live.limit, live.report(gap)
     assert live.ctl.alive() and live.ctl.sigint() == 0
 
 
@@ -163,7 +198,7 @@ def test_parameter_fuzz_over_the_live_service(cleanup):
         assert len(results) == len(msgs)
         accepted += sum(r.successful for r in results)
         assert all(r.successful or r.reason for r in results), (i, params)
-        if any(r.reason.startswith('busy:') for r in results):
+        if any(r.reason.startswith(('busy:', 'designing:')) for r in results):
             busy += 1
             live.probe.spin_for(0.3)  # as a client would: send again later
         if i % 50 == 49:
@@ -171,8 +206,8 @@ def test_parameter_fuzz_over_the_live_service(cleanup):
     LateralAutopilot(autopilot_config(live.values()))
     gap = live.largest_gap(t_start)
     print(f'\nfuzz: {FUZZ_REQUESTS} requests, {accepted} parameters accepted, {busy} '
-          f'requests answered busy, slowest answer {slowest:.3f} s, largest command gap '
-          f'{gap:.3f} s (load {os.getloadavg()[0]:.1f})')
+          f'requests answered busy or designing, slowest answer {slowest:.3f} s; '
+          + live.report(gap))
     assert FUZZ_REQUESTS < 500 or accepted > 50
-    assert gap < GAP_LIMIT_S
+    assert gap[0] <= live.limit, live.report(gap)
     assert live.ctl.alive() and live.ctl.sigint() == 0

@@ -22,6 +22,11 @@ RECORDER_EXIT_AFTER_S = 2.5
 def controller() -> int:
     """Console script ``controller``."""
     install(NODE_EXIT_AFTER_S)
+    # BLAS on one thread (as the p15035 command), set before numpy loads OpenBLAS: a
+    # second BLAS thread only spins on a busy machine (a Kalman design on a parameter
+    # change: 30 ms with the default threads, 13 ms with one, at load 10).
+    import os
+    os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
     from ..nodes.controller import main
     return main()
 
@@ -50,7 +55,7 @@ def mavlink_bridge() -> int:
 def recorder() -> int:
     """Console script ``recorder``."""
     # Longer than the nodes: finishing the MCAP summary takes a moment; a teardown that
-    # hangs still ends (its bag is on disk up to the last 0.2 s checkpoint: bag-recover).
+    # hangs still ends (its messages are on disk as they came: bag-recover).
     install(RECORDER_EXIT_AFTER_S)
     from ..nodes.recorder import main
     return main()

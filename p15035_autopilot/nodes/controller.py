@@ -81,19 +81,18 @@ from ..params.tables import autopilot_config, CONTROLLER, heading_loop
 
 LOG_THROTTLE_S = 1.0
 DIAGNOSTICS_PERIOD_S = 1.0
-PARAMETER_BUDGET_S = 0.25
+PARAMETER_BUDGET_S = 0.04
 """Time [s] the parameters of one SetParameters request (rclpy runs the callbacks once per
-parameter, back to back) may take in the executor (checks, designs, applying): past it,
-the rest of the request is refused at once ('busy', send again), so a burst (200
-parameters in one request, 7.5 s before) cannot stop the commands, and every request is
-answered."""
+parameter, back to back) may hold the executor, waits for the worker included: past it,
+the rest of the request is refused at once ('busy', send again). The executor also
+runs the control step, so this bounds how late a parameter request can make a step
+(the step due during the request runs right after it): a 200-parameter request took
+7.5 s before any budget, 0.25 s with the first one."""
 BURST_GAP_S = 0.01
 """Callbacks closer than this belong to one request (the next request needs a round trip)."""
-DESIGN_WAIT_S = 0.3
-"""How long a parameter change waits for its design (run in a worker thread, the current
-design flying meanwhile); a longer design is refused ('designing: send it again'), and
-the same change is accepted at once when sent again after the design finished."""
-DESIGNS_KEPT = 8
+BUILDS_KEPT = 8
+"""Candidates (the values, their design) remembered: sent again, a change is answered at
+once; the older ones not yet started are dropped."""
 RESTART_ONLY = ('use_sim_time',)
 """Parameters that change the node's timing: read only after start-up (restart the node)."""
 SUPERVISION_PERIOD_S = 0.2
@@ -144,20 +143,19 @@ class Controller(LifecycleNode):
         self._last_failsafe = self.failsafe.state
         self.entities: list = []  # made by configure, destroyed by cleanup / shutdown
         self.finished = False  # set by shutdown: spin() returns, the process exits 0
-        self._designs: dict = {}  # AutopilotConfig -> Future of its LateralAutopilot
+        # values key -> Future of _build(values): (config, autopilot, heading loop)
+        self._builds: dict = {}
         self._design_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix='design')
-        self._config_memo: tuple = (None, None)  # (values key, AutopilotConfig)
         self._burst = [0.0, -1.0]  # parameter work of the request in progress [s], end
+        self._callback_start = None  # time.monotonic() when the parameter being set began
         self._start_values = {name: self._p(name) for name in RESTART_ONLY}
         self._cache_parameters([])
 
         validator = on_set_validator('controller', self._values, self._candidate,
                                      self.get_logger().warning)
         self.add_on_set_parameters_callback(self._refuse_restart_only)
-        self.add_on_set_parameters_callback(lambda ps: self._timed(validator, ps))
-        self.add_on_set_parameters_callback(self._refuse_when_busy)  # rclpy: runs first
-        self.add_post_set_parameters_callback(
-            lambda ps: self._timed(self._on_parameters_set, ps))
+        self.add_on_set_parameters_callback(validator)
+        self.add_post_set_parameters_callback(self._on_parameters_set)
         self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.create_service(SetBool, '~/engage', self._on_engage)
         # Diagnostics also when no step runs (unconfigured, inactive, waiting for inputs,
@@ -363,87 +361,118 @@ class Controller(LifecycleNode):
                     f'(it is {self._start_values[p.name]}): restart the node to change it')
         return SetParametersResult(successful=True)
 
-    def _timed(self, callback, *args):
-        """Run ``callback(*args)`` and count its time against the request's budget."""
-        t0 = time.monotonic()
-        try:
-            return callback(*args)
-        finally:
-            t1 = time.monotonic()
-            self._burst = [self._burst[0] + (t1 - t0), t1]
+    def set_parameters_atomically(self, parameter_list):
+        """Set parameters (rclpy's SetParameters service calls this once per parameter).
 
-    def _refuse_when_busy(self, parameters):
-        """Refuse at once once the request in progress used its PARAMETER_BUDGET_S."""
+        Counts the time of each call, rclpy's own work included, against the request's
+        PARAMETER_BUDGET_S, and refuses the rest of the request at once ('busy', send
+        again) once it is spent: the executor that runs the parameter work also runs the
+        control step.
+        """
         from rcl_interfaces.msg import SetParametersResult
+        t0 = time.monotonic()
         spent, end = self._burst
-        if time.monotonic() - end > BURST_GAP_S:  # a new request
-            self._burst = [0.0, time.monotonic()]
-            return SetParametersResult(successful=True)
-        if spent > PARAMETER_BUDGET_S:
+        if t0 - end > BURST_GAP_S:  # a new request
+            spent = 0.0
+        elif spent > PARAMETER_BUDGET_S:
+            self._burst = [spent, time.monotonic()]
             return SetParametersResult(
-                successful=False, reason=f'busy: this request took {spent:.2f} s of parameter '
+                successful=False, reason=f'busy: this request took {spent:.3f} s of parameter '
                 f'work (budget {PARAMETER_BUDGET_S:g} s, so that the commands keep flowing): '
                 'send the rest again')
-        return SetParametersResult(successful=True)
-
-    def _design(self, config):
-        """Return ``config``'s autopilot, designed in the worker thread (ValueError if refused).
-
-        The executor waits at most DESIGN_WAIT_S; a longer design goes on in the worker
-        and the change is refused for now ('designing'): sent again once it is done, it
-        is accepted at once. The post-set callback flies the design made here.
-        """
-        future = self._designs.get(config)
-        if future is None:
-            while len(self._designs) >= DESIGNS_KEPT:
-                self._designs.pop(next(iter(self._designs)))
-            future = self._designs[config] = self._design_pool.submit(LateralAutopilot, config)
+        self._burst, self._callback_start = [spent, t0], t0
         try:
-            return future.result(timeout=DESIGN_WAIT_S)
-        except FutureTimeout:
-            raise ValueError(f'designing: the law takes longer than {DESIGN_WAIT_S:g} s to '
-                             'design; it goes on off the control path (the current design '
-                             'flies): send the change again in a moment') from None
+            return super().set_parameters_atomically(parameter_list)
+        finally:
+            t1 = time.monotonic()
+            self._burst, self._callback_start = [spent + (t1 - t0), t1], None
 
-    def _config(self, values: dict):
-        """Return the AutopilotConfig of ``values``, remembered for the same values (post-set)."""
-        key = tuple((k, tuple(v) if isinstance(v, list) else v) for k, v in values.items())
-        if self._config_memo[0] != key:
-            self._config_memo = (key, autopilot_config(values))
-        return self._config_memo[1]
+    def _budget_left(self) -> float:
+        """Return what is left [s] of the request's PARAMETER_BUDGET_S (this call included)."""
+        if self._callback_start is None:  # set from inside the node: no request
+            return PARAMETER_BUDGET_S
+        spent = self._burst[0] + time.monotonic() - self._callback_start
+        return max(0.0, PARAMETER_BUDGET_S - spent)
+
+    @staticmethod
+    def _key(values: dict) -> tuple:
+        return tuple((k, tuple(v) if isinstance(v, list) else v) for k, v in values.items())
+
+    @staticmethod
+    def _build(values: dict):
+        """Return what ``values`` fly: (AutopilotConfig, LateralAutopilot, HeadingLoop).
+
+        Runs in the worker thread (reading and checking a model file, designing): never
+        on the control path. Raises ValueError (or TypeError, OSError) with the reason.
+        """
+        config = autopilot_config(values)
+        check_qualified(values['model'], values['allow_unqualified_model'])
+        return config, LateralAutopilot(config), heading_loop(values)
+
+    def _built(self, values: dict, wait_s: float):
+        """Return ``_build(values)``; wait at most ``wait_s`` for it.
+
+        The build (the table's checks, reading and checking a model file, the design:
+        1-30 ms for the paper's model, 3 s for the factored model's first design) runs
+        in the worker thread; one not done within ``wait_s`` goes on off the control
+        path (the current design flies): the change is refused for now ('designing'),
+        and accepted or refused at once when it is sent again.
+        """
+        key = self._key(values)
+        future = self._builds.get(key)
+        if future is None:
+            future = self._remember(key, self._design_pool.submit(self._build, values))
+        try:
+            return future.result(timeout=wait_s)
+        except FutureTimeout:
+            raise ValueError(
+                'designing: checking and designing these values takes longer than this '
+                f"request's parameter budget ({PARAMETER_BUDGET_S:g} s); it goes on off the "
+                'control path (the current design flies): send the change again in a '
+                'moment') from None
+
+    def _remember(self, key: tuple, future):
+        while len(self._builds) >= BUILDS_KEPT:
+            self._builds.pop(next(iter(self._builds))).cancel()  # if not yet started
+        self._builds[key] = future
+        return future
 
     def _candidate(self, values: dict) -> None:
-        """Build what a set of ``values`` would fly (raise with the reason if refused).
+        """Check what a set of ``values`` would fly (raise with the reason if refused).
 
         Unconfigured, only the table's checks apply: configure designs (and may refuse).
+        The heavy part runs in the worker (:meth:`_built`); the executor waits for it
+        only within the request's budget.
         """
         self._limits(values)
         if self.autopilot is None:
             return
-        config = self._config(values)
-        check_qualified(values['model'], values['allow_unqualified_model'])
-        if config != self.autopilot.config:
-            self._design(config)
-        heading_loop(values)
+        self._built(values, self._budget_left())
 
     def _on_parameters_set(self, parameters) -> None:
-        """Apply an accepted set: re-design the law, the heading loop, the failsafe hold."""
+        """Apply an accepted set: fly the design checked a moment ago, heading loop, limits.
+
+        The new autopilot replaces the old one in one assignment between two steps (both
+        run in the executor thread): a step flies the old design or the new one, whole.
+        """
         values = self._values()
         if self.autopilot is None:  # unconfigured: configure designs from the values
             self._cache_parameters(parameters)
             return
+        future = self._builds.pop(self._key(values), None)
         try:
-            config = self._config(values)
-            if config != self.autopilot.config:
-                # The candidate's design (validated a moment ago): no second solve.
-                future = self._designs.pop(config, None)
-                self.autopilot = (future.result() if future is not None and future.done()
-                                  else LateralAutopilot(config))
-                self.get_logger().info(f're-designed the law: {config}')
-            heading = heading_loop(values)
-        except (ValueError, TypeError) as exc:  # validated in on-set: not expected
+            # Validated a moment ago: done, unless the values were set another way.
+            built = (future.result() if future is not None and future.done()
+                     else self._build(values))
+        except (ValueError, TypeError, OSError) as exc:  # validated in on-set: not expected
             self.get_logger().error(f'parameter change not applied: {exc}')
         else:
+            config, autopilot, heading = built
+            if config != self.autopilot.config:
+                self.autopilot = autopilot
+                # Names only: the whole config is long to format and write (ms).
+                self.get_logger().info(f're-designed the law ({config.law}): '
+                                       + ', '.join(p.name for p in parameters) + ' changed')
             if (heading.gain, heading.integral_gain_per_s, heading.bank_limit_deg) != (
                     self.heading.gain, self.heading.integral_gain_per_s,
                     self.heading.bank_limit_deg):
