@@ -138,6 +138,7 @@ class Controller(LifecycleNode):
         self._last_imu: tuple[int, int] | None = None  # (stamp, received) accepted [ns]
         self.lifecycle = 'unconfigured'  # the state label, kept for the diagnostics
         self.configure_error = ''  # why the last configure failed
+        self._autostarting = False  # configure at start-up: its error ends the process
         self.commanding = False  # the law's commands reach the surface topics
         self.ramp: list = []  # disengage commands still to publish (see on_deactivate)
         self._last_failsafe = self.failsafe.state
@@ -169,8 +170,10 @@ class Controller(LifecycleNode):
                 f'{self.get_fully_qualified_name()} configure, then activate (or call '
                 f'{self.resolve_service_name("~/engage")} with true)')
             return
+        self._autostarting = True
         if self.trigger_configure() != SUCCESS:
             raise ValueError(f'configure failed: {self.configure_error}')
+        self._autostarting = False
         if self.trigger_activate() != SUCCESS:
             raise ValueError('activate failed')
 
@@ -192,7 +195,8 @@ class Controller(LifecycleNode):
             limits = self._limits(values, config.tau_s)
         except (ValueError, TypeError, OSError) as exc:
             self.configure_error = ' '.join(str(exc).split())
-            self.get_logger().error(f'configure failed: {self.configure_error}')
+            if not self._autostarting:  # at autostart: the process's one line says it
+                self.get_logger().error(f'configure failed: {self.configure_error}')
             self._publish_diagnostics(self._now_ns())
             return FAILURE
         self.configure_error = ''
