@@ -37,7 +37,7 @@ ANSWER_WITHIN_S = 1.0
 
 
 def _forced_model(tmp_path: Path) -> Path:
-    """identify --force on a roll buried in noise of twice its size: unqualified, designable."""
+    """Return an identify --force model of a roll buried in noise: unqualified, designable."""
     t, phi, psi, u, _, _ = paper_form_log()
     noisy = phi + 2.0 * np.std(phi) * np.random.default_rng(2).standard_normal(len(t))
     log = tmp_path / 'noisy.csv'
