@@ -35,8 +35,10 @@ UP_TIMEOUT_S = 90.0
 def _runner(kind: str, out: Path, domain_id: int) -> list[str]:
     py = [sys.executable, '-m']
     if kind == 'closed_loop':
+        # 20000 lockstep steps: 25 s or more, so a stop at most seconds in is mid-run; the
+        # runner's offline reference run of 100000 took 2.9 s of CPU per repetition.
         return py + ['p15035_autopilot.cli.closed_loop', '--out', str(out), '--steps',
-                     '100000', '--domain-id', str(domain_id), '--timeout', '300']
+                     '20000', '--domain-id', str(domain_id), '--timeout', '300']
     if kind == 'mavlink_demo':
         return py + ['p15035_autopilot.cli.mavlink_demo', '--out', str(out),
                      '--duration-s', '300']
@@ -76,9 +78,20 @@ def kill_runner_mid_run(kind: str, tmp_path: Path, domain_id: int,
                 NODES_UP[kind]:
             assert runner.poll() is None, (tmp_path / f'{kind}.log').read_text()[-2000:]
             assert time.monotonic() < deadline, (
-                f'{kind}: nodes not up: ' + (tmp_path / f'{kind}.log').read_text()[-2000:])
+                f'{kind}: nodes not up within {UP_TIMEOUT_S:g} s (load '
+                f'{os.getloadavg()[0]:.1f}); running: '
+                + '; '.join(reaper.command_line(p)[:120] for p in reaper.descendants(runner.pid))
+                + '; log: ' + (tmp_path / f'{kind}.log').read_text()[-2000:])
             time.sleep(0.05)
-        time.sleep(2.0)  # mid-run: the nodes are stepping
+        if sigint_all:  # mid-run: the lockstep has started (the nodes are stepping)
+            started = out / 'plant_sim.log'
+            while not (started.exists() and 'start received' in started.read_text()):
+                assert runner.poll() is None, (tmp_path / f'{kind}.log').read_text()[-2000:]
+                assert time.monotonic() < deadline, f'{kind}: no lockstep start'
+                time.sleep(0.05)
+            time.sleep(0.5)
+        else:
+            time.sleep(2.0)  # mid-run: the nodes are up (stepping, or still starting)
         children = list(reaper.descendants(runner.pid))
         if sigint_all:
             for pid in [runner.pid, *children]:
@@ -89,6 +102,8 @@ def kill_runner_mid_run(kind: str, tmp_path: Path, domain_id: int,
                 runner.wait(GONE_WITHIN_S)
             except subprocess.TimeoutExpired:
                 return time.monotonic() - t_signal, [f'{runner.pid} the runner itself']
+            said = (tmp_path / f'{kind}.log').read_text()
+            assert 'stopped by SIGINT' in said, said[-2000:]  # a real stop, not the run's end
         else:
             runner.kill()
             runner.wait()
@@ -142,11 +157,17 @@ def test_a_second_main_job_beside_an_orphaned_plant_sim_is_refused(tmp_path):
 
 def test_simultaneous_sigint_of_the_main_job_leaves_nothing(tmp_path):
     """The issue's 1-in-70 teardown hang: SIGINT to all at once, ``P15035_SIGINT_REPEATS``."""
-    worst = 0.0
+    worst, t0 = 0.0, time.monotonic()
     for i in range(SIGINT_REPEATS):
-        seconds, left = kill_runner_mid_run('closed_loop', tmp_path / str(i), 92,
-                                            sigint_all=True)
+        try:
+            seconds, left = kill_runner_mid_run('closed_loop', tmp_path / str(i), 92,
+                                                sigint_all=True)
+        except AssertionError as exc:
+            raise AssertionError(f'repetition {i}: {exc}') from None
         assert left == [], f'repetition {i}: left running {GONE_WITHIN_S} s after SIGINT: {left}'
         worst = max(worst, seconds)
+        if i % 10 == 9:
+            print(f'{i + 1} stops, worst {worst:.2f} s, {time.monotonic() - t0:.0f} s so far '
+                  f'(load {os.getloadavg()[0]:.1f})', flush=True)
     print(f'closed_loop: {SIGINT_REPEATS} x simultaneous SIGINT, gone after at most '
           f'{worst:.2f} s (load {os.getloadavg()[0]:.1f})')
