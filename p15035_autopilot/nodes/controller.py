@@ -468,7 +468,7 @@ class Controller(LifecycleNode):
             # Validated a moment ago: done, unless the values were set another way.
             built = (future.result() if future is not None and future.done()
                      else self._build(values))
-        except (ValueError, TypeError, OSError) as exc:  # validated in on-set: not expected
+        except Exception as exc:  # noqa: B902 (validated in on-set: not expected; answer)
             self.get_logger().error(f'parameter change not applied: {exc}')
         else:
             config, autopilot, heading = built
