@@ -39,9 +39,9 @@ FUZZ_REQUESTS = int(os.environ.get('P15035_PARAM_FUZZ', '500'))
 BASELINE_S = 4.0
 """Commands watched before any request: the gaps the machine alone makes."""
 ONE_PARAMETER_S = 0.03
-"""One parameter's work [s] (rclpy's, the checks, a design of the paper's model): the
-budget is checked before each parameter, so a request may overrun it by this much
-(measured in-process: 10-30 ms at load 9-11)."""
+"""One parameter's own work [s] (rclpy's, the checks): parameter work lets a due step run
+before each parameter and every STEP_CHECK_S while it waits for a build, so a step is
+late by at most one of these (measured in-process: 10-30 ms at load 9-11)."""
 SCHEDULING_S = 0.05
 """Scheduling allowance on an idle machine [s]: a 5 Hz timer on a 2-core machine wakes
 within a few ms (measured at idle: the largest gap over a run 0.2 s + 5-15 ms)."""
@@ -50,15 +50,14 @@ within a few ms (measured at idle: the largest gap over a run 0.2 s + 5-15 ms)."
 def gap_limit(baseline_gap_s: float) -> float:
     """Largest gap between two commands allowed while parameters are being set [s].
 
-    One sample (TAU_S), plus the most one request may hold the executor that also runs
-    the step (the controller's PARAMETER_BUDGET_S and ONE_PARAMETER_S: the step due
-    during a request runs right after it), plus what the OS alone delays a step at
-    this load: the larger of
-    SCHEDULING_S and the excess over a sample of the largest gap seen with no request
-    at all (BASELINE_S before the requests, on the same processes).
+    One sample (TAU_S), plus how late parameter work may make a step (ONE_PARAMETER_S,
+    or the controller's STEP_CHECK_S while waiting for a build), plus what the OS alone
+    delays a step at this load: the larger of SCHEDULING_S and the excess over a sample
+    of the largest gap seen with no request at all (BASELINE_S before the requests, on
+    the same processes).
     """
-    from p15035_autopilot.nodes.controller import PARAMETER_BUDGET_S
-    return (TAU_S + PARAMETER_BUDGET_S + ONE_PARAMETER_S
+    from p15035_autopilot.nodes.controller import STEP_CHECK_S
+    return (TAU_S + max(ONE_PARAMETER_S, STEP_CHECK_S)
             + max(SCHEDULING_S, baseline_gap_s - TAU_S))
 
 
@@ -112,7 +111,7 @@ class Live:
 
     def report(self, gap: tuple[float, float]) -> str:
         return (f'largest command gap {gap[0]:.3f} s (stamps; receipts {gap[1]:.3f} s), '
-                f'limit {self.limit:.3f} s = one sample {TAU_S:g} s + parameter budget + '
+                f'limit {self.limit:.3f} s = one sample {TAU_S:g} s + one parameter + '
                 f'scheduling (baseline with no request {self.baseline[0]:.3f} s), '
                 f'load {os.getloadavg()[0]:.1f}')
 

@@ -127,7 +127,10 @@ def test_a_stopped_clock_turns_diagnostics_to_warn_within_1_s(sim):
     assert 'no command for' in warn[2]
     probe.probe.spin_for(max(0.0, 4.0 - waited))
     after = probe.last_diag_after(t_stop)
-    assert not any(d[1] == adapters.LEVELS['OK'] for d in after)  # never OK while silent
+    # Never OK once silent: the step of the last command may still send its OK report
+    # after that command (elevons go first), so from the first WARN on.
+    silent = [d for d in after if d[0] >= warn[0]]
+    assert not any(d[1] == adapters.LEVELS['OK'] for d in silent), silent
     assert after[-1][1] == adapters.LEVELS['ERROR']  # 4 s: past command_gap_error_s (2 s)
     probe.step(t)  # the clock runs again
     probe.probe.wait_until(lambda: probe.diags[-1][1] == adapters.LEVELS['OK'], 3, 'OK again')

@@ -81,13 +81,17 @@ from ..params.tables import autopilot_config, CONTROLLER, heading_loop
 
 LOG_THROTTLE_S = 1.0
 DIAGNOSTICS_PERIOD_S = 1.0
-PARAMETER_BUDGET_S = 0.04
+PARAMETER_BUDGET_S = 0.25
 """Time [s] the parameters of one SetParameters request (rclpy runs the callbacks once per
-parameter, back to back) may hold the executor, waits for the worker included: past it,
-the rest of the request is refused at once ('busy', send again). The executor also
-runs the control step, so this bounds how late a parameter request can make a step
-(the step due during the request runs right after it): a 200-parameter request took
-7.5 s before any budget, 0.25 s with the first one."""
+parameter, back to back) may take, waits for the worker included: past it, the rest of
+the request is refused at once ('busy', send again), so every request is answered well
+within 1 s (a 200-parameter request took 7.5 s before any budget). The commands do not
+wait for it: see STEP_CHECK_S."""
+STEP_CHECK_S = 0.01
+"""The executor that runs parameter work also runs the control step. So parameter work
+yields to it: before each parameter of a request, and every STEP_CHECK_S [s] while it
+waits for a build, a timer step that is due runs first (:meth:`Controller._step_if_due`).
+A step is then late by at most one parameter's own work (a few ms) or this."""
 BURST_GAP_S = 0.01
 """Callbacks closer than this belong to one request (the next request needs a round trip)."""
 BUILDS_KEPT = 8
@@ -149,6 +153,7 @@ class Controller(LifecycleNode):
         self._design_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix='design')
         self._burst = [0.0, -1.0]  # parameter work of the request in progress [s], end
         self._callback_start = None  # time.monotonic() when the parameter being set began
+        self._inline_step_ns = -10**18  # node clock of the last step run by parameter work
         self._start_values = {name: self._p(name) for name in RESTART_ONLY}
         self._cache_parameters([])
 
@@ -370,8 +375,7 @@ class Controller(LifecycleNode):
 
         Counts the time of each call, rclpy's own work included, against the request's
         PARAMETER_BUDGET_S, and refuses the rest of the request at once ('busy', send
-        again) once it is spent: the executor that runs the parameter work also runs the
-        control step.
+        again) once it is spent. First runs the control step if it is due (STEP_CHECK_S).
         """
         from rcl_interfaces.msg import SetParametersResult
         t0 = time.monotonic()
@@ -384,6 +388,7 @@ class Controller(LifecycleNode):
                 successful=False, reason=f'busy: this request took {spent:.3f} s of parameter '
                 f'work (budget {PARAMETER_BUDGET_S:g} s, so that the commands keep flowing): '
                 'send the rest again')
+        self._step_if_due()
         self._burst, self._callback_start = [spent, t0], t0
         try:
             return super().set_parameters_atomically(parameter_list)
@@ -426,14 +431,19 @@ class Controller(LifecycleNode):
         future = self._builds.get(key)
         if future is None:
             future = self._remember(key, self._design_pool.submit(self._build, values))
-        try:
-            return future.result(timeout=wait_s)
-        except FutureTimeout:
-            raise ValueError(
-                'designing: checking and designing these values takes longer than this '
-                f"request's parameter budget ({PARAMETER_BUDGET_S:g} s); it goes on off the "
-                'control path (the current design flies): send the change again in a '
-                'moment') from None
+        deadline = time.monotonic() + wait_s
+        while True:
+            try:
+                return future.result(timeout=max(0.0, min(STEP_CHECK_S,
+                                                          deadline - time.monotonic())))
+            except FutureTimeout:
+                self._step_if_due()
+                if time.monotonic() >= deadline:
+                    break
+        raise ValueError(
+            'designing: checking and designing these values takes longer than this '
+            f"request's parameter budget ({PARAMETER_BUDGET_S:g} s); it goes on off the "
+            'control path (the current design flies): send the change again in a moment')
 
     def _remember(self, key: tuple, future):
         while len(self._builds) >= BUILDS_KEPT:
@@ -591,10 +601,31 @@ class Controller(LifecycleNode):
         if self.trigger_imu:
             self._step(now, stamp)
 
-    def _on_timer(self) -> None:
+    def _on_timer(self, inline: bool = False) -> None:
+        """Timer step; ``inline``: run by parameter work because it was due."""
         now = self._now_ns()
+        if self.autopilot is None:
+            return
+        half_ns = 0.5e9 * self.autopilot.config.tau_s
+        if inline:
+            self._inline_step_ns = now
+        elif 0 <= now - self._inline_step_ns < half_ns:
+            return  # this period's step already ran, inside a parameter request
         if not self.trigger_imu or self.supervisor.state_fault(now):
             self._step(now, now)
+
+    def _step_if_due(self) -> None:
+        """Run the timer's step now if it is due (called from inside parameter work)."""
+        timer = getattr(self, 'timer', None)
+        if self.autopilot is None or timer is None or timer not in self.entities:
+            return
+        left = timer.time_until_next_call()
+        if left is None or left > 0:
+            return
+        now = self._now_ns()
+        if 0 <= now - self._inline_step_ns < 0.5e9 * self.autopilot.config.tau_s:
+            return  # ran already: the executor has not called the timer yet
+        self._on_timer(inline=True)
 
     def _on_diagnostics_timer(self) -> None:
         """Publish when the level changed (a silent clock: WARN, then ERROR) or each second."""
