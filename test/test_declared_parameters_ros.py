@@ -83,21 +83,21 @@ class Live:
         return future.result()
 
     def set_atomically(self, **values) -> tuple[bool, str]:
-        """Set ``values`` at once; a "busy" answer (the change budget) is sent again."""
+        """Set ``values`` at once; "busy" or "designing" (the change budget) is sent again."""
         msgs = [Parameter(k, value=v).to_parameter_msg() for k, v in values.items()]
         for _ in range(20):
             result = self.call(self.atomic,
                                SetParametersAtomically.Request(parameters=msgs)).result
-            if not result.reason.startswith('busy:'):
+            if not result.reason.startswith(('busy:', 'designing:')):
                 break
             self._spin_for(0.3)
         return result.successful, result.reason
 
     def set_one(self, msg):
-        """Set one parameter message (what ros2 param load sends), again if "busy"."""
+        """Set one parameter message (what ros2 param load sends), again if busy/designing."""
         for _ in range(20):
             result = self.call(self.single, SetParameters.Request(parameters=[msg])).results[0]
-            if not result.reason.startswith('busy:'):
+            if not result.reason.startswith(('busy:', 'designing:')):
                 break
             self._spin_for(0.3)
         return result

@@ -109,6 +109,11 @@ class Live:
         return tuple(max((b - a for a, b in zip(t, t[1:])), default=math.inf)
                      for t in (stamps, received))
 
+    def steps_per_sample(self, since: float) -> float:
+        """Commands per sample period since ``since`` (1 when no period is stepped twice)."""
+        stamps = [c[1] * 1e-9 for c in self.commands if c[0] >= since]
+        return (len(stamps) - 1) / ((stamps[-1] - stamps[0]) / TAU_S)
+
     def report(self, gap: tuple[float, float]) -> str:
         return (f'largest command gap {gap[0]:.3f} s (stamps; receipts {gap[1]:.3f} s), '
                 f'limit {self.limit:.3f} s = one sample {TAU_S:g} s + one parameter + '
@@ -152,6 +157,8 @@ def test_the_requests_that_froze_the_controller(cleanup, tmp_path):
     print(f'\nfour requests: {live.report(gap)}; 200-parameter request answered in '
           f'{took:.3f} s, {len(refused)} refused as busy')
     assert gap[0] <= live.limit, live.report(gap)
+    # A step run inside parameter work replaces its period's timer step, never adds one.
+    assert live.steps_per_sample(t_start) <= 1.05, live.steps_per_sample(t_start)
     assert live.ctl.alive() and live.ctl.sigint() == 0
 
 
@@ -209,4 +216,5 @@ def test_parameter_fuzz_over_the_live_service(cleanup):
           + live.report(gap))
     assert FUZZ_REQUESTS < 500 or accepted > 50
     assert gap[0] <= live.limit, live.report(gap)
+    assert live.steps_per_sample(t_start) <= 1.05, live.steps_per_sample(t_start)
     assert live.ctl.alive() and live.ctl.sigint() == 0

@@ -185,7 +185,7 @@ def _set(probe, client, **params):
         future = client.call_async(request)
         probe.wait_until(future.done, 5, 'set_parameters')
         result = future.result().results[0]
-        if not result.reason.startswith('busy:'):
+        if not result.reason.startswith(('busy:', 'designing:')):
             return result
         probe.spin_for(0.3)
     return result
