@@ -52,6 +52,7 @@ published stamps are always valid builtin_interfaces/Time. All math is the core'
 
 from __future__ import annotations
 
+import array
 from concurrent.futures import ThreadPoolExecutor, TimeoutError as FutureTimeout
 import math
 import time
@@ -405,7 +406,9 @@ class Controller(LifecycleNode):
 
     @staticmethod
     def _key(values: dict) -> tuple:
-        return tuple((k, tuple(v) if isinstance(v, list) else v) for k, v in values.items())
+        """Return a hashable key of parameter values (rclpy gives arrays as array.array)."""
+        return tuple((k, tuple(v) if isinstance(v, (list, tuple, array.array)) else v)
+                     for k, v in values.items())
 
     @staticmethod
     def _build(values: dict):
