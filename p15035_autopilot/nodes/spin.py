@@ -111,7 +111,12 @@ def run_node(make_node: Callable[[], Node], name: str, args=None, *,
     """
     stop = install_stop_flag(NODE_EXIT_AFTER_S)  # the console script installed it first
     if stop:
-        return 0  # stopped during the imports
+        # Stopped during the imports (on a loaded machine they can take longer than the
+        # watchdog leaves): nothing was made, so skip the interpreter's slow shutdown,
+        # which the GIL-free watchdog would otherwise end with status 1.
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(0)
     try:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     except RCLError as exc:  # a bad --ros-args (params file, remap, log level)
