@@ -154,7 +154,8 @@ class Controller(LifecycleNode):
         self._design_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix='design')
         self._burst = [0.0, -1.0]  # parameter work of the request in progress [s], end
         self._callback_start = None  # time.monotonic() when the parameter being set began
-        self._inline_step_ns = -10**18  # node clock of the last step run by parameter work
+        self._stepped_period_ns = -10**18  # scheduled time of the last period stepped
+        self._half_period_ns = 0
         self._start_values = {name: self._p(name) for name in RESTART_ONLY}
         self._cache_parameters([])
 
@@ -241,6 +242,7 @@ class Controller(LifecycleNode):
             Imu, 'imu', self._on_imu, imu_qos, event_callbacks=self._matched_events('imu')))
         # The config's period: a model file's own (its rate), not the parameter's 0.2 s.
         self.timer = self.create_timer(self.autopilot.config.tau_s, self._on_timer)
+        self._half_period_ns = self.timer.timer_period_ns // 2
         self.entities.append(self.timer)
         self._log_start(imu_qos)
         self._transition('inactive')
@@ -604,21 +606,36 @@ class Controller(LifecycleNode):
         if self.trigger_imu:
             self._step(now, stamp)
 
-    def _on_timer(self, inline: bool = False) -> None:
-        """Timer step; ``inline``: run by parameter work because it was due."""
-        now = self._now_ns()
-        if self.autopilot is None:
+    def _on_timer(self) -> None:
+        """Timer step: one per period of the timer, run by the executor or by parameter work.
+
+        Each step is booked to its period's scheduled time (the timer's grid); the
+        executor's call for a period that parameter work already stepped
+        (:meth:`_step_if_due`) is skipped, so no period is stepped twice and the steps
+        keep the timer's phase.
+        """
+        left = self.timer.time_until_next_call()
+        if self.autopilot is None or left is None:
             return
-        half_ns = 0.5e9 * self.autopilot.config.tau_s
-        if inline:
-            self._inline_step_ns = now
-        elif 0 <= now - self._inline_step_ns < half_ns:
+        now = self._now_ns()
+        # rcl has moved the timer on to its next call (left > 0): this call's period began
+        # one period before it.
+        scheduled = now + left - (2 * self._half_period_ns if left > 0 else 0)
+        if scheduled - self._stepped_period_ns < self._half_period_ns:
             return  # this period's step already ran, inside a parameter request
+        self._stepped_period_ns = scheduled
+        self._timer_step(now)
+
+    def _timer_step(self, now: int) -> None:
         if not self.trigger_imu or self.supervisor.state_fault(now):
             self._step(now, now)
 
     def _step_if_due(self) -> None:
-        """Run the timer's step now if it is due (called from inside parameter work)."""
+        """Run the timer's step now if one is due (called from inside parameter work).
+
+        The timer stays ready until the executor calls it, after the request: meanwhile
+        the periods are counted here, from the one it is waiting for.
+        """
         timer = getattr(self, 'timer', None)
         if self.autopilot is None or timer is None or timer not in self.entities:
             return
@@ -626,9 +643,10 @@ class Controller(LifecycleNode):
         if left is None or left > 0:
             return
         now = self._now_ns()
-        if 0 <= now - self._inline_step_ns < 0.5e9 * self.autopilot.config.tau_s:
-            return  # ran already: the executor has not called the timer yet
-        self._on_timer(inline=True)
+        due = max(now + left, self._stepped_period_ns + 2 * self._half_period_ns)
+        if now >= due:
+            self._stepped_period_ns = due
+            self._timer_step(now)
 
     def _on_diagnostics_timer(self) -> None:
         """Publish when the level changed (a silent clock: WARN, then ERROR) or each second."""
