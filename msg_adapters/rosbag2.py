@@ -320,8 +320,8 @@ def recover(path: str | Path) -> dict:
     Reads the MCAP file record by record up to the first incomplete one (a killed
     writer leaves at most the message it was writing cut short), writes a complete,
     chunked MCAP (summary, footer) with the same schemas, channels and messages through
-    a temporary name, and a new metadata.yaml. The original file is kept as ``NAME.mcap.orig``. A bag that was
-    finished is left as it is.
+    a temporary name, and a new metadata.yaml. The original file is kept as
+    ``NAME.mcap.orig``. A bag that was finished is left as it is.
     """
     from mcap.exceptions import McapError
     from mcap.records import Channel, Footer, Message, Schema

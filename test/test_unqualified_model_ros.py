@@ -107,7 +107,7 @@ def test_a_live_controller_refuses_it_unless_allowed(cleanup, tmp_path, capsys):
     accepted = request('model', str(model))
     assert accepted.successful, accepted.reason
     probe.spin_for(1.5)
-    flown = [c for c in commands[n_before:]]
+    flown = commands[n_before:]
     gaps = np.diff(flown)
     assert len(flown) >= 5 and gaps.max() < 1.0, gaps.max()  # commands kept flowing
     assert ctl.alive() and ctl.sigint() == 0
