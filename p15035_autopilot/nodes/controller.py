@@ -52,6 +52,7 @@ published stamps are always valid builtin_interfaces/Time. All math is the core'
 
 from __future__ import annotations
 
+import array
 from concurrent.futures import ThreadPoolExecutor, TimeoutError as FutureTimeout
 import math
 import time
@@ -83,17 +84,20 @@ LOG_THROTTLE_S = 1.0
 DIAGNOSTICS_PERIOD_S = 1.0
 PARAMETER_BUDGET_S = 0.25
 """Time [s] the parameters of one SetParameters request (rclpy runs the callbacks once per
-parameter, back to back) may take in the executor (checks, designs, applying): past it,
-the rest of the request is refused at once ('busy', send again), so a burst (200
-parameters in one request, 7.5 s before) cannot stop the commands, and every request is
-answered."""
+parameter, back to back) may take, waits for the worker included: past it, the rest of
+the request is refused at once ('busy', send again), so every request is answered well
+within 1 s (a 200-parameter request took 7.5 s before any budget). The commands do not
+wait for it: see STEP_CHECK_S."""
+STEP_CHECK_S = 0.01
+"""The executor that runs parameter work also runs the control step. So parameter work
+yields to it: before each parameter of a request, and every STEP_CHECK_S [s] while it
+waits for a build, a timer step that is due runs first (:meth:`Controller._step_if_due`).
+A step is then late by at most one parameter's own work (a few ms) or this."""
 BURST_GAP_S = 0.01
 """Callbacks closer than this belong to one request (the next request needs a round trip)."""
-DESIGN_WAIT_S = 0.3
-"""How long a parameter change waits for its design (run in a worker thread, the current
-design flying meanwhile); a longer design is refused ('designing: send it again'), and
-the same change is accepted at once when sent again after the design finished."""
-DESIGNS_KEPT = 8
+BUILDS_KEPT = 8
+"""Candidates (the values, their design) remembered: sent again, a change is answered at
+once; the older ones not yet started are dropped."""
 RESTART_ONLY = ('use_sim_time',)
 """Parameters that change the node's timing: read only after start-up (restart the node)."""
 SUPERVISION_PERIOD_S = 0.2
@@ -139,25 +143,27 @@ class Controller(LifecycleNode):
         self._last_imu: tuple[int, int] | None = None  # (stamp, received) accepted [ns]
         self.lifecycle = 'unconfigured'  # the state label, kept for the diagnostics
         self.configure_error = ''  # why the last configure failed
+        self._autostarting = False  # configure at start-up: its error ends the process
         self.commanding = False  # the law's commands reach the surface topics
         self.ramp: list = []  # disengage commands still to publish (see on_deactivate)
         self._last_failsafe = self.failsafe.state
         self.entities: list = []  # made by configure, destroyed by cleanup / shutdown
         self.finished = False  # set by shutdown: spin() returns, the process exits 0
-        self._designs: dict = {}  # AutopilotConfig -> Future of its LateralAutopilot
+        # values key -> Future of _build(values): (config, autopilot, heading loop)
+        self._builds: dict = {}
         self._design_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix='design')
-        self._config_memo: tuple = (None, None)  # (values key, AutopilotConfig)
         self._burst = [0.0, -1.0]  # parameter work of the request in progress [s], end
+        self._callback_start = None  # time.monotonic() when the parameter being set began
+        self._stepped_period_ns = -10**18  # scheduled time of the last period stepped
+        self._half_period_ns = 0
         self._start_values = {name: self._p(name) for name in RESTART_ONLY}
         self._cache_parameters([])
 
         validator = on_set_validator('controller', self._values, self._candidate,
                                      self.get_logger().warning)
         self.add_on_set_parameters_callback(self._refuse_restart_only)
-        self.add_on_set_parameters_callback(lambda ps: self._timed(validator, ps))
-        self.add_on_set_parameters_callback(self._refuse_when_busy)  # rclpy: runs first
-        self.add_post_set_parameters_callback(
-            lambda ps: self._timed(self._on_parameters_set, ps))
+        self.add_on_set_parameters_callback(validator)
+        self.add_post_set_parameters_callback(self._on_parameters_set)
         self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.create_service(SetBool, '~/engage', self._on_engage)
         # Diagnostics also when no step runs (unconfigured, inactive, waiting for inputs,
@@ -171,8 +177,10 @@ class Controller(LifecycleNode):
                 f'{self.get_fully_qualified_name()} configure, then activate (or call '
                 f'{self.resolve_service_name("~/engage")} with true)')
             return
+        self._autostarting = True
         if self.trigger_configure() != SUCCESS:
             raise ValueError(f'configure failed: {self.configure_error}')
+        self._autostarting = False
         if self.trigger_activate() != SUCCESS:
             raise ValueError('activate failed')
 
@@ -194,7 +202,8 @@ class Controller(LifecycleNode):
             limits = self._limits(values, config.tau_s)
         except (ValueError, TypeError, OSError) as exc:
             self.configure_error = ' '.join(str(exc).split())
-            self.get_logger().error(f'configure failed: {self.configure_error}')
+            if not self._autostarting:  # at autostart: the process's one line says it
+                self.get_logger().error(f'configure failed: {self.configure_error}')
             self._publish_diagnostics(self._now_ns())
             return FAILURE
         self.configure_error = ''
@@ -233,6 +242,7 @@ class Controller(LifecycleNode):
             Imu, 'imu', self._on_imu, imu_qos, event_callbacks=self._matched_events('imu')))
         # The config's period: a model file's own (its rate), not the parameter's 0.2 s.
         self.timer = self.create_timer(self.autopilot.config.tau_s, self._on_timer)
+        self._half_period_ns = self.timer.timer_period_ns // 2
         self.entities.append(self.timer)
         self._log_start(imu_qos)
         self._transition('inactive')
@@ -363,87 +373,125 @@ class Controller(LifecycleNode):
                     f'(it is {self._start_values[p.name]}): restart the node to change it')
         return SetParametersResult(successful=True)
 
-    def _timed(self, callback, *args):
-        """Run ``callback(*args)`` and count its time against the request's budget."""
-        t0 = time.monotonic()
-        try:
-            return callback(*args)
-        finally:
-            t1 = time.monotonic()
-            self._burst = [self._burst[0] + (t1 - t0), t1]
+    def set_parameters_atomically(self, parameter_list):
+        """Set parameters (rclpy's SetParameters service calls this once per parameter).
 
-    def _refuse_when_busy(self, parameters):
-        """Refuse at once once the request in progress used its PARAMETER_BUDGET_S."""
+        Counts the time of each call, rclpy's own work included, against the request's
+        PARAMETER_BUDGET_S, and refuses the rest of the request at once ('busy', send
+        again) once it is spent. First runs the control step if it is due (STEP_CHECK_S).
+        """
         from rcl_interfaces.msg import SetParametersResult
+        t0 = time.monotonic()
         spent, end = self._burst
-        if time.monotonic() - end > BURST_GAP_S:  # a new request
-            self._burst = [0.0, time.monotonic()]
-            return SetParametersResult(successful=True)
-        if spent > PARAMETER_BUDGET_S:
+        if t0 - end > BURST_GAP_S:  # a new request
+            spent = 0.0
+        elif spent > PARAMETER_BUDGET_S:
+            self._burst = [spent, time.monotonic()]
             return SetParametersResult(
-                successful=False, reason=f'busy: this request took {spent:.2f} s of parameter '
+                successful=False, reason=f'busy: this request took {spent:.3f} s of parameter '
                 f'work (budget {PARAMETER_BUDGET_S:g} s, so that the commands keep flowing): '
                 'send the rest again')
-        return SetParametersResult(successful=True)
-
-    def _design(self, config):
-        """Return ``config``'s autopilot, designed in the worker thread (ValueError if refused).
-
-        The executor waits at most DESIGN_WAIT_S; a longer design goes on in the worker
-        and the change is refused for now ('designing'): sent again once it is done, it
-        is accepted at once. The post-set callback flies the design made here.
-        """
-        future = self._designs.get(config)
-        if future is None:
-            while len(self._designs) >= DESIGNS_KEPT:
-                self._designs.pop(next(iter(self._designs)))
-            future = self._designs[config] = self._design_pool.submit(LateralAutopilot, config)
+        self._step_if_due()
+        self._burst, self._callback_start = [spent, t0], t0
         try:
-            return future.result(timeout=DESIGN_WAIT_S)
-        except FutureTimeout:
-            raise ValueError(f'designing: the law takes longer than {DESIGN_WAIT_S:g} s to '
-                             'design; it goes on off the control path (the current design '
-                             'flies): send the change again in a moment') from None
+            return super().set_parameters_atomically(parameter_list)
+        finally:
+            t1 = time.monotonic()
+            self._burst, self._callback_start = [spent + (t1 - t0), t1], None
 
-    def _config(self, values: dict):
-        """Return the AutopilotConfig of ``values``, remembered for the same values (post-set)."""
-        key = tuple((k, tuple(v) if isinstance(v, list) else v) for k, v in values.items())
-        if self._config_memo[0] != key:
-            self._config_memo = (key, autopilot_config(values))
-        return self._config_memo[1]
+    def _budget_left(self) -> float:
+        """Return what is left [s] of the request's PARAMETER_BUDGET_S (this call included)."""
+        if self._callback_start is None:  # set from inside the node: no request
+            return PARAMETER_BUDGET_S
+        spent = self._burst[0] + time.monotonic() - self._callback_start
+        return max(0.0, PARAMETER_BUDGET_S - spent)
+
+    @staticmethod
+    def _key(values: dict) -> tuple:
+        """Return a hashable key of parameter values (rclpy gives arrays as array.array)."""
+        return tuple((k, tuple(v) if isinstance(v, (list, tuple, array.array)) else v)
+                     for k, v in values.items())
+
+    @staticmethod
+    def _build(values: dict):
+        """Return what ``values`` fly: (AutopilotConfig, LateralAutopilot, HeadingLoop).
+
+        Runs in the worker thread (reading and checking a model file, designing): never
+        on the control path. Raises ValueError (or TypeError, OSError) with the reason.
+        """
+        config = autopilot_config(values)
+        check_qualified(values['model'], values['allow_unqualified_model'])
+        return config, LateralAutopilot(config), heading_loop(values)
+
+    def _built(self, values: dict, wait_s: float):
+        """Return ``_build(values)``; wait at most ``wait_s`` for it.
+
+        The build (the table's checks, reading and checking a model file, the design:
+        1-30 ms for the paper's model, 3 s for the factored model's first design) runs
+        in the worker thread; one not done within ``wait_s`` goes on off the control
+        path (the current design flies): the change is refused for now ('designing'),
+        and accepted or refused at once when it is sent again.
+        """
+        key = self._key(values)
+        future = self._builds.get(key)
+        if future is None:
+            future = self._remember(key, self._design_pool.submit(self._build, values))
+        deadline = time.monotonic() + wait_s
+        while True:
+            try:
+                return future.result(timeout=max(0.0, min(STEP_CHECK_S,
+                                                          deadline - time.monotonic())))
+            except FutureTimeout:
+                self._step_if_due()
+                if time.monotonic() >= deadline:
+                    break
+        raise ValueError(
+            'designing: checking and designing these values takes longer than this '
+            f"request's parameter budget ({PARAMETER_BUDGET_S:g} s); it goes on off the "
+            'control path (the current design flies): send the change again in a moment')
+
+    def _remember(self, key: tuple, future):
+        while len(self._builds) >= BUILDS_KEPT:
+            self._builds.pop(next(iter(self._builds))).cancel()  # if not yet started
+        self._builds[key] = future
+        return future
 
     def _candidate(self, values: dict) -> None:
-        """Build what a set of ``values`` would fly (raise with the reason if refused).
+        """Check what a set of ``values`` would fly (raise with the reason if refused).
 
         Unconfigured, only the table's checks apply: configure designs (and may refuse).
+        The heavy part runs in the worker (:meth:`_built`); the executor waits for it
+        only within the request's budget.
         """
         self._limits(values)
         if self.autopilot is None:
             return
-        config = self._config(values)
-        check_qualified(values['model'], values['allow_unqualified_model'])
-        if config != self.autopilot.config:
-            self._design(config)
-        heading_loop(values)
+        self._built(values, self._budget_left())
 
     def _on_parameters_set(self, parameters) -> None:
-        """Apply an accepted set: re-design the law, the heading loop, the failsafe hold."""
+        """Apply an accepted set: fly the design checked a moment ago, heading loop, limits.
+
+        The new autopilot replaces the old one in one assignment between two steps (both
+        run in the executor thread): a step flies the old design or the new one, whole.
+        """
         values = self._values()
         if self.autopilot is None:  # unconfigured: configure designs from the values
             self._cache_parameters(parameters)
             return
+        future = self._builds.pop(self._key(values), None)
         try:
-            config = self._config(values)
-            if config != self.autopilot.config:
-                # The candidate's design (validated a moment ago): no second solve.
-                future = self._designs.pop(config, None)
-                self.autopilot = (future.result() if future is not None and future.done()
-                                  else LateralAutopilot(config))
-                self.get_logger().info(f're-designed the law: {config}')
-            heading = heading_loop(values)
-        except (ValueError, TypeError) as exc:  # validated in on-set: not expected
+            # Validated a moment ago: done, unless the values were set another way.
+            built = (future.result() if future is not None and future.done()
+                     else self._build(values))
+        except Exception as exc:  # noqa: B902 (validated in on-set: not expected; answer)
             self.get_logger().error(f'parameter change not applied: {exc}')
         else:
+            config, autopilot, heading = built
+            if config != self.autopilot.config:
+                self.autopilot = autopilot
+                # Names only: the whole config is long to format and write (ms).
+                self.get_logger().info(f're-designed the law ({config.law}): '
+                                       + ', '.join(p.name for p in parameters) + ' changed')
             if (heading.gain, heading.integral_gain_per_s, heading.bank_limit_deg) != (
                     self.heading.gain, self.heading.integral_gain_per_s,
                     self.heading.bank_limit_deg):
@@ -559,9 +607,46 @@ class Controller(LifecycleNode):
             self._step(now, stamp)
 
     def _on_timer(self) -> None:
+        """Timer step: one per period of the timer, run by the executor or by parameter work.
+
+        Each step is booked to its period's scheduled time (the timer's grid); the
+        executor's call for a period that parameter work already stepped
+        (:meth:`_step_if_due`) is skipped, so no period is stepped twice and the steps
+        keep the timer's phase.
+        """
+        left = self.timer.time_until_next_call()
+        if self.autopilot is None or left is None:
+            return
         now = self._now_ns()
+        # rcl has moved the timer on to its next call (left > 0): this call's period began
+        # one period before it.
+        scheduled = now + left - (2 * self._half_period_ns if left > 0 else 0)
+        if scheduled - self._stepped_period_ns < self._half_period_ns:
+            return  # this period's step already ran, inside a parameter request
+        self._stepped_period_ns = scheduled
+        self._timer_step(now)
+
+    def _timer_step(self, now: int) -> None:
         if not self.trigger_imu or self.supervisor.state_fault(now):
             self._step(now, now)
+
+    def _step_if_due(self) -> None:
+        """Run the timer's step now if one is due (called from inside parameter work).
+
+        The timer stays ready until the executor calls it, after the request: meanwhile
+        the periods are counted here, from the one it is waiting for.
+        """
+        timer = getattr(self, 'timer', None)
+        if self.autopilot is None or timer is None or timer not in self.entities:
+            return
+        left = timer.time_until_next_call()
+        if left is None or left > 0:
+            return
+        now = self._now_ns()
+        due = max(now + left, self._stepped_period_ns + 2 * self._half_period_ns)
+        if now >= due:
+            self._stepped_period_ns = due
+            self._timer_step(now)
 
     def _on_diagnostics_timer(self) -> None:
         """Publish when the level changed (a silent clock: WARN, then ERROR) or each second."""
