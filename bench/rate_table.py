@@ -6,7 +6,7 @@ is printed), then every law with the model file's design flies square:15:20 for 
 in each turbulence level on each seed (``p15035 fly --model MODEL``, in-process), on
 the nominal X8 and on x8_heavy (mass +25 %, Ixx +40 %, C_l,da -20 %), both with the
 nominal X8's model. With ``--tune-laws`` those laws are also tuned at N Hz, every one by
-the same procedure (``p15035 tune --battery`` on config/scenarios/flight_x8.yaml carried
+the same procedure (``p15035 tune --battery`` on config/scenarios/battery_flight_x8.yaml carried
 to the N Hz model by :mod:`p15035_autopilot.study.at_rate`, ``--tune-budget``
 evaluations, 24 runs per family) and flown with ``--params`` as rows "LAW tuned". The
 metric is fly's: RMS of roll minus roll command from 2.5 s after each edge. Prints a
@@ -37,7 +37,7 @@ import yaml
 
 REFERENCE = 'square:15:20'
 ROOT = Path(__file__).resolve().parents[1]
-BATTERY = ROOT / 'config' / 'scenarios' / 'flight_x8.yaml'
+BATTERY = ROOT / 'config' / 'scenarios' / 'battery_flight_x8.yaml'
 
 
 def _csv(kind):

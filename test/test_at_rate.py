@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
-FLIGHT = ROOT / 'config' / 'scenarios' / 'flight_x8.yaml'
+FLIGHT = ROOT / 'config' / 'scenarios' / 'battery_flight_x8.yaml'
 
 
 @pytest.fixture(scope='module')

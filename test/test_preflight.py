@@ -18,6 +18,9 @@ from p15035_autopilot.params.tables import check, table
 import pytest
 from support.ros import ros_env
 
+# The node-side comparisons start rclpy (the module's pure checks ride along).
+pytestmark = pytest.mark.ros
+
 DOMAIN = 151
 
 

@@ -19,7 +19,8 @@ from msg_adapters.mavlink import ned_frd_to_enu_flu as mavlink_ned_frd_to_enu_fl
 import numpy as np
 import pytest
 
-pytestmark = pytest.mark.skipif(px4.VehicleAttitude is None, reason=px4.MISSING or 'built')
+pytestmark = [pytest.mark.ros,
+              pytest.mark.skipif(px4.VehicleAttitude is None, reason=px4.MISSING or 'built')]
 
 DOMAIN = 153
 REFERENCE_DEG = 10.0
