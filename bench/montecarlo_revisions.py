@@ -28,7 +28,8 @@ import time
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _run(tree: Path, runs: int, laws: str, out: Path, jobs: bool) -> tuple[float, float, int]:
+def _run(tree: Path, runs: int, laws: str, out: Path, jobs: int | None
+         ) -> tuple[float, float, int]:
     """Return (wall, CPU, minor faults) of one study in a child process."""
     env = {**os.environ, 'PYTHONPATH': str(tree), 'OPENBLAS_NUM_THREADS': '1'}
     cmd = [sys.executable, '-m', 'p15035_autopilot.cli.main', 'montecarlo', '--scenario',
@@ -36,7 +37,7 @@ def _run(tree: Path, runs: int, laws: str, out: Path, jobs: bool) -> tuple[float
            'config/tuned/robust', '--laws', laws, '--out', str(out)]
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    subprocess.run(cmd + (['--jobs', '1'] if jobs else []), cwd=tree, env=env, check=True,
+    subprocess.run(cmd + (['--jobs', str(jobs)] if jobs else []), cwd=tree, env=env, check=True,
                    stdout=subprocess.DEVNULL)
     wall = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -50,6 +51,9 @@ def main() -> None:
     p.add_argument('--runs', type=int, default=100_000)
     p.add_argument('--laws', default='pid')
     p.add_argument('--repeat', type=int, default=2)
+    p.add_argument('--jobs', type=int, default=None,
+                   help='--jobs N for both revisions (default: --jobs 1 here only, for a '
+                   'revision without the option)')
     args = p.parse_args()
     res: dict[str, list] = {'this': [], 'other': []}
     loads = [os.getloadavg()[0]]
@@ -58,7 +62,8 @@ def main() -> None:
         for i in range(args.repeat):
             for name, tree in (('this', ROOT), ('other', args.other.resolve())):
                 out = Path(tmp) / f'{name}{i}'
-                res[name].append(_run(tree, args.runs, args.laws, out, name == 'this'))
+                jobs = args.jobs or (1 if name == 'this' else None)
+                res[name].append(_run(tree, args.runs, args.laws, out, jobs))
                 loads.append(os.getloadavg()[0])
                 w, c, f = res[name][-1]
                 print(f'{name:5s} {w:7.1f} s wall, {c:6.1f} s CPU, {f:8d} minor faults '

@@ -168,32 +168,31 @@ def simulate_chunk(scenario: Scenario, configs: Mapping[str, AutopilotConfig], s
     return Chunk(start, stop, csv_rows(start, runs, plants, metrics), metrics, seconds)
 
 
-def _column(values: np.ndarray) -> list[str]:
-    """Return the repr of every value (the shortest text that reads back to the float).
-
-    A constant column (a fixed draw, an undefined metric) is formatted once.
-    """
-    v = np.asarray(values, dtype=np.float64)
-    if v.size and (np.all(v == v[0]) or np.all(np.isnan(v))):
-        return [repr(float(v[0]))] * v.size
-    return list(map(repr, v.tolist()))
-
-
 def csv_rows(start: int, runs: int, plants, metrics: Mapping[str, Mapping]) -> str:
     """runs.csv rows of runs ``start`` .. ``start + runs - 1``, every law (run-major).
 
-    Built column by column from the arrays (one ``repr`` per value, one join per row).
+    One table of (run, law) rows written in bulk (:func:`~.csv_format.format_rows`:
+    every float as its ``repr``, the index, law, seed and flags as text).
     """
-    draws = [_column(plants.value(c)[:runs]) if c != 'seed' else [str(plants.base.seed)] * runs
-             for c in DRAW_COLUMNS]
-    index = [str(i) for i in range(start, start + runs)]
-    per_law = []
-    for law, m in metrics.items():
-        cols = [index, [law] * runs, *draws, *(_column(m[name]) for name in METRICS),
-                [str(int(v)) for v in m['bounded']], [str(int(v)) for v in m['success']]]
-        per_law.append(list(map(','.join, zip(*cols))))
-    lines = [row for group in zip(*per_law) for row in group]
-    return '\r\n'.join(lines) + '\r\n'
+    from .csv_format import format_rows, integers
+    laws = list(metrics)
+    table = np.empty((runs, len(laws), len(CSV_HEADER)))
+    for j, c in enumerate(DRAW_COLUMNS, start=2):
+        if c != 'seed':
+            table[:, :, j] = np.asarray(plants.value(c)[:runs], dtype=np.float64)[:, None]
+    first = 2 + len(DRAW_COLUMNS)
+    for i, law in enumerate(laws):
+        for j, name in enumerate(METRICS, start=first):
+            table[:, i, j] = metrics[law][name]
+    flags = []
+    for name in ('bounded', 'success'):
+        v = np.stack([np.asarray(metrics[law][name]) for law in laws], axis=1).ravel()
+        flags.append(list(map(str, v.astype(np.int64).tolist())))     # as str(int(v))
+    index = integers(start, start + runs)
+    text = {0: index if len(laws) == 1 else [i for i in index for _ in laws],
+            1: laws * runs, 2 + DRAW_COLUMNS.index('seed'): str(plants.base.seed),
+            len(CSV_HEADER) - 2: flags[0], len(CSV_HEADER) - 1: flags[1]}
+    return format_rows(table.reshape(runs * len(laws), len(CSV_HEADER)), text)
 
 
 def chunk_bounds(runs: int, chunk_runs: int) -> list[tuple[int, int]]:

@@ -1,0 +1,98 @@
+"""CSV text of a table of floats, every float written as Python's ``repr``, in bulk.
+
+``repr(float)`` (the shortest text that reads back to the same float) costs about 1.6 us
+per 17-digit value on this machine (Python's dtoa works in big integers): for runs.csv,
+20 values per run and law, more than the simulation of the run. orjson formats numpy
+arrays with the same shortest round-trip digits (Ryu) in about 0.07 us per value, and
+writes them as ``repr`` does wherever ``repr`` is positional, 1e-4 <= |x| < 1e16 (and
+0); the other values (exponent notation, nan, inf) and the text columns go through
+``repr`` / ``str`` one by one. test/test_csv_format.py checks the text against ``repr``
+on millions of values across those magnitudes and at their edges.
+"""
+
+from __future__ import annotations
+
+from typing import Mapping, Sequence
+
+import numpy as np
+import orjson
+
+_NUMPY = orjson.OPT_SERIALIZE_NUMPY
+POSITIONAL_LOW, POSITIONAL_HIGH = 1e-4, 1e16
+"""``repr`` writes |x| in [low, high) (and 0) without an exponent, as orjson does."""
+
+
+def integers(start: int, stop: int) -> list[str]:
+    """Return ``[str(i) for i in range(start, stop)]`` (formatted by orjson, in bulk)."""
+    if stop <= start:
+        return []
+    return orjson.dumps(np.arange(start, stop, dtype=np.int64),
+                        option=_NUMPY).decode()[1:-1].split(',')
+
+
+def format_rows(values: np.ndarray, text: Mapping[int, Sequence[str] | str],
+                newline: str = '\r\n') -> str:
+    """Return the CSV rows of ``values``: cell (i, j) is ``repr(float(values[i, j]))``.
+
+    Parameters
+    ----------
+    values : ndarray, shape (rows, columns)
+        The cells, as float64 (the columns named in ``text`` are ignored).
+    text : mapping
+        Column index -> the text of that column's cells (one str per row, or one str
+        for every row), written as given.
+    newline : str
+        Row terminator (after every row, the last included).
+
+    Returns
+    -------
+    str
+        ``newline.join(','.join(row) for row in cells) + newline``, the cells above.
+    """
+    v = np.array(values, dtype=np.float64, order='C', ndmin=2)
+    if v.ndim != 2:
+        raise ValueError(f'values must be (rows, columns), not {v.shape}')
+    rows, cols = v.shape
+    if rows == 0:
+        return ''
+    text = dict(text)
+    for j in range(cols):                  # a constant column (nan, a fixed draw): once
+        if j not in text and (np.all(v[:, j] == v[0, j]) or np.all(np.isnan(v[:, j]))):
+            text[j] = repr(float(v[0, j]))
+    a = np.abs(v)
+    own = ~(((a >= POSITIONAL_LOW) & (a < POSITIONAL_HIGH)) | (v == 0.0))   # repr's own
+    # Cells orjson must not write are set to nan (written "null") and filled in, in
+    # row-major order, by splitting the text at every "null".
+    cells = np.empty((rows, cols), dtype=object)
+    for j, column in text.items():
+        if not -cols <= j < cols:
+            raise ValueError(f'text column {j} is not one of the {cols} columns')
+        own[:, j] = False
+        cells[:, j] = column if isinstance(column, str) else list(column)
+    if own.any():
+        cells[own] = [repr(x) for x in v[own].tolist()]
+    for j in text:
+        own[:, j] = True
+    fills = cells[own].tolist()
+    v[own] = np.nan
+    body = orjson.dumps(v, option=_NUMPY).decode()
+    if body.count('null') != len(fills):            # "null" is never a float's text
+        raise AssertionError('orjson wrote "null" for a float')
+    if not (own[:, 0].all() and own[:, -1].all()):
+        body = body[2:-2].replace('],[', newline)
+        parts = body.split('null')
+        merged = [''] * (2 * len(fills) + 1)
+        merged[0::2] = parts
+        merged[1::2] = fills
+        return ''.join(merged) + newline
+    # First and last cells are filled in: the text between a row's last cell and the
+    # next row's first is the row separator alone ("[[" before the first, "]]" after
+    # the last row), one part of the split each, swapped for the newline.
+    parts = body.split('null')
+    ends = 2 * np.cumsum(np.count_nonzero(own, axis=1))
+    merged = np.empty(2 * len(fills) + 1, dtype=object)
+    merged[0::2] = parts
+    merged[1::2] = fills
+    merged[0] = ''
+    merged[ends] = newline
+    return ''.join(merged.tolist())
