@@ -273,38 +273,80 @@ def evaluate(t, phi, roll_command, dD, dD_demanded, tau_s: float, *, s=None,
 
 
 def _evaluate(t, y, r, dD, dD_demanded, tau_s: float, s, spec: Spec) -> dict[str, np.ndarray]:
-    """:func:`evaluate` on one block of runs (2-D arrays (runs, steps))."""
+    """:func:`evaluate` on one block of runs (2-D arrays (runs, steps)).
+
+    The arithmetic of the single metrics above with fewer passes over the block, each
+    rewrite exact: the extremes of y give the overshoot and max |y| (x -> x - c and
+    x -> -x keep the order of floats, so max(y - c) is max(y) - c to the last bit, and
+    max |y| is max(max y, -min y)); a run is finite where its max |y| and max |dD| are
+    (nan and inf carry through max); the last exit from a band is the last sample not
+    inside it (argmin of the inside mask, no negated copy); the temporaries are written
+    into scratch buffers laid out as the arrays they replace.
+    """
     e = r - y
     target = r[:, -1]
     tail = max(1, int(math.ceil(STEADY_TAIL * y.shape[1])))
     Y, E, U = y.T, e.T, dD.T                 # time-major: reductions along axis 0
+    n, runs = Y.shape
+    mask = np.empty((n, runs), dtype=bool)
+    cols = np.arange(runs)
     with np.errstate(all='ignore'):
+        y0 = Y[0]
+        step = target - y0
+        step = np.where(np.abs(step) >= 1e-9, step, np.nan)
+        no_step = np.isnan(step)
         E2, AE = E * E, np.abs(E)            # shared by RMS, ISE, IAE and ITAE
-        dev = np.abs(Y - target)             # shared by both settling bands
-        out = {
-            'rms_tracking_error_deg': np.sqrt(np.mean(E2, axis=0)),
-            'settling_time_s': settling_time(t, y, target, deviation=dev),
-            'settling_time_spec_s': settling_time(t, y, target,
-                                                  band=spec.settling_band_pct / 100,
-                                                  deviation=dev),
-            'overshoot_pct': overshoot_pct(y, target),
-            'rise_time_s': rise_time(t, y, target),
-            'iae_deg_s': tau_s * AE.sum(axis=0),
-            'ise_deg2_s': tau_s * E2.sum(axis=0),
-            'itae_deg_s2': tau_s * (AE * (t - t[0])[:, None]).sum(axis=0),
-            'steady_error_deg': np.abs(np.mean(E[-tail:], axis=0)),
-            'control_effort_deg2_s': tau_s * np.sum(U * U, axis=0),
-            'total_variation_deg': total_variation(dD),
-            'max_abs_dD_deg': np.max(np.abs(U), axis=0),
-            'saturated_fraction': np.mean(np.abs(U - dD_demanded.T) > SATURATION_TOL_DEG,
-                                          axis=0),
-        }
-        nan = np.full(y.shape[0], np.nan)
+        # Scratch laid out as the arrays they replace (a sum along time adds in the
+        # order of the memory: pairwise along a contiguous axis, row after row across).
+        buf = np.empty_like(Y)
+        buf_e = buf if AE.strides == buf.strides else np.empty_like(AE)
+        buf_u = buf if U.strides == buf.strides else np.empty_like(U)
+        y_max, y_min = np.max(Y, axis=0), np.min(Y, axis=0)
+        u_max = np.max(np.abs(U, out=buf_u), axis=0)
+        out = {'rms_tracking_error_deg': np.sqrt(np.mean(E2, axis=0))}
+        # Settling (both bands): |y - target| once, the band test into the mask.
+        dev = np.abs(np.subtract(Y, target, out=buf), out=buf)
+        for name, band in (('settling_time_s', SETTLING_BAND),
+                           ('settling_time_spec_s', spec.settling_band_pct / 100)):
+            inside = np.less_equal(dev, band * np.abs(step), out=mask)
+            i = n - 1 - np.argmin(inside[::-1], axis=0)
+            last = np.where(~inside[i, cols], i, -1)
+            after = np.minimum(last + 1, n - 1)
+            ts = np.where(last + 1 >= n, np.inf, t[after] - t[0])
+            ts = np.where(last >= 0, ts, 0.0)
+            out[name] = np.where(no_step, np.nan, ts)
+        peak = np.where(step > 0, y_max - target, -(y_min - target))   # (y - c) * sgn
+        out['overshoot_pct'] = 100.0 * np.maximum(peak, 0.0) / np.abs(step)
+        Yn = np.divide(np.subtract(Y, y0, out=buf), step, out=buf)
+        rise = []
+        for level in (RISE_HIGH, RISE_LOW):
+            hit = np.greater_equal(Yn, level, out=mask)
+            first = np.argmax(hit, axis=0)
+            first = np.where(hit[first, cols], first, n)
+            ok = first < n
+            i = np.where(ok, first, 0)
+            i0 = np.maximum(i - 1, 0)
+            y_a, y_b = Yn[i0, cols], Yn[i, cols]
+            frac = np.where(i > 0, (level - y_a) / (y_b - y_a), 0.0)
+            rise.append(np.where(ok, t[i0] + frac * (t[i] - t[i0]), np.inf))
+        out['rise_time_s'] = np.where(no_step, np.nan, rise[0] - rise[1])
+        out['iae_deg_s'] = tau_s * AE.sum(axis=0)
+        out['ise_deg2_s'] = tau_s * E2.sum(axis=0)
+        out['itae_deg_s2'] = tau_s * np.multiply(AE, (t - t[0])[:, None],
+                                                 out=buf_e).sum(axis=0)
+        out['steady_error_deg'] = np.abs(np.mean(E[-tail:], axis=0))
+        out['control_effort_deg2_s'] = tau_s * np.sum(np.multiply(U, U, out=buf_u), axis=0)
+        dU = np.subtract(U[1:], U[:-1], out=buf_u[1:])
+        out['total_variation_deg'] = np.sum(np.abs(dU, out=dU), axis=0)
+        out['max_abs_dD_deg'] = u_max
+        gap = np.abs(np.subtract(U, dD_demanded.T, out=buf_u), out=buf_u)
+        out['saturated_fraction'] = np.mean(np.greater(gap, SATURATION_TOL_DEG, out=mask),
+                                            axis=0)
+        nan = np.full(runs, np.nan)
         out['reaching_step'] = nan if s is None else reaching_step(s)
         out['sliding_band'] = nan if s is None else sliding_band(s)
-        finite = np.all(np.isfinite(Y), axis=0) & np.all(np.isfinite(U), axis=0)
-        # max |y| is inf or nan in a run that is not finite: that run is out already.
-        bounded = finite & (np.max(np.abs(Y), axis=0) <= spec.max_abs_roll_deg)
+        y_abs = np.maximum(y_max, -y_min)
+        bounded = np.isfinite(y_abs) & np.isfinite(u_max) & (y_abs <= spec.max_abs_roll_deg)
         out['bounded'] = bounded
         out['success'] = (bounded & (out['settling_time_spec_s'] <= spec.settling_time_s)
                           & (out['overshoot_pct'] <= spec.overshoot_pct)

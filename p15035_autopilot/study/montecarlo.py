@@ -103,7 +103,7 @@ class Chunk:
 
     start: int
     stop: int
-    csv_text: str
+    csv_text: bytes          # ASCII: written as is (no text layer in the writing process)
     metrics: dict            # law -> name -> ndarray (runs,), incl. bounded and success
     seconds: dict            # law -> wall time of its simulation and metrics [s]
 
@@ -165,7 +165,8 @@ def simulate_chunk(scenario: Scenario, configs: Mapping[str, AutopilotConfig], s
         m = law_metrics(config, scenario, built[config.tau_s])
         metrics[law] = {k: v[:runs] for k, v in m.items()}
         seconds[law] = time.perf_counter() - t0
-    return Chunk(start, stop, csv_rows(start, runs, plants, metrics), metrics, seconds)
+    return Chunk(start, stop, csv_rows(start, runs, plants, metrics).encode(), metrics,
+                 seconds)
 
 
 def csv_rows(start: int, runs: int, plants, metrics: Mapping[str, Mapping]) -> str:
@@ -206,8 +207,24 @@ def chunk_bounds(runs: int, chunk_runs: int) -> list[tuple[int, int]]:
 
 # --- executors ----------------------------------------------------------------------------
 
+QUIET_DASK = {'distributed.admin.tick.interval': '1s',
+              'distributed.admin.system-monitor.interval': '2s',
+              'distributed.worker.profile.enabled': False}
+"""Dask settings of the processes a study starts (the client, a LocalCluster's workers).
+
+Every distributed process checks its event loop every 20 ms and samples its own state
+every 0.5 s, and a worker samples its thread's stack every 10 ms for the dashboard's
+profile: measured here, an idle one-thread worker used 4 % of a core (1.3 s in 20 s with
+its nanny), and on a busy 2-core machine the two workers' trees used 40 % more CPU than
+the study did alone. With these: 0.2 s in 20 s. A cluster started outside is started
+with the same settings as environment variables (docs/study.md, ``DASK_DISTRIBUTED__...``).
+"""
+
+
 def open_client(workers: int = 1, scheduler: str | None = None):
     """Return a dask.distributed Client: on ``scheduler``, or on a LocalCluster of ``workers``.
+
+    The client (and a LocalCluster's workers) are made with :data:`QUIET_DASK`.
 
     Raises
     ------
@@ -216,20 +233,22 @@ def open_client(workers: int = 1, scheduler: str | None = None):
     """
     import logging
 
+    import dask
     from distributed import Client, LocalCluster
-    if scheduler:
-        # A cluster lost mid-study is reported in one line (ClusterLost), not by the
-        # client's reconnection warnings.
-        logging.getLogger('distributed').setLevel(logging.CRITICAL)
-        try:
-            return Client(scheduler, timeout='5s')
-        except (OSError, TimeoutError, ValueError) as exc:
-            reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-            raise SchedulerError(f'cannot reach the Dask scheduler at {scheduler}: '
-                                 f'{reason}') from None
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                           dashboard_address=None, silence_logs=logging.ERROR)
-    return Client(cluster)
+    with dask.config.set(QUIET_DASK):
+        if scheduler:
+            # A cluster lost mid-study is reported in one line (ClusterLost), not by the
+            # client's reconnection warnings.
+            logging.getLogger('distributed').setLevel(logging.CRITICAL)
+            try:
+                return Client(scheduler, timeout='5s')
+            except (OSError, TimeoutError, ValueError) as exc:
+                reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+                raise SchedulerError(f'cannot reach the Dask scheduler at {scheduler}: '
+                                     f'{reason}') from None
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=logging.ERROR)
+        return Client(cluster)
 
 
 def close_client(client) -> None:
@@ -284,25 +303,76 @@ def _lost_errors() -> tuple:
     return CancelledError, KilledWorker, OSError, TimeoutError     # OSError: comm closed
 
 
+TASK_CHUNK_LAWS = 4
+"""Chunks x laws per Dask task (:func:`task_bounds`): pid's 4 chunks of 4096 runs take
+about 1 s of a core, so that the scheduler's and the client's cost per task (tens of ms
+of CPU, on the cores the workers use) stays a few per cent."""
+TASKS_PER_WORKER = 4
+"""At least this many tasks per worker when the study has the chunks for them (the last
+tasks of a study leave the other workers idle: smaller tasks, shorter tail)."""
+IN_FLIGHT_PER_WORKER = 3
+"""Tasks submitted and not yet written, per worker: the result waited for may be on a
+slow worker (sharing its core) while the others go on with the next ones."""
+
+
+def task_bounds(bounds: Sequence[tuple[int, int]], laws: int, workers: int
+                ) -> list[list[tuple[int, int]]]:
+    """Group consecutive chunks into Dask tasks of about :data:`TASK_CHUNK_LAWS` chunk-laws.
+
+    Parameters
+    ----------
+    bounds : sequence of (start, stop)
+        The study's chunks, in run order (:func:`chunk_bounds`).
+    laws : int
+        Laws simulated per chunk (the cost of a chunk grows with them).
+    workers : int
+        Worker threads of the cluster (at least :data:`TASKS_PER_WORKER` tasks each).
+    """
+    per_task = max(1, TASK_CHUNK_LAWS // max(1, laws))
+    per_task = max(1, min(per_task, len(bounds) // (TASKS_PER_WORKER * max(1, workers))))
+    return [list(bounds[i:i + per_task]) for i in range(0, len(bounds), per_task)]
+
+
+def simulate_chunks(scenario: Scenario, configs: Mapping[str, AutopilotConfig],
+                    bounds: Sequence[tuple[int, int]]) -> Chunk:
+    """Simulate consecutive chunks one after another and return them as one (a Dask task).
+
+    Each chunk is :func:`simulate_chunk` (the same bytes), so memory is that of one chunk
+    plus the rows and metrics of the others.
+    """
+    parts = [simulate_chunk(scenario, configs, a, b) for a, b in bounds]
+    if len(parts) == 1:
+        return parts[0]
+    laws = parts[0].metrics
+    return Chunk(parts[0].start, parts[-1].stop, b''.join(p.csv_text for p in parts),
+                 {law: {k: np.concatenate([p.metrics[law][k] for p in parts])
+                        for k in laws[law]} for law in laws},
+                 {law: sum(p.seconds[law] for p in parts) for law in laws})
+
+
 def _on_cluster(client, scenario, configs, bounds) -> Iterator[Chunk]:
-    in_flight = max(2, 2 * len(client.scheduler_info().get('workers', {})) or 2)
-    scenario_f, configs_f = client.scatter([scenario, dict(configs)], broadcast=True)
+    workers = sum(client.nthreads().values()) or 1
+    tasks = task_bounds(bounds, len(configs), workers)
+    in_flight = max(2, IN_FLIGHT_PER_WORKER * workers)
+    # The scenario and the controllers (a few kB) travel with each task: nothing is
+    # scattered, so no data lives on a worker that may die (a broadcast to a worker
+    # killed meanwhile failed the whole study).
+    configs = dict(configs)
     pending = []
-    todo = iter(bounds)
-    for a, b in todo:
-        pending.append(client.submit(simulate_chunk, scenario_f, configs_f, a, b, pure=False))
+    todo = iter(tasks)
+    for group in todo:
+        pending.append(client.submit(simulate_chunks, scenario, configs, group, pure=False))
         if len(pending) >= in_flight:
             break
     done = 0
     while pending:
         future = pending.pop(0)
-        chunk = _result(client, future, done, len(bounds))
+        chunk = _result(client, future, done, len(tasks))
         future.release()
         done += 1
         nxt = next(todo, None)
         if nxt is not None:
-            pending.append(client.submit(simulate_chunk, scenario_f, configs_f, *nxt,
-                                         pure=False))
+            pending.append(client.submit(simulate_chunks, scenario, configs, nxt, pure=False))
         yield chunk
 
 
@@ -314,7 +384,7 @@ def _result(client, future, done: int, total: int,
     same result); a cluster without workers would wait forever, so after ``patience_s``
     without one the study stops.
     """
-    lost = f'the Dask cluster was lost after {done} of {total} chunks'
+    lost = f'the Dask cluster was lost after {done} of {total} tasks'
     alone_since = None
     while True:
         try:
@@ -598,14 +668,14 @@ def montecarlo(scenario: Scenario, runs: int, laws: Sequence[str], out_dir: str 
     # at the end, removed if the study stops (a lost cluster, an interrupt).
     fd, partial = tempfile.mkstemp(prefix='.runs.csv.', suffix='.partial', dir=out_dir)
     try:
-        with open(fd, 'w', newline='') as f:
-            f.write(','.join(CSV_HEADER) + '\r\n')
+        with open(fd, 'wb') as f:
+            f.write((','.join(CSV_HEADER) + '\r\n').encode())
             for chunk in iter_chunks(scenario, configs, runs, chunk_runs=chunk_runs,
                                      client=client, jobs=jobs):
                 f.write(chunk.csv_text)
                 reducer.add(chunk)
-                if bar is not None:
-                    bar.update(1)
+                if bar is not None:              # a Dask task may hold several chunks
+                    bar.update(-(-(chunk.stop - chunk.start) // chunk_runs))
         stats = reducer.reduce()
         os.replace(partial, out_dir / 'runs.csv')
     except BaseException:
