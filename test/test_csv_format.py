@@ -53,7 +53,8 @@ def test_text_columns_and_constant_columns(first_last_text):
     v = _mixed(rng, rows, 9)
     v[:, 4] = np.nan                               # an undefined metric
     v[:, 5] = 0.7071067811865476                   # a fixed draw
-    text = {2: 'seed', 6: [str(i % 2) for i in range(rows)]}
+    v[:, 3] = rng.uniform(0.5, 2.0, rows)          # a column orjson writes alone
+    text = {2: 'seed', -3: [str(i % 2) for i in range(rows)]}      # -3: column 6
     if first_last_text:
         text[0] = integers(100, 100 + rows)
         text[8] = ['law%d' % (i % 3) for i in range(rows)]

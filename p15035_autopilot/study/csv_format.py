@@ -48,6 +48,12 @@ def format_rows(values: np.ndarray, text: Mapping[int, Sequence[str] | str],
     -------
     str
         ``newline.join(','.join(row) for row in cells) + newline``, the cells above.
+
+    Notes
+    -----
+    Each run of float columns between text columns is one orjson text, split into its
+    rows; the rows of every run and the text columns are then joined once, as one list
+    of pieces in row-major order.
     """
     v = np.array(values, dtype=np.float64, order='C', ndmin=2)
     if v.ndim != 2:
@@ -55,44 +61,49 @@ def format_rows(values: np.ndarray, text: Mapping[int, Sequence[str] | str],
     rows, cols = v.shape
     if rows == 0:
         return ''
-    text = dict(text)
-    for j in range(cols):                  # a constant column (nan, a fixed draw): once
-        if j not in text and (np.all(v[:, j] == v[0, j]) or np.all(np.isnan(v[:, j]))):
-            text[j] = repr(float(v[0, j]))
-    a = np.abs(v)
-    own = ~(((a >= POSITIONAL_LOW) & (a < POSITIONAL_HIGH)) | (v == 0.0))   # repr's own
-    # Cells orjson must not write are set to nan (written "null") and filled in, in
-    # row-major order, by splitting the text at every "null".
-    cells = np.empty((rows, cols), dtype=object)
+    columns: dict = {}
     for j, column in text.items():
         if not -cols <= j < cols:
             raise ValueError(f'text column {j} is not one of the {cols} columns')
-        own[:, j] = False
-        cells[:, j] = column if isinstance(column, str) else list(column)
-    if own.any():
-        cells[own] = [repr(x) for x in v[own].tolist()]
-    for j in text:
-        own[:, j] = True
-    fills = cells[own].tolist()
-    v[own] = np.nan
-    body = orjson.dumps(v, option=_NUMPY).decode()
-    if body.count('null') != len(fills):            # "null" is never a float's text
-        raise AssertionError('orjson wrote "null" for a float')
-    if not (own[:, 0].all() and own[:, -1].all()):
-        body = body[2:-2].replace('],[', newline)
-        parts = body.split('null')
-        merged = [''] * (2 * len(fills) + 1)
-        merged[0::2] = parts
-        merged[1::2] = fills
-        return ''.join(merged) + newline
-    # First and last cells are filled in: the text between a row's last cell and the
-    # next row's first is the row separator alone ("[[" before the first, "]]" after
-    # the last row), one part of the split each, swapped for the newline.
+        columns[j % cols] = column
+    for j in range(cols):                  # a constant column (nan, a fixed draw): once
+        if j not in columns and (np.all(v[:, j] == v[0, j]) or np.all(np.isnan(v[:, j]))):
+            columns[j] = repr(float(v[0, j]))
+    pieces: list = []                      # per row, in order: a str or a list of rows
+    j = 0
+    while j < cols:
+        if j in columns:
+            pieces.append(columns[j])
+            j += 1
+            continue
+        end = j
+        while end < cols and end not in columns:
+            end += 1
+        pieces.append(_float_rows(v[:, j:end]))
+        j = end
+    merged = [''] * (2 * len(pieces) * rows)
+    width = 2 * len(pieces)
+    for k, piece in enumerate(pieces):
+        merged[2 * k::width] = [piece] * rows if isinstance(piece, str) else piece
+        merged[2 * k + 1::width] = [','] * rows if k < len(pieces) - 1 else [newline] * rows
+    return ''.join(merged)
+
+
+def _float_rows(block: np.ndarray) -> list[str]:
+    """Return the rows of a float block as text, e.g. ``['1.5,0.25', ...]`` (repr of each)."""
+    a = np.abs(block)
+    own = ~(((a >= POSITIONAL_LOW) & (a < POSITIONAL_HIGH)) | (block == 0.0))  # repr's own
+    if not own.any():
+        return orjson.dumps(np.ascontiguousarray(block),
+                            option=_NUMPY).decode()[2:-2].split('],[')
+    # Cells orjson must not write are set to nan (written "null") and filled in, in
+    # row-major order, by splitting the text at every "null".
+    fills = [repr(x) for x in block[own].tolist()]
+    body = orjson.dumps(np.where(own, np.nan, block), option=_NUMPY).decode()[2:-2]
     parts = body.split('null')
-    ends = 2 * np.cumsum(np.count_nonzero(own, axis=1))
-    merged = np.empty(2 * len(fills) + 1, dtype=object)
+    if len(parts) != len(fills) + 1:               # "null" is never a float's text
+        raise AssertionError('orjson wrote "null" for a float')
+    merged = [''] * (2 * len(fills) + 1)
     merged[0::2] = parts
     merged[1::2] = fills
-    merged[0] = ''
-    merged[ends] = newline
-    return ''.join(merged.tolist())
+    return ''.join(merged).split('],[')

@@ -169,6 +169,9 @@ def simulate_chunk(scenario: Scenario, configs: Mapping[str, AutopilotConfig], s
                  seconds)
 
 
+_DIGITS = np.array(['0', '1'], dtype=object)
+
+
 def csv_rows(start: int, runs: int, plants, metrics: Mapping[str, Mapping]) -> str:
     """runs.csv rows of runs ``start`` .. ``start + runs - 1``, every law (run-major).
 
@@ -188,10 +191,13 @@ def csv_rows(start: int, runs: int, plants, metrics: Mapping[str, Mapping]) -> s
     flags = []
     for name in ('bounded', 'success'):
         v = np.stack([np.asarray(metrics[law][name]) for law in laws], axis=1).ravel()
-        flags.append(list(map(str, v.astype(np.int64).tolist())))     # as str(int(v))
+        v = v.astype(np.int64)                                   # written as str(int(v))
+        flags.append(_DIGITS[v].tolist() if v.size and 0 <= v.min() and v.max() <= 1
+                     else list(map(str, v.tolist())))
     index = integers(start, start + runs)
     text = {0: index if len(laws) == 1 else [i for i in index for _ in laws],
-            1: laws * runs, 2 + DRAW_COLUMNS.index('seed'): str(plants.base.seed),
+            1: laws[0] if len(laws) == 1 else laws * runs,
+            2 + DRAW_COLUMNS.index('seed'): str(plants.base.seed),
             len(CSV_HEADER) - 2: flags[0], len(CSV_HEADER) - 1: flags[1]}
     return format_rows(table.reshape(runs * len(laws), len(CSV_HEADER)), text)
 
