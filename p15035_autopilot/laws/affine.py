@@ -17,7 +17,16 @@ from typing import Callable, Sequence
 import numpy as np
 
 AFFINE_RTOL = 1e-9
-"""Relative tolerance of the affinity check in :meth:`AffineRows.derive`."""
+"""Relative tolerance of the affinity check in :meth:`AffineRows.derive`, above rounding."""
+
+ROUNDING_SCALES = (3.0, 5.0, 7.0)
+"""Scalings k of the test point whose f(k z) / k measure the function's rounding floor."""
+
+ROUNDING_FACTOR = 16.0
+"""Margin of the affinity check over the measured rounding floor."""
+
+ROUNDING_RTOL_MAX = 1e-6
+"""Largest rounding floor, relative to the outputs' size, a derivable function may have."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -73,8 +82,18 @@ class AffineRows:
         """Derive the rows of a linear ``function(*blocks) -> sequence of outputs``.
 
         Each output may be a scalar or a vector (flattened in order). Raises ValueError
-        if the function is not linear in its inputs (a constant term, or a point where
-        matrix @ z differs from the function by more than AFFINE_RTOL of its size).
+        if the function is not linear in its inputs: a constant term, f(k z) / k unequal
+        to f(z) at a random point z beyond ROUNDING_RTOL_MAX of its size (k in
+        ROUNDING_SCALES), or matrix @ z differing from f(z) by more than AFFINE_RTOL of
+        its size plus ROUNDING_FACTOR times that rounding floor.
+
+        The floor is the function's own rounding at z: for a linear function the
+        scaled evaluations are equal in exact arithmetic and differ in floating point by
+        what its intermediates lose. A law on a model with a near-cancelling pole and
+        zero at z = 1 (the 100 Hz X8: x_ss = (I - A)^-1 b u_ss of size 6e8 per degree,
+        C x_ss of size 1) loses 1e-9 of its outputs' size that way, which a fixed
+        tolerance of 1e-9 judged non-linear; a non-linearity (a product, abs, sgn) moves
+        f by a share of its size that the floor cannot hide.
         """
         inputs = tuple((str(n), None if s is None else int(s)) for n, s in inputs)
         sizes = [s for _, s in inputs]
@@ -103,8 +122,19 @@ class AffineRows:
         z = np.random.default_rng(seed).normal(size=width)
         got, want = matrix @ z, call(z)
         scale = max(1.0, float(np.max(np.abs(want), initial=0.0)))
-        if np.any(np.abs(got - want) > AFFINE_RTOL * scale):
-            raise ValueError('not linear: matrix @ z differs from the function at a test point')
+        floor = np.zeros_like(want)
+        for k in ROUNDING_SCALES:
+            floor = np.maximum(floor, np.abs(call(k * z) / k - want))
+        worst = float(np.max(floor, initial=0.0)) / scale
+        if not worst <= ROUNDING_RTOL_MAX:
+            raise ValueError(f'not linear: f(k z) / k differs from the function at a test '
+                             f'point z by {worst:.3g} of its size (rounding explains at '
+                             f'most {ROUNDING_RTOL_MAX:g})')
+        miss = np.abs(got - want)
+        if np.any(miss > AFFINE_RTOL * scale + ROUNDING_FACTOR * floor):
+            raise ValueError(f'not linear: matrix @ z differs from the function at a test '
+                             f'point by {float(np.max(miss)) / scale:.3g} of its size '
+                             f'(rounding floor {worst:.3g})')
         return cls(tuple(names), inputs, matrix)
 
 
