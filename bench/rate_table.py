@@ -8,15 +8,18 @@ the nominal X8 and on x8_heavy (mass +25 %, Ixx +40 %, C_l,da -20 %), both with 
 nominal X8's model. With ``--tune-laws`` those laws are also tuned at N Hz, every one by
 the same procedure (``p15035 tune --battery`` on config/scenarios/battery_flight_x8.yaml carried
 to the N Hz model by :mod:`p15035_autopilot.study.at_rate`, ``--tune-budget``
-evaluations, 24 runs per family) and flown with ``--params`` as rows "LAW tuned". The
-metric is fly's: RMS of roll minus roll command from 2.5 s after each edge. Prints a
+evaluations, 24 runs per family, the battery's seed) and flown with ``--params`` as rows
+"LAW tuned"; ``--sets N=DIR`` flies the sets shipped in DIR at N Hz instead of tuning
+(config/tuned/battery/x8_50hz: the same procedure on config/scenarios/battery_flight_x8_50hz.yaml).
+The footnote states each rate's tuning (budget, runs per family, seed) from the sets'
+tune.json. The metric is fly's: RMS of roll minus roll command from 2.5 s after each edge. Prints a
 Markdown table per aircraft (mean and worst over the seeds) with the load average,
 writes it with the raw numbers to OUT/rate_table.md and OUT/rate_table.json, and with
 ``--doc FILE`` replaces the block between ``<!-- rate-table -->`` and
 ``<!-- /rate-table -->`` (test/test_flight_doc.py checks a cell of it).
 
     .venv/bin/python bench/rate_table.py --out out/rates --doc docs/flight.md \
-        --tune-laws dsmc-kf,pid --tune-budget 60
+        --tune-laws dsmc-kf,pid --tune-budget 60 --sets 50=config/tuned/battery/x8_50hz
 """
 
 from __future__ import annotations
@@ -66,9 +69,18 @@ def identify_at(rate: float, out: Path, reuse: bool) -> tuple[Path, dict]:
     return model, json.loads(report.read_text())
 
 
-def tuned_at(rate: float, model: Path, out: Path, laws, budget: int, reuse: bool) -> Path:
-    """Tune ``laws`` at ``rate`` on the flight battery carried to ``model``; the set dir."""
+def tuned_at(rate: float, model: Path, out: Path, laws, budget: int, reuse: bool,
+             shipped: Path | None = None) -> Path:
+    """Tune ``laws`` at ``rate`` on the flight battery carried to ``model``; the set dir.
+
+    ``shipped``: a directory holding the sets already (``--sets``), returned as it is.
+    """
     from p15035_autopilot.study.at_rate import at_rate
+    if shipped is not None:
+        missing = [law for law in laws if not (shipped / f'{law}.yaml').exists()]
+        if missing:
+            raise SystemExit(f'{shipped}: no set for {", ".join(missing)}')
+        return shipped
     d = out / f'{rate:g}hz'
     sets = d / 'tuned'
     if reuse and all((sets / f'{law}.yaml').exists() for law in laws):
@@ -80,6 +92,42 @@ def tuned_at(rate: float, model: Path, out: Path, laws, budget: int, reuse: bool
              str(budget), '--train-runs', '24', '--out', str(sets)]) != 0:
         raise SystemExit(f'tune at {rate:g} Hz failed')
     return sets
+
+
+def tuning_of(sets: Path) -> dict:
+    """Return how the sets in ``sets`` were tuned (tune.json): battery, budget, runs, seed."""
+    try:
+        t = json.loads((sets / 'tune.json').read_text())
+    except (OSError, ValueError):
+        return {'sets': str(sets)}
+    return {'sets': str(sets), 'battery': t.get('battery_file') or t.get('battery'),
+            'budget': t.get('budget'), 'runs': t.get('train_runs_per_family'),
+            'seed': t.get('training_seed'), 'seconds': t.get('seconds')}
+
+
+def _relative(path: str) -> str:
+    p = Path(path)
+    try:
+        return str(p.resolve().relative_to(ROOT))
+    except ValueError:
+        return str(path)
+
+
+def tuning_note(tuning: dict) -> str:
+    """Return the footnote's account of the tuned sets: each procedure and its rates."""
+    groups, shipped = {}, []
+    for rate, t in sorted(tuning.items(), key=lambda kv: float(kv[0])):
+        how = (f'budget {t["budget"]}, {t["runs"]} runs per family, seed {t["seed"]}'
+               if 'budget' in t else 'procedure not recorded')
+        groups.setdefault(how, []).append(f'{float(rate):g}')
+        where = _relative(t['sets'])
+        if not where.startswith('out') and Path(where).parts[:1] != (str(ROOT),):
+            shipped.append(f'{float(rate):g} Hz: {where}')
+    if not groups:
+        return ''
+    text = '; '.join(f'{how} at {", ".join(rates)} Hz' for how, rates in groups.items())
+    return ('; tuned: `p15035 tune --battery` on battery_flight_x8 carried to the rate, pid '
+            f'and dsmc-kf alike, {text}' + (f' ({", ".join(shipped)})' if shipped else ''))
 
 
 def replace_block(doc: Path, name: str, text: str) -> None:
@@ -106,6 +154,8 @@ def main_(argv=None) -> int:
     ap.add_argument('--duration-s', type=float, default=120.0)
     ap.add_argument('--tune-laws', type=_csv(str), default=[])
     ap.add_argument('--tune-budget', type=int, default=60)
+    ap.add_argument('--sets', action='append', default=[], metavar='N=DIR',
+                    help='fly the tuned sets in DIR at N Hz instead of tuning there')
     ap.add_argument('--reuse', action='store_true',
                     help='reuse OUT/<N>hz/model.yaml and OUT/<N>hz/tuned')
     ap.add_argument('--doc', type=Path, default=None, metavar='FILE')
@@ -113,21 +163,35 @@ def main_(argv=None) -> int:
                     help='fly only --laws/--rates/--tune-laws and keep the other cells of '
                          'OUT/rate_table.json (the table shows them all)')
     args = ap.parse_args(argv)
+    shipped = {}
+    for item in args.sets:
+        rate, sep, where = item.partition('=')
+        try:
+            shipped[float(rate)] = Path(where)
+        except ValueError:
+            sep = ''
+        if not sep or not where:
+            ap.error(f'--sets {item!r}: N=DIR (a rate in Hz and a directory)')
     args.out.mkdir(parents=True, exist_ok=True)
     reference = parse_reference(REFERENCE)
-    raw, vafs, order = {}, {}, []
+    raw, vafs, order, tuning = {}, {}, [], {}
     if args.update:
         old = json.loads((args.out / 'rate_table.json').read_text())
         raw, order = old['rms'], old.get('rows', [])
         vafs = {float(r): tuple(v) for r, v in old['vaf'].items()}
+        tuning = old.get('tuning', {})
+        for rate in {k.split('/')[1] for k in raw if ' tuned/' in k} - set(tuning):
+            tuning[rate] = tuning_of(args.out / f'{float(rate):g}hz' / 'tuned')
     wall0, load0 = time.perf_counter(), os.getloadavg()
     rows = [law for law in args.laws if law] + [f'{law} tuned' for law in args.tune_laws]
     for rate in args.rates:
         model, report = identify_at(rate, args.out, args.reuse)
         vafs[rate] = (report['held_out']['phi']['vaf_percent'],
                       report['held_out']['psi']['vaf_percent'])
-        sets = (tuned_at(rate, model, args.out, args.tune_laws, args.tune_budget, args.reuse)
-                if args.tune_laws else None)
+        sets = (tuned_at(rate, model, args.out, args.tune_laws, args.tune_budget, args.reuse,
+                         shipped.get(rate)) if args.tune_laws else None)
+        if sets is not None:
+            tuning[f'{rate:g}'] = tuning_of(sets)
         for row in rows:
             law, tuned = row.split(' ')[0], row.endswith(' tuned')
             cli = ['fly', '--law', law, '--model', str(model), '--rate-hz', f'{rate:g}',
@@ -180,17 +244,17 @@ def main_(argv=None) -> int:
         lines.append('')
     lines.append('held-out VAF phi / psi [%]: ' + ', '.join(
         f'{r:g} Hz {v[0]:.2f} / {v[1]:.2f}' for r, v in sorted(vafs.items())))
-    tuned = (f'; tuned: `p15035 tune --battery` flight_x8 at each rate, budget '
-             f'{args.tune_budget}, 24 runs per family' if args.tune_laws else '')
+    tuned = tuning_note(tuning)
     lines.append(f'RMS roll error [deg], mean (worst) over seeds {args.seeds}, '
                  f'{REFERENCE}, {args.duration_s:g} s, both aircraft with the nominal X8 '
                  f'model at each rate{tuned}; wall {time.perf_counter() - wall0:.0f} s, '
-                 f'load {load0[0]:.1f} -> {load1[0]:.1f}')
+                 f'load {load0[0]:.1f} -> {load1[0]:.1f}'
+                 + (' (this update)' if args.update else ''))
     text = '\n'.join(lines)
     print(text)
     (args.out / 'rate_table.md').write_text(text + '\n')
     (args.out / 'rate_table.json').write_text(json.dumps({'rms': raw, 'rows': rows, 'vaf': {
-        f'{r:g}': v for r, v in vafs.items()}}, indent=2) + '\n')
+        f'{r:g}': v for r, v in vafs.items()}, 'tuning': tuning}, indent=2) + '\n')
     if args.doc is not None:
         replace_block(args.doc, 'rate-table', text)
     return 0

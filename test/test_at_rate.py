@@ -56,3 +56,26 @@ def test_tune_at_20_hz(model_20hz, tmp_path, capsys):
     # The runs are 60 s at 20 Hz: the design model's period is the 20 Hz one.
     from p15035_autopilot.study.battery import load_battery
     assert load_battery(battery).families[0].scenario.config('pid').tau_s == 0.05
+
+
+def test_the_shipped_50_hz_battery_is_the_flight_battery_carried_to_50_hz():
+    """battery_flight_x8_50hz.yaml is at_rate(battery_flight_x8.yaml, 50 Hz model)."""
+    from p15035_autopilot.model.plant import get_model
+    model = 'data/aircraft/x8/identified_model_50hz.yaml'
+    assert get_model(str(ROOT / model)).tau_s == 0.02
+    shipped = yaml.safe_load((ROOT / 'config' / 'scenarios'
+                              / 'battery_flight_x8_50hz.yaml').read_text())
+    want = at_rate(yaml.safe_load(FLIGHT.read_text()), str(ROOT / model))
+    for section in [want['base']] + want['families']:
+        for key in ('controller', 'plant'):
+            if 'model' in section.get(key, {}):
+                section[key]['model'] = model        # the shipped file names it from ROOT
+    shipped.pop('description'), want.pop('description')
+    assert shipped == want
+    assert shipped['base']['steps'] == 3000            # 60 s at 50 Hz
+    tuned = json.loads((ROOT / 'config' / 'tuned' / 'battery' / 'x8_50hz'
+                        / 'tune.json').read_text())
+    assert tuned['battery_file'] == 'config/scenarios/battery_flight_x8_50hz.yaml'
+    # pid and dsmc-kf by the same procedure: budget, runs per family and seed.
+    assert tuned['budget'] == 60 and tuned['train_runs_per_family'] == 24
+    assert tuned['training_seed'] == 15035 and sorted(tuned['laws']) == ['dsmc-kf', 'pid']
