@@ -16,7 +16,8 @@ tune.json. The metric is fly's: RMS of roll minus roll command from 2.5 s after 
 Markdown table per aircraft (mean and worst over the seeds) with the load average,
 writes it with the raw numbers to OUT/rate_table.md and OUT/rate_table.json, and with
 ``--doc FILE`` replaces the block between ``<!-- rate-table -->`` and
-``<!-- /rate-table -->`` (test/test_flight_doc.py checks a cell of it).
+``<!-- /rate-table -->`` (test/test_flight_doc.py checks a cell of it); section (r) of
+bench/RESULTS.md with ``--update-results`` (out/bench/RESULTS.md without).
 
     .venv/bin/python bench/rate_table.py --out out/rates --doc docs/flight.md \
         --tune-laws dsmc-kf,pid --tune-budget 60 --sets 50=config/tuned/battery/x8_50hz
@@ -31,6 +32,7 @@ from pathlib import Path
 import sys
 import time
 
+from common import add_results_option, update_results
 from p15035_autopilot.cli.fly import flight_config
 from p15035_autopilot.cli.main import build_parser, main
 from p15035_autopilot.flight.aircraft import find_aircraft
@@ -41,6 +43,7 @@ import yaml
 REFERENCE = 'square:15:20'
 ROOT = Path(__file__).resolve().parents[1]
 BATTERY = ROOT / 'config' / 'scenarios' / 'battery_flight_x8.yaml'
+RESULTS_TITLE = '(r) identify -> design -> fly against the loop rate (issue 21)'
 
 
 def _csv(kind):
@@ -162,6 +165,7 @@ def main_(argv=None) -> int:
     ap.add_argument('--update', action='store_true',
                     help='fly only --laws/--rates/--tune-laws and keep the other cells of '
                          'OUT/rate_table.json (the table shows them all)')
+    add_results_option(ap)
     args = ap.parse_args(argv)
     shipped = {}
     for item in args.sets:
@@ -257,6 +261,12 @@ def main_(argv=None) -> int:
         f'{r:g}': v for r, v in vafs.items()}, 'tuning': tuning}, indent=2) + '\n')
     if args.doc is not None:
         replace_block(args.doc, 'rate-table', text)
+    command = ' '.join(['.venv/bin/python bench/rate_table.py', *(argv or sys.argv[1:])])
+    update_results(RESULTS_TITLE, f'`{command}` (each rate: its own 300 s PRBS '
+                   'identification flight, identify at that rate, the design rules of '
+                   'docs/flight.md "Loop rates"; every law with its design, "LAW tuned" '
+                   'with its set; both aircraft with the nominal X8 model).\n\n' + text,
+                   update=args.update_results)
     return 0
 
 
