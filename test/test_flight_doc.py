@@ -3,8 +3,9 @@
 ``bench/flight_table.py --tune --doc docs/flight.md`` writes the tables between their
 markers (``bench/rate_table.py --doc docs/flight.md`` the rate table); this test re-runs
 the identification (300 s flight, identify), one cell of the flight table (mrsmc with the
-model's design, light turbulence, 120 s) and one of the rate table (dsmc-kf at 5 Hz,
-light, seeds 1-3) and compares them with the doc's numbers as printed (two decimals).
+model's design, light turbulence, 120 s) and three of the rate table (dsmc-kf at 5 Hz,
+and at 50 Hz dsmc-kf's design and pid tuned with the shipped 50 Hz model and sets, light,
+seeds 1-3) and compares them with the doc's numbers as printed (two decimals).
 The flights are deterministic (seeded turbulence), so any change of the results shows here.
 """
 
@@ -21,7 +22,8 @@ import pytest
 
 jsbsim = pytest.importorskip('jsbsim', reason='the flight studies need the jsbsim package')
 
-DOC = Path(__file__).resolve().parents[1] / 'docs' / 'flight.md'
+ROOT = Path(__file__).resolve().parents[1]
+DOC = ROOT / 'docs' / 'flight.md'
 HALF_LAST_DIGIT = 0.005 + 1e-9
 
 
@@ -91,3 +93,34 @@ def test_rate_table_cell_is_current(identified, capsys):
     capsys.readouterr()
     assert abs(mean - sum(rms) / 3) <= HALF_LAST_DIGIT, (mean, rms)
     assert abs(worst - max(rms)) <= HALF_LAST_DIGIT, (worst, rms)
+
+
+def _rate_cells(aircraft: str) -> dict:
+    m = re.search(r'<!-- rate-table -->\n(.*?)<!-- /rate-table -->', DOC.read_text(), re.S)
+    assert m, f'{DOC}: no rate-table block'
+    table = next(t for t in m.group(1).split('\n\n') if t.startswith(f'| {aircraft} |'))
+    lines = table.splitlines()
+    head = [c.strip() for c in lines[0].strip().strip('|').split('|')]
+    return {r[0]: dict(zip(head[1:], r[1:])) for r in (
+        [c.strip() for c in line.strip().strip('|').split('|')] for line in lines[2:])}
+
+
+def test_rate_table_50_hz_cells_are_the_shipped_model_and_sets(tmp_path):
+    """Issue 21's 50 Hz comparison: dsmc-kf's design and pid tuned at 50 Hz, x8, light."""
+    rows = _rate_cells('x8')
+    model = ROOT / 'data' / 'aircraft' / 'x8' / 'identified_model_50hz.yaml'
+    sets = ROOT / 'config' / 'tuned' / 'battery' / 'x8_50hz'
+    aircraft = find_aircraft('x8')
+    for row, extra in (('dsmc-kf', []), ('pid tuned', ['--params', str(sets)])):
+        law = row.split(' ')[0]
+        args = build_parser().parse_args(['fly', '--law', law, '--model', str(model),
+                                          '--rate-hz', '50', '--out', str(tmp_path),
+                                          *extra])
+        config = flight_config(args, aircraft)
+        rms = [metrics(fly(aircraft, config, parse_reference('square:15:20'), duration_s=120,
+                           turbulence='light', seed=seed))['rms_tracking_error_deg']
+               for seed in (1, 2, 3)]
+        mean, worst = (float(v) for v in re.match(r'([\d.]+) \(([\d.]+)\)',
+                                                  rows[row]['50 Hz light']).groups())
+        assert abs(mean - sum(rms) / 3) <= HALF_LAST_DIGIT, (row, mean, rms)
+        assert abs(worst - max(rms)) <= HALF_LAST_DIGIT, (row, worst, rms)
