@@ -23,25 +23,43 @@ COMMANDS = ('simulate', 'figures', 'montecarlo', 'identify', 'fly', 'tune', 'bag
 """Subcommands, each a module of this package."""
 
 
-def _modules() -> dict:
-    return {name: importlib.import_module(f'{__package__}.{name}') for name in COMMANDS}
+def _modules(names=COMMANDS) -> dict:
+    return {name: importlib.import_module(f'{__package__}.{name}') for name in names}
+
+
+def _build(names) -> tuple[argparse.ArgumentParser, argparse.Action]:
+    parser = argparse.ArgumentParser(
+        prog='p15035', description='P15035 lateral autopilot: DSMC and MR-SMC, offline.')
+    sub = parser.add_subparsers(dest='command', required=True)
+    for module in _modules(names).values():
+        module.add_parser(sub)
+    return parser, sub
 
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the ``p15035`` parser with every subcommand."""
-    parser = argparse.ArgumentParser(
-        prog='p15035', description='P15035 lateral autopilot: DSMC and MR-SMC, offline.')
-    sub = parser.add_subparsers(dest='command', required=True)
-    for module in _modules().values():
-        module.add_parser(sub)
-    return parser
+    return _build(COMMANDS)[0]
+
+
+def _parser_for(argv: list[str]) -> argparse.ArgumentParser:
+    # A named subcommand builds its own parser alone: the other commands' modules (and
+    # what they import at parse time) are not loaded for it (issue 19: fly's start-up).
+    # Anything else (--help, a typo) gets the whole parser and its list of choices.
+    name = argv[0].replace('-', '_') if argv else ''
+    if name in COMMANDS:
+        parser, sub = _build((name,))
+        if argv[0] in sub.choices:
+            return parser
+    return build_parser()
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = _parser_for(argv)
     args = parser.parse_args(argv)
     try:
-        return _modules()[args.command.replace('-', '_')].run(args)
+        name = args.command.replace('-', '_')
+        return _modules((name,))[name].run(args)
     except ValueError as exc:
         # A design the core refuses (poles outside the unit circle, 1 - q*tau <= 0, ...).
         parser.error(str(exc))

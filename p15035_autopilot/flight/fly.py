@@ -12,7 +12,6 @@ aircraft's ``p15035.yaml``) stops there and reports ``diverged: true``.
 
 from __future__ import annotations
 
-import csv
 from dataclasses import dataclass, field
 import math
 from pathlib import Path
@@ -25,7 +24,7 @@ from .excitation import Excitation
 from .hold import LongitudinalHold
 from .jsbsim_plant import JSBSimPlant
 from ..control.autopilot import AutopilotConfig, LateralAutopilot
-from ..control.mixer import ElevonMixer
+from ..control.mixer import clamp, ElevonMixer
 from ..model.references import Reference
 from ..system.files import atomic_open, atomic_savefig
 
@@ -104,13 +103,13 @@ class Flight:
     def write_csv(self, path: Path) -> Path:
         """Write the trajectory CSV (columns :data:`COLUMNS`)."""
         path.parent.mkdir(parents=True, exist_ok=True)
-        n = len(self.data['k'])
+        # One string, as csv.writer wrote it row by row (repr of every float: no quoting,
+        # CRLF line ends): 3x faster at 5 Hz.
+        data = self.data
+        columns = [map(str, data['k'])] + [map(repr, map(float, data[c])) for c in COLUMNS[1:]]
+        rows = [','.join(COLUMNS)] + [','.join(row) for row in zip(*columns)]
         with atomic_open(path, 'w', newline='') as f:
-            w = csv.writer(f)
-            w.writerow(COLUMNS)
-            for i in range(n):
-                w.writerow([self.data['k'][i]] + [repr(float(self.data[c][i]))
-                                                  for c in COLUMNS[1:]])
+            f.write('\r\n'.join(rows) + '\r\n')
         return path
 
 
@@ -185,11 +184,18 @@ class FlightPlant:
     def advance(self, dD_deg: float, steps: int | None = None) -> None:
         """Hold dD [deg] (plus the hold's dA) on the surfaces for ``steps`` FDM steps."""
         plant, hold, mixer, fault = self.plant, self.hold, self.mixer, self.fault
+        # The mixer's arithmetic written out (ElevonMixer.mix per FDM step cost more than
+        # the hold); mix refuses a non-finite dD once, before the surfaces move.
+        mixer.mix(dD_deg, self.dA_deg)
+        lim, half = mixer.limit_deg, 0.5 * dD_deg
+        longitudinal, update, command, run = (plant.longitudinal, hold.update, plant.command,
+                                              plant.run)
+        dt, t_s = plant.dt_s, self.t_s
+        dA = throttle = None
         for _ in range(self.steps_per_sample if steps is None else steps):
-            self.dA_deg, self.throttle = hold.update(*plant.longitudinal())
-            cmd = mixer.mix(dD_deg, self.dA_deg)
-            left, right = cmd.left_deg, cmd.right_deg
-            if fault is not None and self.t_s >= fault.time_s:
+            dA, throttle = update(*longitudinal())
+            left, right = clamp(dA + half, lim), clamp(dA - half, lim)
+            if fault is not None and t_s >= fault.time_s:
                 # The faulty surface, as in the offline plant: gain x command (loss) or
                 # a fixed angle (stuck), between the mixer and the servo.
                 if fault.kind == 'loss':
@@ -197,9 +203,12 @@ class FlightPlant:
                 else:
                     v = fault.angle_deg
                 left, right = (v, right) if fault.surface == 'left' else (left, v)
-            plant.command(left, right, self.throttle)
-            plant.run()
-            self.t_s += plant.dt_s
+            command(left, right, throttle)
+            run()
+            t_s += dt
+        self.t_s = t_s
+        if dA is not None:
+            self.dA_deg, self.throttle = dA, throttle
         self.command = mixer.mix(dD_deg, self.dA_deg)
 
     def outside(self) -> str:

@@ -119,6 +119,8 @@ class JSBSimPlant:
             raise ValueError(f'unknown turbulence {turbulence!r}; choose one of '
                              f'{list(TURBULENCE)}')
         self.aircraft = aircraft
+        self.fdm_rate_hz = float(fdm_rate_hz)
+        self.jsbsim_version = jsbsim.__version__
         self.dt_s = 1.0 / fdm_rate_hz
         self.turbulence = turbulence
         self.seed = int(seed)
@@ -129,9 +131,35 @@ class JSBSimPlant:
         if not fdm.load_model(aircraft.name):
             raise ValueError(f'{aircraft.xml}: JSBSim could not load the aircraft')
         self.fdm = fdm
+        # Property nodes looked up once: fdm[name] parses the path on every call, and the
+        # flight reads or writes ten properties per FDM step.
+        self._nodes: dict = {}
+        self._set_left = self.node('fcs/left-elevon-cmd-rad').set_double_value
+        self._set_right = self.node('fcs/right-elevon-cmd-rad').set_double_value
+        self._set_throttle = self.node('fcs/throttle-cmd-norm').set_double_value
+        self._get_psi = self.node('attitude/psi-deg').get_double_value
+        self._longitudinal = tuple(self.node(name).get_double_value for name in (
+            'attitude/theta-deg', 'velocities/q-rad_sec', 'velocities/vt-fps',
+            'position/h-agl-ft'))
+        self._state = tuple(self.node(name).get_double_value for name in (
+            'simulation/sim-time-sec', 'attitude/phi-deg', 'attitude/theta-deg',
+            'velocities/p-rad_sec', 'velocities/q-rad_sec', 'velocities/r-rad_sec',
+            'velocities/vt-fps', 'position/h-agl-ft', 'position/lat-geod-rad',
+            'position/long-gc-rad', 'velocities/v-north-fps', 'velocities/v-east-fps',
+            'velocities/v-down-fps', 'fcs/left-elevon-pos-rad', 'fcs/right-elevon-pos-rad'))
         self._psi_prev = 0.0
         self._psi_unwrapped = 0.0
         self._origin = (0.0, 0.0)
+
+    def node(self, name: str):
+        """Return the (cached) JSBSim property node ``name``; ValueError if it is absent."""
+        node = self._nodes.get(name)
+        if node is None:
+            node = self.fdm.get_property_manager().get_node(name)
+            if node is None:
+                raise ValueError(f'{self.aircraft.xml}: no JSBSim property {name}')
+            self._nodes[name] = node
+        return node
 
     # -- initial condition and trim -------------------------------------------------
     def _set_ic(self, airspeed_m_s: float, altitude_m: float, alpha_rad: float,
@@ -152,34 +180,67 @@ class JSBSimPlant:
         fdm['atmosphere/turb-type'] = 0
         fdm.run_ic()
 
-    def trim(self, airspeed_m_s: float | None = None,
-             altitude_m: float | None = None) -> Trim:
+    def trim(self, airspeed_m_s: float | None = None, altitude_m: float | None = None,
+             method: str = 'auto') -> Trim:
         """Find steady wings-level flight: udot = wdot = qdot = 0 at gamma = 0.
 
         Unknowns: angle of attack, elevon average dA (both surfaces alike) and throttle;
         the accelerations come from JSBSim itself at the initial condition.
+
+        Parameters
+        ----------
+        airspeed_m_s, altitude_m : float, optional
+            Condition (default: the aircraft's operating point).
+        method : str
+            ``auto``: at the operating point the aircraft's stored trim when its key
+            matches (:mod:`~p15035_autopilot.flight.stored_trim`; its residual is checked
+            here), else ``newton``: Newton's method in the box, the bounded least-squares
+            solve if Newton does not settle to 1e-9; ``least_squares``: that solve alone
+            (what the stored trim holds).
         """
+        if method not in ('auto', 'newton', 'least_squares'):
+            raise ValueError(f'unknown trim method {method!r}')
         op = self.aircraft.operating
         V = op.airspeed_m_s if airspeed_m_s is None else airspeed_m_s
         h = op.altitude_m if altitude_m is None else altitude_m
         fdm = self.fdm
+        evaluations = self.trim_evaluations = []
 
         def residual(z):
             alpha, dA, thr = z
             self._set_ic(V, h, alpha, dA, thr)
-            return [fdm['accelerations/udot-ft_sec2'] * FT,
-                    fdm['accelerations/wdot-ft_sec2'] * FT,
-                    fdm['accelerations/qdot-rad_sec2']]
+            fun = [fdm['accelerations/udot-ft_sec2'] * FT,
+                   fdm['accelerations/wdot-ft_sec2'] * FT,
+                   fdm['accelerations/qdot-rad_sec2']]
+            evaluations.append((tuple(map(float, z)), tuple(fun)))
+            return fun
 
+        if method == 'auto' and (V, h) == (op.airspeed_m_s, op.altitude_m):
+            from .stored_trim import lookup
+            stored = lookup(self.aircraft, self.fdm_rate_hz, self.jsbsim_version)
+            # The stored solve's evaluations in its order: JSBSim's initial-condition
+            # object keeps its velocity vector from one set to the next, so the flight's
+            # first state depends (in the last bits) on every point the trim tried.
+            # Accepted only if every residual is the stored one bit for bit: then the
+            # solver, given the same residuals, would have returned the same point.
+            if stored is not None and all(
+                    tuple(residual(z)) == fun for z, fun in stored['evaluations']):
+                (alpha, dA, thr), fun = stored['evaluations'][stored['solution_index']]
+                return Trim(math.degrees(alpha), math.degrees(dA), float(thr), V, h,
+                            float(np.max(np.abs(fun))))
+            evaluations.clear()
         lim = math.radians(op.elevon_limit_deg)
-        lo, hi = np.array([-0.3, -lim, 0.0]), np.array([0.45, lim, 1.0])
-        x, fun = _newton_box(residual, np.array([0.1, 0.0, 0.5]), lo, hi)
-        if not float(np.max(np.abs(fun))) <= 1e-9:
-            # Newton did not settle: the bounded least-squares solver (0.3-0.7 s to import,
-            # which is why it is not the first choice of every flight).
+        fun = None
+        if method != 'least_squares':
+            lo, hi = np.array([-0.3, -lim, 0.0]), np.array([0.45, lim, 1.0])
+            x, fun = _newton_box(residual, np.array([0.1, 0.0, 0.5]), lo, hi)
+        if fun is None or not float(np.max(np.abs(fun))) <= 1e-9:
+            # The bounded least-squares solver (0.3-0.7 s to import, which is why it is not
+            # the first choice of every flight); the very call of the stored trims.
             import scipy.optimize
-            found = scipy.optimize.least_squares(residual, [0.1, 0.0, 0.5], bounds=(lo, hi),
-                                                 xtol=1e-12, ftol=1e-12, gtol=1e-12)
+            found = scipy.optimize.least_squares(
+                residual, [0.1, 0.0, 0.5], bounds=([-0.3, -lim, 0.0], [0.45, lim, 1.0]),
+                xtol=1e-12, ftol=1e-12, gtol=1e-12)
             x, fun = found.x, found.fun
         sol = _Solution(x, np.asarray(fun))
         res = float(np.max(np.abs(sol.fun)))
@@ -208,40 +269,35 @@ class JSBSimPlant:
     # -- stepping ---------------------------------------------------------------------
     def command(self, left_deg: float, right_deg: float, throttle: float) -> None:
         """Set the elevon commands [deg] (trailing edge down positive) and throttle 0..1."""
-        fdm = self.fdm
-        fdm['fcs/left-elevon-cmd-rad'] = math.radians(left_deg)
-        fdm['fcs/right-elevon-cmd-rad'] = math.radians(right_deg)
-        fdm['fcs/throttle-cmd-norm'] = min(max(throttle, 0.0), 1.0)
+        self._set_left(math.radians(left_deg))
+        self._set_right(math.radians(right_deg))
+        self._set_throttle(min(max(throttle, 0.0), 1.0))
 
     def run(self) -> None:
         """Advance one FDM step."""
         if not self.fdm.run():
             raise RuntimeError('JSBSim stopped')
-        psi = self.fdm['attitude/psi-deg']
+        psi = self._get_psi()
         d = (psi - self._psi_prev + 180.0) % 360.0 - 180.0
         self._psi_unwrapped += d
         self._psi_prev = psi
 
     def longitudinal(self) -> tuple[float, float, float, float]:
         """Return (theta [deg], q [deg/s], airspeed [m/s], altitude [m]) for the hold."""
-        f = self.fdm
-        return (f['attitude/theta-deg'], math.degrees(f['velocities/q-rad_sec']),
-                f['velocities/vt-fps'] * FT, f['position/h-agl-ft'] * FT)
+        theta, q, vt, h = self._longitudinal
+        return theta(), math.degrees(q()), vt() * FT, h() * FT
 
     def state(self) -> FlightState:
         """Return the current flight condition: NED/FRD, degrees, metres."""
-        f = self.fdm
+        (t, phi, theta, p, q, r, vt, h, lat, lon, vn, ve, vd, left,
+         right) = [get() for get in self._state]
         lat0, lon0 = self._origin
-        north = (f['position/lat-geod-rad'] - lat0) * EARTH_RADIUS_M
-        east = (f['position/long-gc-rad'] - lon0) * EARTH_RADIUS_M * math.cos(lat0)
+        north = (lat - lat0) * EARTH_RADIUS_M
+        east = (lon - lon0) * EARTH_RADIUS_M * math.cos(lat0)
         return FlightState(
-            f['simulation/sim-time-sec'], f['attitude/phi-deg'], f['attitude/theta-deg'],
-            self._psi_unwrapped, math.degrees(f['velocities/p-rad_sec']),
-            math.degrees(f['velocities/q-rad_sec']), math.degrees(f['velocities/r-rad_sec']),
-            f['velocities/vt-fps'] * FT, f['position/h-agl-ft'] * FT, north, east,
-            f['velocities/v-north-fps'] * FT, f['velocities/v-east-fps'] * FT,
-            f['velocities/v-down-fps'] * FT, math.degrees(f['fcs/left-elevon-pos-rad']),
-            math.degrees(f['fcs/right-elevon-pos-rad']))
+            t, phi, theta, self._psi_unwrapped, math.degrees(p), math.degrees(q),
+            math.degrees(r), vt * FT, h * FT, north, east, vn * FT, ve * FT, vd * FT,
+            math.degrees(left), math.degrees(right))
 
 
 class _Solution:
