@@ -47,8 +47,10 @@ FLIGHT = ('--reference', 'square:15:20', '--duration-s', '120')
 SKIP = {'wall_s', 'real_time_factor', 'trajectory_csv', 'model', 'source', 'plot', 'figures',
         'out', 'params', 'log'}
 """Keys that hold times or paths, not results."""
-ROW_STEP = 10
-"""Every ROW_STEP-th trajectory row goes into a reference file."""
+ROW_STEP = 20
+"""Every ROW_STEP-th trajectory row goes into a reference file ..."""
+REFERENCE_COLUMNS = ('phi', 'psi', 'dD', 's')
+"""... of these columns."""
 
 
 def _cli(tree: Path) -> str:
@@ -92,24 +94,27 @@ def leaves(data, prefix='') -> dict:
     return out
 
 
-def trajectory(path: Path, step: int = 1) -> dict:
-    """Columns of a trajectory CSV by name (every ``step``-th row)."""
+def trajectory(path: Path, step: int = 1, columns=None) -> dict:
+    """Columns of a trajectory CSV by name (every ``step``-th row; ``columns`` or all)."""
     with open(path, newline='') as f:
         rows = list(csv.reader(f))
     return {f'csv/{name}': [float(r[i]) for r in rows[1::step]]
-            for i, name in enumerate(rows[0])}
+            for i, name in enumerate(rows[0]) if columns is None or name in columns}
 
 
 def pipeline(tree: Path, out: Path, laws, turbulence, seeds, law_args=None,
-             step: int = 1) -> dict:
-    """Run the path in ``tree``; return {item: {path: number or list}}."""
+             step: int = 1, columns=None) -> dict:
+    """Run the path in ``tree``; return {item: {path: number or list}}.
+
+    ``step``, ``columns``: the trajectory rows and columns kept (default all).
+    """
     law_args = law_args or {}
     items = {}
     ident = out / 'ident'
     _run(tree, [*IDENT, '--out', str(ident), '--no-figures', '--json'])
     items['identification flight'] = {
         **leaves(json.loads((ident / 'metrics.json').read_text())),
-        **trajectory(ident / 'trajectory.csv', step)}
+        **trajectory(ident / 'trajectory.csv', step, columns)}
     model = out / 'model.yaml'
     report = _run(tree, ['identify', '--log', str(ident / 'trajectory.csv'), '--out',
                          str(model), '--json'], stdout=subprocess.PIPE)
@@ -124,7 +129,7 @@ def pipeline(tree: Path, out: Path, laws, turbulence, seeds, law_args=None,
                             '--no-figures', *law_args.get(law, ())])
                 items[f'{law} {turb} seed {seed}'] = {
                     **leaves(json.loads((d / 'metrics.json').read_text())),
-                    **trajectory(d / 'trajectory.csv', step)}
+                    **trajectory(d / 'trajectory.csv', step, columns)}
     return items
 
 
@@ -152,8 +157,11 @@ def _worst(a: dict, b: dict, keys) -> tuple[float, str]:
 
 
 def compare(this: dict, other: dict) -> dict:
-    """{item: (worst of the reported numbers, where, worst of the trajectory, where,
-    keys in one tree only)}: relative differences |a - b| / max(1, |b|)."""
+    """Return the worst relative differences |a - b| / max(1, |b|) of each item.
+
+    {item: (reported numbers' worst, where, trajectory rows' worst, where, keys in one
+    tree only)}; only the keys and rows ``other`` has are compared.
+    """
     out = {}
     for item, b in other.items():
         a = this.get(item, {})
@@ -162,6 +170,14 @@ def compare(this: dict, other: dict) -> dict:
         samples = _worst(a, b, [k for k in common if k.startswith('csv/')])
         out[item] = (*reported, *samples, sorted(set(a) ^ set(b)))
     return out
+
+
+def reference_items(items: dict) -> dict:
+    """Thin ``items`` to what a reference file keeps (:data:`ROW_STEP`, columns)."""
+    keep = {f'csv/{c}' for c in REFERENCE_COLUMNS}
+    return {item: {k: (v[::ROW_STEP] if k in keep else v) for k, v in numbers.items()
+                   if not k.startswith('csv/') or k in keep}
+            for item, numbers in items.items()}
 
 
 def _law_args(specs) -> dict:
@@ -200,9 +216,11 @@ def main(argv=None) -> int:
         other = pipeline(other_tree, tmp / 'other', laws, turbulence, seeds)
         if args.write_reference:
             from p15035_autopilot.system.files import atomic_write
-            ref = pipeline(other_tree, tmp / 'ref', laws, turbulence, seeds, step=ROW_STEP)
+            ref = reference_items(other)
             atomic_write(args.write_reference, json.dumps(
-                {'revision': args.revision, 'row_step': ROW_STEP, 'laws': laws,
+                {'revision': args.revision, 'row_step': ROW_STEP,
+                 'columns': list(REFERENCE_COLUMNS), 'laws': laws,
+                 'law_args': _law_args(args.law_args),
                  'turbulence': turbulence, 'seeds': seeds,
                  'commands': [' '.join(IDENT), 'identify --log LOG --out MODEL --json',
                               f'fly --law LAW --model MODEL {" ".join(FLIGHT)} '

@@ -97,7 +97,7 @@ def _read_operating(path: Path) -> OperatingPoint:
     if not path.is_file():
         raise AircraftError(f'{path}: missing (the operating point and hold gains)')
     try:
-        data = yaml.safe_load(path.read_text())
+        data = yaml.load(path.read_text(), Loader=getattr(yaml, 'CSafeLoader', yaml.SafeLoader))
     except yaml.YAMLError as exc:
         raise AircraftError(f'{path}: not valid YAML ({exc})') from None
     keys = ('airspeed_m_s', 'altitude_m', 'elevon_limit_deg', 'elevon_rate_deg_s', 'hold',

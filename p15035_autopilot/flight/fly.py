@@ -183,17 +183,16 @@ class FlightPlant:
 
     def advance(self, dD_deg: float, steps: int | None = None) -> None:
         """Hold dD [deg] (plus the hold's dA) on the surfaces for ``steps`` FDM steps."""
-        plant, hold, mixer, fault = self.plant, self.hold, self.mixer, self.fault
+        plant, update, mixer, fault = self.plant, self.hold.update, self.mixer, self.fault
         # The mixer's arithmetic written out (ElevonMixer.mix per FDM step cost more than
         # the hold); mix refuses a non-finite dD once, before the surfaces move.
         mixer.mix(dD_deg, self.dA_deg)
-        lim, half = mixer.limit_deg, 0.5 * dD_deg
-        longitudinal, update, command, run = (plant.longitudinal, hold.update, plant.command,
-                                              plant.run)
-        dt, t_s = plant.dt_s, self.t_s
-        dA = throttle = None
-        for _ in range(self.steps_per_sample if steps is None else steps):
-            dA, throttle = update(*longitudinal())
+        lim, half, dt = mixer.limit_deg, 0.5 * dD_deg, plant.dt_s
+        last = [self.t_s, self.dA_deg, self.throttle]
+
+        def control(theta, q, airspeed, altitude):
+            t_s = last[0]
+            dA, throttle = update(theta, q, airspeed, altitude)
             left, right = clamp(dA + half, lim), clamp(dA - half, lim)
             if fault is not None and t_s >= fault.time_s:
                 # The faulty surface, as in the offline plant: gain x command (loss) or
@@ -203,12 +202,13 @@ class FlightPlant:
                 else:
                     v = fault.angle_deg
                 left, right = (v, right) if fault.surface == 'left' else (left, v)
-            command(left, right, throttle)
-            run()
-            t_s += dt
-        self.t_s = t_s
-        if dA is not None:
-            self.dA_deg, self.throttle = dA, throttle
+            last[:] = t_s + dt, dA, throttle
+            return left, right, throttle
+
+        try:
+            plant.run_steps(self.steps_per_sample if steps is None else steps, control)
+        finally:
+            self.t_s, self.dA_deg, self.throttle = last
         self.command = mixer.mix(dD_deg, self.dA_deg)
 
     def outside(self) -> str:

@@ -66,7 +66,8 @@ class LongitudinalHold:
         dtheta = self.kp_h_deg_per_m * e_h + self.ki_h_deg_per_m_s * self._ih
         if -lim < dtheta < lim:
             self._ih += e_h * self.dt_s
-        dtheta = min(max(dtheta, -lim), lim)
+        # min(max(x, -lim), lim) and min(max(thr, 0), 1) written out: the same values.
+        dtheta = -lim if dtheta < -lim else (lim if dtheta > lim else dtheta)
         theta_cmd = tr.alpha_deg + dtheta      # level trim: theta = alpha
         dA = tr.dA_deg - self.kp_theta * (theta_cmd - theta_deg) + \
             self.kq_deg_per_deg_s * q_deg_s
@@ -74,4 +75,4 @@ class LongitudinalHold:
         thr = tr.throttle + self.kp_v_per_m_s * e_v + self.ki_v_per_m * self._iv
         if 0.0 < thr < 1.0:
             self._iv += e_v * self.dt_s
-        return dA, min(max(thr, 0.0), 1.0)
+        return dA, (0.0 if thr < 0.0 else (1.0 if thr > 1.0 else thr))

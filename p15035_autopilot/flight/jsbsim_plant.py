@@ -282,6 +282,33 @@ class JSBSimPlant:
         self._psi_unwrapped += d
         self._psi_prev = psi
 
+    def run_steps(self, steps: int, control) -> None:
+        """Advance ``steps`` FDM steps, the surfaces set before each by ``control``.
+
+        ``control(theta_deg, q_deg_s, airspeed_m_s, altitude_m)`` (what
+        :meth:`longitudinal` returns) gives ``(left_deg, right_deg, throttle)`` (what
+        :meth:`command` takes): the loop of those three methods and :meth:`run`, with
+        the same arithmetic, in one frame (a flight makes 12000 steps per 120 s).
+        """
+        theta, q, vt, h = self._longitudinal
+        set_left, set_right, set_throttle = self._set_left, self._set_right, self._set_throttle
+        run, get_psi, radians, degrees = self.fdm.run, self._get_psi, math.radians, math.degrees
+        prev, unwrapped = self._psi_prev, self._psi_unwrapped
+        try:
+            for _ in range(steps):
+                left, right, throttle = control(theta(), degrees(q()), vt() * FT, h() * FT)
+                set_left(radians(left))
+                set_right(radians(right))
+                # min(max(throttle, 0), 1) written out (the same value, NaN included).
+                set_throttle(0.0 if throttle < 0.0 else (1.0 if throttle > 1.0 else throttle))
+                if not run():
+                    raise RuntimeError('JSBSim stopped')
+                psi = get_psi()
+                unwrapped += (psi - prev + 180.0) % 360.0 - 180.0
+                prev = psi
+        finally:
+            self._psi_prev, self._psi_unwrapped = prev, unwrapped
+
     def longitudinal(self) -> tuple[float, float, float, float]:
         """Return (theta [deg], q [deg/s], airspeed [m/s], altitude [m]) for the hold."""
         theta, q, vt, h = self._longitudinal

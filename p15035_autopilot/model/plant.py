@@ -207,7 +207,8 @@ def load_model_file(path: str) -> LateralModel:
         raise ModelFileError(f'{path}: {p.stat().st_size} bytes, more than a model file '
                              f'holds (at most {MAX_MODEL_FILE_BYTES})')
     try:
-        data = yaml.safe_load(p.read_text())
+        # libyaml's parser when built (the same values; 8x faster: issue 19's fly).
+        data = yaml.load(p.read_text(), Loader=getattr(yaml, 'CSafeLoader', yaml.SafeLoader))
     except (yaml.YAMLError, UnicodeDecodeError, RecursionError, OSError) as exc:
         raise ModelFileError(f'{path}: not valid YAML ({type(exc).__name__})') from None
     if not isinstance(data, dict):

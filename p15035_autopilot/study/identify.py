@@ -460,7 +460,9 @@ def write_model(result: Identification, path: Path) -> Path:
         'report': json.loads(json.dumps(result.report)),
     }
     path.parent.mkdir(parents=True, exist_ok=True)
-    atomic_write(path, yaml.safe_dump(data, sort_keys=False, default_flow_style=None))
+    # libyaml's emitter when built: the same text, 2-10x faster (issue 19's fly).
+    atomic_write(path, yaml.dump(data, Dumper=getattr(yaml, 'CSafeDumper', yaml.SafeDumper),
+                                 sort_keys=False, default_flow_style=None))
     return path
 
 
