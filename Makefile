@@ -10,7 +10,14 @@ OUT ?= out
 # setup: what the main job needs (requirements.txt); setup-test adds the test tools
 # (requirements-test.txt: linters, colcon, rosbags, and the MAVLink interop tools
 # MAVProxy and mavsdk, which pull opencv and vtk).
-setup: $(VENV)/.installed interfaces
+setup: $(VENV)/.installed interfaces compile
+
+# The editable install leaves the sources uncompiled, and with PYTHONDONTWRITEBYTECODE
+# (or a read-only tree) every command compiled its 50-odd modules again: 0.07-0.1 s of
+# each `p15035 fly` (issue 19). compileall writes only what is missing or stale.
+.PHONY: compile
+compile: $(VENV)/.installed
+	$(PY) -m compileall -q p15035_autopilot msg_adapters > /dev/null
 
 setup-test: setup $(VENV)/.installed-test
 

@@ -185,6 +185,18 @@ def equal(other: Path, tmp: Path) -> list[str]:
     return diffs
 
 
+def compiled(tree: Path) -> str:
+    """How many of the tree's package modules have a current .pyc (``make compile``)."""
+    import importlib.util
+    sources = [f for top in ('p15035_autopilot', 'msg_adapters')
+               for f in (tree / top).rglob('*.py')]
+    have = 0
+    for f in sources:
+        pyc = Path(importlib.util.cache_from_source(str(f)))
+        have += pyc.exists() and pyc.stat().st_mtime >= f.stat().st_mtime
+    return f'{have}/{len(sources)} modules compiled'
+
+
 def _load() -> str:
     return ' '.join(f'{v:.2f}' for v in os.getloadavg())
 
@@ -220,8 +232,9 @@ def main(argv=None) -> int:
         med = statistics.median
         for name in names:
             w, c = walls[name], cpus[name]
-            lines.append(f'- {name}: wall min {min(w):.3f} s, median {med(w):.3f} s; CPU min '
-                         f'{min(c):.3f} s, median {med(c):.3f} s ({len(w)} runs)')
+            lines.append(f'- {name} ({compiled(trees[name])}): wall min {min(w):.3f} s, '
+                         f'median {med(w):.3f} s; CPU min {min(c):.3f} s, median '
+                         f'{med(c):.3f} s ({len(w)} runs)')
         if args.revision:
             other = args.revision
             lines.append(f'- median ratio this / {other}: wall '

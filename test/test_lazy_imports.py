@@ -77,3 +77,39 @@ def test_fly_without_figures_imports_no_optimiser_and_no_figures(tmp_path):
     assert rc == 0
     # The trim is Newton's method in the box (scipy.optimize only if it fails to settle).
     assert not mods & set(HEAVY), mods
+
+
+FLY_PROBE = """
+import json, sys
+from p15035_autopilot.cli.main import main
+rc = main(sys.argv[1:])
+print(json.dumps({'rc': rc, 'modules': sorted(m for m in sys.modules if m.startswith(
+    ('p15035_autopilot', 'msg_adapters', 'scipy', 'matplotlib', 'dask', 'pymavlink',
+     'rclpy')))}))
+"""
+
+
+def test_fly_without_figures_imports_only_its_own_command(tmp_path):
+    # Issue 19: fly's start-up is its imports. The parser of the named subcommand alone
+    # (not the seven others and what they import at parse time), the flight, the prior's
+    # model file and design, and of scipy only scipy.linalg (the Riccati solves).
+    pytest.importorskip('jsbsim', reason='the fly command flies JSBSim')
+    res = subprocess.run([sys.executable, '-c', FLY_PROBE, 'fly', '--law', 'pid',
+                          '--duration-s', '2', '--out', str(tmp_path), '--no-figures'],
+                         capture_output=True, text=True, timeout=300)
+    data = json.loads(res.stdout.strip().splitlines()[-1])
+    assert data['rc'] == 0
+    mods = set(data['modules'])
+    cli = {m for m in mods if m.startswith('p15035_autopilot.cli.')}
+    assert cli == {'p15035_autopilot.cli.main', 'p15035_autopilot.cli.common',
+                   'p15035_autopilot.cli.fly'}, cli
+    study = {m for m in mods if m.startswith('p15035_autopilot.study.')}
+    assert study <= {'p15035_autopilot.study.identify', 'p15035_autopilot.study.design'}, study
+    outside = {m.split('.')[0] for m in mods} - {'p15035_autopilot', 'scipy'}
+    assert not outside, outside
+    assert not {m for m in mods if m.startswith(('p15035_autopilot.nodes',
+                                                 'p15035_autopilot.mavlink',
+                                                 'p15035_autopilot.sim.batch'))}
+    scipy_parts = {m.split('.')[1] for m in mods if m.startswith('scipy.')
+                   and not m.split('.')[1].startswith('_')}
+    assert scipy_parts <= {'linalg', 'version'}, scipy_parts
