@@ -62,7 +62,8 @@ def main(argv: list[str] | None = None) -> int:
         return _modules((name,))[name].run(args)
     except ValueError as exc:
         # A design the core refuses (poles outside the unit circle, 1 - q*tau <= 0, ...).
-        parser.error(str(exc))
+        # With the whole parser's usage line, as before the named-command parser.
+        build_parser().error(str(exc))
     except OSError as exc:
         # A full disk, an I/O error, an unusable output path: one line, exit 1 (the
         # outputs are written through a temporary name: no partial file is left).

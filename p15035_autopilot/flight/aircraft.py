@@ -27,17 +27,22 @@ class AircraftError(ValueError):
     """An aircraft file is missing, malformed or lacks what the flight needs."""
 
 
-def data_roots() -> list[Path]:
-    """Folders that may hold ``aircraft/NAME/NAME.xml`` (source checkout first)."""
+def _local_roots() -> list[Path]:
     here = Path(__file__).resolve()
-    roots = [here.parents[2] / 'data',
-             Path(sys.prefix) / 'share' / PACKAGE / 'data']
+    return [here.parents[2] / 'data', Path(sys.prefix) / 'share' / PACKAGE / 'data']
+
+
+def _ament_root() -> list[Path]:
     try:  # a colcon install: the share directory of the package's own prefix
         from ament_index_python.packages import get_package_share_directory
-        roots.append(Path(get_package_share_directory(PACKAGE)) / 'data')
+        return [Path(get_package_share_directory(PACKAGE)) / 'data']
     except (ImportError, KeyError, LookupError, OSError, ValueError):
-        pass
-    return [r for r in roots if (r / 'aircraft').is_dir()]
+        return []
+
+
+def data_roots() -> list[Path]:
+    """Folders that may hold ``aircraft/NAME/NAME.xml`` (source checkout first)."""
+    return [r for r in _local_roots() + _ament_root() if (r / 'aircraft').is_dir()]
 
 
 def available() -> list[str]:
@@ -130,7 +135,9 @@ def find_aircraft(name_or_path: str) -> Aircraft:
             raise AircraftError(f'{xml}: JSBSim needs the layout ROOT/aircraft/NAME/NAME.xml')
         root = xml.parent.parent.parent
     else:
-        for root in data_roots():
+        # The ament index only when the checkout and sys.prefix do not have it (importing
+        # ament_index_python is a few ms of every flight).
+        for root in (r for roots in (_local_roots, _ament_root) for r in roots()):
             xml = root / 'aircraft' / name_or_path / f'{name_or_path}.xml'
             if xml.is_file():
                 break
