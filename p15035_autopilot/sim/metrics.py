@@ -266,8 +266,9 @@ def evaluate(t, phi, roll_command, dD, dD_demanded, tau_s: float, *, s=None,
     def block(a, v):
         return None if v is None else np.ascontiguousarray(v[a:a + BLOCK_RUNS].T).T
 
+    # dD_demanded is read once (the saturated fraction): from the batch's rows directly.
     parts = [_evaluate(t, block(a, y), r[a:a + BLOCK_RUNS], block(a, dD),
-                       block(a, dD_demanded), tau_s, block(a, s), spec)
+                       dD_demanded[a:a + BLOCK_RUNS], tau_s, block(a, s), spec)
              for a in range(0, runs, BLOCK_RUNS)]
     return {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
 
@@ -303,7 +304,8 @@ def _evaluate(t, y, r, dD, dD_demanded, tau_s: float, s, spec: Spec) -> dict[str
         buf_u = buf if U.strides == buf.strides else np.empty_like(U)
         y_max, y_min = np.max(Y, axis=0), np.min(Y, axis=0)
         u_max = np.max(np.abs(U, out=buf_u), axis=0)
-        out = {'rms_tracking_error_deg': np.sqrt(np.mean(E2, axis=0))}
+        sum_e2 = E2.sum(axis=0)              # np.mean is this sum over n: RMS and ISE
+        out = {'rms_tracking_error_deg': np.sqrt(sum_e2 / n)}
         # Settling (both bands): |y - target| once, the band test into the mask.
         dev = np.abs(np.subtract(Y, target, out=buf), out=buf)
         for name, band in (('settling_time_s', SETTLING_BAND),
@@ -331,7 +333,7 @@ def _evaluate(t, y, r, dD, dD_demanded, tau_s: float, s, spec: Spec) -> dict[str
             rise.append(np.where(ok, t[i0] + frac * (t[i] - t[i0]), np.inf))
         out['rise_time_s'] = np.where(no_step, np.nan, rise[0] - rise[1])
         out['iae_deg_s'] = tau_s * AE.sum(axis=0)
-        out['ise_deg2_s'] = tau_s * E2.sum(axis=0)
+        out['ise_deg2_s'] = tau_s * sum_e2
         out['itae_deg_s2'] = tau_s * np.multiply(AE, (t - t[0])[:, None],
                                                  out=buf_e).sum(axis=0)
         out['steady_error_deg'] = np.abs(np.mean(E[-tail:], axis=0))
