@@ -202,7 +202,7 @@ def test_ros_descriptors_carry_type_unit_range_choices_and_read_only():
     law = descriptors('controller')['law']
     assert law.type == ParameterType.PARAMETER_STRING
     assert law.additional_constraints == ('one of dsmc, mrsmc, dsmc-de, pid, lqr, dsmc-kf, '
-                                          'dsmc-hold, dsmc-sta, mrsmc-kf')
+                                          'dsmc-hold, dsmc-sta, mrsmc-kf, dsmc-akf')
     assert descriptors('controller')['tau_s'].read_only
     assert np.isclose(descriptors('plant_sim')['yaw_origin_rad'].floating_point_range[0]
                       .to_value, 2 * math.pi)

@@ -17,6 +17,7 @@ import numpy as np
 from .estimators import ESTIMATORS, KalmanParams, make_estimator
 from .mixer import ElevonCommand, ElevonMixer, MixerParams
 from ..laws.dsmc import DisturbanceEstimatingDSMC, DSMC
+from ..laws.dsmc_akf import AdaptiveKalmanDSMC
 from ..laws.dsmc_kf import CaptureHoldDSMC, KalmanDisturbanceDSMC
 from ..laws.dsmc_sta import SuperTwistingDSMC
 from ..laws.law import Estimator, FLOAT_OPS, Law
@@ -38,6 +39,7 @@ LAWS: dict[str, type] = {
     'dsmc-hold': CaptureHoldDSMC,
     'dsmc-sta': SuperTwistingDSMC,
     'mrsmc-kf': KalmanDisturbanceMRSMC,
+    'dsmc-akf': AdaptiveKalmanDSMC,
 }
 """The registry: law classes by name. A new law is one module (an
 :class:`~p15035_autopilot.laws.law.AffineLaw` with a ``Params`` dataclass declaring its

@@ -14,6 +14,7 @@ from functools import cached_property
 
 import numpy as np
 
+from ..laws.kalman_gain import kalman_design
 from ..laws.law import AffineEstimator
 from ..model.declare import Declared, param
 from ..model.plant import LateralModel
@@ -68,7 +69,7 @@ class SteadyStateKalman(AffineEstimator):
     model of tracking filters): d(k+1) = d(k) + g(k), g(k+1) = g(k) + w_g, so that a ramp
     is estimated without lag and a slow sine with less (the estimate of d(k) is a
     one-sample prediction from y(k), which sees d only up to k - 1). The gain comes from
-    scipy.linalg.solve_discrete_are.
+    :func:`~p15035_autopilot.laws.kalman_gain.kalman_design` (scipy's DARE).
 
     Parameters
     ----------
@@ -88,30 +89,15 @@ class SteadyStateKalman(AffineEstimator):
         disturbance_var_deg2 = variances.disturbance_var_deg2
         rate_var_deg2 = variances.disturbance_rate_var_deg2
         self.variances = variances
-        n = self.n = model.n
+        self.n = model.n
         self.augmented = disturbance_var_deg2 > 0
-        if self.augmented:
-            k = 2 if rate_var_deg2 > 0 else 1           # d, or d and its change g
-            D = np.eye(k) + np.eye(k, k=1)              # d+ = d (+ g), g+ = g
-            A = np.block([[model.A, np.outer(model.b, np.eye(k)[0])],
-                          [np.zeros((k, n)), D]])
-            b = np.concatenate([model.b, np.zeros(k)])
-            C = np.hstack([model.C, np.zeros((2, k))])
-            Q = np.zeros((n + k, n + k))
-            Q[:n, :n] = process_var_deg2 * np.outer(model.b, model.b)
-            Q[n, n] = disturbance_var_deg2
-            if k == 2:
-                Q[n + 1, n + 1] = rate_var_deg2
-        else:
-            A, b, C = model.A, model.b, model.C
-            Q = process_var_deg2 * np.outer(model.b, model.b)
-        R = measurement_var_deg2 * np.eye(2)
-        from scipy.linalg import solve_discrete_are   # 0.2 s to import: only when designed
-        P = solve_discrete_are(A.T, C.T, Q, R)
-        self.gain = P @ C.T @ np.linalg.inv(C @ P @ C.T + R)
-        self.covariance = P
-        self.A, self.b, self.C = A, b, C
-        self.size = A.shape[0]
+        design = kalman_design(model, process_var_deg2, measurement_var_deg2,
+                               disturbance_var_deg2, rate_var_deg2)
+        self.design = design
+        self.gain = design.gain
+        self.covariance = design.covariance
+        self.A, self.b, self.C = design.A, design.b, design.C
+        self.size = design.size
         self.rows    # derive now
 
     def linear(self, e, u, y, x_true):

@@ -25,7 +25,7 @@ import yaml
 from .reader import key_matches, ParamsError, read_yaml
 
 LAW_NAMES = ('dsmc', 'mrsmc', 'dsmc-de', 'pid', 'lqr', 'dsmc-kf', 'dsmc-hold', 'dsmc-sta',
-             'mrsmc-kf')
+             'mrsmc-kf', 'dsmc-akf')
 """The names of :data:`p15035_autopilot.control.autopilot.LAWS`, in its order, written
 out so that this check imports no law (scipy); test_preflight keeps them equal."""
 
