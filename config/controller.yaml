@@ -42,9 +42,9 @@
     reaching_boost: 0.0  # fraction beta by which the reaching pole shrinks far from the surface (0: the linear reaching law (34))
     reaching_width: 1.0  # |sigma| W at which half the reaching boost acts, in units of the sliding variable
     compensation_pole: 0.0  # pole a of the low-pass between the disturbance estimate and the control (0: d_hat itself)
-    adapt_rate: 0.05  # table steps per sample per unit of the innovation lag-1 correlation (0: dsmc-kf exactly)
-    adapt_window_s: 10.0  # time constant of the EWMA innovation correlation [s]
-    adapt_target: 0.0  # lag-1 innovation correlation the schedule steers to (0: white innovations, the optimal filter)
+    adapt_authority: 1.0  # fraction of the gain table the schedule may use either side of disturbance_var_deg2 (0: dsmc-kf exactly)
+    adapt_window_s: 5.0  # time constant of the EWMA statistics of the schedule [s]
+    adapt_snr_half: 1.5  # disturbance-to-noise ratio z of d_hat at which the schedule sits at disturbance_var_deg2
     adapt_span_dec: 2.0  # decades of disturbance variance either side of disturbance_var_deg2 in the gain table
     trigger: timer  # timer: step at 1/tau_s on the node clock
     imu_qos: sensor_data  # imu subscription QoS: sensor_data (best effort, MAVROS) or reliable

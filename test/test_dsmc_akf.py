@@ -29,10 +29,10 @@ def _config(**changes):
 
 
 @pytest.mark.parametrize('plant', PLANTS)
-def test_adapt_rate_zero_is_dsmc_kf_exactly(plant):
+def test_authority_zero_is_dsmc_kf_exactly(plant):
     a = simulate(AutopilotConfig.of(law='dsmc-kf', **KF), steps=200, reference=STEP,
                  plant=plant)
-    b = simulate(_config(adapt_rate=0.0), steps=200, reference=STEP, plant=plant)
+    b = simulate(_config(adapt_authority=0.0), steps=200, reference=STEP, plant=plant)
     np.testing.assert_array_equal(b.dD, a.dD)
     np.testing.assert_array_equal(b.s, a.s)
 
@@ -46,7 +46,7 @@ def test_at_a_frozen_schedule_the_own_filter_is_the_estimators(plant):
     """
     a = simulate(AutopilotConfig.of(law='dsmc-kf', **KF), steps=200, reference=STEP,
                  plant=plant)
-    b = simulate(_config(adapt_rate=1e-14), steps=200, reference=STEP, plant=plant)
+    b = simulate(_config(adapt_authority=1e-14), steps=200, reference=STEP, plant=plant)
     assert np.max(np.abs(b.dD - a.dD)) < 1e-9
 
 
@@ -55,7 +55,7 @@ def test_the_innovation_is_recovered_from_the_estimate_with_a_rate_state():
 
     With a rate state the estimator hands out x_hat and d_hat only.
     """
-    cfg = _config(adapt_rate=1e-14, disturbance_rate_var_deg2=1e-5)
+    cfg = _config(adapt_authority=1e-14, disturbance_rate_var_deg2=1e-5)
     ap = LateralAutopilot(cfg)
     assert ap.estimator.size == 6
     law = ap.law
@@ -84,44 +84,44 @@ def test_the_gain_table_spans_the_declared_decades_around_the_configured_varianc
     assert np.all(np.diff(np.abs(law.table[:, 4, 0])) > 0)
 
 
-def _positions(config, plant, steps=300):
-    """Return the schedule's table position t(k) of one run (single-run controller)."""
+def _schedule(config, plant, steps=300):
+    """Return the table position t(k) and the ratio z(k) of one run (single-run controller)."""
     ap = LateralAutopilot(config)
     sim = plant.build(None, config.tau_s)
     sim.disturbance_deg = plant.matched_sequence(steps, config.tau_s).__getitem__
     noise = plant.noise_sequence(steps)
-    out = []
+    t, z = [], []
     for k in range(steps):
         y = sim.true_output() + (noise[k] if noise is not None else 0.0)
         sim.advance(ap.step(y, 10.0).command.dD_deg)
-        out.append(ap.law_memory['t'])
-    return np.array(out)
+        mem = ap.law_memory
+        t.append(mem['t'])
+        z.append(mem['d_var'] / mem['noise_var'])
+    return np.array(t), np.array(z)
 
 
-def test_white_noise_only_moves_the_table_to_a_slower_disturbance_state():
-    """White noise only: the schedule lowers a Q_d that is too large.
+def test_white_noise_only_reads_as_noise_and_slows_the_disturbance_state():
+    """No disturbance, the design model, white noise: z stays near 1 (its noise-only value).
 
-    No disturbance, the design model: a fast disturbance state chases the noise and its
-    innovations are anticorrelated.
+    Below z_h = 1.5 the schedule sits on the slow side of the configured Q_d.
     """
-    t = _positions(_config(adapt_rate=0.1, disturbance_var_deg2=0.3),
-                   PlantOptions(noise_deg=0.2, seed=7))
-    assert t[-1] < t[0] - 1.0
+    t, z = _schedule(_config(adapt_authority=1.0, adapt_snr_half=1.5),
+                     PlantOptions(noise_deg=0.2, seed=7))
+    assert 0.5 < np.median(z[100:]) < 1.5
+    assert np.median(t[150:]) < 3.5 and t[-1] < 4.0
 
 
-def test_a_disturbance_faster_than_the_filter_moves_the_table_up():
-    """A sine of 6 s period against a very slow disturbance state: Q_d goes up.
-
-    The residual of the 0.5 deg sine shows in the innovations (correlated).
-    """
-    t = _positions(_config(adapt_rate=0.1, disturbance_var_deg2=1e-5),
-                   PlantOptions(disturbances=(Profile('sine', size_deg=0.5, period_s=6.0),),
-                                noise_deg=0.05, seed=7))
-    assert t[-1] > t[0] + 1.0
+def test_a_disturbance_that_moves_raises_the_disturbance_state():
+    """A 0.5 deg sine of 6 s period on 0.1 deg noise: d_hat varies far beyond its noise."""
+    t, z = _schedule(_config(adapt_authority=1.0, adapt_snr_half=1.5),
+                     PlantOptions(disturbances=(Profile('sine', size_deg=0.5, period_s=6.0),),
+                                  noise_deg=0.1, seed=7))
+    assert np.median(z[100:]) > 5.0
+    assert np.all(t[100:] > 4.0 + 1.0)
 
 
 def test_batch_runs_the_schedule_like_simulate():
-    cfg = _config(adapt_rate=0.2, adapt_window_s=3.0)
+    cfg = _config(adapt_authority=1.0, adapt_window_s=3.0, adapt_snr_half=1.2)
     plant = BatchPlant.from_options(PLANTS[:2], steps=150, tau_s=0.2)
     res = simulate_batch(cfg, plant, steps=150, reference=STEP)
     for i, p in enumerate(PLANTS[:2]):
@@ -135,6 +135,6 @@ def test_without_the_kalman_disturbance_state_it_is_dsmc_kf(changes):
     plant = PLANTS[1]
     a = simulate(AutopilotConfig.of(law='dsmc-kf', **{**KF, **changes}), steps=100,
                  reference=STEP, plant=plant)
-    b = simulate(_config(adapt_rate=0.2, **changes), steps=100, reference=STEP, plant=plant)
+    b = simulate(_config(adapt_authority=1.0, **changes), steps=100, reference=STEP, plant=plant)
     np.testing.assert_array_equal(b.dD, a.dD)
-    assert not LateralAutopilot(_config(adapt_rate=0.2, **changes)).law.adapting
+    assert not LateralAutopilot(_config(adapt_authority=1.0, **changes)).law.adapting
