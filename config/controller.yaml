@@ -43,6 +43,7 @@
     reaching_width: 1.0  # |sigma| W at which half the reaching boost acts, in units of the sliding variable
     compensation_pole: 0.0  # pole a of the low-pass between the disturbance estimate and the control (0: d_hat itself)
     adapt_authority: 1.0  # fraction of the gain table the schedule may use either side of disturbance_var_deg2 (0: dsmc-kf exactly)
+    adapt_authority_up: 1.0  # the same towards larger disturbance variances, as a fraction of adapt_authority (the fast side buys disturbance rejection with control activity)
     adapt_window_s: 5.0  # time constant of the EWMA statistics of the schedule [s]
     adapt_snr_half: 1.5  # disturbance-to-noise ratio z of d_hat at which the schedule sits at disturbance_var_deg2
     adapt_span_dec: 2.0  # decades of disturbance variance either side of disturbance_var_deg2 in the gain table

@@ -28,13 +28,16 @@ With l = exp(-tau / ``adapt_window_s``) and z0(t) = sum_j h_j(t) z0_j::
     var(k)   = l var(k-1)  + (1 - l) (d_hat(k) - mean(k))^2       (how d_hat moves)
     expd(k)  = l expd(k-1) + (1 - l) z0(t(k-1)) nu(k)^T nu(k)     (what noise explains)
     z(k)     = var(k) / (expd(k) + 1e-4 expd_0)          (expd_0: the start value)
-    t(k)     = c + a c (z(k) - z_h) / (z(k) + z_h),     c = (M - 1) / 2
+    w(k)     = a c (z(k) - z_h) / (z(k) + z_h),           c = (M - 1) / 2
+    t(k)     = c + w(k) (w < 0),   c + a_up w(k) (w > 0)
 
 z is a disturbance-to-noise ratio of the estimate: about 1 under output noise alone,
 whatever its level (the innovation power measures the noise, Mohamed & Schwarz 1999's
 innovation-based estimate), and large when d moves (a sine, a gust, turbulence). At
 z = z_h (``adapt_snr_half``) the filter is the configured one; a (``adapt_authority``)
-is the fraction of the table's half span the schedule may use. Both moments are
+is the fraction of the table's half span the schedule may use, and a_up
+(``adapt_authority_up``) the share of it on the fast side (faster rejection of a moving
+disturbance costs control activity: total variation). Both moments are
 averaged alike, so t(k) is as smooth as the statistics (an unsmoothed z0(t) in the
 denominator made t flip between the table's ends from one sample to the next).
 
@@ -98,6 +101,10 @@ class AKFParams(KFParams):
     adapt_authority: float = param(1.0, low=0.0, high=1.0, tune=(0.0, 1.0),
                                    why='fraction of the gain table the schedule may use either '
                                        'side of disturbance_var_deg2 (0: dsmc-kf exactly)')
+    adapt_authority_up: float = param(1.0, low=0.0, high=1.0, tune=(0.0, 1.0),
+                                      why='the same towards larger disturbance variances, as a '
+                                          'fraction of adapt_authority (the fast side buys '
+                                          'disturbance rejection with control activity)')
     adapt_window_s: float = param(5.0, unit='s', low=0.0, low_open=True, tune=(1.0, 30.0),
                                   tune_log=True,
                                   why='time constant of the EWMA statistics of the schedule')
@@ -125,6 +132,8 @@ class AdaptiveKalmanDSMC(KalmanDisturbanceDSMC):
         noise drives filter j.
     authority : float
         a, 0 <= a <= 1 (0: adaptation off).
+    authority_up : float
+        a_up, 0 <= a_up <= 1: the fast side's share of a.
     adapt_pole : float
         EWMA pole l = exp(-tau / window), 0 <= l < 1.
     snr_half : float
@@ -138,6 +147,7 @@ class AdaptiveKalmanDSMC(KalmanDisturbanceDSMC):
     table: np.ndarray | None = None
     noise_ratio: np.ndarray | None = None
     authority: float = 0.0
+    authority_up: float = 1.0
     adapt_pole: float = 0.0
     snr_half: float = 1.0
 
@@ -161,7 +171,7 @@ class AdaptiveKalmanDSMC(KalmanDisturbanceDSMC):
             parts.update(base=base, table=np.array([d.gain for d in designs]),
                          noise_ratio=np.array([noise_ratio(d, model.n, v.measurement_var_deg2)
                                                for d in designs]),
-                         authority=p.adapt_authority,
+                         authority=p.adapt_authority, authority_up=p.adapt_authority_up,
                          adapt_pole=math.exp(-config.tau_s / p.adapt_window_s),
                          snr_half=p.adapt_snr_half)
         return cls(kf.A, kf.b, kf.C, kf.c, kf.reaching, boundary_layer=kf.boundary_layer,
@@ -172,7 +182,8 @@ class AdaptiveKalmanDSMC(KalmanDisturbanceDSMC):
             m = self.base.size
             ok = (self.table is not None and self.table.ndim == 3 and self.table.shape[0] % 2
                   and self.table.shape[1:] == (m, 2) and 0.0 <= self.adapt_pole < 1.0
-                  and self.authority <= 1.0 and self.snr_half > 0.0
+                  and self.authority <= 1.0 and 0.0 <= self.authority_up <= 1.0
+                  and self.snr_half > 0.0
                   and self.noise_ratio is not None
                   and self.noise_ratio.shape == self.table.shape[:1]
                   and np.all(self.noise_ratio > 0.0))
@@ -292,7 +303,8 @@ class AdaptiveKalmanDSMC(KalmanDisturbanceDSMC):
         # moments decay to rounding and their ratio would be rounding too.
         z = d_var / (noise_var + self.variance_floor)
         c = (M - 1) / 2.0
-        t_next = c + self.authority * c * (z - self.snr_half) / (z + self.snr_half)
+        swing = self.authority * c * (z - self.snr_half) / (z + self.snr_half)
+        t_next = c + ops.where(swing > 0.0, self.authority_up * swing, swing)
         return u, (e_own, noise_var, d_mean, d_var, t_next)
 
     def advance(self, lin, memory, pending, demanded, applied, ops):
