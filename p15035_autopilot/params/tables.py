@@ -193,7 +193,7 @@ def _controller_core() -> tuple[Parameter, ...]:
     """Return the controller parameters that set AutopilotConfig, from the declarations."""
     shared = SHARED
     # The node's default law: the battery study's recommendation (docs/study.md, Battery).
-    out = [_declared(shared['law'], default='dsmc-kf', choices=tuple(LAWS)),
+    out = [_declared(shared['law'], default='dsmc-akf', choices=tuple(LAWS)),
            _declared(shared['model'], description=shared['model'].why + ', checked when '
                      'the law is designed'),
            _declared(shared['estimator'], choices=NODE_ESTIMATORS),
