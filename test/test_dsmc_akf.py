@@ -138,3 +138,23 @@ def test_without_the_kalman_disturbance_state_it_is_dsmc_kf(changes):
     b = simulate(_config(adapt_authority=1.0, **changes), steps=100, reference=STEP, plant=plant)
     np.testing.assert_array_equal(b.dD, a.dD)
     assert not LateralAutopilot(_config(adapt_authority=1.0, **changes)).law.adapting
+
+
+def test_the_one_run_path_sums_the_same_bits_as_the_all_runs_path():
+    """The controller step blends the two table points around t; rows blend all M."""
+    from types import SimpleNamespace
+    from p15035_autopilot.laws.law import FLOAT_OPS
+    generic = SimpleNamespace(**vars(FLOAT_OPS))          # same helpers, not FLOAT_OPS
+    cfg = _config(adapt_authority=1.0, adapt_snr_half=1.2, adapt_window_s=2.0)
+    a, b = LateralAutopilot(cfg), LateralAutopilot(cfg)
+    law = b.law
+    b._control = lambda lin, memory, r, ops: law.control(lin, memory, r, generic)
+    rng = np.random.default_rng(9)
+    ts = set()
+    for k in range(120):
+        y = rng.normal(scale=0.3, size=2) + [10.0 * (k > 5) + np.sin(k / 5), 0.0]
+        ca, cb = a.step(y, 10.0).command, b.step(y, 10.0).command
+        assert ca.dD_deg == cb.dD_deg
+        assert a.law_memory == b.law_memory
+        ts.add(round(a.law_memory['t'], 1))
+    assert len(ts) > 5                                   # the schedule moved

@@ -88,6 +88,7 @@ import numpy as np
 from .dsmc import DSMC
 from .dsmc_kf import KalmanDisturbanceDSMC, KFParams
 from .kalman_gain import kalman_design
+from .law import FLOAT_OPS
 from ..model.declare import param
 
 POINTS_PER_DECADE = 2
@@ -227,6 +228,18 @@ class AdaptiveKalmanDSMC(KalmanDisturbanceDSMC):
                 ('d_mean', None), ('d_var', None), ('t', None))
 
     @cached_property
+    def _at(self) -> dict:
+        """Slices of lin holding each vector output (read every sample)."""
+        names = self.rows.names
+        return {name: slice(names.index(f'{name}0'), names.index(f'{name}0') + size)
+                for name, size in self.outputs if size is not None}
+
+    @cached_property
+    def _noise_ratio(self) -> tuple:
+        """z0_j as floats."""
+        return tuple(float(v) for v in self.noise_ratio)
+
+    @cached_property
     def variance_floor(self) -> float:
         """1e-4 of the centre filter's noise-only d_hat variance [deg^2]."""
         c = (self.points - 1) // 2
@@ -275,16 +288,24 @@ class AdaptiveKalmanDSMC(KalmanDisturbanceDSMC):
         if not self.adapting:
             return KalmanDisturbanceDSMC.control(self, lin, memory, r, ops)
         m, M, t = self.base.size, self.points, memory.t
-        weights = [ops.clip(1.0 - ops.abs(t - j), 0.0, 1.0) for j in range(M)]
-        gain_nu = self.block(lin, 'gain_nu')
-        gain_sigma, gain_u = self.block(lin, 'gain_sigma'), self.block(lin, 'gain_u')
+        at = self._at
+        gain_nu = lin[at['gain_nu']]
+        gain_sigma, gain_u = lin[at['gain_sigma']], lin[at['gain_u']]
         s, u_lin = lin.sigma_prior, lin.u_prior
-        e_own = list(self.block(lin, 'prior'))
+        e_own = list(lin[at['prior']])
         z0 = 0.0
-        for j, w in enumerate(weights):
+        if ops is FLOAT_OPS:
+            # One run: only the two table points either side of t have weight; the
+            # others' terms are exact zeros, so the sum is the same bit for bit.
+            j0 = max(0, min(int(math.floor(t)), M - 2))
+            table = (j0, j0 + 1)
+        else:
+            table = range(M)
+        for j in table:
+            w = ops.clip(1.0 - ops.abs(t - j), 0.0, 1.0)
             s = s + w * gain_sigma[j]
             u_lin = u_lin + w * gain_u[j]
-            z0 = z0 + w * float(self.noise_ratio[j])
+            z0 = z0 + w * self._noise_ratio[j]
             for i in range(m):
                 e_own[i] = e_own[i] + w * gain_nu[j * m + i]
         bl = self.boundary_layer
