@@ -2,7 +2,7 @@
 # declarations by tools/parameter_table.py: do not edit. Units in the names.
 /**:
   ros__parameters:
-    law: dsmc-akf  # the control law (a name of the LAWS registry)
+    law: dsmc-kf  # the control law (a name of the LAWS registry)
     model: printed  # design model: printed (5), factored (3)-(4) or a model YAML file (p15035 identify), checked when the law is designed
     estimator: kalman  # state estimate the law runs on (true: simulation only)
     tau_s: 0.2  # sample period [s]

@@ -72,7 +72,7 @@ def test_every_autopilot_config_parameter_is_set_by_exactly_one_controller_param
     config = P.autopilot_config(ctl)
     # The node's defaults are the core's, except a finite deflection limit on an aircraft
     # and the law: the battery study's recommendation (docs/study.md, "Battery").
-    assert config == AutopilotConfig.of(law='dsmc-akf', elevon_limit_deg=25.0)
+    assert config == AutopilotConfig.of(law='dsmc-kf', elevon_limit_deg=25.0)
     LateralAutopilot(config)
     scenario = dict(ctl, **P.load_parameters(ROOT / 'config' / 'closed_loop.yaml',
                                              'controller'))

@@ -192,8 +192,9 @@ def declared_parameters(params: type, sets: str, **changes) -> tuple[Parameter, 
 def _controller_core() -> tuple[Parameter, ...]:
     """Return the controller parameters that set AutopilotConfig, from the declarations."""
     shared = SHARED
-    # The node's default law: the battery study's recommendation (docs/study.md, Battery).
-    out = [_declared(shared['law'], default='dsmc-akf', choices=tuple(LAWS)),
+    # The node's default law: the battery study's recommendation, dsmc-kf; the rule's pick at
+    # seed 4242, dsmc-akf, is not flight-worthy on the JSBSim X8 (docs/study.md, Battery).
+    out = [_declared(shared['law'], default='dsmc-kf', choices=tuple(LAWS)),
            _declared(shared['model'], description=shared['model'].why + ', checked when '
                      'the law is designed'),
            _declared(shared['estimator'], choices=NODE_ESTIMATORS),
