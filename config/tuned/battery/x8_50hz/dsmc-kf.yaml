@@ -1,12 +1,12 @@
 # Tuned by p15035 tune --battery config/scenarios/battery_flight_x8_50hz.yaml --budget 60 (differential evolution, 48 evaluations)
 # on 24 runs of each training family, seed 15035. Objective mean over training families of 100 (1 - success) + 20 P95 RMS after settling [deg] + 10 max(0, P95 TV / 60 deg - 1) + 10 max(0, P95 max|dD| / 20 deg - 1), equal weights.
-# Training: J 70.65, mean success 53.3%; validation (seed 777): J 69.99, mean success 53.3%.
+# Training: J 70.65, mean success 53.3%; validation (seed 777): J 70, mean success 53.3%.
 # Load: p15035 study --battery FILE --params DIR; controller node: --ros-args --params-file FILE.
 controller:
   ros__parameters:
     law: dsmc-kf
     sliding_poles:
-    - 0.9999499887464361
+    - 0.9999499887464363
     - 0.9225190009621935
     - 0.9225190009621935
     q_per_s: 3.2553172816121383
