@@ -29,6 +29,7 @@
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
+  <exec_depend>python3-dask</exec_depend>
   <exec_depend>python3-distributed</exec_depend>
   <exec_depend>python3-foxglove-sdk</exec_depend>
   <exec_depend>python3-jsbsim</exec_depend>
@@ -36,6 +37,7 @@
   <exec_depend>python3-mcap</exec_depend>
   <exec_depend>python3-mcap-ros2-support</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-orjson</exec_depend>
   <exec_depend>python3-pymavlink</exec_depend>
   <exec_depend>python3-pyulog</exec_depend>
   <exec_depend>python3-scipy</exec_depend>

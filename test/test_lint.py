@@ -112,7 +112,8 @@ PYTHON_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'pyth
                'colcon_ros': 'python3-colcon-ros', 'catkin_pkg': 'python3-catkin-pkg',
                'MAVProxy': 'python3-mavproxy', 'jsbsim': 'python3-jsbsim',
                'pyulog': 'python3-pyulog', 'tqdm': 'python3-tqdm',
-               'distributed': 'python3-distributed'}
+               'distributed': 'python3-distributed',
+               'dask': 'python3-dask', 'orjson': 'python3-orjson'}
 """rosdep-style key of each third-party Python module (the others are ROS packages)."""
 OWN = ({'p15035_autopilot', 'msg_adapters', 'setuptools', 'support', '__future__'}
        | {p.stem for folder in ('test', 'tools', 'bench') for p in (ROOT / folder).glob('*.py')})
